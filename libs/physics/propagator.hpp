@@ -1,0 +1,55 @@
+#pragma once
+// The one interface every attitude integrator implements (the VI and its baselines), so the CLI,
+// the services, the tests and the benchmarks can swap them.
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "physics/spacecraft_model.hpp"
+
+namespace qvsim::physics {
+
+/// A step that cannot be taken (Newton failed even after subdivision, the step is past the
+/// integrator's feasibility limit, or the result would not be finite). The propagator's state is
+/// left exactly as it was before the call: a failed step never produces a NaN state.
+class IntegrationError final : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Newton settings shared by the implicit methods.
+struct NewtonOptions final {
+  double tolerance = 1e-14;       ///< ‖r‖∞ ≤ tolerance · max(1, ‖rhs‖∞)
+  int max_iterations = 20;
+  int max_subdivision_depth = 8;  ///< a failed step is split in 2 recursively, at most this deep
+};
+
+/// What one advance() did.
+struct StepReport final {
+  int newton_iterations = 0;  ///< summed over substeps; 0 for explicit methods
+  int substeps = 1;           ///< > 1 when a step was subdivided (or, for RK45, internal steps taken)
+  int rhs_evaluations = 0;    ///< ODE right-hand-side evaluations (baselines)
+};
+
+class Propagator {
+ public:
+  virtual ~Propagator() = default;
+  Propagator() = default;
+  Propagator(const Propagator&) = default;
+  Propagator& operator=(const Propagator&) = default;
+
+  virtual std::string_view name() const = 0;
+  /// Sets the state; the next advance starts from it.
+  virtual void reset(const AttitudeState& state) = 0;
+  /// Advances by dt > 0 (one fixed step, or for adaptive methods up to t + dt).
+  /// Throws IntegrationError with the reason; the state is then unchanged.
+  virtual StepReport advance(double dt_s) = 0;
+  virtual const AttitudeState& state() const = 0;
+  virtual const SpacecraftModel& model() const = 0;
+
+  /// Diagnostics; the VI overrides the momentum with its exact internal momenta.
+  virtual double energy() const { return kinetic_energy(model(), state()); }
+  virtual Vector3d angular_momentum_N() const { return physics::angular_momentum_N(model(), state()); }
+};
+
+}  // namespace qvsim::physics
