@@ -22,7 +22,7 @@ struct DormandPrinceOptions final {
   double relative_tolerance = 1e-3;
   double absolute_tolerance = 1e-6;
   double initial_step_s = 0.0;   ///< 0 = pick automatically as ode45 does
-  double max_step_s = 0.0;       ///< 0 = no limit beyond one tenth of the span ode45 uses; here: none
+  double max_step_s = 0.0;       ///< 0 = no limit (ode45's default, a tenth of the span, has no analogue here)
   long max_steps = 50'000'000;   ///< safety cap on internal steps per advance
 };
 

@@ -1,7 +1,16 @@
 #pragma once
 // Baseline: implicit midpoint rule x₁ = x₀ + h F(t + h/2, (x₀ + x₁)/2), solved by full Newton with
-// the analytic Jacobian of RigidBodyOde, to ‖r‖∞ ≤ tol·max(1,‖x‖∞) or a negligible update
-// (vi_spec §9; the negligible-update test matters for stiff damping, §7 item 7).
+// the analytic Jacobian of RigidBodyOde, to ‖r‖∞ ≤ tol·max(1,‖x₁‖∞) or a negligible update
+// ‖Δx‖∞ ≤ 4ε·max(1,‖x₁‖∞) (vi_spec §9; the negligible-update test matters for stiff damping, where
+// the residual stalls on a round-off floor, §7 item 7). Newton starts from x₁ = x₀.
+//
+// The midpoint rule keeps every quadratic first integral exactly: for the free body E, |I ω| and
+// |q|; with the damper |I ω + I_D ω_D| and a monotone energy (E₁ − E₀ = −h C |ω̄_D − ω̄|²).
+//
+// A step whose Newton iteration fails (cap reached, non-finite residual, singular matrix) is split
+// into two halves recursively, at most NewtonOptions::max_subdivision_depth deep; if that fails too,
+// advance() throws IntegrationError and the state is unchanged. StepReport.newton_iterations and
+// rhs_evaluations include the work of failed attempts; substeps counts the steps finally taken.
 #include "physics/propagator.hpp"
 #include "physics/rigid_body_ode.hpp"
 

@@ -19,7 +19,7 @@ class IntegrationError final : public std::runtime_error {
 
 /// Newton settings shared by the implicit methods.
 struct NewtonOptions final {
-  double tolerance = 1e-14;       ///< ‖r‖∞ ≤ tolerance · max(1, ‖rhs‖∞)
+  double tolerance = 1e-14;       ///< ‖r‖∞ ≤ tolerance · max(1, scale); scale = ‖g‖∞ (VI), ‖x‖∞ (midpoint)
   int max_iterations = 20;
   int max_subdivision_depth = 8;  ///< a failed step is split in 2 recursively, at most this deep
 };

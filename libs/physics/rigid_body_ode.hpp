@@ -22,6 +22,7 @@ AttitudeState from_ode_vector(const OdeVector& x, double t_s);
 
 class RigidBodyOde final {
  public:
+  /// Throws std::invalid_argument for an invalid model (see validate()).
   explicit RigidBodyOde(const SpacecraftModel& model);
 
   OdeVector rate(double t_s, const OdeVector& x) const;

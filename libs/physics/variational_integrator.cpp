@@ -23,9 +23,27 @@ constexpr double kFloorResidual = 1e-9;
 // More than 90° per step (φ·φ > ½) is past the accuracy regime and near the fold (vi_spec §7).
 constexpr double kMaxPhiSquared = 0.5;
 
-// (h/2)J_L = c I − y φᵀ/c + S(φ) I − S(y), with y = Iφ + (h/2)ρ* (Eq. 50).
+// (h/2)J_L = c I − y φᵀ/c + S(φ) I − S(y), with y = Iφ + (h/2)ρ* (Eq. 50). Written out entry by
+// entry (column k = c I_k + φ × I_k − (φ_k/c) y − y × e_k) because it is formed in every Newton
+// iteration: through skew() and a 3×3 product it cost about as much as the rest of the step.
 Matrix3d leaving_jacobian(const Matrix3d& inertia, const Vector3d& phi, const Vector3d& y, double c) {
-  return c * inertia - y * phi.transpose() / c + skew(phi) * inertia - skew(y);
+  const double p0 = phi.x(), p1 = phi.y(), p2 = phi.z();
+  const double y0 = y.x(), y1 = y.y(), y2 = y.z();
+  Matrix3d j;
+  for (int k = 0; k < 3; ++k) {
+    const double v0 = inertia(0, k), v1 = inertia(1, k), v2 = inertia(2, k);
+    const double a = phi[k] / c;
+    j(0, k) = c * v0 + (p1 * v2 - p2 * v1) - a * y0;
+    j(1, k) = c * v1 + (p2 * v0 - p0 * v2) - a * y1;
+    j(2, k) = c * v2 + (p0 * v1 - p1 * v0) - a * y2;
+  }
+  j(0, 1) += y2;
+  j(0, 2) -= y1;
+  j(1, 0) -= y2;
+  j(1, 2) += y0;
+  j(2, 0) += y1;
+  j(2, 1) -= y0;
+  return j;
 }
 
 // (h/2)J_A = c I − y φᵀ/c − S(φ) I + S(y).
@@ -33,10 +51,54 @@ Matrix3d arriving_jacobian(const Matrix3d& inertia, const Vector3d& phi, const V
   return c * inertia - y * phi.transpose() / c - skew(phi) * inertia + skew(y);
 }
 
+// Same singularity test as Eigen's computeInverseAndDetWithCheck, which the rigid path used
+// before: |det (h/2)J_L| > dummy_precision.
+constexpr double kSingularDeterminant = 1e-12;
+
+// The rigid Newton update δ = [(h/2)J_L]⁻¹ r, formed in registers: this is most of the cost of a
+// rigid step (vi_spec §2.3: 3 iterations). It works with the scaled Jacobian
+//   K = c·(h/2)J_L = c² I − y φᵀ + c (S(φ) I − S(y)),
+// which needs no division by c (c > 0), and solves K δ = c r by Cramer's rule: with columns
+// a, b, d of K, det K = a·(b × d) and the rows of K⁻¹ are (b × d, d × a, a × b)/det K.
+// Returns false when (h/2)J_L is singular (same test as above: det K = c³ det (h/2)J_L).
+// det_sign gets det K, which has the sign of det (h/2)J_L.
+inline bool rigid_newton_update(const Matrix3d& inertia, const Vector3d& phi, const Vector3d& y, double c,
+                                const Vector3d& r, Vector3d& delta, double& det_sign) {
+  const double p0 = phi.x(), p1 = phi.y(), p2 = phi.z();
+  const double y0 = y.x(), y1 = y.y(), y2 = y.z();
+  const double c2 = c * c;
+  Matrix3d k;
+  for (int col = 0; col < 3; ++col) {
+    const double v0 = inertia(0, col), v1 = inertia(1, col), v2 = inertia(2, col);
+    const double p = phi[col];
+    k(0, col) = c2 * v0 + c * (p1 * v2 - p2 * v1) - p * y0;
+    k(1, col) = c2 * v1 + c * (p2 * v0 - p0 * v2) - p * y1;
+    k(2, col) = c2 * v2 + c * (p0 * v1 - p1 * v0) - p * y2;
+  }
+  const Vector3d cy = c * y;  // − c S(y)
+  k(0, 1) += cy.z();
+  k(0, 2) -= cy.y();
+  k(1, 0) -= cy.z();
+  k(1, 2) += cy.x();
+  k(2, 0) += cy.y();
+  k(2, 1) -= cy.x();
+  const Vector3d bd = k.col(1).cross(k.col(2));
+  const Vector3d da = k.col(2).cross(k.col(0));
+  const Vector3d ab = k.col(0).cross(k.col(1));
+  const double det = k.col(0).dot(bd);
+  if (!(std::abs(det) > kSingularDeterminant * (c2 * c))) {
+    return false;
+  }
+  delta = (c / det) * Vector3d(bd.dot(r), da.dot(r), ab.dot(r));
+  det_sign = det;
+  return true;
+}
+
 }  // namespace
 
 // One solved (sub)step: the increments and what apply_step needs from the solve.
 struct VariationalIntegrator::Increment {
+  Vector3d leaving_B = Vector3d::Zero();  // p_k + (h/2)τ_k: the body momentum after the first half-kick
   Vector3d phi = Vector3d::Zero();
   Vector3d gamma = Vector3d::Zero();
   Vector3d y = Vector3d::Zero();
@@ -114,7 +176,8 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
   const Vector3d rho_star = model_.rotor_momentum_B.value(
       options_.rotor_sample == RotorMomentumSample::midpoint ? t + 0.5 * h : t);
   const Vector3d rho_term = 0.5 * h * rho_star;
-  const Vector3d g = 0.5 * h * (p_B_ + 0.5 * h * model_.torque_ext_B.value(t));
+  inc.leaving_B = p_B_ + 0.5 * h * model_.torque_ext_B.value(t);
+  const Vector3d g = 0.5 * h * inc.leaving_B;
 
   // Warm start from the last increment, scaled to this step (φ ≈ (h/2)ω); else (h/2)ω.
   if (h_last_s_ > 0.0) {
@@ -130,44 +193,52 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
   if (!model_.damper) {
     const double scale = std::max(1.0, g.lpNorm<Eigen::Infinity>());
     bool negligible_update = false;
-    double det = 0.0;
+    double det = 0.0;  // only its sign is used: det (h/2)J_L > 0 selects the physical branch
     bool have_jacobian = false;
+    // The iterate lives in locals, written to `inc` once: stores through `inc` could alias the
+    // model, which would force the compiler to reload the inertia on every iteration.
+    Vector3d phi = inc.phi;
+    Vector3d y;
+    double c = 1.0;
+    int iterations = 0;
+    const auto fail = [&](const char* reason) {
+      inc.iterations = iterations;
+      inc.failure = reason;
+      return false;
+    };
     for (int it = 0;; ++it) {
-      const double s2 = inc.phi.squaredNorm();
+      const double s2 = phi.squaredNorm();
       if (!(s2 < 1.0)) {
-        inc.failure = "Newton left the unit ball (|phi| >= 1)";
-        return false;
+        return fail("Newton left the unit ball (|phi| >= 1)");
       }
-      inc.c = std::sqrt(1.0 - s2);
-      inc.y = inertia * inc.phi + rho_term;
-      const Vector3d r = inc.c * inc.y + inc.phi.cross(inc.y) - g;
+      c = std::sqrt(1.0 - s2);
+      y = inertia * phi + rho_term;
+      const Vector3d r = c * y + phi.cross(y) - g;
       const double r_norm = r.lpNorm<Eigen::Infinity>();
       if (!std::isfinite(r_norm)) {
-        inc.failure = "non-finite Newton residual";
-        return false;
+        return fail("non-finite Newton residual");
       }
       if (r_norm <= tol * scale || (negligible_update && r_norm <= kFloorResidual * scale)) {
         break;
       }
       if (it == max_iterations) {
-        inc.failure = "Newton did not converge within the iteration cap";
-        return false;
+        return fail("Newton did not converge within the iteration cap");
       }
-      const Matrix3d jac = leaving_jacobian(inertia, inc.phi, inc.y, inc.c);
-      Matrix3d jac_inv;
-      bool invertible = false;
-      jac.computeInverseAndDetWithCheck(jac_inv, det, invertible);
+      Vector3d delta;
+      const bool invertible = rigid_newton_update(inertia, phi, y, c, r, delta, det);
       have_jacobian = true;
       if (!invertible) {
-        inc.failure = "singular Newton Jacobian (fold of the discrete Legendre map)";
-        return false;
+        return fail("singular Newton Jacobian (fold of the discrete Legendre map)");
       }
-      const Vector3d delta = jac_inv * r;
-      inc.phi -= delta;
-      ++inc.iterations;
+      phi -= delta;
+      ++iterations;
       negligible_update =
-          delta.lpNorm<Eigen::Infinity>() <= kNegligibleUpdate * std::max(1.0, inc.phi.lpNorm<Eigen::Infinity>());
+          delta.lpNorm<Eigen::Infinity>() <= kNegligibleUpdate * std::max(1.0, phi.lpNorm<Eigen::Infinity>());
     }
+    inc.phi = phi;
+    inc.y = y;
+    inc.c = c;
+    inc.iterations = iterations;
     if (!have_jacobian) {
       det = leaving_jacobian(inertia, inc.phi, inc.y, inc.c).determinant();
     }
@@ -253,14 +324,22 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
 void VariationalIntegrator::apply_step(double h, const Increment& inc) {
   const Quat f = quat_from_xyzw(inc.phi.x(), inc.phi.y(), inc.phi.z(), inc.c);
   const double t_next = state_.t_s + h;
-  const Vector3d arriving = (2.0 / h) * (inc.c * inc.y - inc.phi.cross(inc.y));
-  p_B_ = arriving + 0.5 * h * model_.torque_ext_B.value(t_next);
+  // Arriving momenta by the key identity P_A = R(f)ᵀ P_L (vi_spec §1) rather than from the
+  // formula (2/h)(c y − φ × y): equal in exact arithmetic, but the rotation keeps |p + π| and the
+  // inertial momentum exact to round-off whatever the Newton residual, where the formula lets a
+  // biased rounding of (h/2)·(2/h) accumulate linearly over millions of steps.
+  const Quat f_inverse = f.conjugate();
+  Vector3d leaving = inc.leaving_B;
   if (model_.damper) {
     const double i_d = model_.damper->inertia_kg_m2;
-    // The damper momentum is fixed inertially while the body turns by f: rotate it into the new body frame.
-    pi_B_ = f.toRotationMatrix().transpose() * ((2.0 / h) * i_d * inc.c_gamma * inc.gamma);
+    // Damping impulse 2C(γ − φ) moves momentum from damper to body; the damper momentum is fixed
+    // inertially while the body turns by f, so both rotate into the new body frame.
+    const Vector3d coupling = 2.0 * model_.damper->damping_N_m_s * (inc.gamma - inc.phi);
+    leaving += coupling;
+    pi_B_ = f_inverse * (pi_B_ - coupling);
     state_.omega_DN_B = pi_B_ / i_d;
   }
+  p_B_ = f_inverse * leaving + 0.5 * h * model_.torque_ext_B.value(t_next);
   if (options_.compute_transition_matrix) {
     const Matrix3d& inertia = model_.inertia_B;
     const Matrix3d jg_inv_i = leaving_jacobian(inertia, inc.phi, inc.y, inc.c).inverse() * inertia;

@@ -15,6 +15,8 @@
 //   q_{k+1} = q_k ⊗ f(φ),  f = [φ; c(φ)]
 //   p_{k+1} = (2/h)(c y − φ × y) + (h/2) τ(t_{k+1})       (arriving momentum + end half-kick)
 //   π_{k+1} = R(f)ᵀ (2/h) I_D c(γ) γ                     (damper momentum rotated into the new body frame)
+//   computed as p_{k+1} = R(f)ᵀ(p_k + (h/2)τ_k + 2C(γ−φ)) + (h/2)τ_{k+1} and π_{k+1} = R(f)ᵀ(π_k − 2C(γ−φ)),
+//   equal by the key identity P_A = R(f)ᵀ P_L, so momentum is exact whatever the Newton residual.
 //   ω_{k+1} = I_G⁻¹(p_{k+1} − ρ(t_{k+1})),  ω_D = π / I_D
 //
 // Exact properties: the inertial momentum R(q)(p + π) obeys the discrete balance
