@@ -1,0 +1,114 @@
+#pragma once
+// The one scenario file every service of a run reads (`qvsim run SCENARIO`): the spacecraft, the
+// initial state, each service's rate and settings, and the seed. Every service derives the whole
+// run's schedule from it (which ticks carry a measurement, an estimate, a command), which is what
+// makes the lockstep barrier possible without a coordinator (docs/architecture.md, "Lockstep").
+//
+// Schema: see scenarios/README.md ("Simulation scenarios"); every key is declared with type and
+// range in sim_scenario.cpp, unknown keys are errors, messages are "FILE:LINE: key 'a.b': reason".
+// Periods must be whole multiples of dynamics.tick_s (checked), so every sample lands on a tick.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "physics/quaternion.hpp"
+#include "physics/spacecraft_model.hpp"
+
+namespace qvsim::core {
+
+/// A reaction wheel: spin axis in body axes (unit), torque and momentum limits.
+struct WheelConfig final {
+  physics::Vector3d axis_B = physics::Vector3d::UnitX();
+  double max_torque_N_m = 0.0;      ///< > 0; commands beyond it saturate
+  double max_momentum_N_m_s = 0.0;  ///< > 0; the wheel cannot store more (torque cut at the limit)
+};
+
+struct SpacecraftConfig final {
+  physics::Matrix3d inertia_B = physics::Matrix3d::Identity();  ///< I_G, SPD
+  std::vector<WheelConfig> wheels;
+  std::optional<physics::KaneDamper> damper;
+  physics::Signal3 torque_disturbance_B;  ///< external disturbance torque τ(t), body axes
+};
+
+struct InitialConfig final {
+  physics::Quat q_BN = physics::Quat::Identity();
+  physics::Vector3d omega_BN_B = physics::Vector3d::Zero();
+  Eigen::VectorXd wheel_momenta_N_m_s;  ///< one per wheel (default zeros)
+  physics::Vector3d omega_DN_B = physics::Vector3d::Zero();  ///< default co-rotating
+};
+
+struct DynamicsConfig final {
+  double tick_s = 0.01;                  ///< fixed VI step h, > 0 and feasible (h·|ω| well below 1)
+  double real_time_factor = 0.0;         ///< 1 = wall clock, 0 = as fast as possible
+  bool lockstep = true;                  ///< wait for the controller's command on control ticks
+  double stale_command_timeout_s = 0.5;  ///< no fresh command for this long: torque zeroed
+  double status_period_s = 1.0;
+};
+
+struct VectorSensorConfig final {
+  std::string name;                        ///< "sun", "mag", ...
+  std::uint32_t sensor_id = 0;             ///< unique per run
+  physics::Vector3d r_N = physics::Vector3d::UnitX();  ///< reference direction, inertial (unit)
+  double sigma = 0.01;                     ///< per-component white noise (units of r)
+  physics::Vector3d bias_B = physics::Vector3d::Zero();
+  physics::Vector3d misalignment_rad = physics::Vector3d::Zero();  ///< small rotation of the sensor frame
+  double period_s = 1.0;
+};
+
+struct GyroConfig final {
+  double period_s = 0.1;
+  double sigma_v_rad_s = 1e-4;    ///< white rate noise per sample (rad/s)
+  double sigma_u_rad_s2 = 1e-6;   ///< bias random-walk density (rad/s^1.5)
+  physics::Vector3d initial_bias_B = physics::Vector3d::Zero();
+};
+
+struct SensorsConfig final {
+  std::vector<VectorSensorConfig> vectors;  ///< at least two, for TRIAD
+  std::optional<GyroConfig> gyro;
+};
+
+struct EstimatorConfig final {
+  std::string filter = "vi-s";            ///< ekf-ds | vi-s | ekf-e1 | ekf-eu | vi-1 (gyro-driven when a gyro is configured)
+  double process_noise_q_w = 1e-10;       ///< rad²/s³
+  double h_max_s = 0.1;                   ///< substep bound
+  double max_lag_s = 2.0;                 ///< late measurements within this are replayed
+  double sigma_omega0_rad_s = 0.01;       ///< initial rate uncertainty after TRIAD
+  double output_period_s = 0.1;           ///< estimate publication period (predict-only between updates)
+  double deadline_s = 1.0;                ///< consumers call an estimate older than this stale
+};
+
+struct ControllerConfig final {
+  double period_s = 0.1;
+  bool use_truth = false;                 ///< true: control from the truth state (a debug switch)
+  double detumble_gain_N_m_s = 1.0;       ///< τ = −K_d ω while detumbling
+  double detumble_exit_rate_rad_s = 0.01; ///< |ω| below this: start pointing
+  physics::Quat target_q_RN = physics::Quat::Identity();  ///< reference attitude (R → N)
+  double pointing_k_N_m = 0.1;            ///< attitude gain (MRP feedback, Basilisk style)
+  double pointing_p_N_m_s = 1.0;          ///< rate gain
+  double stale_estimate_timeout_s = 2.0;  ///< older estimate: safe mode (detumble on truth-free rate damping, torque 0 if none)
+};
+
+struct SimScenario final {
+  std::string source_path;   ///< the file it came from
+  std::string text;          ///< its full text (recorded as metadata)
+  std::uint64_t seed = 1;    ///< every random stream derives from it
+  double duration_s = 100.0;
+  SpacecraftConfig spacecraft;
+  InitialConfig initial;
+  DynamicsConfig dynamics;
+  SensorsConfig sensors;
+  EstimatorConfig estimator;
+  ControllerConfig controller;
+};
+
+/// Throws ConfigError ("FILE:LINE: key 'a.b': reason") for anything unusable.
+SimScenario load_sim_scenario(const std::string& path);
+SimScenario parse_sim_scenario(const std::string& yaml_text, const std::string& source_name);
+
+/// Ticks per period; the loader guarantees periods are whole multiples of the tick.
+std::uint64_t ticks_per(double period_s, double tick_s);
+
+}  // namespace qvsim::core

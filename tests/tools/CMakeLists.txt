@@ -1,0 +1,10 @@
+# These tests run the real build/bin/qvsim binary: they get its path at compile time and are built
+# after it.
+qvsim_add_tests(LIBS qvsim_core qvsim_physics)
+file(GLOB tool_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src ${tool_tests})
+  get_filename_component(name ${src} NAME_WE)
+  target_compile_definitions(tools_${name} PRIVATE QVSIM_BINARY="$<TARGET_FILE:qvsim>"
+                                                   QVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(tools_${name} qvsim)
+endforeach()

@@ -1,0 +1,207 @@
+#include "paper_command.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "cli_args.hpp"
+#include "paper_runs.hpp"
+#include "paper_summary.hpp"
+
+extern char** environ;
+
+namespace qvsim::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using core::IntegratorKind;
+using physics::Vector3d;
+using Clock = std::chrono::steady_clock;
+using paper::DamperCase;
+using paper::DamperRun;
+using paper::FreeBodyRun;
+using paper::ManifestRow;
+using paper::PlotResult;
+using paper::Settings;
+using paper::damping_label;
+using paper::format;
+using paper::kCheckpointSteps;
+using paper::kDampings;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+constexpr FlagSpec kFlags[] = {
+    {"--out", "DIR", "output directory, created if missing (required)"},
+    {"--quick", "", "short run for tests: 1e5 free-body steps (2e4 s) instead of 1e6"},
+    {"--no-plots", "", "write the CSVs and summary.md only"},
+    {"--python", "PATH", "Python with matplotlib for the plots (default /usr/bin/python3)"},
+    {"--plot-script", "PATH", "plotting script (default: tools/plots/paper_plots.py of the source tree)"},
+    {"--help", "", "this text"},
+};
+
+constexpr const char* kUsageHead =
+    "usage: qvsim paper --out DIR [--quick] [--no-plots]\n"
+    "\n"
+    "Reproduces the seed's numerical examples 9A (free rigid body, h = 0.2 s, 1e6 steps) and 9B\n"
+    "(Kane damper, C = 0.1, 1, 10, 100, h = 0.3 s) with I = diag(1,2,3): CSVs, PNG plots and\n"
+    "DIR/summary.md (per method: energy error, momentum drift, steps, wall time).\n\nflags:\n";
+
+std::string last_line(const fs::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::string last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) {
+      last = line;
+    }
+  }
+  return last;
+}
+
+// Plots of an earlier run in the same DIR would otherwise pass for this run's.
+void remove_old_plots(const fs::path& dir) {
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() == ".png" && (name.rfind("A_", 0) == 0 || name.rfind("B_", 0) == 0)) {
+      fs::remove(e.path());
+    }
+  }
+}
+
+PlotResult make_plots(const Settings& s) {
+  remove_old_plots(s.out_dir);
+  if (!s.plots) {
+    return {false, false, "plots skipped: --no-plots was given"};
+  }
+  if (access(s.python.c_str(), X_OK) != 0) {
+    return {false, false, "plots skipped: " + s.python + " is not an executable (" + std::strerror(errno) + ")"};
+  }
+  if (access(s.plot_script.c_str(), R_OK) != 0) {
+    return {false, false, "plots skipped: cannot read the plot script " + s.plot_script + " (" +
+                              std::strerror(errno) + ")"};
+  }
+  const fs::path log = s.out_dir / "plots.log";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  std::string python = s.python;
+  std::string script = s.plot_script;
+  std::string dir = s.out_dir.string();
+  std::vector<char*> argv = {python.data(), script.data(), dir.data(), nullptr};
+  pid_t pid = 0;
+  std::fprintf(stderr, "qvsim paper: plotting with %s %s (log: %s)\n", s.python.c_str(), s.plot_script.c_str(),
+               log.c_str());
+  const int rc = posix_spawn(&pid, s.python.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    return {false, false, "plots skipped: cannot start " + s.python + " (" + std::strerror(rc) + ")"};
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == 0) {
+    return {true, false, "plots written (log: plots.log)"};
+  }
+  if (code == 3) {  // the script's "matplotlib is not importable"
+    return {false, false, "plots skipped: " + last_line(log)};
+  }
+  return {false, true, format("the plot script failed (exit status %d): %s", code, last_line(log).c_str())};
+}
+
+Settings parse_settings(std::span<const std::string> args, bool& help) {
+  const ParsedFlags flags = ParsedFlags::parse(args, kFlags);
+  help = flags.has("--help");
+  Settings s;
+  if (help) {
+    return s;
+  }
+  const std::optional<std::string> out = flags.value("--out");
+  if (!out || out->empty()) {
+    throw UsageError("--out: required (the output directory)");
+  }
+  s.out_dir = *out;
+  s.quick = flags.has("--quick");
+  s.plots = !flags.has("--no-plots");
+  s.python = flags.value("--python").value_or(s.python);
+  s.plot_script = flags.value("--plot-script").value_or(QVSIM_PAPER_PLOT_SCRIPT);
+  if (s.quick) {
+    s.free_body_steps = kCheckpointSteps;
+    s.free_body_every = 10;
+    s.rk45_wall_budget_s = 20.0;
+  }
+  return s;
+}
+
+}  // namespace
+
+int run_paper_command(std::span<const std::string> args) {
+  Settings s;
+  try {
+    bool help = false;
+    s = parse_settings(args, help);
+    if (help) {
+      std::printf("%s%s", kUsageHead, flags_help(kFlags).c_str());
+      return 0;
+    }
+    std::error_code ec;
+    fs::create_directories(s.out_dir, ec);
+    if (ec || !fs::is_directory(s.out_dir)) {
+      throw UsageError("--out: cannot create the directory '" + s.out_dir.string() + "': " + ec.message());
+    }
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "qvsim paper: %s\n(see qvsim paper --help)\n", e.what());
+    return 2;
+  }
+
+  const Clock::time_point start = Clock::now();
+  try {
+    std::vector<ManifestRow> manifest;
+    physics::SpacecraftModel free_body;
+    free_body.inertia_B = Vector3d(1.0, 2.0, 3.0).asDiagonal();
+    physics::AttitudeState x0;
+    x0.omega_BN_B = Vector3d(std::numbers::pi / 4, -std::numbers::pi / 5, std::numbers::pi / 6);
+    std::vector<FreeBodyRun> a;
+    for (const IntegratorKind kind :
+         {IntegratorKind::vi, IntegratorKind::rk4, IntegratorKind::midpoint, IntegratorKind::rk45}) {
+      a.push_back(paper::run_free_body(s, kind, free_body, x0, manifest));
+      std::fprintf(stderr, "qvsim paper: (A) %-8s %ld steps, %.2f s wall, max rel. energy error %.2e%s%s\n",
+                   a.back().method.c_str(), a.back().outcome.steps_done, a.back().outcome.wall_s,
+                   a.back().full.energy, a.back().stop_reason.empty() ? "" : "; stopped: ",
+                   a.back().stop_reason.c_str());
+    }
+    std::vector<DamperCase> b;
+    for (const double c : kDampings) {
+      b.push_back(paper::run_damper_case(s, c, manifest));
+      for (const DamperRun& r : b.back().runs) {
+        std::fprintf(stderr, "qvsim paper: (B) C = %-4s %-8s E(end) = %.10f, max abs(E - E_ref) = %.2e%s%s\n",
+                     damping_label(c).c_str(), r.method.c_str(), r.energy_end, r.max_abs_energy_error,
+                     r.stop_reason.empty() ? "" : (r.unstable ? "; unstable: " : "; failed: "), r.stop_reason.c_str());
+      }
+    }
+    paper::write_manifest(s, manifest);
+    const PlotResult plots = make_plots(s);
+    std::fprintf(stderr, "qvsim paper: %s\n", plots.note.c_str());
+    paper::write_summary(s, a, b, plots, seconds_since(start));
+    std::fprintf(stderr, "qvsim paper: wrote %s in %.1f s\n", (s.out_dir / "summary.md").c_str(),
+                 seconds_since(start));
+    return plots.script_crashed ? 1 : 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qvsim paper: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace qvsim::cli

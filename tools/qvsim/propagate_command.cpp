@@ -1,0 +1,226 @@
+#include "propagate_command.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+#include "cli_args.hpp"
+#include "core/physics_scenario.hpp"
+#include "core/yaml_config.hpp"
+#include "trajectory_run.hpp"
+
+namespace qvsim::cli {
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;
+constexpr int kExitBadInput = 2;
+
+constexpr FlagSpec kFlags[] = {
+    {"--inertia", "Ixx,Iyy,Izz[,Ixy,Ixz,Iyz]", "inertia matrix entries (kg m^2), symmetric positive definite"},
+    {"--omega0", "wx,wy,wz", "initial body rate omega_BN_B (rad/s, body frame)"},
+    {"--q0", "x,y,z,w", "initial attitude q_BN, scalar last (default 0,0,0,1)"},
+    {"--integrator", "vi|rk4|midpoint|rk45", "method (default vi)"},
+    {"--dt", "SECONDS", "fixed step; for rk45 the output interval"},
+    {"--duration", "SECONDS", "span; the run takes floor(duration/dt) steps"},
+    {"--every", "N", "write every N-th step (default 1); row 0 is always written"},
+    {"--out", "FILE.csv", "output file (default stdout)"},
+    {"--scenario", "FILE.yaml", "rotors, external torque, damper, defaults (see scenarios/README.md)"},
+    {"--help", "", "this text"},
+};
+
+constexpr const char* kUsageHead =
+    "usage: qvsim propagate --inertia I --omega0 W --dt H --duration T [flags]\n"
+    "       qvsim propagate --scenario FILE.yaml [flags]   (flags override the file)\n"
+    "\n"
+    "Writes t,qx,qy,qz,qw,wx,wy,wz,energy,hx,hy,hz,newton_iters (17 significant digits), first row\n"
+    "at t = 0; h is the total inertial angular momentum, energy the total kinetic energy.\n"
+    "Exit codes: 0 ok, 1 integration or output failure, 2 bad input.\n\nflags:\n";
+
+struct Inputs final {
+  physics::SpacecraftModel model;
+  physics::AttitudeState initial;
+  core::IntegratorKind kind = core::IntegratorKind::vi;
+  core::IntegratorSettings settings;
+  double dt_s = 0.0;
+  long steps = 0;
+  long every = 1;
+};
+
+// Where a setting came from, for messages: the flag, or the scenario key.
+std::string origin(const ParsedFlags& flags, std::string_view flag, const std::optional<std::string>& scenario_path,
+                   std::string_view key) {
+  if (flags.has(flag) || !scenario_path) {
+    return std::string(flag);
+  }
+  return *scenario_path + ": key '" + std::string(key) + "'";
+}
+
+physics::Quat initial_attitude(const ParsedFlags& flags, const core::PhysicsScenario& scenario,
+                               const std::optional<std::string>& scenario_path) {
+  physics::Vector4d xyzw(0.0, 0.0, 0.0, 1.0);
+  if (const auto text = flags.value("--q0")) {
+    const std::vector<double> v = parse_numbers("--q0", *text, {4});
+    xyzw = physics::Vector4d(v[0], v[1], v[2], v[3]);
+  } else if (scenario.q0_BN_xyzw) {
+    xyzw = *scenario.q0_BN_xyzw;
+  }
+  const std::string where = origin(flags, "--q0", scenario_path, "initial.q_BN");
+  const double norm = xyzw.norm();
+  if (!(norm > 0.0)) {
+    throw UsageError(where + ": must be a non-zero quaternion x,y,z,w");
+  }
+  if (std::abs(norm - 1.0) > 1e-6) {
+    std::fprintf(stderr, "qvsim propagate: note: %s has norm %.17g; normalised to unit length\n", where.c_str(), norm);
+  }
+  return physics::normalized(physics::quat_from_xyzw(xyzw));
+}
+
+Inputs resolve_inputs(const ParsedFlags& flags) {
+  const std::optional<std::string> scenario_path = flags.value("--scenario");
+  core::PhysicsScenario scenario;
+  if (scenario_path) {
+    scenario = core::load_physics_scenario(*scenario_path);
+  }
+
+  Inputs in;
+  in.settings = scenario.integrator;
+
+  physics::Matrix3d inertia_B;
+  if (const auto text = flags.value("--inertia")) {
+    inertia_B = core::inertia_from_components(parse_numbers("--inertia", *text, {3, 6}));
+  } else if (scenario.inertia_B) {
+    inertia_B = *scenario.inertia_B;
+  } else {
+    throw UsageError("--inertia: required (or spacecraft.inertia_kg_m2 in the --scenario file)");
+  }
+  try {
+    in.model = core::make_model(scenario, inertia_B);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(origin(flags, "--inertia", scenario_path, "spacecraft") + ": " + e.what());
+  }
+
+  physics::Vector3d omega0_B;
+  if (const auto text = flags.value("--omega0")) {
+    const std::vector<double> w = parse_numbers("--omega0", *text, {3});
+    omega0_B = physics::Vector3d(w[0], w[1], w[2]);
+  } else if (scenario.omega0_B) {
+    omega0_B = *scenario.omega0_B;
+  } else {
+    throw UsageError("--omega0: required (or initial.omega_BN_B_rad_s in the --scenario file)");
+  }
+  in.initial = core::make_initial_state(scenario, initial_attitude(flags, scenario, scenario_path), omega0_B);
+
+  if (const auto text = flags.value("--integrator")) {
+    const std::optional<core::IntegratorKind> kind = core::integrator_kind_from_name(*text);
+    if (!kind) {
+      throw UsageError("--integrator: unknown method '" + *text + "' (known: vi, rk4, midpoint, rk45)");
+    }
+    in.kind = *kind;
+  } else if (scenario.integrator.kind) {
+    in.kind = *scenario.integrator.kind;
+  }
+
+  if (const auto text = flags.value("--dt")) {
+    in.dt_s = parse_number("--dt", *text, core::Bound::positive);
+  } else if (scenario.integrator.dt_s) {
+    in.dt_s = *scenario.integrator.dt_s;
+  } else {
+    throw UsageError("--dt: required (or integrator.dt_s in the --scenario file)");
+  }
+
+  double duration_s = 0.0;
+  if (const auto text = flags.value("--duration")) {
+    duration_s = parse_number("--duration", *text, core::Bound::positive);
+  } else if (scenario.integrator.duration_s) {
+    duration_s = *scenario.integrator.duration_s;
+  } else {
+    throw UsageError("--duration: required (or integrator.duration_s in the --scenario file)");
+  }
+  // The tiny allowance makes e.g. 1/0.1 count as 10 steps despite rounding of the quotient.
+  const double n = std::floor(duration_s / in.dt_s * (1.0 + 1e-12));
+  const std::string duration_origin = origin(flags, "--duration", scenario_path, "integrator.duration_s");
+  if (n < 1.0) {
+    throw UsageError(duration_origin + ": shorter than one step of " + std::to_string(in.dt_s) + " s");
+  }
+  if (n > 1e12) {
+    throw UsageError(duration_origin + ": more than 1e12 steps of " + std::to_string(in.dt_s) + " s");
+  }
+  in.steps = static_cast<long>(n);
+
+  if (const auto text = flags.value("--every")) {
+    in.every = parse_integer("--every", *text, 1);
+  } else if (scenario.integrator.every) {
+    in.every = *scenario.integrator.every;
+  }
+  return in;
+}
+
+struct FileCloser final {
+  void operator()(std::FILE* f) const { std::fclose(f); }
+};
+
+}  // namespace
+
+int run_propagate_command(std::span<const std::string> args) {
+  Inputs in;
+  std::unique_ptr<std::FILE, FileCloser> file;
+  std::optional<std::string> out_path;
+  try {
+    const ParsedFlags flags = ParsedFlags::parse(args, kFlags);
+    if (flags.has("--help")) {
+      std::printf("%s%s", kUsageHead, flags_help(kFlags).c_str());
+      return kExitOk;
+    }
+    in = resolve_inputs(flags);
+    out_path = flags.value("--out");
+    if (out_path) {
+      file.reset(std::fopen(out_path->c_str(), "w"));
+      if (!file) {
+        throw UsageError("--out: cannot open '" + *out_path + "' for writing: " + std::strerror(errno));
+      }
+    }
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "qvsim propagate: %s\n(see qvsim propagate --help)\n", e.what());
+    return kExitBadInput;
+  } catch (const core::ConfigError& e) {
+    std::fprintf(stderr, "qvsim propagate: %s\n", e.what());
+    return kExitBadInput;
+  }
+
+  std::FILE* out = file ? file.get() : stdout;
+  std::unique_ptr<physics::Propagator> propagator = core::make_propagator(in.kind, in.model, in.settings);
+  propagator->reset(in.initial);
+
+  RunPlan plan;
+  plan.dt_s = in.dt_s;
+  plan.steps = in.steps;
+  plan.sinks.push_back(CsvSink{out, in.every});
+  plan.progress_label = "qvsim propagate (" + std::string(core::integrator_name(in.kind)) + ")";
+  const RunOutcome outcome = run_trajectory(*propagator, plan);
+
+  const bool write_failed = std::fflush(out) != 0 || std::ferror(out) != 0;
+  if (file && std::fclose(file.release()) != 0) {
+    std::fprintf(stderr, "qvsim propagate: --out: closing '%s' failed: %s\n", out_path->c_str(), std::strerror(errno));
+    return kExitFailed;
+  }
+  if (write_failed) {
+    std::fprintf(stderr, "qvsim propagate: writing the CSV failed: %s\n", std::strerror(errno));
+    return kExitFailed;
+  }
+  if (outcome.failure) {
+    std::fprintf(stderr,
+                 "qvsim propagate: integration failed in step %ld of %ld (from t = %.17g s, dt = %.17g s): %s\n"
+                 "qvsim propagate: the CSV holds the rows of the %ld steps computed before it\n",
+                 outcome.steps_done + 1, in.steps, outcome.failure_t_s, in.dt_s, outcome.failure->c_str(),
+                 outcome.steps_done);
+    return kExitFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace qvsim::cli
