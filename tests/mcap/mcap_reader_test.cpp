@@ -1,0 +1,322 @@
+#include "mcap/mcap_reader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <map>
+#include <random>
+
+#include "mcap_test_support.hpp"
+
+namespace qvsim::mcap {
+namespace {
+
+using test::TempDir;
+
+void le(Bytes& b, std::uint64_t v, int width) {
+  for (int i = 0; i < width; ++i) {
+    b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+}
+
+Bytes file_start() {
+  Bytes b(kMagic.begin(), kMagic.end());
+  append_record(b, Header{"", "hand-made"});
+  return b;
+}
+
+// A small multi-chunk recording, written once per test.
+struct SmallFile final {
+  TempDir dir;
+  std::filesystem::path path = dir / "small.mcap";
+  test::Sample sample = test::write_sample(path, test::fast_options(300), 30);
+  Bytes bytes = test::read_bytes(path);
+};
+
+TEST(McapReader, LinearScanVisitsEveryRecordInFileOrder) {
+  const SmallFile f;
+  McapReader reader(f.path);
+  std::uint64_t next_top = kMagic.size();
+  std::uint64_t chunk_end = 0;
+  std::uint64_t next_inner = 0;
+  std::map<std::uint8_t, int> counts;
+  bool first = true;
+  while (std::optional<RecordAt> r = reader.next()) {
+    const std::uint8_t op = opcode_of(r->record);
+    ++counts[op];
+    if (first) {
+      EXPECT_EQ(op, 0x01);
+      first = false;
+    }
+    if (r->in_chunk) {
+      EXPECT_EQ(r->offset, next_inner);  // chunk records back to back
+      next_inner += r->length;
+      EXPECT_LE(next_inner, chunk_end);
+      continue;
+    }
+    EXPECT_EQ(r->offset, next_top);  // top-level records back to back from the magic on
+    EXPECT_EQ(f.bytes[r->offset], op);
+    next_top += r->length;
+    if (op == 0x06) {
+      chunk_end = next_top;
+      next_inner = r->offset + kRecordPrefixBytes + 40;  // uncompressed: 40 bytes of fixed fields
+    }
+  }
+  EXPECT_EQ(next_top + kMagic.size(), f.bytes.size());
+  EXPECT_TRUE(reader.status().complete);
+  EXPECT_EQ(counts[0x05], 30);  // every message
+  EXPECT_EQ(counts[0x03], 6);   // 3 schemas in the data section, 3 in the summary
+  EXPECT_EQ(counts[0x04], 6);
+  EXPECT_EQ(counts[0x0C], 2);
+  EXPECT_EQ(counts[0x0D], 2);
+  EXPECT_EQ(counts[0x06], counts[0x08]);  // one chunk index per chunk
+  EXPECT_GE(counts[0x06], 4);
+  EXPECT_EQ(counts[0x0F], 1);
+  EXPECT_EQ(counts[0x0B], 1);
+  EXPECT_EQ(counts[0x02], 1);
+}
+
+// Cuts the file at every byte offset. Expected results come from the file's own index (chunk
+// extents, read by random access) and the sample the test wrote, not from the linear scan.
+TEST(McapReader, TruncationAtEveryByteGivesTheCompleteChunksPrefix) {
+  const SmallFile f;
+  McapReader full(f.path);
+  const Summary summary = full.read_summary().value();
+  std::vector<std::pair<std::uint64_t, std::size_t>> chunk_ends;  // (end offset, messages so far)
+  std::size_t so_far = 0;
+  for (const ChunkIndex& ci : summary.chunk_indexes) {
+    so_far += full.read_chunk_messages(ci).size();
+    chunk_ends.emplace_back(ci.chunk_start_offset + ci.chunk_length, so_far);
+  }
+  ASSERT_EQ(so_far, f.sample.messages.size());
+
+  const auto cut_path = f.dir / "cut.mcap";
+  for (std::uint64_t cut = 0; cut <= f.bytes.size(); ++cut) {
+    test::write_bytes(cut_path, std::span<const std::uint8_t>(f.bytes).first(cut));
+    std::size_t expected = 0;
+    for (const auto& [end, n] : chunk_ends) {
+      if (end <= cut) {
+        expected = n;
+      }
+    }
+    const FileContents got = read_file(cut_path, ReadMode::tolerant);
+    ASSERT_EQ(got.messages.size(), expected) << "cut " << cut;
+    for (std::size_t i = 0; i < expected; ++i) {
+      ASSERT_EQ(got.messages[i], f.sample.messages[i]) << "cut " << cut;
+    }
+    EXPECT_EQ(got.status.file_size, cut);
+    EXPECT_LE(got.status.valid_bytes, cut);
+    if (expected > 0) {
+      EXPECT_GE(got.status.valid_bytes, chunk_ends[0].first) << "cut " << cut;
+      EXPECT_EQ(got.schemas.size(), 3u);
+      EXPECT_EQ(got.channels.size(), 3u);
+      EXPECT_EQ(got.metadata, f.sample.metadata);
+    }
+    const bool whole = cut == f.bytes.size();
+    EXPECT_EQ(got.status.complete, whole) << "cut " << cut;
+    EXPECT_EQ(got.status.stop.has_value(), !whole) << "cut " << cut;
+    if (!whole) {
+      EXPECT_THROW(read_file(cut_path, ReadMode::strict), McapError) << "cut " << cut;
+      EXPECT_FALSE(McapReader(cut_path, ReadMode::tolerant).read_summary().has_value()) << "cut " << cut;
+    }
+  }
+}
+
+// Every single-byte corruption anywhere in the file is caught by the structure checks or one of
+// the CRCs (chunk, data section, summary) in strict mode. In tolerant mode the reader never
+// throws past the magic, and every message it returns is one that was written, intact and in
+// order (a subsequence: a chunk opcode corrupted into an unknown one is skipped as an unknown
+// record, which the spec tells readers to do; the data section CRC then ends the scan).
+TEST(McapReader, EverySingleByteCorruptionIsDetected) {
+  const SmallFile f;
+  const auto bad = f.dir / "bad.mcap";
+  for (std::size_t at = 0; at < f.bytes.size(); ++at) {
+    Bytes b = f.bytes;
+    b[at] ^= 0x5A;
+    test::write_bytes(bad, b);
+    EXPECT_THROW(read_file(bad, ReadMode::strict), McapError) << "byte " << at;
+    if (at < kMagic.size()) {
+      continue;
+    }
+    FileContents got;
+    ASSERT_NO_THROW(got = read_file(bad, ReadMode::tolerant)) << "byte " << at;
+    std::size_t next = 0;
+    for (const Message& m : got.messages) {
+      while (next < f.sample.messages.size() && !(f.sample.messages[next] == m)) {
+        ++next;
+      }
+      ASSERT_LT(next, f.sample.messages.size()) << "byte " << at << ": a message that was never written";
+      ++next;
+    }
+  }
+}
+
+TEST(McapReader, RandomBytesFailCleanly) {
+  TempDir dir;
+  const auto path = dir / "noise.mcap";
+  std::mt19937_64 rng(2024);
+  for (int trial = 0; trial < 300; ++trial) {
+    Bytes b = trial % 2 == 0 ? Bytes(kMagic.begin(), kMagic.end()) : Bytes{};
+    b.resize(b.size() + rng() % 3000);
+    for (std::size_t i = trial % 2 == 0 ? kMagic.size() : 0; i < b.size(); ++i) {
+      b[i] = static_cast<std::uint8_t>(rng());
+    }
+    test::write_bytes(path, b);
+    EXPECT_THROW(read_file(path, ReadMode::strict), McapError) << "trial " << trial;
+    if (trial % 2 == 0) {
+      EXPECT_NO_THROW(read_file(path, ReadMode::tolerant)) << "trial " << trial;
+    }
+  }
+}
+
+TEST(McapReader, NotAnMcapFileAndEmptyFile) {
+  TempDir dir;
+  test::write_bytes(dir / "text.mcap", Bytes{'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'});
+  try {
+    McapReader r(dir / "text.mcap", ReadMode::tolerant);
+    FAIL() << "accepted a text file";
+  } catch (const McapError& e) {
+    EXPECT_EQ(e.offset(), 0u);
+    EXPECT_NE(e.reason().find("not an MCAP file"), std::string::npos);
+  }
+  test::write_bytes(dir / "empty.mcap", Bytes{});
+  EXPECT_THROW(read_file(dir / "empty.mcap", ReadMode::strict), McapError);
+  const FileContents got = read_file(dir / "empty.mcap", ReadMode::tolerant);
+  EXPECT_FALSE(got.header.has_value());
+  EXPECT_EQ(got.status.valid_bytes, 0u);
+  EXPECT_THROW(McapReader(dir / "missing.mcap"), std::system_error);
+}
+
+TEST(McapReader, HugeRecordLengthIsRejectedBeforeAnyAllocation) {
+  TempDir dir;
+  Bytes b = file_start();
+  const std::uint64_t at = b.size();
+  b.push_back(0x05);
+  le(b, std::numeric_limits<std::uint64_t>::max(), 8);
+  b.resize(b.size() + 30, 0xAB);
+  test::write_bytes(dir / "huge.mcap", b);
+  try {
+    read_file(dir / "huge.mcap", ReadMode::strict);
+    FAIL() << "no error";
+  } catch (const McapError& e) {
+    EXPECT_EQ(e.offset(), at);
+    EXPECT_NE(e.reason().find("18446744073709551615"), std::string::npos) << e.reason();
+  }
+  const FileContents got = read_file(dir / "huge.mcap", ReadMode::tolerant);
+  EXPECT_EQ(got.status.valid_bytes, at);
+  EXPECT_EQ(got.status.unreadable_bytes(), 39u);
+  EXPECT_EQ(got.status.stop->offset(), at);
+}
+
+// A chunk whose CRC is right but whose inner record claims more bytes than the chunk holds.
+TEST(McapReader, HostileLengthInsideAChunkIsRejected) {
+  TempDir dir;
+  Bytes records;
+  records.push_back(0x05);
+  le(records, 1ULL << 62, 8);
+  records.resize(records.size() + 22, 0);
+  Bytes b = file_start();
+  const std::uint64_t chunk_at = b.size();
+  append_record(b, Chunk{0, 0, records.size(), crc32(records), "", records});
+  test::write_bytes(dir / "inner.mcap", b);
+  try {
+    read_file(dir / "inner.mcap", ReadMode::strict);
+    FAIL() << "no error";
+  } catch (const McapError& e) {
+    EXPECT_EQ(e.offset(), chunk_at + kRecordPrefixBytes + 40);
+    EXPECT_NE(e.reason().find("enclosing"), std::string::npos) << e.reason();
+  }
+}
+
+TEST(McapReader, ZeroFilledTailAfterPowerLossStopsAtTheLastRecord) {
+  const SmallFile f;
+  McapReader full(f.path);
+  const ChunkIndex second = full.read_summary().value().chunk_indexes.at(1);
+  const std::uint64_t keep = second.chunk_start_offset + second.chunk_length + second.message_index_length;
+  Bytes b(f.bytes.begin(), f.bytes.begin() + static_cast<std::ptrdiff_t>(keep));
+  b.resize(b.size() + 4096, 0);  // extent allocated, data never written
+  test::write_bytes(f.dir / "zeros.mcap", b);
+  const FileContents got = read_file(f.dir / "zeros.mcap", ReadMode::tolerant);
+  EXPECT_EQ(got.status.valid_bytes, keep);
+  EXPECT_EQ(got.status.unreadable_bytes(), 4096u);
+  EXPECT_NE(got.status.stop->reason().find("0x00"), std::string::npos);
+  EXPECT_EQ(got.messages.size(), full.read_chunk_messages(full.read_summary()->chunk_indexes[0]).size() +
+                                     full.read_chunk_messages(second).size());
+}
+
+TEST(McapReader, ReadsAFileWithoutChunksOrSummary) {
+  TempDir dir;
+  Bytes b = file_start();
+  append_record(b, Schema{1, "m::A", "omgidl", {'x'}});
+  append_record(b, Channel{1, 1, "/a", "cdr", {}});
+  append_record(b, Message{1, 0, 10, 9, {1, 2, 3}});
+  append_record(b, Metadata{"versions", {{"qvsim", "0.1.0"}}});
+  append_record(b, DataEnd{0});
+  append_record(b, Footer{0, 0, 0});
+  b.insert(b.end(), kMagic.begin(), kMagic.end());
+  test::write_bytes(dir / "plain.mcap", b);
+  const FileContents got = read_file(dir / "plain.mcap", ReadMode::strict);
+  EXPECT_TRUE(got.status.complete);
+  ASSERT_EQ(got.messages.size(), 1u);
+  EXPECT_EQ(got.messages[0], (Message{1, 0, 10, 9, {1, 2, 3}}));
+  EXPECT_EQ(got.metadata.size(), 1u);
+  EXPECT_FALSE(McapReader(dir / "plain.mcap").read_summary().has_value());
+}
+
+TEST(McapReader, RejectsWhatTheSpecForbids) {
+  TempDir dir;
+  const auto path = dir / "x.mcap";
+  auto reason_of = [&](const Bytes& b) -> std::string {
+    test::write_bytes(path, b);
+    try {
+      read_file(path, ReadMode::strict);
+    } catch (const McapError& e) {
+      return e.reason();
+    }
+    return "accepted";
+  };
+  Bytes b = file_start();
+  append_record(b, Message{4, 0, 1, 1, {}});
+  EXPECT_NE(reason_of(b).find("no earlier Channel"), std::string::npos);
+
+  b = file_start();
+  append_record(b, Channel{1, 2, "/a", "cdr", {}});
+  EXPECT_NE(reason_of(b).find("no earlier Schema"), std::string::npos);
+
+  b = file_start();
+  append_record(b, Chunk{0, 0, 3, 0, "zstd", {1, 2, 3}});
+  EXPECT_NE(reason_of(b).find("zstd"), std::string::npos);
+
+  b = file_start();
+  Bytes records;
+  append_record(records, Schema{1, "a", "omgidl", {}});
+  append_record(b, Chunk{0, 0, records.size(), crc32(records) ^ 1u, "", records});
+  EXPECT_NE(reason_of(b).find("CRC"), std::string::npos);
+
+  b = file_start();
+  append_record(b, Schema{1, "a", "omgidl", {}});
+  append_record(b, Schema{1, "b", "omgidl", {}});
+  EXPECT_NE(reason_of(b).find("redefined"), std::string::npos);
+
+  b = file_start();
+  append_record(b, Statistics{});
+  EXPECT_NE(reason_of(b).find("not allowed in the data section"), std::string::npos);
+
+  b = Bytes(kMagic.begin(), kMagic.end());
+  append_record(b, Metadata{"m", {}});
+  EXPECT_NE(reason_of(b).find("not a Header"), std::string::npos);
+
+  b = file_start();
+  append_record(b, DataEnd{0x12345678});
+  EXPECT_NE(reason_of(b).find("data section CRC"), std::string::npos);
+
+  b = file_start();
+  append_record(b, DataEnd{0});
+  append_record(b, Footer{0, 0, 0});
+  b.insert(b.end(), kMagic.begin(), kMagic.end());
+  b.push_back(0);
+  EXPECT_NE(reason_of(b).find("after the trailing magic"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace qvsim::mcap

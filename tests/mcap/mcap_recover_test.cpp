@@ -1,0 +1,137 @@
+#include "mcap/mcap_recover.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "mcap_test_support.hpp"
+
+namespace qvsim::mcap {
+namespace {
+
+using test::TempDir;
+
+std::vector<Message> first_n(const std::vector<Message>& all, std::size_t n) {
+  return {all.begin(), all.begin() + static_cast<std::ptrdiff_t>(n)};
+}
+
+TEST(McapRecover, TruncationAtEveryByteRecoversExactlyTheCompleteChunks) {
+  TempDir dir;
+  const auto path = dir / "small.mcap";
+  const test::Sample s = test::write_sample(path, test::fast_options(300), 30);
+  const Bytes bytes = test::read_bytes(path);
+
+  // Expected from the original file's index: chunk extents and their message counts.
+  McapReader full(path);
+  const Summary summary = full.read_summary().value();
+  std::vector<std::pair<std::uint64_t, std::size_t>> chunk_ends;
+  std::size_t so_far = 0;
+  for (const ChunkIndex& ci : summary.chunk_indexes) {
+    so_far += full.read_chunk_messages(ci).size();
+    chunk_ends.emplace_back(ci.chunk_start_offset + ci.chunk_length, so_far);
+  }
+  const std::uint64_t first_chunk = summary.chunk_indexes.front().chunk_start_offset;
+  // Where a cut file's valid prefix can end: after the magic, or after any complete top-level
+  // record except the Footer (which needs the trailing magic too).
+  std::vector<std::uint64_t> boundaries = {kMagic.size()};
+  for (McapReader scan(path); std::optional<RecordAt> rec = scan.next();) {
+    if (!rec->in_chunk && opcode_of(rec->record) != static_cast<std::uint8_t>(Opcode::footer)) {
+      boundaries.push_back(rec->offset + rec->length);
+    }
+  }
+
+  const auto cut_path = dir / "cut.mcap";
+  const auto out_path = dir / "recovered.mcap";
+  for (std::uint64_t cut = 0; cut <= bytes.size(); ++cut) {
+    test::write_bytes(cut_path, std::span<const std::uint8_t>(bytes).first(cut));
+    std::size_t expected = 0;
+    std::size_t chunks = 0;
+    for (const auto& [end, n] : chunk_ends) {
+      if (end <= cut) {
+        expected = n;
+        ++chunks;
+      }
+    }
+    std::filesystem::remove(out_path);
+    const RecoverResult r = recover(cut_path, out_path, test::fast_options(1 << 20));
+    ASSERT_EQ(r.messages_kept, expected) << "cut " << cut;
+    EXPECT_EQ(r.chunks_kept, chunks) << "cut " << cut;
+    EXPECT_EQ(r.input_complete, cut == bytes.size());
+    std::uint64_t valid = 0;
+    for (const std::uint64_t end : boundaries) {
+      if (end <= cut) {
+        valid = end;
+      }
+    }
+    EXPECT_EQ(r.bytes_dropped, cut == bytes.size() ? 0 : cut - valid) << "cut " << cut;
+
+    const FileContents got = read_file(out_path, ReadMode::strict);  // a valid, complete file
+    ASSERT_TRUE(got.status.complete) << "cut " << cut;
+    ASSERT_EQ(got.messages, first_n(s.messages, expected)) << "cut " << cut;
+    ASSERT_TRUE(got.statistics.has_value());
+    EXPECT_EQ(got.statistics->message_count, expected);
+    EXPECT_EQ(got.chunk_count, chunks) << "input chunk boundaries kept";
+    if (cut >= first_chunk) {  // schemas, channels and metadata all precede the first chunk
+      EXPECT_EQ(got.schemas.size(), 3u);
+      EXPECT_EQ(got.channels.size(), 3u);
+      EXPECT_EQ(got.metadata, s.metadata);
+    }
+  }
+}
+
+TEST(McapRecover, CompleteFileComesBackIdentical) {
+  TempDir dir;
+  const test::Sample s = test::write_sample(dir / "in.mcap", test::fast_options(2000), 500);
+  const RecoverResult r = recover(dir / "in.mcap", dir / "out.mcap", test::fast_options(4000));
+  EXPECT_TRUE(r.input_complete);
+  EXPECT_EQ(r.bytes_dropped, 0u);
+  EXPECT_FALSE(r.stop.has_value());
+  EXPECT_EQ(r.messages_kept, 500u);
+  EXPECT_EQ(r.schemas_kept, 3u);
+  EXPECT_EQ(r.channels_kept, 3u);
+  EXPECT_EQ(r.metadata_kept, 2u);
+  const FileContents in = read_file(dir / "in.mcap");
+  const FileContents out = read_file(dir / "out.mcap");
+  EXPECT_EQ(out.schemas, in.schemas);
+  EXPECT_EQ(out.channels, in.channels);
+  EXPECT_EQ(out.metadata, in.metadata);
+  EXPECT_EQ(out.messages, in.messages);
+  EXPECT_EQ(out.statistics, in.statistics);
+  EXPECT_EQ(out.chunk_count, in.chunk_count);
+  EXPECT_EQ(out.header->library, "qvsim_mcap; recovered by qvsim_mcap");
+}
+
+TEST(McapRecover, GarbageAfterACutIsDropped) {
+  TempDir dir;
+  const test::Sample s = test::write_sample(dir / "in.mcap", test::fast_options(1000), 300);
+  McapReader full(dir / "in.mcap");
+  const Summary summary = full.read_summary().value();
+  const ChunkIndex& third = summary.chunk_indexes.at(2);
+  Bytes b = test::read_bytes(dir / "in.mcap");
+  b.resize(third.chunk_start_offset + third.chunk_length / 2);  // cut inside the third chunk
+  const std::uint64_t valid = third.chunk_start_offset;
+  std::mt19937 rng(5);
+  for (int i = 0; i < 5000; ++i) {
+    b.push_back(static_cast<std::uint8_t>(rng()));
+  }
+  test::write_bytes(dir / "bad.mcap", b);
+
+  const RecoverResult r = recover(dir / "bad.mcap", dir / "out.mcap", test::fast_options(1 << 20));
+  const std::size_t expected = full.read_chunk_messages(summary.chunk_indexes[0]).size() +
+                               full.read_chunk_messages(summary.chunk_indexes[1]).size();
+  EXPECT_EQ(r.messages_kept, expected);
+  EXPECT_EQ(r.bytes_dropped, b.size() - valid);
+  ASSERT_TRUE(r.stop.has_value());
+  EXPECT_EQ(r.stop->offset(), valid);
+  EXPECT_EQ(read_file(dir / "out.mcap").messages, first_n(s.messages, expected));
+}
+
+TEST(McapRecover, RefusesToOverwriteItsInput) {
+  TempDir dir;
+  test::write_sample(dir / "in.mcap", test::fast_options(1000), 10);
+  EXPECT_THROW(recover(dir / "in.mcap", dir / "in.mcap"), std::invalid_argument);
+  EXPECT_EQ(read_file(dir / "in.mcap").messages.size(), 10u);
+}
+
+}  // namespace
+}  // namespace qvsim::mcap

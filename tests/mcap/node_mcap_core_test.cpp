@@ -1,0 +1,187 @@
+// Our files read by Foxglove's reader: tests/mcap/node/check_mcap.mjs runs @mcap/core (pinned in
+// package-lock.json) over a file this test writes and prints what it found; the test compares
+// that with what it wrote. Skips when node or the npm packages are missing.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include "mcap/mcap_reader.hpp"
+#include "mcap/mcap_recover.hpp"
+#include "mcap_test_support.hpp"
+
+namespace qvsim::mcap {
+namespace {
+
+using test::TempDir;
+
+struct NodeRun final {
+  int exit_code = -1;
+  std::vector<std::vector<std::string>> lines;  ///< stdout, split on spaces
+  std::string stderr_text;
+};
+
+std::string skip_reason() {
+  if (std::string(QVSIM_NODE_EXECUTABLE).empty()) {
+    return "node was not found when CMake configured the build (install nodejs and re-run cmake)";
+  }
+  if (!std::filesystem::exists(std::filesystem::path(QVSIM_MCAP_NODE_DIR) / "node_modules" / "@mcap" / "core")) {
+    return std::string("@mcap/core is not installed: run `npm ci` in ") + QVSIM_MCAP_NODE_DIR;
+  }
+  return "";
+}
+
+NodeRun run_check(const TempDir& dir, const std::filesystem::path& file) {
+  const auto err = dir / "node_stderr.txt";
+  const std::string cmd = std::string("'") + QVSIM_NODE_EXECUTABLE + "' '" + QVSIM_MCAP_NODE_DIR +
+                          "/check_mcap.mjs' '" + file.string() + "' 2>'" + err.string() + "'";
+  NodeRun run;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (pipe == nullptr) {
+    return run;
+  }
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) {
+    out.append(buf, n);
+  }
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string word; words >> word;) {
+      w.push_back(word);
+    }
+    run.lines.push_back(std::move(w));
+  }
+  const Bytes e = test::read_bytes(err);
+  run.stderr_text.assign(e.begin(), e.end());
+  return run;
+}
+
+/// Lines starting with `a b`, without those two words.
+std::vector<std::vector<std::string>> facts(const NodeRun& run, const std::string& a, const std::string& b) {
+  std::vector<std::vector<std::string>> out;
+  for (const auto& l : run.lines) {
+    if (l.size() >= 2 && l[0] == a && l[1] == b) {
+      out.emplace_back(l.begin() + 2, l.end());
+    }
+  }
+  return out;
+}
+
+std::string fact(const NodeRun& run, const std::string& a, const std::string& b) {
+  const auto f = facts(run, a, b);
+  return f.size() == 1 && f[0].size() == 1 ? f[0][0] : "<missing>";
+}
+
+struct PerTopic final {
+  std::uint64_t count = 0;
+  Crc32 crc;  ///< of the payloads concatenated in file order
+};
+
+std::map<std::string, PerTopic> per_topic(const test::Sample& s, std::size_t n_messages) {
+  std::map<std::string, PerTopic> out;
+  for (std::size_t i = 0; i < n_messages; ++i) {
+    const Message& m = s.messages[i];
+    PerTopic& t = out[s.channels.at(m.channel_id - 1u).topic];
+    ++t.count;
+    t.crc.update(m.data);
+  }
+  return out;
+}
+
+TEST(NodeMcapCore, FoxgloveReaderDecodesOurFile) {
+  if (const std::string why = skip_reason(); !why.empty()) {
+    GTEST_SKIP() << why;
+  }
+  TempDir dir;
+  const auto path = dir / "run.mcap";
+  const test::Sample s = test::write_sample(path, test::fast_options(2000), 600);
+  const NodeRun run = run_check(dir, path);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+
+  EXPECT_EQ(fact(run, "stream", "complete"), "true");
+  EXPECT_EQ(fact(run, "stream", "messages"), "600");
+  EXPECT_EQ(fact(run, "stream", "data_section_crc"), "ok");
+  EXPECT_EQ(fact(run, "indexed", "messages"), "600");
+  const auto expected = per_topic(s, s.messages.size());
+  const auto stream_channels = facts(run, "stream", "channel");
+  ASSERT_EQ(stream_channels.size(), 3u);
+  const std::vector<test::SampleTopic> topics = test::sample_topics();
+  for (const auto& c : stream_channels) {
+    ASSERT_EQ(c.size(), 6u);
+    const test::SampleTopic* topic = nullptr;
+    for (const test::SampleTopic& t : topics) {
+      if (t.topic == c[0]) {
+        topic = &t;
+      }
+    }
+    ASSERT_NE(topic, nullptr) << c[0];
+    EXPECT_EQ(c[1], topic->type_name);
+    EXPECT_EQ(c[2], "omgidl");
+    EXPECT_EQ(c[3], "cdr");
+    EXPECT_EQ(c[4], std::to_string(expected.at(c[0]).count));
+    EXPECT_EQ(c[5], std::to_string(expected.at(c[0]).crc.value())) << "payload bytes differ on " << c[0];
+  }
+  const auto indexed_channels = facts(run, "indexed", "channel");
+  ASSERT_EQ(indexed_channels.size(), 3u);
+  for (const auto& c : indexed_channels) {
+    ASSERT_EQ(c.size(), 3u);
+    EXPECT_EQ(c[1], std::to_string(expected.at(c[0]).count));
+    EXPECT_EQ(c[2], std::to_string(expected.at(c[0]).crc.value()));
+  }
+  const auto stats = facts(run, "indexed", "statistics");
+  ASSERT_EQ(stats.size(), 1u);
+  EXPECT_EQ(stats[0], (std::vector<std::string>{"600", std::to_string(s.messages.front().log_time_ns),
+                                                 std::to_string(s.messages.back().log_time_ns)}));
+  const auto metadata = facts(run, "indexed", "metadata");
+  ASSERT_EQ(metadata.size(), 2u);
+  EXPECT_EQ(metadata[0], (std::vector<std::string>{"scenario", "2"}));
+  EXPECT_EQ(metadata[1], (std::vector<std::string>{"versions", "2"}));
+}
+
+// A file cut inside a chunk (as a kill leaves it): Foxglove's stream reader sees exactly the
+// messages our tolerant reader keeps, and the recovered file opens in its indexed reader.
+TEST(NodeMcapCore, FoxgloveReaderAgreesOnACutFileAndItsRecovery) {
+  if (const std::string why = skip_reason(); !why.empty()) {
+    GTEST_SKIP() << why;
+  }
+  TempDir dir;
+  const auto path = dir / "run.mcap";
+  const test::Sample s = test::write_sample(path, test::fast_options(2000), 600);
+  McapReader full(path);
+  const ChunkIndex middle = full.read_summary().value().chunk_indexes.at(5);
+  Bytes b = test::read_bytes(path);
+  b.resize(middle.chunk_start_offset + middle.chunk_length / 2);
+  const auto cut = dir / "cut.mcap";
+  test::write_bytes(cut, b);
+
+  const FileContents ours = read_file(cut, ReadMode::tolerant);
+  ASSERT_GT(ours.messages.size(), 0u);
+  const NodeRun cut_run = run_check(dir, cut);
+  ASSERT_EQ(cut_run.exit_code, 0) << cut_run.stderr_text;
+  EXPECT_EQ(fact(cut_run, "stream", "complete"), "false");
+  EXPECT_EQ(fact(cut_run, "stream", "messages"), std::to_string(ours.messages.size()));
+
+  const auto fixed = dir / "fixed.mcap";
+  const RecoverResult r = recover(cut, fixed, test::fast_options(2000));
+  ASSERT_EQ(r.messages_kept, ours.messages.size());
+  const NodeRun run = run_check(dir, fixed);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_EQ(fact(run, "stream", "complete"), "true");
+  EXPECT_EQ(fact(run, "stream", "data_section_crc"), "ok");
+  EXPECT_EQ(fact(run, "indexed", "messages"), std::to_string(ours.messages.size()));
+  const auto expected = per_topic(s, ours.messages.size());
+  for (const auto& c : facts(run, "indexed", "channel")) {
+    ASSERT_EQ(c.size(), 3u);
+    EXPECT_EQ(c[1], std::to_string(expected.at(c[0]).count));
+    EXPECT_EQ(c[2], std::to_string(expected.at(c[0]).crc.value()));
+  }
+}
+
+}  // namespace
+}  // namespace qvsim::mcap
