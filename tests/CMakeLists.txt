@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # qvsim_add_tests(LIBS lib...): every *_test.cpp in the calling folder becomes one GoogleTest
 # executable linked against LIBS, registered with ctest test by test. Tests carry the folder name
-# as a label; suites named Slow* also get the label "slow".
+# as a label; suites named Slow* get the label "slow" instead.
 function(qvsim_add_tests)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   get_filename_component(area ${CMAKE_CURRENT_SOURCE_DIR} NAME)
@@ -16,14 +16,15 @@ function(qvsim_add_tests)
     target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main qvsim_warnings)
     # Suites named Slow* (long soaks, full Monte Carlo campaigns) get the label "slow"; the README's
     # test command runs everything else, and each slow test has a bounded sibling that CI runs.
+    # (One label only: gtest_discover_tests flattens a list value into separate properties.)
     gtest_discover_tests(${target} TEST_FILTER "-Slow*" TEST_LIST ${target}_fast
                          PROPERTIES LABELS "${area}" DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
     gtest_discover_tests(${target} TEST_FILTER "Slow*" TEST_LIST ${target}_slow
-                         PROPERTIES LABELS "${area};slow" DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+                         PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   endforeach()
 endfunction()
 
-foreach(area physics estimation core tools)
+foreach(area physics estimation core tools messages bus mcap)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

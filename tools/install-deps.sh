@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
 )
 
 missing=()
@@ -16,6 +17,10 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
+# npm runs the test tooling (tests/mcap/node); any Node.js >= 18 will do, Debian's if none is there.
+if ! command -v npm >/dev/null 2>&1; then
+  missing+=(nodejs npm)
+fi
 if [ ${#missing[@]} -eq 0 ]; then
   exit 0
 fi

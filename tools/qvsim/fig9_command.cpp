@@ -238,9 +238,9 @@ std::vector<std::string> findings(const Settings& s, const std::vector<Fig9Cell>
   if (!ratios.empty()) {
     const Fig9Cell* v = find(cells, Fig9Filter::vi_1, worst_at);
     out.push_back(worst_ratio > 1.5
-                      ? "**One VI step per sample (vi-1) is worse than ekf-ds**, increasingly with the period (RMS ratio " +
-                            ratios + "; NEES " + nees_text(*v) + " at " + number(worst_at, "%g") +
-                            " s): the VI's O(h²) phase error, which its exact Jacobian cannot remove."
+                      ? "**One VI step per sample (vi-1) is worse than ekf-ds** at long periods (RMS ratio " + ratios +
+                            "; worst at " + number(worst_at, "%g") + " s, NEES " + nees_text(*v) +
+                            " there): the VI's O(h²) phase error, which its exact Jacobian cannot remove."
                       : "vi-1 stays within 1.5× of ekf-ds (RMS ratio " + ratios + ").");
   }
   // 3. The first-order EKFs.
@@ -270,30 +270,38 @@ std::vector<std::string> findings(const Settings& s, const std::vector<Fig9Cell>
     }
     out.push_back(line + ".");
   }
-  // 4. Verdict.
+  // 4. Verdict: does a VI filter beat some EKF at the longest period, and is that the VI's doing?
   const Fig9Cell* vs = find(cells, Fig9Filter::vi_s, longest);
   const Fig9Cell* ds = find(cells, Fig9Filter::ekf_ds, longest);
-  const Fig9Cell* eu = find(cells, Fig9Filter::ekf_eu, longest);
   const Fig9Cell* v1 = find(cells, Fig9Filter::vi_1, longest);
-  if (usable(vs) && usable(ds)) {
-    const bool first_order_fails = (eu != nullptr && eu->diverged == eu->runs);
-    const bool vi_equals_rk4 = worst >= 0.0 && worst < 0.02;
-    const bool vi1_worse = usable(v1) && v1->rms_deg > 1.5 * ds->rms_deg;
-    std::string verdict = "**Verdict.** ";
-    if (vi_equals_rk4) {
-      verdict +=
-          "The paper's claim — a VI-based filter keeps working at low sample rates where a standard EKF fails — "
-          "is reproduced only against first-order EKFs" +
-          std::string(first_order_fails ? " (ekf-eu diverges in every run at the longest period)" : "") +
-          ". Against a continuous–discrete EKF with RK4 substeps and a chained variational Jacobian (ekf-ds), the VI "
-          "filter with the same substeps (vi-s) is equivalent" +
-          std::string(vi1_worse ? ", and the VI filter with one step per sample (vi-1) is clearly worse" : "") +
-          ". The benefit comes from substepping and chaining Φ, not from the variational integrator.";
-    } else {
-      verdict += "vi-s and ekf-ds differ in this run; see the tables before drawing a conclusion.";
+  const Fig9Cell* best_vi = usable(vs) ? vs : (usable(v1) ? v1 : nullptr);
+  std::string beaten;
+  for (Fig9Filter f : {Fig9Filter::ekf_eu, Fig9Filter::ekf_e1, Fig9Filter::ekf_es}) {
+    const Fig9Cell* c = find(cells, f, longest);
+    if (best_vi != nullptr && c != nullptr &&
+        (c->diverged > best_vi->diverged || (usable(c) && c->rms_deg > 2.0 * best_vi->rms_deg))) {
+      beaten += (beaten.empty() ? "" : ", ") + std::string(estimation::fig9_filter_id(f));
     }
-    out.push_back(verdict);
   }
+  std::string verdict = "**Verdict at Δt = " + number(longest, "%g") + " s.** ";
+  if (!beaten.empty()) {
+    verdict += "The paper's qualitative claim (a VI filter keeps working where a standard EKF fails or degrades) "
+               "is reproduced against the first-order EKF(s) " +
+               beaten + ". ";
+  } else if (best_vi != nullptr) {
+    verdict += "No first-order EKF in this run is clearly beaten by a VI filter. ";
+  }
+  if (usable(vs) && usable(ds)) {
+    const bool same = std::abs(vs->rms_deg / ds->rms_deg - 1.0) < 0.02;
+    const bool vi1_worse = usable(v1) && v1->rms_deg > 1.5 * ds->rms_deg;
+    verdict += same ? "But the RK4-substep EKF with a chained variational Jacobian (ekf-ds) matches vi-s" +
+                          std::string(vi1_worse ? " and beats vi-1" : "") +
+                          ": the benefit comes from substepping and chaining Φ, not from the variational integrator."
+                    : "vi-s and ekf-ds differ here; see the tables.";
+  } else {
+    verdict += "Run ekf-ds and vi-s together to tell the VI's contribution from the substepping's.";
+  }
+  out.push_back(verdict);
   return out;
 }
 
@@ -309,7 +317,7 @@ bool write_summary(const Settings& s, const std::vector<Fig9Cell>& cells, double
     << " s runs, metrics over t ≥ " << number(c.scenario.metrics_start_s, "%g") << " s at the measurement times; "
     << c.seeds << " seeds (" << c.first_seed << "–" << c.first_seed + static_cast<std::uint64_t>(c.seeds) - 1
     << "); truth by RK4 at h ≤ " << number(c.scenario.truth_step_s, "%g") << " s; substeps h ≤ "
-    << number(c.h_max_s, "%g") << " s. Wall time " << number(wall_s, "%.1f") << " s on " << c.threads
+    << number(c.h_max_s, "%g") << " s. Wall time " << number(wall_s, "%.2f") << " s on " << c.threads
     << " thread(s). " << plot_note << "\n\n"
     << "Each cell: this run / the spec's §9.1 value (its own numpy implementation, seeds 0–19, another RNG — "
        "expect agreement to ~10–20 % with 20 seeds, less with fewer). \"div (n)\": n runs diverged (final error "
@@ -446,7 +454,7 @@ int run_fig9_command(int argc, char** argv) {
     std::fprintf(stderr, "qvsim fig9: cannot write %s\n", (s.out_dir / "summary.md").c_str());
     return 1;
   }
-  std::fprintf(stderr, "qvsim fig9: wrote %s/{fig9.csv,summary.md%s} in %.1f s\n", s.out_dir.c_str(),
+  std::fprintf(stderr, "qvsim fig9: wrote %s/{fig9.csv,summary.md%s} in %.2f s\n", s.out_dir.c_str(),
                plot.failed || plot.note.rfind("Plot:", 0) != 0 ? "" : ",fig9.png", wall_s);
   return plot.failed ? 1 : 0;
 }

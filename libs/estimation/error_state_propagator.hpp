@@ -1,0 +1,43 @@
+#pragma once
+// The pluggable prediction of the dynamics-driven MEKF (mekf_spec §6, §10.1): one call maps the
+// mean (q̂, ω̂) over an interval Δt and returns the error-state transition matrix Φ of
+// x = [δθ; δω] (q_true = q̂ ⊗ exp(δθ), body axes) over the same interval. Process noise is the
+// filter's business, not the propagator's (it is added once per interval).
+//
+// Implementations: EulerPropagator (EKF-Eu), Rk4Propagator (EKF-E1, EKF-Es, EKF-D1, EKF-Ds) and
+// ViPropagator (VI-1, VI-s). An instance keeps scratch state, so it must not be shared between
+// threads; every call is independent of the previous ones (same inputs, same bits).
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "estimation/mekf_update.hpp"
+#include "physics/quaternion.hpp"
+
+namespace qvsim::estimation {
+
+struct Prediction final {
+  physics::Quat q_BN;
+  Eigen::Vector3d omega_BN_B;
+  Matrix6d Phi;
+  int substeps = 1;  ///< integrator steps actually taken
+};
+
+class ErrorStatePropagator {
+ public:
+  virtual ~ErrorStatePropagator() = default;
+  ErrorStatePropagator() = default;
+  ErrorStatePropagator(const ErrorStatePropagator&) = delete;
+  ErrorStatePropagator& operator=(const ErrorStatePropagator&) = delete;
+
+  virtual std::string_view name() const = 0;
+  /// Mean and Φ over dt > 0 from (q̂, ω̂). Throws physics::IntegrationError if the integrator
+  /// cannot take the step (the caller reports it as a propagation failure).
+  virtual Prediction propagate(const physics::Quat& q_BN, const Eigen::Vector3d& omega_BN_B, double dt_s) = 0;
+};
+
+/// Number of equal substeps of at most h_max covering dt: max(1, ceil(dt/h_max)), with a 1e-9
+/// relative slack so that e.g. 0.5/0.1 counts 5, not 6. h_max = ∞ means one step.
+int substep_count(double dt_s, double h_max_s);
+
+}  // namespace qvsim::estimation
