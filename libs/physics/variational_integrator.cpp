@@ -51,49 +51,6 @@ Matrix3d arriving_jacobian(const Matrix3d& inertia, const Vector3d& phi, const V
   return c * inertia - y * phi.transpose() / c - skew(phi) * inertia + skew(y);
 }
 
-// Same singularity test as Eigen's computeInverseAndDetWithCheck, which the rigid path used
-// before: |det (h/2)J_L| > dummy_precision.
-constexpr double kSingularDeterminant = 1e-12;
-
-// The rigid Newton update δ = [(h/2)J_L]⁻¹ r, formed in registers: this is most of the cost of a
-// rigid step (vi_spec §2.3: 3 iterations). It works with the scaled Jacobian
-//   K = c·(h/2)J_L = c² I − y φᵀ + c (S(φ) I − S(y)),
-// which needs no division by c (c > 0), and solves K δ = c r by Cramer's rule: with columns
-// a, b, d of K, det K = a·(b × d) and the rows of K⁻¹ are (b × d, d × a, a × b)/det K.
-// Returns false when (h/2)J_L is singular (same test as above: det K = c³ det (h/2)J_L).
-// det_sign gets det K, which has the sign of det (h/2)J_L.
-inline bool rigid_newton_update(const Matrix3d& inertia, const Vector3d& phi, const Vector3d& y, double c,
-                                const Vector3d& r, Vector3d& delta, double& det_sign) {
-  const double p0 = phi.x(), p1 = phi.y(), p2 = phi.z();
-  const double y0 = y.x(), y1 = y.y(), y2 = y.z();
-  const double c2 = c * c;
-  Matrix3d k;
-  for (int col = 0; col < 3; ++col) {
-    const double v0 = inertia(0, col), v1 = inertia(1, col), v2 = inertia(2, col);
-    const double p = phi[col];
-    k(0, col) = c2 * v0 + c * (p1 * v2 - p2 * v1) - p * y0;
-    k(1, col) = c2 * v1 + c * (p2 * v0 - p0 * v2) - p * y1;
-    k(2, col) = c2 * v2 + c * (p0 * v1 - p1 * v0) - p * y2;
-  }
-  const Vector3d cy = c * y;  // − c S(y)
-  k(0, 1) += cy.z();
-  k(0, 2) -= cy.y();
-  k(1, 0) -= cy.z();
-  k(1, 2) += cy.x();
-  k(2, 0) += cy.y();
-  k(2, 1) -= cy.x();
-  const Vector3d bd = k.col(1).cross(k.col(2));
-  const Vector3d da = k.col(2).cross(k.col(0));
-  const Vector3d ab = k.col(0).cross(k.col(1));
-  const double det = k.col(0).dot(bd);
-  if (!(std::abs(det) > kSingularDeterminant * (c2 * c))) {
-    return false;
-  }
-  delta = (c / det) * Vector3d(bd.dot(r), da.dot(r), ab.dot(r));
-  det_sign = det;
-  return true;
-}
-
 }  // namespace
 
 // One solved (sub)step: the increments and what apply_step needs from the solve.
@@ -119,6 +76,9 @@ VariationalIntegrator::VariationalIntegrator(const SpacecraftModel& model, Varia
     throw std::invalid_argument("Newton options need tolerance > 0, max_iterations >= 1, max_subdivision_depth >= 0");
   }
   inertia_inv_B_ = model_.inertia_B.inverse();
+  // (h/2)J_L → I_G as φ → 0: "singular" is relative to det I_G, so tiny bodies are not refused.
+  singular_det_ = 1e-12 * model_.inertia_B.determinant();
+  update_active_inputs();
   reset(AttitudeState{});
 }
 
@@ -145,7 +105,21 @@ void VariationalIntegrator::set_inputs(const Signal3& rotor_momentum_B, const Si
   }
   model_.rotor_momentum_B = rotor_momentum_B;
   model_.torque_ext_B = torque_ext_B;
+  update_active_inputs();
   state_.omega_BN_B = inertia_inv_B_ * (p_B_ - model_.rotor_momentum_B.value(state_.t_s));
+}
+
+void VariationalIntegrator::update_active_inputs() {
+  rotors_active_ = !model_.rotor_momentum_B.is_zero();
+  torque_active_ = !model_.torque_ext_B.is_zero();
+}
+
+Vector3d VariationalIntegrator::rotor_momentum_at(double t_s) const {
+  return rotors_active_ ? model_.rotor_momentum_B.value(t_s) : Vector3d::Zero();
+}
+
+Vector3d VariationalIntegrator::torque_at(double t_s) const {
+  return torque_active_ ? model_.torque_ext_B.value(t_s) : Vector3d::Zero();
 }
 
 Vector3d VariationalIntegrator::angular_momentum_N() const {
@@ -173,10 +147,10 @@ const Matrix6d& VariationalIntegrator::transition_matrix() const {
 bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
   const double t = state_.t_s;
   const Matrix3d& inertia = model_.inertia_B;
-  const Vector3d rho_star = model_.rotor_momentum_B.value(
-      options_.rotor_sample == RotorMomentumSample::midpoint ? t + 0.5 * h : t);
+  const Vector3d rho_star =
+      rotor_momentum_at(options_.rotor_sample == RotorMomentumSample::midpoint ? t + 0.5 * h : t);
   const Vector3d rho_term = 0.5 * h * rho_star;
-  inc.leaving_B = p_B_ + 0.5 * h * model_.torque_ext_B.value(t);
+  inc.leaving_B = p_B_ + 0.5 * h * torque_at(t);
   const Vector3d g = 0.5 * h * inc.leaving_B;
 
   // Warm start from the last increment, scaled to this step (φ ≈ (h/2)ω); else (h/2)ω.
@@ -191,15 +165,24 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
   const double tol = options_.newton.tolerance;
 
   if (!model_.damper) {
+    // Written in scalars: this loop is most of the cost of a rigid or gyrostat step (3 Newton
+    // iterations, vi_spec §2.3), and the same algebra through Eigen's 3-vector expressions
+    // compiled to shuffles and register spills that made the whole step ~15% slower
+    // (bench/physics_bench.cpp). The iterate is written to `inc` only at the end.
     const double scale = std::max(1.0, g.lpNorm<Eigen::Infinity>());
-    bool negligible_update = false;
+    const double tol_abs = tol * scale;
+    const double floor_abs = kFloorResidual * scale;
+    const double i00 = inertia(0, 0), i01 = inertia(0, 1), i02 = inertia(0, 2);
+    const double i10 = inertia(1, 0), i11 = inertia(1, 1), i12 = inertia(1, 2);
+    const double i20 = inertia(2, 0), i21 = inertia(2, 1), i22 = inertia(2, 2);
+    const double t0 = rho_term.x(), t1 = rho_term.y(), t2 = rho_term.z();
+    const double g0 = g.x(), g1 = g.y(), g2 = g.z();
+    double p0 = inc.phi.x(), p1 = inc.phi.y(), p2 = inc.phi.z();
+    double y0 = 0.0, y1 = 0.0, y2 = 0.0;
+    double c = 1.0;
     double det = 0.0;  // only its sign is used: det (h/2)J_L > 0 selects the physical branch
     bool have_jacobian = false;
-    // The iterate lives in locals, written to `inc` once: stores through `inc` could alias the
-    // model, which would force the compiler to reload the inertia on every iteration.
-    Vector3d phi = inc.phi;
-    Vector3d y;
-    double c = 1.0;
+    bool negligible_update = false;
     int iterations = 0;
     const auto fail = [&](const char* reason) {
       inc.iterations = iterations;
@@ -207,36 +190,64 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
       return false;
     };
     for (int it = 0;; ++it) {
-      const double s2 = phi.squaredNorm();
+      const double s2 = p0 * p0 + p1 * p1 + p2 * p2;
       if (!(s2 < 1.0)) {
         return fail("Newton left the unit ball (|phi| >= 1)");
       }
       c = std::sqrt(1.0 - s2);
-      y = inertia * phi + rho_term;
-      const Vector3d r = c * y + phi.cross(y) - g;
-      const double r_norm = r.lpNorm<Eigen::Infinity>();
+      // y = I φ + (h/2)ρ*,  r = c y + φ × y − g
+      y0 = i00 * p0 + i01 * p1 + i02 * p2 + t0;
+      y1 = i10 * p0 + i11 * p1 + i12 * p2 + t1;
+      y2 = i20 * p0 + i21 * p1 + i22 * p2 + t2;
+      const double r0 = c * y0 + (p1 * y2 - p2 * y1) - g0;
+      const double r1 = c * y1 + (p2 * y0 - p0 * y2) - g1;
+      const double r2 = c * y2 + (p0 * y1 - p1 * y0) - g2;
+      const double r_norm = std::max({std::abs(r0), std::abs(r1), std::abs(r2)});
       if (!std::isfinite(r_norm)) {
         return fail("non-finite Newton residual");
       }
-      if (r_norm <= tol * scale || (negligible_update && r_norm <= kFloorResidual * scale)) {
+      if (r_norm <= tol_abs || (negligible_update && r_norm <= floor_abs)) {
         break;
       }
       if (it == max_iterations) {
         return fail("Newton did not converge within the iteration cap");
       }
-      Vector3d delta;
-      const bool invertible = rigid_newton_update(inertia, phi, y, c, r, delta, det);
+      // K = c·(h/2)J_L = c² I − y φᵀ + c (S(φ) I − S(y)): the Jacobian of Eq. 50 scaled by c > 0,
+      // so that no entry needs a division by c. Column j is c² I_j + c φ × I_j − φ_j y − c y × e_j.
+      const double c2 = c * c;
+      const double cy0 = c * y0, cy1 = c * y1, cy2 = c * y2;
+      const double k00 = c2 * i00 + c * (p1 * i20 - p2 * i10) - p0 * y0;
+      const double k10 = c2 * i10 + c * (p2 * i00 - p0 * i20) - p0 * y1 - cy2;
+      const double k20 = c2 * i20 + c * (p0 * i10 - p1 * i00) - p0 * y2 + cy1;
+      const double k01 = c2 * i01 + c * (p1 * i21 - p2 * i11) - p1 * y0 + cy2;
+      const double k11 = c2 * i11 + c * (p2 * i01 - p0 * i21) - p1 * y1;
+      const double k21 = c2 * i21 + c * (p0 * i11 - p1 * i01) - p1 * y2 - cy0;
+      const double k02 = c2 * i02 + c * (p1 * i22 - p2 * i12) - p2 * y0 - cy1;
+      const double k12 = c2 * i12 + c * (p2 * i02 - p0 * i22) - p2 * y1 + cy0;
+      const double k22 = c2 * i22 + c * (p0 * i12 - p1 * i02) - p2 * y2;
+      // K δ = c r by Cramer's rule: with columns a, b, d of K the rows of adj K are b × d, d × a,
+      // a × b, and det K = a·(b × d) = c³ det (h/2)J_L, so the singularity test is unchanged.
+      const double a00 = k11 * k22 - k21 * k12, a01 = k21 * k02 - k01 * k22, a02 = k01 * k12 - k11 * k02;
+      const double a10 = k12 * k20 - k22 * k10, a11 = k22 * k00 - k02 * k20, a12 = k02 * k10 - k12 * k00;
+      const double a20 = k10 * k21 - k20 * k11, a21 = k20 * k01 - k00 * k21, a22 = k00 * k11 - k10 * k01;
+      det = k00 * a00 + k10 * a01 + k20 * a02;
       have_jacobian = true;
-      if (!invertible) {
+      if (!(std::abs(det) > singular_det_ * (c2 * c))) {
         return fail("singular Newton Jacobian (fold of the discrete Legendre map)");
       }
-      phi -= delta;
+      const double scaled = c / det;
+      const double d0 = scaled * (a00 * r0 + a01 * r1 + a02 * r2);
+      const double d1 = scaled * (a10 * r0 + a11 * r1 + a12 * r2);
+      const double d2 = scaled * (a20 * r0 + a21 * r1 + a22 * r2);
+      p0 -= d0;
+      p1 -= d1;
+      p2 -= d2;
       ++iterations;
-      negligible_update =
-          delta.lpNorm<Eigen::Infinity>() <= kNegligibleUpdate * std::max(1.0, phi.lpNorm<Eigen::Infinity>());
+      negligible_update = std::max({std::abs(d0), std::abs(d1), std::abs(d2)}) <=
+                          kNegligibleUpdate * std::max({1.0, std::abs(p0), std::abs(p1), std::abs(p2)});
     }
-    inc.phi = phi;
-    inc.y = y;
+    inc.phi = Vector3d(p0, p1, p2);
+    inc.y = Vector3d(y0, y1, y2);
     inc.c = c;
     inc.iterations = iterations;
     if (!have_jacobian) {
@@ -254,7 +265,6 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
     bool negligible_update = false;
     double det = 0.0;
     bool have_jacobian = false;
-    Eigen::PartialPivLU<Matrix6d> lu;
     for (int it = 0;; ++it) {
       const double s2 = inc.phi.squaredNorm();
       const double sg2 = inc.gamma.squaredNorm();
@@ -281,23 +291,35 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
         inc.failure = "Newton did not converge within the iteration cap";
         return false;
       }
-      Matrix6d jac;
-      jac.topLeftCorner<3, 3>() = leaving_jacobian(inertia, inc.phi, inc.y, inc.c) + hc * Matrix3d::Identity();
-      jac.topRightCorner<3, 3>() = -hc * Matrix3d::Identity();
-      jac.bottomLeftCorner<3, 3>() = -hc * Matrix3d::Identity();
-      jac.bottomRightCorner<3, 3>() =
-          i_d * (inc.c_gamma * Matrix3d::Identity() - inc.gamma * inc.gamma.transpose() / inc.c_gamma) +
-          hc * Matrix3d::Identity();
-      lu.compute(jac);
-      det = lu.determinant();
+      // J = [A + hC·1, −hC·1; −hC·1, D] with A = (h/2)J_L and the damper block
+      // D = I_D(c_γ 1 − γγᵀ/c_γ) + hC 1 = α 1 − β γγᵀ, whose inverse is closed form
+      // (Sherman–Morrison). Eliminating δγ leaves one 3×3 system, the Schur complement
+      //   S δφ = r_φ + hC D⁻¹ r_γ,  S = A + hC 1 − (hC)² D⁻¹,  δγ = D⁻¹(r_γ + hC δφ),
+      // and det J = det D · det S with det D = α²(α − β γ·γ).
+      const double alpha = i_d * inc.c_gamma + hc;
+      const double beta = i_d / inc.c_gamma;
+      const double d_radial = alpha - beta * sg2;  // D's eigenvalue along γ
+      const Matrix3d d_inv =
+          (Matrix3d::Identity() + (beta / d_radial) * inc.gamma * inc.gamma.transpose()) / alpha;
+      const Matrix3d schur = leaving_jacobian(inertia, inc.phi, inc.y, inc.c) + hc * Matrix3d::Identity() -
+                             (hc * hc) * d_inv;
+      Matrix3d schur_inv;
+      double det_schur = 0.0;
+      bool invertible = false;
+      schur.computeInverseAndDetWithCheck(schur_inv, det_schur, invertible, singular_det_);
+      det = alpha * alpha * d_radial * det_schur;
       have_jacobian = true;
-      if (!(std::abs(det) > 0.0) || !std::isfinite(det)) {
+      if (!invertible || !(d_radial > 0.0) || !std::isfinite(det)) {
         inc.failure = "singular Newton Jacobian (fold of the discrete Legendre map)";
         return false;
       }
-      const Vector6d delta = lu.solve(r);
-      inc.phi -= delta.head<3>();
-      inc.gamma -= delta.tail<3>();
+      const Vector3d r_gamma = r.tail<3>();
+      const Vector3d delta_phi = schur_inv * (r.head<3>() + hc * (d_inv * r_gamma));
+      const Vector3d delta_gamma = d_inv * (r_gamma + hc * delta_phi);
+      Vector6d delta;
+      delta << delta_phi, delta_gamma;
+      inc.phi -= delta_phi;
+      inc.gamma -= delta_gamma;
       ++inc.iterations;
       const double x_norm = std::max({1.0, inc.phi.lpNorm<Eigen::Infinity>(), inc.gamma.lpNorm<Eigen::Infinity>()});
       negligible_update = delta.lpNorm<Eigen::Infinity>() <= kNegligibleUpdate * x_norm;
@@ -339,7 +361,7 @@ void VariationalIntegrator::apply_step(double h, const Increment& inc) {
     pi_B_ = f_inverse * (pi_B_ - coupling);
     state_.omega_DN_B = pi_B_ / i_d;
   }
-  p_B_ = f_inverse * leaving + 0.5 * h * model_.torque_ext_B.value(t_next);
+  p_B_ = f_inverse * leaving + 0.5 * h * torque_at(t_next);
   if (options_.compute_transition_matrix) {
     const Matrix3d& inertia = model_.inertia_B;
     const Matrix3d jg_inv_i = leaving_jacobian(inertia, inc.phi, inc.y, inc.c).inverse() * inertia;
@@ -353,7 +375,7 @@ void VariationalIntegrator::apply_step(double h, const Increment& inc) {
   }
   state_.q_BN = state_.q_BN * f;
   state_.t_s = t_next;
-  state_.omega_BN_B = inertia_inv_B_ * (p_B_ - model_.rotor_momentum_B.value(t_next));
+  state_.omega_BN_B = inertia_inv_B_ * (p_B_ - rotor_momentum_at(t_next));
   phi_ = inc.phi;
   gamma_ = inc.gamma;
   h_last_s_ = h;
@@ -391,7 +413,9 @@ StepReport VariationalIntegrator::advance(double dt_s) {
   }
   const double t_end = state_.t_s + dt_s;
   StepReport report;
-  stm_.setIdentity();
+  if (options_.compute_transition_matrix) {
+    stm_.setIdentity();
+  }
   // Fast path: one solve, nothing changes unless it succeeds.
   Increment inc;
   if (solve_step(dt_s, inc)) {

@@ -87,10 +87,17 @@ class VariationalIntegrator final : public Propagator {
   void apply_step(double h, const Increment& inc);
   void advance_recursive(double h, int depth, StepReport& report);
   std::string failure_message(double h, int depth, const char* reason) const;
+  // Zero inputs are common (free body, no torque) and skip their evaluation on the hot path.
+  void update_active_inputs();
+  Vector3d rotor_momentum_at(double t_s) const;
+  Vector3d torque_at(double t_s) const;
 
   SpacecraftModel model_;
   VariationalOptions options_;
   Matrix3d inertia_inv_B_;
+  double singular_det_ = 0.0;  // |det J| below this is a singular Newton Jacobian
+  bool rotors_active_ = false;
+  bool torque_active_ = false;
   AttitudeState state_;
   Vector3d p_B_ = Vector3d::Zero();
   Vector3d pi_B_ = Vector3d::Zero();
