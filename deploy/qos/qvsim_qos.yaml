@@ -1,0 +1,48 @@
+# qvsim per-topic QoS (docs/dds.md). Read by libs/bus (a copy is compiled in; BusConfig.qos_file
+# overrides it) and applied IN CODE by the Fast DDS, Cyclone DDS and in-process backends alike, so
+# the two vendors always run the same table. Writers and readers of a topic use the same entry.
+# Change `version` when the format changes; libs/bus/qos_profile.hpp documents the keys.
+#
+# Vendor defaults differ (Fast DDS writers: reliable + transient_local; both readers best effort),
+# so every key is given explicitly. Deadlines and leases are wall-clock milliseconds.
+version: 1
+sets:
+  # Real-time pacing: nothing waits; late or lost state/measurements are handled by staleness
+  # rules (zero-order hold, deadlines, safe mode).
+  realtime:
+    qvsim/state:
+      {reliability: best_effort, history: keep_last, depth: 1, durability: volatile}
+    qvsim/measurement/vector:
+      {reliability: best_effort, history: keep_last, depth: 16, durability: volatile}
+    qvsim/measurement/gyro:
+      {reliability: best_effort, history: keep_last, depth: 16, durability: volatile}
+    qvsim/command:
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile, deadline_ms: 1000}
+    qvsim/estimate:
+      {reliability: reliable, history: keep_last, depth: 1, durability: volatile, deadline_ms: 1000}
+    qvsim/status:
+      {reliability: reliable, history: keep_last, depth: 1, durability: transient_local, liveliness_lease_ms: 3000}
+    qvsim/event:
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile}
+    qvsim/fault:
+      {reliability: reliable, history: keep_all, max_samples: 100, durability: volatile}
+  # Lockstep: every consumer waits at the tick barrier for the samples scheduled up to tick k, so
+  # each of those must arrive: reliable and keep_all (dds_notes.md pitfall 10: a small keep_last
+  # loses samples under packet loss even when reliable).
+  lockstep:
+    qvsim/state:
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile}
+    qvsim/measurement/vector:
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile}
+    qvsim/measurement/gyro:
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile}
+    qvsim/command:
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile, deadline_ms: 1000}
+    qvsim/estimate:
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile, deadline_ms: 1000}
+    qvsim/status:
+      {reliability: reliable, history: keep_last, depth: 1, durability: transient_local, liveliness_lease_ms: 3000}
+    qvsim/event:
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile}
+    qvsim/fault:
+      {reliability: reliable, history: keep_all, max_samples: 100, durability: volatile}

@@ -1,0 +1,58 @@
+#pragma once
+// The typed publish/subscribe API every service uses (docs/dds.md).
+//
+//   bus::BusConfig config;                     // inproc, domain 0, loopback, realtime QoS
+//   config.backend = bus::BackendKind::cyclone;
+//   config.service = "estimator";
+//   bus::Bus bus(config);
+//   auto state_out = bus.writer<messages::TruthState>();
+//   auto meas_in = bus.reader<messages::VectorMeasurement>();
+//   if (meas_in.wait(100ms)) for (auto& m : meas_in.take()) ...
+//
+// One Bus is one DDS participant (or one handle on the in-process hub of its domain id). Its
+// Writers and Readers may outlive it: they keep the participant alive. Topic, type and QoS of an
+// endpoint follow from T (bus/topics.hpp) and the bus's QoS profile; there is nothing else to
+// choose. Services see only the domain types of libs/messages; vendor types stay in the
+// backends.
+#include <memory>
+
+#include "bus/backend.hpp"
+#include "bus/bus_config.hpp"
+#include "bus/qos_profile.hpp"
+#include "bus/reader.hpp"
+#include "bus/writer.hpp"
+
+namespace qvsim::bus {
+
+class Bus final {
+ public:
+  /// Validates the config, loads the QoS profile and creates the participant. Throws BusError
+  /// (bad config, vendor failure) or core::ConfigError (bad QoS file).
+  explicit Bus(BusConfig config);
+
+  template <TopicType T>
+  Writer<T> writer() const {
+    return Writer<T>(backend_->create_writer(TopicOf<T>::id, qos_[TopicOf<T>::id]), config_.service, config_.limits);
+  }
+
+  template <TopicType T>
+  Reader<T> reader(ReaderOptions<T> options = {}) const {
+    const TopicQos& qos = qos_[TopicOf<T>::id];
+    auto core = std::make_shared<detail::ReaderCore<T>>(
+        static_cast<std::size_t>(qos.capacity()), qos.history == History::keep_all, config_.limits, std::move(options));
+    auto endpoint = backend_->create_reader(TopicOf<T>::id, qos, core);
+    return Reader<T>(std::move(core), std::move(endpoint));
+  }
+
+  const BusConfig& config() const { return config_; }
+  const QosProfile& qos() const { return qos_; }
+  /// The participant's transport as the vendor holds it (network rule, docs/dds.md).
+  TransportReport transport() const { return backend_->transport(); }
+
+ private:
+  BusConfig config_;
+  QosProfile qos_;
+  std::shared_ptr<detail::Backend> backend_;
+};
+
+}  // namespace qvsim::bus

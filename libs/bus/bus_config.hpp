@@ -1,0 +1,63 @@
+#pragma once
+// How a Bus is made: which backend, which domain, which QoS set, which network interfaces.
+//
+// Network rule (docs/dds.md): by default a participant may use the loopback interface only
+// (interfaces = {"127.0.0.1"}; Fast DDS gets a UDPv4 transport whitelisted to it with the
+// built-in transports off, Cyclone DDS a <NetworkInterface address=.../> list). Running across
+// hosts is an explicit opt-in that names the local interface addresses to use; there is no
+// "all interfaces" setting. Vendor environment variables (CYCLONEDDS_URI,
+// FASTRTPS_DEFAULT_PROFILES_FILE) do not change a qvsim participant.
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bus/qos_profile.hpp"
+#include "messages/validation.hpp"
+
+namespace qvsim::bus {
+
+/// A bus that cannot be made or used as asked; what() says why.
+class BusError final : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class BackendKind { fastdds, cyclone, inproc };
+
+std::string_view backend_name(BackendKind kind);  ///< "fastdds", "cyclone", "inproc"
+std::optional<BackendKind> backend_from_name(std::string_view name);
+
+/// Highest DDS domain id whose RTPS UDP ports (7400 + 250·id + ...) fit in 16 bits.
+inline constexpr std::uint32_t kMaxDomainId = 232;
+
+struct BusConfig final {
+  BackendKind backend = BackendKind::inproc;
+  std::uint32_t domain_id = 0;    ///< 0..kMaxDomainId; inproc buses meet by domain id too
+  std::string service = "qvsim";  ///< stamped into Header.source; 1..32 printable chars
+  std::string qos_file;           ///< empty: the compiled-in deploy/qos/qvsim_qos.yaml
+  QosSet qos_set = QosSet::realtime;
+  /// IPv4 addresses of the local interfaces DDS may use. Default: loopback only. Anything else
+  /// is the multi-host opt-in.
+  std::vector<std::string> interfaces = {"127.0.0.1"};
+  bool fastdds_shared_memory = false;  ///< opt in to Fast DDS's SHM transport (same host only)
+  messages::ValidationLimits limits;   ///< what every reader of this bus accepts
+};
+
+/// Throws BusError: domain id out of range, bad service name, no interfaces or one that is not
+/// an IPv4 address, shared memory asked of a backend other than fastdds.
+void validate(const BusConfig& config);
+
+/// Throws BusError naming the first configured address that no local interface has (a typo in
+/// a multi-host opt-in would otherwise give a participant that silently hears nothing).
+void require_local_interfaces(const BusConfig& config);
+
+/// True if every configured interface is in 127.0.0.0/8.
+bool loopback_only(const BusConfig& config);
+
+/// True for a dotted-quad IPv4 address in 127.0.0.0/8.
+bool is_loopback_ipv4(std::string_view address);
+
+}  // namespace qvsim::bus

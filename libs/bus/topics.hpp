@@ -1,0 +1,113 @@
+#pragma once
+// The closed set of qvsim topics (architecture.md, "Topics"): name, domain type, and a compile-time
+// map from type to topic, so Writer<T>/Reader<T> exist only for topic types.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+#include <type_traits>
+
+#include "messages/actuator_command.hpp"
+#include "messages/attitude_estimate.hpp"
+#include "messages/event.hpp"
+#include "messages/fault_command.hpp"
+#include "messages/gyro_measurement.hpp"
+#include "messages/service_status.hpp"
+#include "messages/truth_state.hpp"
+#include "messages/vector_measurement.hpp"
+
+namespace qvsim::bus {
+
+enum class TopicId : std::uint8_t {
+  state,               ///< qvsim/state               TruthState
+  vector_measurement,  ///< qvsim/measurement/vector  VectorMeasurement
+  gyro_measurement,    ///< qvsim/measurement/gyro    GyroMeasurement
+  command,             ///< qvsim/command             ActuatorCommand
+  estimate,            ///< qvsim/estimate            AttitudeEstimate
+  status,              ///< qvsim/status              ServiceStatus
+  event,               ///< qvsim/event               Event
+  fault,               ///< qvsim/fault               FaultCommand
+};
+inline constexpr std::size_t kTopicCount = 8;
+inline constexpr std::array<TopicId, kTopicCount> kAllTopics = {TopicId::state,
+                                                                TopicId::vector_measurement,
+                                                                TopicId::gyro_measurement,
+                                                                TopicId::command,
+                                                                TopicId::estimate,
+                                                                TopicId::status,
+                                                                TopicId::event,
+                                                                TopicId::fault};
+
+constexpr std::size_t index_of(TopicId id) { return static_cast<std::size_t>(id); }
+
+/// The DDS topic name, e.g. "qvsim/state".
+std::string_view topic_name(TopicId id);
+std::optional<TopicId> topic_from_name(std::string_view name);
+
+template <class T>
+struct TopicOf;  // defined only for topic types
+template <>
+struct TopicOf<messages::TruthState> {
+  static constexpr TopicId id = TopicId::state;
+};
+template <>
+struct TopicOf<messages::VectorMeasurement> {
+  static constexpr TopicId id = TopicId::vector_measurement;
+};
+template <>
+struct TopicOf<messages::GyroMeasurement> {
+  static constexpr TopicId id = TopicId::gyro_measurement;
+};
+template <>
+struct TopicOf<messages::ActuatorCommand> {
+  static constexpr TopicId id = TopicId::command;
+};
+template <>
+struct TopicOf<messages::AttitudeEstimate> {
+  static constexpr TopicId id = TopicId::estimate;
+};
+template <>
+struct TopicOf<messages::ServiceStatus> {
+  static constexpr TopicId id = TopicId::status;
+};
+template <>
+struct TopicOf<messages::Event> {
+  static constexpr TopicId id = TopicId::event;
+};
+template <>
+struct TopicOf<messages::FaultCommand> {
+  static constexpr TopicId id = TopicId::fault;
+};
+
+template <class T>
+concept TopicType = requires {
+  TopicOf<T>::id;
+};
+
+/// Calls fn(std::type_identity<T>{}) with the domain type T of the topic; backends use it to
+/// turn a run-time TopicId into their typed endpoint templates.
+template <class Fn>
+decltype(auto) visit_topic(TopicId id, Fn&& fn) {
+  switch (id) {
+    case TopicId::state:
+      return fn(std::type_identity<messages::TruthState>{});
+    case TopicId::vector_measurement:
+      return fn(std::type_identity<messages::VectorMeasurement>{});
+    case TopicId::gyro_measurement:
+      return fn(std::type_identity<messages::GyroMeasurement>{});
+    case TopicId::command:
+      return fn(std::type_identity<messages::ActuatorCommand>{});
+    case TopicId::estimate:
+      return fn(std::type_identity<messages::AttitudeEstimate>{});
+    case TopicId::status:
+      return fn(std::type_identity<messages::ServiceStatus>{});
+    case TopicId::event:
+      return fn(std::type_identity<messages::Event>{});
+    case TopicId::fault:
+      break;
+  }
+  return fn(std::type_identity<messages::FaultCommand>{});
+}
+
+}  // namespace qvsim::bus

@@ -1,0 +1,98 @@
+#pragma once
+// Writer<T>: publishes samples of one topic (see Bus::writer). Move-only. write() may be called
+// from one thread at a time; stats() from any thread.
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+#include <utility>
+
+#include "bus/backend.hpp"
+
+namespace qvsim::bus {
+
+template <TopicType T>
+class Writer final {
+ public:
+  Writer(std::unique_ptr<detail::WriterEndpoint> endpoint, std::string service,
+         const messages::ValidationLimits& limits)
+      : endpoint_(std::move(endpoint)),
+        service_(std::move(service)),
+        limits_(limits),
+        counters_(std::make_unique<Counters>()) {}
+
+  static constexpr TopicId topic() { return TopicOf<T>::id; }
+
+  /// Stamps the header (seq = previous + 1, source = the bus's service, wall clock = now; the
+  /// caller sets tick and sim time), validates, and publishes. An invalid sample is not sent:
+  /// false, counted in stats().refused by reason. False also if the vendor refused it.
+  bool write(T sample) {
+    sample.header.seq = seq_ + 1;
+    sample.header.source = service_;
+    sample.header.wall_time_ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count();
+    const messages::Verdict verdict = messages::validate(sample, limits_);
+    if (!verdict.ok()) {
+      ++counters_->refused[static_cast<std::size_t>(verdict.reason)];
+      return false;
+    }
+    if (!write_raw(sample)) {
+      return false;
+    }
+    ++seq_;
+    return true;
+  }
+
+  /// Publishes the sample exactly as given: no stamping, no validation (replay, fault injection
+  /// and tests). Texts longer than the wire bound are cut to it by the DDS backends.
+  bool write_raw(const T& sample) {
+    if (!endpoint_->write(&sample)) {
+      ++counters_->transport_failures;
+      return false;
+    }
+    ++counters_->published;
+    return true;
+  }
+
+  WriterStats stats() const {
+    WriterStats s;
+    s.published = counters_->published.load();
+    s.transport_failures = counters_->transport_failures.load();
+    for (std::size_t i = 0; i < s.refused.size(); ++i) {
+      s.refused[i] = counters_->refused[i].load();
+    }
+    endpoint_->fill(s);
+    return s;
+  }
+
+  /// Polls until at least n readers are matched (true) or the timeout passes (false).
+  bool wait_for_readers(std::uint32_t n, std::chrono::nanoseconds timeout) const {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (stats().matched_readers < n) {
+      if (std::chrono::steady_clock::now() >= deadline) {
+        return false;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return true;
+  }
+
+ private:
+  struct Counters final {
+    std::atomic<std::uint64_t> published{0};
+    std::atomic<std::uint64_t> transport_failures{0};
+    std::array<std::atomic<std::uint64_t>, messages::kReasonCount> refused{};
+  };
+
+  std::unique_ptr<detail::WriterEndpoint> endpoint_;
+  std::string service_;
+  messages::ValidationLimits limits_;
+  std::uint64_t seq_ = 0;
+  std::unique_ptr<Counters> counters_;  // atomics do not move; the Writer does
+};
+
+}  // namespace qvsim::bus

@@ -1,0 +1,167 @@
+// The QoS table in action across both vendors: a reliable keep-all command stream arrives
+// complete and in order, lockstep makes the state stream lossless too, deadlines and liveliness
+// are monitored where the vendor offers it. Every participant is loopback-bound; each test has
+// its own domain id.
+#include <chrono>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "support/dds_fixture.hpp"
+#include "support/samples.hpp"
+
+namespace qvsim::bus {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::valid_sample;
+
+struct Direction {
+  BackendKind from;
+  BackendKind to;
+  std::uint32_t index;
+};
+
+std::string name(const ::testing::TestParamInfo<Direction>& info) {
+  return std::string(backend_name(info.param.from)) + "_to_" + std::string(backend_name(info.param.to));
+}
+
+const Direction kAllDirections[] = {{BackendKind::fastdds, BackendKind::cyclone, 0},
+                                    {BackendKind::cyclone, BackendKind::fastdds, 1},
+                                    {BackendKind::fastdds, BackendKind::fastdds, 2},
+                                    {BackendKind::cyclone, BackendKind::cyclone, 3}};
+
+/// Writes n samples through write() (stamped seq 1..n, tick i) and checks the reader got exactly
+/// those, in order.
+template <class T>
+void expect_complete_stream(const BusConfig& writer_config, const BusConfig& reader_config, std::size_t n) {
+  const Bus out(writer_config);
+  const Bus in(reader_config);
+  auto reader = in.reader<T>();
+  auto writer = out.writer<T>();
+  ASSERT_TRUE(writer.wait_for_readers(1, testing::kMatchTimeout));
+  ASSERT_TRUE(reader.wait_for_writers(1, testing::kMatchTimeout));
+  for (std::size_t i = 0; i < n; ++i) {
+    T sample = valid_sample<T>(i);
+    sample.header.tick = i;
+    if constexpr (std::is_same_v<T, messages::ActuatorCommand>) {
+      sample.apply_tick = i + 1;
+    }
+    ASSERT_TRUE(writer.write(sample)) << "write " << i;
+  }
+  const std::vector<T> got = testing::collect(reader, n, 10000ms);
+  ASSERT_EQ(got.size(), n);
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_EQ(got[i].header.seq, i + 1);
+    EXPECT_EQ(got[i].header.tick, i);
+  }
+  std::this_thread::sleep_for(50ms);
+  EXPECT_TRUE(reader.take().empty());  // no duplicates
+  const ReaderStats stats = reader.stats();
+  EXPECT_EQ(stats.accepted, n);
+  EXPECT_EQ(stats.rejected_total(), 0u);
+  EXPECT_EQ(stats.queue_overflow, 0u);
+  EXPECT_EQ(writer.stats().published, n);
+}
+
+class DdsQos : public ::testing::TestWithParam<Direction> {};
+INSTANTIATE_TEST_SUITE_P(Directions, DdsQos, ::testing::ValuesIn(kAllDirections), name);
+
+TEST_P(DdsQos, ReliableKeepAllCommandStreamArrivesComplete) {
+  const Direction d = GetParam();
+  const std::uint32_t domain = 50 + d.index;
+  expect_complete_stream<messages::ActuatorCommand>(testing::dds_config(d.from, domain, "controller"),
+                                                    testing::dds_config(d.to, domain, "dynamics"), 500);
+}
+
+TEST_P(DdsQos, LockstepStateStreamArrivesComplete) {
+  const Direction d = GetParam();
+  const std::uint32_t domain = 54 + d.index;
+  BusConfig writer = testing::dds_config(d.from, domain, "dynamics");
+  BusConfig reader = testing::dds_config(d.to, domain, "sensors");
+  writer.qos_set = reader.qos_set = QosSet::lockstep;
+  expect_complete_stream<messages::TruthState>(writer, reader, 500);
+}
+
+/// The shipped table with short deadlines and leases, so the monitors fire within a test.
+std::string fast_monitor_qos_file() {
+  std::string text(built_in_qos_yaml());
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"deadline_ms: 1000", "deadline_ms: 50"},
+        std::pair<std::string, std::string>{"liveliness_lease_ms: 3000", "liveliness_lease_ms: 300"}}) {
+    for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at)) {
+      text.replace(at, from.size(), to);
+    }
+  }
+  const std::string path = ::testing::TempDir() + "qvsim_qos_fast_monitors_" +
+                           std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST_P(DdsQos, MissedEstimateDeadlinesAreCountedOnBothEnds) {
+  const Direction d = GetParam();
+  const std::uint32_t domain = 58 + d.index;
+  BusConfig writer_config = testing::dds_config(d.from, domain, "estimator");
+  BusConfig reader_config = testing::dds_config(d.to, domain, "controller");
+  writer_config.qos_file = reader_config.qos_file = fast_monitor_qos_file();
+  const Bus out(writer_config);
+  const Bus in(reader_config);
+  ASSERT_EQ(in.qos()[TopicId::estimate].deadline, 50ms);
+  auto reader = in.reader<messages::AttitudeEstimate>();
+  auto writer = out.writer<messages::AttitudeEstimate>();
+  ASSERT_TRUE(writer.wait_for_readers(1, testing::kMatchTimeout));
+  ASSERT_TRUE(reader.wait_for_writers(1, testing::kMatchTimeout));
+  for (int i = 0; i < 5; ++i) {  // on time: every 10 ms (keep_last 1, so take each one)
+    ASSERT_TRUE(writer.write(valid_sample<messages::AttitudeEstimate>(1)));
+    ASSERT_EQ(testing::collect(reader, 1, 2000ms).size(), 1u);
+    std::this_thread::sleep_for(10ms);
+  }
+  const std::uint64_t reader_misses_on_time = reader.stats().deadline_missed;
+  std::this_thread::sleep_for(400ms);  // silence: about 8 periods of 50 ms
+  const ReaderStats r = reader.stats();
+  const WriterStats w = writer.stats();
+  EXPECT_LE(reader_misses_on_time, 1u);
+  EXPECT_GE(r.deadline_missed, reader_misses_on_time + 4);
+  EXPECT_LE(r.deadline_missed, 12u);
+  EXPECT_GE(w.deadline_missed, 4u);
+  EXPECT_LE(w.deadline_missed, 12u);
+}
+
+TEST_P(DdsQos, StatusWriterLivelinessIsMonitored) {
+  const Direction d = GetParam();
+  const std::uint32_t domain = 62 + d.index;
+  BusConfig writer_config = testing::dds_config(d.from, domain, "sensors");
+  BusConfig reader_config = testing::dds_config(d.to, domain, "supervisor");
+  writer_config.qos_file = reader_config.qos_file = fast_monitor_qos_file();
+  const Bus in(reader_config);
+  auto reader = in.reader<messages::ServiceStatus>();
+  std::uint64_t changes_while_alive = 0;
+  {
+    const Bus out(writer_config);
+    auto writer = out.writer<messages::ServiceStatus>();
+    ASSERT_TRUE(writer.wait_for_readers(1, testing::kMatchTimeout));
+    ASSERT_TRUE(writer.write(valid_sample<messages::ServiceStatus>(1)));
+    ASSERT_EQ(testing::collect(reader, 1, 2000ms).size(), 1u);
+    const auto alive_by = std::chrono::steady_clock::now() + 2s;
+    while (reader.stats().writers_alive < 1 && std::chrono::steady_clock::now() < alive_by) {
+      std::this_thread::sleep_for(5ms);
+    }
+    EXPECT_EQ(reader.stats().writers_alive, 1);
+    changes_while_alive = reader.stats().liveliness_changes;
+    EXPECT_GE(changes_while_alive, 1u);
+  }  // the writer and its participant go away
+  const auto gone_by = std::chrono::steady_clock::now() + 3s;
+  while (reader.stats().writers_alive > 0 && std::chrono::steady_clock::now() < gone_by) {
+    std::this_thread::sleep_for(5ms);
+  }
+  const ReaderStats r = reader.stats();
+  EXPECT_EQ(r.writers_alive, 0);
+  EXPECT_GT(r.liveliness_changes, changes_while_alive);
+}
+
+}  // namespace
+}  // namespace qvsim::bus

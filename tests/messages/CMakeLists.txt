@@ -1,0 +1,1 @@
+qvsim_add_tests(LIBS qvsim_messages)
