@@ -26,6 +26,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(libs)
+add_subdirectory(services)
 add_subdirectory(tools)
 
 if(QVSIM_BUILD_TESTS)

@@ -24,7 +24,7 @@ function(qvsim_add_tests)
   endforeach()
 endfunction()
 
-foreach(area physics estimation core tools messages bus mcap)
+foreach(area physics estimation core tools messages bus mcap services system)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -46,6 +46,13 @@ struct DynamicsConfig final {
   bool lockstep = true;                  ///< wait for the controller's command on control ticks
   double stale_command_timeout_s = 0.5;  ///< no fresh command for this long: torque zeroed
   double status_period_s = 1.0;
+  /// Wall-clock bound on any lockstep wait (dynamics for a command, controller for its input);
+  /// passing it ends the run with an error rather than hanging.
+  double lockstep_timeout_s = 10.0;
+  /// State readers besides the services' own that the lockstep start waits for: `qvsim run`
+  /// sets 1 for its monitor, which would otherwise count as the sensors and let tick 0 go out
+  /// before the sensors are matched.
+  std::uint32_t monitor_state_readers = 0;
 };
 
 struct VectorSensorConfig final {
@@ -88,7 +95,8 @@ struct ControllerConfig final {
   physics::Quat target_q_RN = physics::Quat::Identity();  ///< reference attitude (R → N)
   double pointing_k_N_m = 0.1;            ///< attitude gain (MRP feedback, Basilisk style)
   double pointing_p_N_m_s = 1.0;          ///< rate gain
-  double stale_estimate_timeout_s = 2.0;  ///< older estimate: safe mode (detumble on truth-free rate damping, torque 0 if none)
+  double max_slew_rate_rad_s = 0.05;      ///< |ω_ref| bound while slewing (wheel momentum budget)
+  double stale_estimate_timeout_s = 2.0;  ///< older input: safe mode, zero wheel torque (controller_service.hpp says why)
 };
 
 struct SimScenario final {

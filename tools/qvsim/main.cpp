@@ -8,6 +8,7 @@
 #include "fig9_command.hpp"
 #include "paper_command.hpp"
 #include "propagate_command.hpp"
+#include "run_command.hpp"
 
 namespace {
 
@@ -19,7 +20,9 @@ constexpr const char* kUsage =
     "  paper       reproduce the paper's numerical examples 9A/9B: CSVs, plots, summary.md\n"
     "              (qvsim paper --help)\n"
     "  fig9        reproduce the paper's filter comparison 9C: fig9.csv, fig9.png, summary.md\n"
-    "              (qvsim fig9 --help)\n";
+    "              (qvsim fig9 --help)\n"
+    "  run         run the four services (processes or in-process) on a scenario, summary.json\n"
+    "              (qvsim run --help)\n";
 
 }  // namespace
 
@@ -32,6 +35,9 @@ int main(int argc, char** argv) {
     }
     if (command == "paper") {
       return qvsim::cli::run_paper_command(args);
+    }
+    if (command == "run") {
+      return qvsim::cli::run_run_command(args);
     }
     if (command == "fig9") {
       return qvsim::cli::run_fig9_command(argc - 1, argv + 1);

@@ -1,0 +1,368 @@
+#include "core/sim_scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string_view>
+
+#include <Eigen/SVD>
+#include <yaml-cpp/yaml.h>
+
+#include "core/physics_scenario.hpp"
+#include "core/yaml_config.hpp"
+
+namespace qvsim::core {
+namespace {
+
+using physics::Vector3d;
+
+// A hand-written unit vector or quaternion ([0, 0, 0.7071, 0.7071]) is normalised; anything
+// further from unit is more likely a typo than rounding, and is refused.
+constexpr double kUnitTolerance = 1e-3;
+// The command's wheel sequence bound (idl/qvsim.idl, messages::kMaxWheels).
+constexpr std::size_t kMaxWheels = 12;
+// Largest rotation per tick the VI is asked to take at the initial rate (vi_spec §7 feasibility
+// is φ·φ ≤ ½; this keeps a wide margin for the rate to grow under control torques).
+constexpr double kMaxRotationPerTick_rad = 0.5;
+// Two reference directions closer than this (sin of the angle) leave TRIAD ill-conditioned.
+constexpr double kMinSinBetweenReferences = 0.05;
+
+/// A number as a person would write it ("0.01", not std::to_string's "0.010000").
+std::string num(double x) {
+  std::ostringstream out;
+  out.precision(12);
+  out << x;
+  return out.str();
+}
+
+/// The names of a mapping's keys, in document order. ConfigMap reads values by key but does not
+/// list keys, and wheels and sensors are mappings keyed by name; `node` is the same mapping in a
+/// second parse of the same text, so each name's value is then read through ConfigMap.
+std::vector<std::string> key_names(const ConfigMap& map, const YAML::Node& node) {
+  std::vector<std::string> names;
+  for (const auto& entry : node) {
+    if (!entry.first.IsScalar()) {
+      map.fail("?", "names must be plain scalars");
+    }
+    for (const std::string& seen : names) {
+      if (seen == entry.first.Scalar()) {
+        map.fail(seen, "name given twice");
+      }
+    }
+    names.push_back(entry.first.Scalar());
+  }
+  return names;
+}
+
+/// A unit vector from a near-unit one (see kUnitTolerance).
+Vector3d unit_vector(const ConfigMap& map, std::string_view key) {
+  const Vector3d v = map.vector3(key);
+  if (std::abs(v.norm() - 1.0) > kUnitTolerance) {
+    map.fail(key, "must be a unit vector (norm " + num(v.norm()) + ")");
+  }
+  return v.normalized();
+}
+
+physics::Quat unit_quaternion(const ConfigMap& map, std::string_view key) {
+  const std::vector<double> c = map.numbers(key, {4});
+  const physics::Vector4d xyzw(c[0], c[1], c[2], c[3]);
+  if (std::abs(xyzw.norm() - 1.0) > kUnitTolerance) {
+    map.fail(key, "must be a unit quaternion [x, y, z, w] (norm " + num(xyzw.norm()) + ")");
+  }
+  return physics::quat_from_xyzw(xyzw.normalized());
+}
+
+bool boolean(const ConfigMap& map, std::string_view key, bool fallback) {
+  const std::optional<std::string> text = map.optional_choice(key, {"true", "false"});
+  return text ? *text == "true" : fallback;
+}
+
+double positive_or(const ConfigMap& map, std::string_view key, double fallback) {
+  return map.optional_number(key, Bound::positive).value_or(fallback);
+}
+
+double non_negative_or(const ConfigMap& map, std::string_view key, double fallback) {
+  return map.optional_number(key, Bound::non_negative).value_or(fallback);
+}
+
+/// A period that must be a whole number (≥ 1) of ticks.
+double period_or(const ConfigMap& map, std::string_view key, double fallback, double tick_s) {
+  const double period = positive_or(map, key, fallback);
+  const double ratio = period / tick_s;
+  const double whole = std::round(ratio);
+  if (whole < 1.0 || std::abs(ratio - whole) > 1e-9 * whole) {
+    map.fail(key, "must be a whole multiple of dynamics.tick_s = " + num(tick_s) + " s (got " + num(period) +
+                      " s = " + num(ratio) + " ticks)");
+  }
+  return period;
+}
+
+physics::Signal3 read_signal(const ConfigMap& parent, std::string_view key) {
+  if (parent.holds_sequence(key)) {
+    return physics::Signal3::constant(parent.vector3(key));
+  }
+  const ConfigMap m = parent.map(key);
+  m.allow_only({"offset", "amplitude", "frequency_rad_s", "phase_rad"});
+  physics::Signal3 s;
+  s.offset = m.optional_vector3("offset").value_or(Vector3d::Zero());
+  s.amplitude = m.optional_vector3("amplitude").value_or(Vector3d::Zero());
+  s.angular_frequency = m.optional_vector3("frequency_rad_s").value_or(Vector3d::Zero());
+  s.phase = m.optional_vector3("phase_rad").value_or(Vector3d::Zero());
+  return s;
+}
+
+void read_wheels(const ConfigMap& sc, const YAML::Node& node, SpacecraftConfig& out) {
+  const ConfigMap wheels = sc.map("wheels");
+  const std::vector<std::string> names = key_names(wheels, node);
+  if (names.size() < 3 || names.size() > kMaxWheels) {
+    sc.fail("wheels", "expected 3 to " + std::to_string(kMaxWheels) + " wheels, got " + std::to_string(names.size()));
+  }
+  Eigen::Matrix3Xd axes(3, static_cast<Eigen::Index>(names.size()));
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const ConfigMap w = wheels.map(names[i]);
+    w.allow_only({"axis_B", "max_torque_N_m", "max_momentum_N_m_s"});
+    WheelConfig wheel;
+    wheel.axis_B = unit_vector(w, "axis_B");
+    wheel.max_torque_N_m = w.number("max_torque_N_m", Bound::positive);
+    wheel.max_momentum_N_m_s = w.number("max_momentum_N_m_s", Bound::positive);
+    axes.col(static_cast<Eigen::Index>(i)) = wheel.axis_B;
+    out.wheels.push_back(wheel);
+  }
+  // Three-axis control needs axes that span space; the controller maps torques through the
+  // pseudo-inverse of this matrix, whose conditioning is the smallest singular value.
+  const double sigma_min = Eigen::JacobiSVD<Eigen::Matrix3Xd>(axes).singularValues().minCoeff();
+  if (sigma_min < 0.1) {
+    sc.fail("wheels", "the wheel axes must span three dimensions (smallest singular value " + num(sigma_min) + ")");
+  }
+}
+
+void read_spacecraft(const ConfigMap& sc, const YAML::Node& node, SpacecraftConfig& out) {
+  sc.allow_only({"inertia_kg_m2", "wheels", "damper", "torque_disturbance_N_m"});
+  physics::SpacecraftModel probe;
+  probe.inertia_B = inertia_from_components(sc.numbers("inertia_kg_m2", {3, 6}));
+  try {
+    physics::validate(probe);
+  } catch (const std::invalid_argument& e) {
+    sc.fail("inertia_kg_m2", e.what());
+  }
+  out.inertia_B = probe.inertia_B;
+  read_wheels(sc, node["wheels"], out);
+  if (const auto damper = sc.optional_map("damper")) {
+    damper->allow_only({"inertia_kg_m2", "damping_N_m_s"});
+    out.damper = physics::KaneDamper{damper->number("inertia_kg_m2", Bound::positive),
+                                     damper->number("damping_N_m_s", Bound::non_negative)};
+  }
+  if (sc.contains("torque_disturbance_N_m")) {
+    out.torque_disturbance_B = read_signal(sc, "torque_disturbance_N_m");
+  }
+}
+
+void read_initial(const ConfigMap& init, const SpacecraftConfig& sc, double tick_s, InitialConfig& out) {
+  init.allow_only({"q_BN", "omega_BN_B_rad_s", "wheel_momenta_N_m_s", "omega_DN_B_rad_s"});
+  if (init.contains("q_BN")) {
+    out.q_BN = unit_quaternion(init, "q_BN");
+  }
+  out.omega_BN_B = init.optional_vector3("omega_BN_B_rad_s").value_or(Vector3d::Zero());
+  if (tick_s * out.omega_BN_B.norm() > kMaxRotationPerTick_rad) {
+    init.fail("omega_BN_B_rad_s", "too fast for the tick: h·|ω0| = " + num(tick_s * out.omega_BN_B.norm()) + " rad > " +
+                                      num(kMaxRotationPerTick_rad) + " (lower dynamics.tick_s)");
+  }
+  const std::size_t n = sc.wheels.size();
+  out.wheel_momenta_N_m_s = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  if (init.contains("wheel_momenta_N_m_s")) {
+    const std::vector<double> h = init.numbers("wheel_momenta_N_m_s", {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12});
+    if (h.size() != n) {
+      init.fail("wheel_momenta_N_m_s",
+                "expected one momentum per wheel (" + std::to_string(n) + "), got " + std::to_string(h.size()));
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (std::abs(h[i]) > sc.wheels[i].max_momentum_N_m_s) {
+        init.fail("wheel_momenta_N_m_s", "wheel " + std::to_string(i) + " starts beyond its max_momentum_N_m_s");
+      }
+      out.wheel_momenta_N_m_s[static_cast<Eigen::Index>(i)] = h[i];
+    }
+  }
+  if (init.contains("omega_DN_B_rad_s") && !sc.damper) {
+    init.fail("omega_DN_B_rad_s", "given without spacecraft.damper");
+  }
+  out.omega_DN_B = init.optional_vector3("omega_DN_B_rad_s").value_or(out.omega_BN_B);
+}
+
+void read_dynamics(const ConfigMap& dyn, DynamicsConfig& out) {
+  dyn.allow_only(
+      {"tick_s", "real_time_factor", "lockstep", "stale_command_timeout_s", "status_period_s", "lockstep_timeout_s",
+       "monitor_state_readers"});
+  out.tick_s = positive_or(dyn, "tick_s", out.tick_s);
+  out.real_time_factor = non_negative_or(dyn, "real_time_factor", out.real_time_factor);
+  out.lockstep = boolean(dyn, "lockstep", out.lockstep);
+  out.stale_command_timeout_s = positive_or(dyn, "stale_command_timeout_s", out.stale_command_timeout_s);
+  out.status_period_s = period_or(dyn, "status_period_s", out.status_period_s, out.tick_s);
+  out.lockstep_timeout_s = positive_or(dyn, "lockstep_timeout_s", out.lockstep_timeout_s);
+  out.monitor_state_readers = static_cast<std::uint32_t>(
+      dyn.optional_integer("monitor_state_readers", 0).value_or(out.monitor_state_readers));
+  if (!out.lockstep && out.real_time_factor == 0.0) {
+    dyn.fail("real_time_factor", "must be > 0 without lockstep (nothing else would pace the run)");
+  }
+}
+
+void read_sensors(const ConfigMap& sensors, const YAML::Node& node, double tick_s, SensorsConfig& out) {
+  sensors.allow_only({"vectors", "gyro"});
+  const ConfigMap vectors = sensors.map("vectors");
+  const std::vector<std::string> names = key_names(vectors, node["vectors"]);
+  for (const std::string& name : names) {
+    const ConfigMap v = vectors.map(name);
+    v.allow_only({"sensor_id", "r_N", "sigma", "bias_B", "misalignment_rad", "period_s"});
+    VectorSensorConfig s;
+    s.name = name;
+    const long id = v.integer("sensor_id", 0);
+    if (id > 0xFFFFFFFFL) {
+      v.fail("sensor_id", "must fit in 32 bits");
+    }
+    s.sensor_id = static_cast<std::uint32_t>(id);
+    for (const VectorSensorConfig& other : out.vectors) {
+      if (other.sensor_id == s.sensor_id) {
+        v.fail("sensor_id", "already used by sensor '" + other.name + "'");
+      }
+    }
+    s.r_N = unit_vector(v, "r_N");
+    s.sigma = v.number("sigma", Bound::positive);
+    if (s.sigma >= 0.5) {
+      v.fail("sigma", "must be < 0.5 (a unit reference under noise that large carries no direction)");
+    }
+    s.bias_B = v.optional_vector3("bias_B").value_or(Vector3d::Zero());
+    s.misalignment_rad = v.optional_vector3("misalignment_rad").value_or(Vector3d::Zero());
+    if (s.misalignment_rad.norm() > 0.1) {
+      v.fail("misalignment_rad", "must be a small rotation (|m| <= 0.1 rad)");
+    }
+    s.period_s = period_or(v, "period_s", s.period_s, tick_s);
+    out.vectors.push_back(s);
+  }
+  if (out.vectors.size() < 2) {
+    sensors.fail("vectors",
+                 "at least two vector sensors are needed (TRIAD), got " + std::to_string(out.vectors.size()));
+  }
+  bool spanning = false;
+  for (std::size_t i = 0; i < out.vectors.size(); ++i) {
+    for (std::size_t j = i + 1; j < out.vectors.size(); ++j) {
+      spanning = spanning || out.vectors[i].r_N.cross(out.vectors[j].r_N).norm() >= kMinSinBetweenReferences;
+    }
+  }
+  if (!spanning) {
+    sensors.fail("vectors", "the reference directions r_N are all (anti)parallel: attitude is unobservable");
+  }
+  if (const auto gyro = sensors.optional_map("gyro")) {
+    gyro->allow_only({"enabled", "period_s", "sigma_v_rad_s", "sigma_u_rad_s2", "initial_bias_B_rad_s"});
+    GyroConfig g;
+    g.period_s = period_or(*gyro, "period_s", g.period_s, tick_s);
+    g.sigma_v_rad_s = non_negative_or(*gyro, "sigma_v_rad_s", g.sigma_v_rad_s);
+    g.sigma_u_rad_s2 = non_negative_or(*gyro, "sigma_u_rad_s2", g.sigma_u_rad_s2);
+    g.initial_bias_B = gyro->optional_vector3("initial_bias_B_rad_s").value_or(Vector3d::Zero());
+    if (boolean(*gyro, "enabled", true)) {
+      out.gyro = g;
+    }
+  }
+}
+
+void read_estimator(const ConfigMap& est, double tick_s, EstimatorConfig& out) {
+  est.allow_only(
+      {"filter", "process_noise_q_w", "h_max_s", "max_lag_s", "sigma_omega0_rad_s", "output_period_s", "deadline_s"});
+  out.filter = est.optional_choice("filter", {"ekf-ds", "vi-s", "ekf-e1", "ekf-eu", "vi-1"}).value_or(out.filter);
+  out.process_noise_q_w = non_negative_or(est, "process_noise_q_w", out.process_noise_q_w);
+  out.h_max_s = positive_or(est, "h_max_s", out.h_max_s);
+  out.max_lag_s = non_negative_or(est, "max_lag_s", out.max_lag_s);
+  out.sigma_omega0_rad_s = positive_or(est, "sigma_omega0_rad_s", out.sigma_omega0_rad_s);
+  out.output_period_s = period_or(est, "output_period_s", out.output_period_s, tick_s);
+  out.deadline_s = positive_or(est, "deadline_s", out.deadline_s);
+}
+
+void read_controller(const ConfigMap& ctl, double tick_s, ControllerConfig& out) {
+  ctl.allow_only({"period_s", "use_truth", "detumble_gain_N_m_s", "detumble_exit_rate_rad_s", "target_q_RN",
+                  "pointing_k_N_m", "pointing_p_N_m_s", "max_slew_rate_rad_s", "stale_estimate_timeout_s"});
+  out.period_s = period_or(ctl, "period_s", out.period_s, tick_s);
+  out.use_truth = boolean(ctl, "use_truth", out.use_truth);
+  out.detumble_gain_N_m_s = positive_or(ctl, "detumble_gain_N_m_s", out.detumble_gain_N_m_s);
+  out.detumble_exit_rate_rad_s = positive_or(ctl, "detumble_exit_rate_rad_s", out.detumble_exit_rate_rad_s);
+  if (ctl.contains("target_q_RN")) {
+    out.target_q_RN = unit_quaternion(ctl, "target_q_RN");
+  }
+  out.pointing_k_N_m = positive_or(ctl, "pointing_k_N_m", out.pointing_k_N_m);
+  out.pointing_p_N_m_s = positive_or(ctl, "pointing_p_N_m_s", out.pointing_p_N_m_s);
+  out.max_slew_rate_rad_s = positive_or(ctl, "max_slew_rate_rad_s", out.max_slew_rate_rad_s);
+  out.stale_estimate_timeout_s = positive_or(ctl, "stale_estimate_timeout_s", out.stale_estimate_timeout_s);
+}
+
+/// Fails at section.key, or at the section's place in the root when the file leaves it out.
+[[noreturn]] void fail_in(const ConfigMap& root, std::string_view section, std::string_view key,
+                          const std::string& reason) {
+  if (const auto m = root.optional_map(section)) {
+    m->fail(key, reason);
+  }
+  root.fail(section, "(default " + std::string(key) + ") " + reason);
+}
+
+/// Rules that relate sections to each other.
+void check_consistency(const ConfigMap& root, const SimScenario& s) {
+  if (s.dynamics.stale_command_timeout_s <= s.controller.period_s) {
+    fail_in(
+        root, "dynamics", "stale_command_timeout_s",
+        "must exceed controller.period_s = " + num(s.controller.period_s) + " s (every held command would be stale)");
+  }
+  if (!s.controller.use_truth && s.estimator.output_period_s >= s.controller.stale_estimate_timeout_s) {
+    fail_in(root, "controller", "stale_estimate_timeout_s",
+            "must exceed estimator.output_period_s = " + num(s.estimator.output_period_s) +
+                " s (every estimate would be stale)");
+  }
+}
+
+SimScenario read_scenario(const ConfigMap& root, const std::string& text, const std::string& source) {
+  root.allow_only({"seed", "duration_s", "spacecraft", "initial", "dynamics", "sensors", "estimator", "controller"});
+  // The same text again as plain yaml-cpp nodes, only to list the names of wheels and sensors.
+  const YAML::Node doc = YAML::Load(text);
+  SimScenario s;
+  s.source_path = source;
+  s.text = text;
+  s.seed = static_cast<std::uint64_t>(root.optional_integer("seed", 0).value_or(1));
+  if (const auto dyn = root.optional_map("dynamics")) {
+    read_dynamics(*dyn, s.dynamics);
+  }
+  const double h = s.dynamics.tick_s;
+  s.duration_s = period_or(root, "duration_s", s.duration_s, h);
+  read_spacecraft(root.map("spacecraft"), doc["spacecraft"], s.spacecraft);
+  if (const auto init = root.optional_map("initial")) {
+    read_initial(*init, s.spacecraft, h, s.initial);
+  } else {
+    s.initial.wheel_momenta_N_m_s = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(s.spacecraft.wheels.size()));
+  }
+  read_sensors(root.map("sensors"), doc["sensors"], h, s.sensors);
+  if (const auto est = root.optional_map("estimator")) {
+    read_estimator(*est, h, s.estimator);
+  }
+  if (const auto ctl = root.optional_map("controller")) {
+    read_controller(*ctl, h, s.controller);
+  }
+  check_consistency(root, s);
+  return s;
+}
+
+}  // namespace
+
+SimScenario load_sim_scenario(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) {
+    throw ConfigError(path + ": cannot open the file");
+  }
+  std::ostringstream text;
+  text << file.rdbuf();
+  return parse_sim_scenario(text.str(), path);
+}
+
+SimScenario parse_sim_scenario(const std::string& yaml_text, const std::string& source_name) {
+  return read_scenario(ConfigMap::parse(yaml_text, source_name), yaml_text, source_name);
+}
+
+std::uint64_t ticks_per(double period_s, double tick_s) {
+  return static_cast<std::uint64_t>(std::llround(period_s / tick_s));
+}
+
+}  // namespace qvsim::core

@@ -1,0 +1,7 @@
+# What the service binaries share (service_main.hpp: command line, logger, signals, JSON summary;
+# tick schedule, events, SHA-256, the reaction-wheel model used by dynamics and controller).
+find_package(spdlog REQUIRED)
+file(GLOB service_common_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(qvsim_service_common ${service_common_sources})
+target_include_directories(qvsim_service_common PUBLIC ${PROJECT_SOURCE_DIR}/services)
+target_link_libraries(qvsim_service_common PUBLIC qvsim_bus qvsim_core spdlog::spdlog PRIVATE qvsim_warnings)

@@ -1,0 +1,226 @@
+#include "common/service_main.hpp"
+
+#include <pthread.h>
+#include <signal.h>
+
+#include <charconv>
+#include <cstdio>
+#include <ctime>
+#include <exception>
+#include <optional>
+#include <thread>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+
+namespace qvsim::services {
+namespace {
+
+std::vector<std::string> split_commas(std::string_view text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = text.find(',', start);
+    const std::size_t end = comma == std::string_view::npos ? text.size() : comma;
+    if (end > start) {
+      out.emplace_back(text.substr(start, end - start));
+    }
+    start = end + 1;
+  }
+  return out;
+}
+
+std::uint32_t parse_domain(std::string_view text) {
+  std::uint32_t n = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+  if (ec != std::errc() || end != text.data() + text.size() || text.empty() || n > bus::kMaxDomainId) {
+    throw UsageError("--domain: expected an integer 0.." + std::to_string(bus::kMaxDomainId) + ", got '" +
+                     std::string(text) + "'");
+  }
+  return n;
+}
+
+spdlog::level::level_enum parse_level(std::string_view text) {
+  // The names the usage text promises (spdlog's own are "warning" and "err").
+  constexpr std::pair<std::string_view, spdlog::level::level_enum> kLevels[] = {
+      {"trace", spdlog::level::trace}, {"debug", spdlog::level::debug}, {"info", spdlog::level::info},
+      {"warn", spdlog::level::warn},   {"error", spdlog::level::err}};
+  for (const auto& [name, level] : kLevels) {
+    if (text == name) {
+      return level;
+    }
+  }
+  throw UsageError("--log-level: expected trace, debug, info, warn or error, got '" + std::string(text) + "'");
+}
+
+/// Waits for SIGINT/SIGTERM (blocked in every thread, so only this one sees them) and requests
+/// stop. sigtimedwait with a short timeout lets the destructor end the thread without a signal.
+class SignalWatcher final {
+ public:
+  explicit SignalWatcher(std::stop_source stop, std::shared_ptr<spdlog::logger> log)
+      : thread_([stop, log](std::stop_token done) mutable {
+          sigset_t set;
+          sigemptyset(&set);
+          sigaddset(&set, SIGINT);
+          sigaddset(&set, SIGTERM);
+          const timespec timeout{0, 100'000'000};
+          while (!done.stop_requested()) {
+            const int sig = sigtimedwait(&set, nullptr, &timeout);
+            if (sig == SIGINT || sig == SIGTERM) {
+              log->info("{} received: stopping", sig == SIGINT ? "SIGINT" : "SIGTERM");
+              stop.request_stop();
+            }
+          }
+        }) {}
+
+ private:
+  std::jthread thread_;
+};
+
+void block_stop_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+}  // namespace
+
+ServiceOptions parse_service_options(int argc, const char* const* argv) {
+  ServiceOptions out;
+  bool have_scenario = false;
+  for (int i = 1; i < argc; ++i) {
+    std::string_view arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      out.help = true;
+      return out;
+    }
+    if (!arg.starts_with("--")) {
+      throw UsageError("unexpected argument '" + std::string(arg) + "'");
+    }
+    std::string_view key = arg;
+    std::optional<std::string_view> value;
+    if (const std::size_t eq = arg.find('='); eq != std::string_view::npos) {
+      key = arg.substr(0, eq);
+      value = arg.substr(eq + 1);
+    } else if (i + 1 < argc) {
+      value = argv[++i];
+    }
+    if (!value) {
+      throw UsageError(std::string(key) + ": a value is required");
+    }
+    if (key == "--scenario") {
+      out.scenario_path = *value;
+      have_scenario = true;
+    } else if (key == "--dds") {
+      const std::optional<bus::BackendKind> kind = bus::backend_from_name(*value);
+      if (!kind || *kind == bus::BackendKind::inproc) {
+        throw UsageError("--dds: expected fastdds or cyclone, got '" + std::string(*value) +
+                         "' (inproc is in-process only: use qvsim run --dds inproc)");
+      }
+      out.backend = *kind;
+    } else if (key == "--domain") {
+      out.domain_id = parse_domain(*value);
+    } else if (key == "--out") {
+      out.out_dir = *value;
+    } else if (key == "--log-level") {
+      out.log_level = parse_level(*value);
+    } else if (key == "--interfaces") {
+      out.interfaces = split_commas(*value);
+      if (out.interfaces.empty()) {
+        throw UsageError("--interfaces: expected ADDR[,ADDR...]");
+      }
+    } else {
+      throw UsageError("unknown option '" + std::string(key) + "'");
+    }
+  }
+  if (!have_scenario || out.scenario_path.empty()) {
+    throw UsageError("--scenario FILE.yaml is required");
+  }
+  return out;
+}
+
+std::string usage_text(std::string_view service) {
+  return "usage: qvsim-" + std::string(service) +
+         " --scenario FILE.yaml [--dds fastdds|cyclone] [--domain N] [--out DIR]\n"
+         "       [--log-level trace|debug|info|warn|error] [--interfaces ADDR,...]\n";
+}
+
+std::shared_ptr<spdlog::logger> make_service_logger(std::string_view service, spdlog::level::level_enum level) {
+  auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+  auto logger = std::make_shared<spdlog::logger>(std::string(service), std::move(sink));
+  logger->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
+  logger->set_level(level);
+  return logger;
+}
+
+bus::BusConfig service_bus_config(const ServiceOptions& options, std::string_view service,
+                                  const core::SimScenario& scenario) {
+  bus::BusConfig config;
+  config.backend = options.backend;
+  config.domain_id = options.domain_id;
+  config.service = std::string(service);
+  config.interfaces = options.interfaces;
+  config.qos_set = scenario.dynamics.lockstep ? bus::QosSet::lockstep : bus::QosSet::realtime;
+  return config;
+}
+
+int run_service_main(int argc, const char* const* argv, std::string_view service,
+                     const std::function<ServiceResult(const ServiceContext&)>& body) {
+  block_stop_signals();  // first: every thread created later inherits the mask
+  ServiceOptions options;
+  try {
+    options = parse_service_options(argc, argv);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "qvsim-%.*s: %s\n%s", static_cast<int>(service.size()), service.data(), e.what(),
+                 usage_text(service).c_str());
+    return 2;
+  }
+  if (options.help) {
+    std::fputs(usage_text(service).c_str(), stdout);
+    return 0;
+  }
+  const std::shared_ptr<spdlog::logger> log = make_service_logger(service, options.log_level);
+  core::SimScenario scenario;
+  try {
+    scenario = core::load_sim_scenario(options.scenario_path);
+  } catch (const std::exception& e) {
+    log->error("{}", e.what());
+    return 2;
+  }
+  std::optional<bus::Bus> bus;
+  try {
+    bus.emplace(service_bus_config(options, service, scenario));
+  } catch (const std::exception& e) {
+    log->error("cannot make the bus: {}", e.what());
+    return 1;
+  }
+  log->info("starting: scenario {}, {} domain {}, {} mode", options.scenario_path, bus::backend_name(options.backend),
+            options.domain_id, scenario.dynamics.lockstep ? "lockstep" : "real-time");
+
+  std::stop_source stop;
+  ServiceResult result;
+  {
+    const SignalWatcher watcher(stop, log);
+    try {
+      result = body(ServiceContext{options, scenario, *bus, log, stop.get_token()});
+    } catch (const std::exception& e) {
+      log->error("failed: {}", e.what());
+      result.ok = false;
+      result.summary.set("error", e.what());
+    }
+  }
+  JsonObject summary;
+  summary.set("service", service).set("ok", result.ok).set("stopped_by_signal", stop.stop_requested());
+  summary.append(result.summary);
+  try {
+    write_json_file(options.out_dir, service, summary);
+  } catch (const std::exception& e) {
+    log->error("{}", e.what());
+    return 1;
+  }
+  log->info("{} (summary in {}/{}.json)", result.ok ? "done" : "finished with errors", options.out_dir, service);
+  return result.ok ? 0 : 1;
+}
+
+}  // namespace qvsim::services

@@ -1,0 +1,84 @@
+#pragma once
+// What every service binary shares (docs/services.md, "Command line of every service binary"):
+// the command line, the logger, SIGTERM/SIGINT → stop, and the JSON summary on exit. A service's
+// main.cpp is then only
+//
+//   int main(int argc, char** argv) {
+//     return qvsim::services::run_service_main(argc, argv, "estimator", [](const ServiceContext& ctx) {
+//       EstimatorService service(ctx.scenario, ctx.bus, ctx.log);
+//       const EstimatorSummary summary = service.run(ctx.stop);
+//       return ServiceResult{summary.ok, to_json(summary)};
+//     });
+//   }
+//
+// run_service_main: blocks SIGINT/SIGTERM in every thread (before any is created) and watches them
+// on its own thread, which requests ctx.stop; parses the options; makes the logger; loads the
+// scenario; makes the bus (lockstep QoS set when scenario.dynamics.lockstep); calls the body;
+// writes OUT/<service>.json: {"service", "ok", "stopped_by_signal", then the body's summary
+// members (and "error" if the body threw)}, so a summary need not carry those three itself.
+// Exit codes: 0 the body returned ok (also after a signal), 1 the body failed or threw, or the
+// bus could not be made, 2 bad command line or scenario (nothing ran).
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <stop_token>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "bus/bus.hpp"
+#include "core/sim_scenario.hpp"
+#include "common/json_writer.hpp"
+
+namespace qvsim::services {
+
+/// A command line that cannot be used; what() says why.
+class UsageError final : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ServiceOptions final {
+  std::string scenario_path;                                  ///< --scenario FILE.yaml (required)
+  bus::BackendKind backend = bus::BackendKind::fastdds;       ///< --dds fastdds|cyclone
+  std::uint32_t domain_id = 0;                                ///< --domain N (0..bus::kMaxDomainId)
+  std::string out_dir = ".";                                  ///< --out DIR
+  spdlog::level::level_enum log_level = spdlog::level::info;  ///< --log-level trace|debug|info|warn|error
+  std::vector<std::string> interfaces = {"127.0.0.1"};        ///< --interfaces ADDR,... (checked by the bus)
+  bool help = false;                                          ///< --help / -h: print usage_text, run nothing
+};
+
+/// Parses argv[1..argc) ("--key value" or "--key=value"). Throws UsageError.
+ServiceOptions parse_service_options(int argc, const char* const* argv);
+std::string usage_text(std::string_view service);
+
+/// A logger named `service` writing to stderr, not registered with spdlog (so tests may make
+/// several of the same name). Pattern: "[time] [service] [level] text".
+std::shared_ptr<spdlog::logger> make_service_logger(std::string_view service,
+                                                    spdlog::level::level_enum level = spdlog::level::info);
+
+/// The bus every service of a run uses: the options' backend/domain/interfaces, this service's
+/// name in headers, the lockstep QoS set iff the scenario runs in lockstep.
+bus::BusConfig service_bus_config(const ServiceOptions& options, std::string_view service,
+                                  const core::SimScenario& scenario);
+
+struct ServiceContext final {
+  const ServiceOptions& options;
+  const core::SimScenario& scenario;
+  const bus::Bus& bus;
+  std::shared_ptr<spdlog::logger> log;
+  std::stop_token stop;  ///< requested on SIGINT/SIGTERM
+};
+
+struct ServiceResult final {
+  bool ok = true;      ///< false: exit code 1
+  JsonObject summary;  ///< counters etc.; written to OUT/<service>.json
+};
+
+int run_service_main(int argc, const char* const* argv, std::string_view service,
+                     const std::function<ServiceResult(const ServiceContext&)>& body);
+
+}  // namespace qvsim::services

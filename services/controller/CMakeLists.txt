@@ -1,0 +1,6 @@
+add_library(qvsim_controller_service controller_service.cpp attitude_control_law.cpp)
+target_include_directories(qvsim_controller_service PUBLIC ${PROJECT_SOURCE_DIR}/services)
+target_link_libraries(qvsim_controller_service PUBLIC qvsim_service_common qvsim_physics PRIVATE qvsim_warnings)
+
+add_executable(qvsim-controller main.cpp)
+target_link_libraries(qvsim-controller PRIVATE qvsim_controller_service qvsim_warnings)

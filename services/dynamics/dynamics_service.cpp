@@ -1,0 +1,456 @@
+#include "dynamics/dynamics_service.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <spdlog/fmt/fmt.h>
+
+#include "common/run_events.hpp"
+#include "common/sha256.hpp"
+#include "common/tick_schedule.hpp"
+#include "common/wheel_bank.hpp"
+#include "physics/variational_integrator.hpp"
+
+namespace qvsim::services {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using messages::ActuatorCommand;
+using messages::EventKind;
+using messages::ServiceMode;
+using messages::Severity;
+
+Clock::duration seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+physics::SpacecraftModel make_model(const core::SimScenario& s, const WheelBank& wheels) {
+  physics::SpacecraftModel model;
+  model.inertia_B = s.spacecraft.inertia_B;
+  model.rotor_momentum_B = physics::Signal3::constant(wheels.momentum_B());
+  model.torque_ext_B = s.spacecraft.torque_disturbance_B;
+  model.damper = s.spacecraft.damper;
+  physics::validate(model);
+  return model;
+}
+
+/// The q-th quantile (nearest rank) of the samples; 0 for none.
+double quantile(std::vector<double> samples, double q) {
+  if (samples.empty()) {
+    return 0.0;
+  }
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(samples.size())));
+  const std::size_t i = std::clamp<std::size_t>(rank, 1, samples.size()) - 1;
+  std::nth_element(samples.begin(), samples.begin() + static_cast<std::ptrdiff_t>(i), samples.end());
+  return samples[i];
+}
+
+/// One run of the service: the integrator, the wheels, the held command and the counters.
+class DynamicsRun final {
+ public:
+  DynamicsRun(const core::SimScenario& scenario, spdlog::logger& log, bus::Writer<messages::TruthState>& state_out,
+              bus::Writer<messages::ServiceStatus>& status_out, bus::Writer<messages::Event>& event_out,
+              bus::Reader<ActuatorCommand>& command_in)
+      : s_(scenario),
+        log_(log),
+        state_out_(state_out),
+        status_out_(status_out),
+        event_out_(event_out),
+        command_in_(command_in),
+        schedule_(scenario),
+        control_every_(schedule_.every(scenario.controller.period_s)),
+        status_every_(schedule_.every(scenario.dynamics.status_period_s)),
+        wheels_(scenario.spacecraft.wheels, scenario.initial.wheel_momenta_N_m_s),
+        vi_(make_model(scenario, wheels_)) {
+    physics::AttitudeState x0;
+    x0.q_BN = scenario.initial.q_BN;
+    x0.omega_BN_B = scenario.initial.omega_BN_B;
+    x0.omega_DN_B = scenario.initial.omega_DN_B;
+    vi_.reset(x0);
+    held_.wheel_torques = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(wheels_.size()));
+  }
+
+  DynamicsSummary run(const std::stop_token& stop) {
+    const Clock::time_point start = Clock::now();
+    if (wait_for_peers(stop)) {
+      loop(stop);
+    }
+    finish(start);
+    return summary_;
+  }
+
+ private:
+  bool lockstep() const { return s_.dynamics.lockstep; }
+
+  void fail(const std::string& reason, EventCode code, std::uint64_t k) {
+    log_.error("{}", reason);
+    summary_.ok = false;
+    summary_.failure = reason;
+    event_out_.write(make_event(EventKind::error, Severity::error, code, reason, k, schedule_.time_of(k)));
+  }
+
+  /// Until the controller's command writer and the state readers are matched (docs: lockstep).
+  bool wait_for_peers(const std::stop_token& stop) {
+    // sensors (+ controller on truth) + a launcher's monitor
+    const std::uint32_t state_readers = (s_.controller.use_truth ? 2 : 1) + s_.dynamics.monitor_state_readers;
+    const Clock::time_point deadline = Clock::now() + seconds(s_.dynamics.lockstep_timeout_s);
+    while (command_in_.stats().matched_writers < 1 || state_out_.stats().matched_readers < state_readers) {
+      if (stop.stop_requested()) {
+        summary_.stopped = true;
+        return false;
+      }
+      if (Clock::now() >= deadline) {
+        const std::string what = fmt::format(
+            "peers not matched within {} s (command writers {}/1, state readers {}/{})", s_.dynamics.lockstep_timeout_s,
+            command_in_.stats().matched_writers, state_out_.stats().matched_readers, state_readers);
+        if (lockstep()) {
+          ++summary_.lockstep_timeouts;
+          fail(what + ": cannot run in lockstep", EventCode::lockstep_timeout, 0);
+          return false;
+        }
+        log_.warn("{}; starting anyway (real-time mode)", what);
+        return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return true;
+  }
+
+  void loop(const std::stop_token& stop) {
+    const double rtf = s_.dynamics.real_time_factor;
+    const Clock::time_point t0 = Clock::now();
+    log_.info("running {} ticks of {} s ({}, real-time factor {})", schedule_.last_tick(), schedule_.tick_s(),
+              lockstep() ? "lockstep" : "real-time", rtf);
+    for (std::uint64_t k = 0;; ++k) {
+      if (stop.stop_requested()) {
+        summary_.stopped = true;
+        log_.info("stop requested at tick {}", k);
+        return;
+      }
+      if (rtf > 0.0) {
+        const Clock::time_point due = t0 + seconds(schedule_.time_of(k) / rtf);
+        std::this_thread::sleep_until(due);
+        record_jitter(std::max(0.0, seconds_between(due, Clock::now())));
+      }
+      if (!publish_truth(k)) {
+        return;
+      }
+      if (k % status_every_ == 0) {
+        publish_status(k, ServiceMode::running);
+      }
+      if (k == schedule_.last_tick()) {
+        return;
+      }
+      take_commands(k);
+      if (lockstep() && TickSchedule::due(k, control_every_) && !wait_for_command(k, stop)) {
+        return;
+      }
+      select_command(k);
+      if (!step(k)) {
+        return;
+      }
+    }
+  }
+
+  void record_jitter(double late_s) {
+    jitter_.push_back(late_s);
+    jitter_sum_sq_ += late_s * late_s;
+    summary_.jitter_max_s = std::max(summary_.jitter_max_s, late_s);
+  }
+
+  bool publish_truth(std::uint64_t k) {
+    const physics::AttitudeState& x = vi_.state();
+    messages::TruthState truth;
+    truth.header.tick = k;
+    truth.header.sim_time_s = schedule_.time_of(k);
+    truth.q_BN = x.q_BN;
+    truth.omega_BN_B = x.omega_BN_B;
+    truth.h_wheels_B = wheels_.momentum_B();
+    truth.has_damper = s_.spacecraft.damper.has_value();
+    truth.omega_DN_B = truth.has_damper ? x.omega_DN_B : Eigen::Vector3d::Zero();
+    truth.energy_J = vi_.energy();
+    truth.H_N = vi_.angular_momentum_N();
+    truth.newton_iterations = last_newton_iterations_;
+    if (!state_out_.write(truth)) {
+      fail("tick " + std::to_string(k) + ": the truth state failed validation or could not be sent; stopping",
+           EventCode::integration_error, k);
+      return false;
+    }
+    hash_truth(truth);
+    summary_.last_tick = k;
+    return true;
+  }
+
+  void hash_truth(const messages::TruthState& truth) {
+    sha_.update_value(truth.header.tick);
+    sha_.update_value(truth.header.sim_time_s);
+    for (int i = 0; i < 4; ++i) {
+      sha_.update_value(truth.q_BN.coeffs()[i]);  // x, y, z, w
+    }
+    const auto hash3 = [this](const Eigen::Vector3d& v) {
+      for (int i = 0; i < 3; ++i) {
+        sha_.update_value(v[i]);
+      }
+    };
+    hash3(truth.omega_BN_B);
+    hash3(truth.h_wheels_B);
+    for (Eigen::Index i = 0; i < wheels_.momenta().size(); ++i) {
+      sha_.update_value(wheels_.momenta()[i]);
+    }
+    if (truth.has_damper) {
+      hash3(truth.omega_DN_B);
+    }
+    hash3(truth.H_N);
+    sha_.update_value(truth.energy_J);
+  }
+
+  void publish_status(std::uint64_t k, ServiceMode mode) {
+    const bus::ReaderStats in = command_in_.stats();
+    messages::ServiceStatus status;
+    status.header.tick = k;
+    status.header.sim_time_s = schedule_.time_of(k);
+    status.mode = mode;
+    status.heartbeat = ++heartbeat_;
+    status.ticks = summary_.steps;
+    status.samples_published = state_out_.stats().published;
+    status.samples_received = in.accepted;
+    status.samples_rejected = in.rejected_total() + summary_.commands_bad_wheel_count;
+    status.deadlines_missed = summary_.lockstep_timeouts + stale_events_;
+    status.tick_jitter_rms_s = jitter_.empty() ? 0.0 : std::sqrt(jitter_sum_sq_ / static_cast<double>(jitter_.size()));
+    status.tick_jitter_max_s = summary_.jitter_max_s;
+    status_out_.write(status);
+  }
+
+  /// Moves valid commands from the bus into pending_, dropping those this service cannot use.
+  void take_commands(std::uint64_t k) {
+    for (ActuatorCommand& c : command_in_.take()) {
+      if (c.wheel_torques.size() != static_cast<Eigen::Index>(wheels_.size())) {
+        ++summary_.commands_bad_wheel_count;
+        log_.warn("tick {}: command seq {} has {} wheel torques for {} wheels: dropped", k, c.header.seq,
+                  c.wheel_torques.size(), wheels_.size());
+        continue;
+      }
+      ++summary_.commands_accepted;
+      if (lockstep() && c.apply_tick < k) {
+        ++summary_.commands_late;
+        log_.warn("tick {}: command for tick {} arrived after its tick: dropped", k, c.apply_tick);
+        continue;
+      }
+      pending_.push_back(std::move(c));
+    }
+  }
+
+  bool has_command_for(std::uint64_t k) const {
+    return std::any_of(pending_.begin(), pending_.end(), [k](const ActuatorCommand& c) { return c.apply_tick == k; });
+  }
+
+  bool wait_for_command(std::uint64_t k, const std::stop_token& stop) {
+    if (has_command_for(k)) {
+      return true;
+    }
+    ++summary_.lockstep_waits;
+    const Clock::time_point deadline = Clock::now() + seconds(s_.dynamics.lockstep_timeout_s);
+    while (!has_command_for(k)) {
+      if (stop.stop_requested()) {
+        summary_.stopped = true;
+        log_.info("stop requested while waiting for the command of tick {}", k);
+        return false;
+      }
+      const Clock::time_point now = Clock::now();
+      if (now >= deadline) {
+        ++summary_.lockstep_timeouts;
+        fail(fmt::format("lockstep: no command for tick {} within {} s; stopping the run", k,
+                         s_.dynamics.lockstep_timeout_s),
+             EventCode::lockstep_timeout, k);
+        return false;
+      }
+      command_in_.wait(std::min<Clock::duration>(deadline - now, std::chrono::milliseconds(50)));
+      take_commands(k);
+    }
+    return true;
+  }
+
+  /// Zero-order hold: the newest pending command due by tick k (the last one to arrive among
+  /// equal apply ticks) replaces the held one; older due ones are superseded.
+  void select_command(std::uint64_t k) {
+    std::optional<std::size_t> best;
+    std::deque<ActuatorCommand> later;
+    std::vector<ActuatorCommand> due;
+    for (ActuatorCommand& c : pending_) {
+      if (c.apply_tick <= k) {
+        due.push_back(std::move(c));
+      } else {
+        later.push_back(std::move(c));
+      }
+    }
+    pending_ = std::move(later);
+    for (std::size_t i = 0; i < due.size(); ++i) {
+      if (!best || due[i].apply_tick >= due[*best].apply_tick) {
+        best = i;
+      }
+    }
+    if (best) {
+      summary_.commands_late += due.size() - 1;
+      held_ = std::move(due[*best]);
+      ++summary_.commands_applied;
+      last_fresh_tick_ = k;
+      if (stale_) {
+        stale_ = false;
+        log_.info("tick {}: commands fresh again", k);
+        event_out_.write(make_event(EventKind::info, Severity::info, EventCode::stale_input, "commands fresh again", k,
+                                    schedule_.time_of(k)));
+      }
+    }
+    const double age_s = schedule_.time_of(k) - schedule_.time_of(last_fresh_tick_);
+    if (!lockstep() && !stale_ && age_s > s_.dynamics.stale_command_timeout_s) {
+      stale_ = true;
+      ++stale_events_;
+      const std::string what = fmt::format("no command for {:.3f} s: torques zeroed", age_s);
+      log_.warn("tick {}: {}", k, what);
+      event_out_.write(
+          make_event(EventKind::fault, Severity::warning, EventCode::stale_input, what, k, schedule_.time_of(k)));
+    }
+  }
+
+  bool step(std::uint64_t k) {
+    const double h = schedule_.tick_s();
+    Eigen::VectorXd commanded = held_.wheel_torques;
+    physics::Signal3 torque = s_.spacecraft.torque_disturbance_B;
+    if (stale_) {
+      commanded.setZero();
+      ++summary_.stale_command_ticks;
+    } else {
+      torque.offset += held_.torque_B;
+    }
+    const WheelBank::Step wheel_step = wheels_.feasible(commanded, h);
+    summary_.torque_limited_ticks += wheel_step.torque_limited > 0 ? 1 : 0;
+    summary_.momentum_limited_ticks += wheel_step.momentum_limited > 0 ? 1 : 0;
+    const double t = vi_.state().t_s;
+    try {
+      const Eigen::Vector3d rho_rate_B = wheels_.axes_B() * wheel_step.torques_N_m;
+      vi_.set_inputs(physics::Signal3::ramp(wheels_.momentum_B(), rho_rate_B, t), torque);
+      const physics::StepReport report = vi_.advance(h);
+      last_newton_iterations_ = static_cast<std::uint32_t>(report.newton_iterations);
+      summary_.newton_iterations += static_cast<std::uint64_t>(report.newton_iterations);
+      summary_.substeps += static_cast<std::uint64_t>(report.substeps);
+    } catch (const std::exception& e) {  // IntegrationError; the VI state is left untouched
+      fail("tick " + std::to_string(k) + ": integration failed: " + e.what() + "; last good state kept, stopping",
+           EventCode::integration_error, k);
+      return false;
+    }
+    wheels_.advance(wheel_step.torques_N_m, h);
+    ++summary_.steps;
+    return true;
+  }
+
+  void finish(Clock::time_point start) {
+    const std::uint64_t k = summary_.last_tick;
+    publish_status(k, summary_.ok ? ServiceMode::stopping : ServiceMode::failed);
+    const std::string what =
+        summary_.ok && !summary_.stopped
+            ? "run complete: " + std::to_string(k) + " ticks"
+            : "run ended at tick " + std::to_string(k) + (summary_.ok ? " (stop requested)" : ": " + summary_.failure);
+    event_out_.write(make_event(EventKind::info, summary_.ok ? Severity::info : Severity::error,
+                                EventCode::run_complete, what, k, schedule_.time_of(k)));
+    log_.info("{}", what);
+    summary_.jitter_p50_s = quantile(jitter_, 0.50);
+    summary_.jitter_p99_s = quantile(jitter_, 0.99);
+    summary_.wall_time_s = seconds_between(start, Clock::now());
+    summary_.truth_sha256 = sha_.hex_digest();
+    summary_.final_state = vi_.state();
+    summary_.final_wheel_momenta_N_m_s = wheels_.momenta();
+    summary_.final_H_N = vi_.angular_momentum_N();
+    summary_.command_stats = command_in_.stats();
+    summary_.state_stats = state_out_.stats();
+  }
+
+  const core::SimScenario& s_;
+  spdlog::logger& log_;
+  bus::Writer<messages::TruthState>& state_out_;
+  bus::Writer<messages::ServiceStatus>& status_out_;
+  bus::Writer<messages::Event>& event_out_;
+  bus::Reader<ActuatorCommand>& command_in_;
+  const TickSchedule schedule_;
+  const std::uint64_t control_every_;
+  const std::uint64_t status_every_;
+  WheelBank wheels_;
+  physics::VariationalIntegrator vi_;
+  ActuatorCommand held_;                 // zero torques until the first command
+  std::deque<ActuatorCommand> pending_;  // valid commands not yet due
+  std::uint64_t last_fresh_tick_ = 0;
+  bool stale_ = false;
+  std::uint64_t stale_events_ = 0;
+  std::uint32_t last_newton_iterations_ = 0;
+  std::uint64_t heartbeat_ = 0;
+  std::vector<double> jitter_;
+  double jitter_sum_sq_ = 0.0;
+  Sha256 sha_;
+  DynamicsSummary summary_;
+};
+
+void vector_json(JsonObject& out, std::string_view key, const Eigen::VectorXd& v) {
+  out.set(key, std::span<const double>(v.data(), static_cast<std::size_t>(v.size())));
+}
+
+}  // namespace
+
+JsonObject to_json(const DynamicsSummary& s) {
+  JsonObject out;
+  out.set("failure", s.failure).set("stopped", s.stopped);
+  out.set("last_tick", s.last_tick).set("steps", s.steps);
+  out.set("commands_accepted", s.commands_accepted)
+      .set("commands_applied", s.commands_applied)
+      .set("commands_bad_wheel_count", s.commands_bad_wheel_count)
+      .set("commands_late", s.commands_late)
+      .set("lockstep_waits", s.lockstep_waits)
+      .set("lockstep_timeouts", s.lockstep_timeouts)
+      .set("stale_command_ticks", s.stale_command_ticks)
+      .set("torque_limited_ticks", s.torque_limited_ticks)
+      .set("momentum_limited_ticks", s.momentum_limited_ticks)
+      .set("newton_iterations", s.newton_iterations)
+      .set("substeps", s.substeps);
+  out.set("tick_jitter_p50_s", s.jitter_p50_s)
+      .set("tick_jitter_p99_s", s.jitter_p99_s)
+      .set("tick_jitter_max_s", s.jitter_max_s);
+  out.set("wall_time_s", s.wall_time_s).set("truth_sha256", s.truth_sha256);
+  JsonObject final_state;
+  final_state.set("t_s", s.final_state.t_s);
+  vector_json(final_state, "q_BN_xyzw", s.final_state.q_BN.coeffs());
+  vector_json(final_state, "omega_BN_B_rad_s", s.final_state.omega_BN_B);
+  vector_json(final_state, "wheel_momenta_N_m_s", s.final_wheel_momenta_N_m_s);
+  vector_json(final_state, "H_N_N_m_s", s.final_H_N);
+  out.set("final", final_state);
+  JsonObject topics;
+  topics.set("qvsim/command", reader_json(s.command_stats)).set("qvsim/state", writer_json(s.state_stats));
+  return out.set("topics", topics);
+}
+
+DynamicsService::DynamicsService(const core::SimScenario& scenario, const bus::Bus& bus,
+                                 std::shared_ptr<spdlog::logger> log)
+    : scenario_(scenario),
+      log_(std::move(log)),
+      state_out_(bus.writer<messages::TruthState>()),
+      status_out_(bus.writer<messages::ServiceStatus>()),
+      event_out_(bus.writer<messages::Event>()),
+      command_in_(bus.reader<ActuatorCommand>(bus::ReaderOptions<ActuatorCommand>{
+          {}, [logger = log_](const messages::Verdict& v) {
+            logger->warn("rejected a command: {} ({})", messages::reason_name(v.reason), v.field);
+          }})) {}
+
+DynamicsSummary DynamicsService::run(std::stop_token stop) {
+  DynamicsRun run(scenario_, *log_, state_out_, status_out_, event_out_, command_in_);
+  return run.run(stop);
+}
+
+}  // namespace qvsim::services

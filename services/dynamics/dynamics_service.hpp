@@ -1,0 +1,98 @@
+#pragma once
+// The dynamics service (docs/services.md): owns simulation time and the true attitude state.
+//
+// Every tick k (t_k = k·h, h = dynamics.tick_s) it publishes TruthState(k), then steps the
+// variational integrator from k to k+1 with
+//   ρ(t) = G h_w(t_k) + G τ_w (t − t_k)      (wheels under a held torque, common/wheel_bank.hpp)
+//   τ(t) = torque_B + τ_disturbance(t)       (the command's external torque plus the scenario's)
+// so that the body feels −G τ_w exactly and the inertial momentum changes only by the external
+// torque. Commands are held (zero-order hold) from their apply_tick until the next one.
+//
+// Pacing: with real_time_factor r > 0 tick k starts at start + k·h/r on the steady clock
+// (absolute-deadline sleeps, so lateness does not accumulate); the lateness of each tick start is
+// the tick jitter (p50/p99/max in the summary, RMS/max in every status). r = 0: as fast as
+// possible.
+//
+// Lockstep: on control ticks (multiples of controller.period_s) the step waits for the command
+// with apply_tick = k; the wait is bounded by dynamics.lockstep_timeout_s of wall clock (and the
+// stop token): passing it publishes an error Event and ends the run with ok = false. Before tick
+// 0 it waits, with the same bound, until the controller's command writer and the state readers
+// (the sensors service, plus the controller with use_truth) are matched, so no sample is lost.
+// Real-time mode: nothing waits; a command not renewed within dynamics.stale_command_timeout_s
+// of sim time is stale and the torques are zeroed (an Event on each transition).
+//
+// Commands the bus rejects (non-finite, out of range, ...) are counted by reason and never seen;
+// a valid command with the wrong number of wheel torques, or one for a tick already past, is
+// counted and dropped here. An IntegrationError publishes an error Event, keeps the last good
+// state (nothing non-finite is ever published) and ends the run with ok = false. The run always
+// ends with Event{run_complete} and a final status.
+//
+// truth_sha256: SHA-256 over the raw bytes, in order, of every published tick's tick number,
+// t_k, q_BN (x, y, z, w), ω, ρ, the per-wheel momenta, ω_D (with a damper), H_N and the energy:
+// equal digests mean bit-identical runs.
+#include <cstdint>
+#include <memory>
+#include <stop_token>
+#include <string>
+
+#include <Eigen/Core>
+#include <spdlog/logger.h>
+
+#include "bus/bus.hpp"
+#include "common/json_writer.hpp"
+#include "core/sim_scenario.hpp"
+#include "physics/spacecraft_model.hpp"
+
+namespace qvsim::services {
+
+struct DynamicsSummary final {
+  bool ok = true;
+  std::string failure;                         ///< why not ok ("" when ok)
+  bool stopped = false;                        ///< ended early by the stop token (still ok)
+  std::uint64_t last_tick = 0;                 ///< tick of the last TruthState published
+  std::uint64_t steps = 0;                     ///< integrator steps taken
+  std::uint64_t commands_accepted = 0;         ///< valid commands taken from the bus
+  std::uint64_t commands_applied = 0;          ///< commands that became the held command
+  std::uint64_t commands_bad_wheel_count = 0;  ///< dropped: wheel_torques not one per wheel
+  std::uint64_t commands_late = 0;             ///< dropped: apply_tick already passed (or superseded)
+  std::uint64_t lockstep_waits = 0;            ///< control ticks whose command had not yet arrived
+  std::uint64_t lockstep_timeouts = 0;
+  std::uint64_t stale_command_ticks = 0;   ///< real-time ticks stepped with torques zeroed
+  std::uint64_t torque_limited_ticks = 0;  ///< ticks with a wheel at max_torque
+  std::uint64_t momentum_limited_ticks = 0;
+  std::uint64_t newton_iterations = 0;
+  std::uint64_t substeps = 0;  ///< > steps when the VI subdivided
+  double jitter_p50_s = 0.0;   ///< tick-start lateness (paced runs; 0 otherwise)
+  double jitter_p99_s = 0.0;
+  double jitter_max_s = 0.0;
+  double wall_time_s = 0.0;
+  std::string truth_sha256;
+  physics::AttitudeState final_state;
+  Eigen::VectorXd final_wheel_momenta_N_m_s;
+  Eigen::Vector3d final_H_N = Eigen::Vector3d::Zero();
+  bus::ReaderStats command_stats;
+  bus::WriterStats state_stats;
+};
+
+/// The summary as written to dynamics.json ("ok" is added by run_service_main).
+JsonObject to_json(const DynamicsSummary& summary);
+
+class DynamicsService final {
+ public:
+  /// Creates the service's writers and its command reader at once, so a test (or `qvsim run`)
+  /// that constructs every service before running any loses no sample.
+  DynamicsService(const core::SimScenario& scenario, const bus::Bus& bus, std::shared_ptr<spdlog::logger> log);
+
+  /// Runs until the last tick (or a stop request, or a failure); returns the summary. Once.
+  DynamicsSummary run(std::stop_token stop);
+
+ private:
+  core::SimScenario scenario_;
+  std::shared_ptr<spdlog::logger> log_;
+  bus::Writer<messages::TruthState> state_out_;
+  bus::Writer<messages::ServiceStatus> status_out_;
+  bus::Writer<messages::Event> event_out_;
+  bus::Reader<messages::ActuatorCommand> command_in_;
+};
+
+}  // namespace qvsim::services

@@ -1,0 +1,931 @@
+#include "estimator/estimator_service.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <numbers>
+#include <numeric>
+#include <span>
+#include <stdexcept>
+#include <tuple>
+
+#include <Eigen/Cholesky>
+
+#include "common/run_events.hpp"
+#include "estimation/async_estimator.hpp"
+#include "estimation/fig9_experiment.hpp"
+#include "estimation/gyro_mekf.hpp"
+#include "estimation/torque_free_model.hpp"
+#include "estimation/triad.hpp"
+#include "physics/quaternion.hpp"
+
+namespace qvsim::services {
+
+using estimation::Matrix6d;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr double kStampTolerance_s = 1e-9;  // AsyncEstimatorOptions::same_stamp_tolerance_s
+
+/// Warn for the first few of a kind, then only every 1000th: a flood of bad input must not become
+/// a flood of log lines (the counters keep the full picture).
+bool worth_logging(std::uint64_t count) { return count <= 10 || count % 1000 == 0; }
+
+JsonObject reasons_json(const messages::ReasonCounts& counts) {
+  JsonObject out;
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    if (counts[i] != 0) {
+      out.set(messages::reason_name(static_cast<messages::Reason>(i)), counts[i]);
+    }
+  }
+  return out;
+}
+
+std::uint64_t total(const messages::ReasonCounts& counts) {
+  return std::accumulate(counts.begin(), counts.end(), std::uint64_t{0});
+}
+
+/// Normalised innovation squared yᵀ S⁻¹ y of a batch against the prior (q̂, P), with the update's
+/// model (mekf_update.hpp): b̂ = A(q̂) r, H = [S(b̂) 0], R = σ² 1 per vector. NaN if S is not
+/// positive definite.
+double nis(const physics::Quat& q_BN, const Matrix6d& P, std::span<const estimation::VectorMeasurement> batch) {
+  const auto n = static_cast<Eigen::Index>(3 * batch.size());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, 6);
+  Eigen::VectorXd y(n);
+  Eigen::VectorXd r_diag(n);
+  const Eigen::Matrix3d A = physics::dcm(q_BN).transpose();
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    const auto row = static_cast<Eigen::Index>(3 * i);
+    const Eigen::Vector3d b_hat = A * batch[i].r_N;
+    y.segment<3>(row) = batch[i].b_B - b_hat;
+    H.block<3, 3>(row, 0) = physics::skew(b_hat);
+    r_diag.segment<3>(row).setConstant(batch[i].sigma * batch[i].sigma);
+  }
+  Eigen::MatrixXd S = H * P * H.transpose();
+  S.diagonal() += r_diag;
+  const Eigen::LLT<Eigen::MatrixXd> llt(S);
+  if (llt.info() != Eigen::Success) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return y.dot(llt.solve(y));
+}
+
+estimation::VectorMeasurement to_filter(const messages::VectorMeasurement& m) {
+  estimation::VectorMeasurement out;
+  out.t_s = m.header.sim_time_s;
+  out.sensor_id = static_cast<int>(m.sensor_id);
+  out.seq = m.header.seq;
+  out.b_B = m.b_B;
+  out.r_N = m.r_N;
+  out.sigma = m.sigma;
+  return out;
+}
+
+bool key_less(const messages::VectorMeasurement& a, const messages::VectorMeasurement& b) {
+  return std::tie(a.header.tick, a.sensor_id, a.header.seq) < std::tie(b.header.tick, b.sensor_id, b.header.seq);
+}
+
+/// Gyro ARW from the scenario's per-sample white noise (sensors_service.hpp: σ_v = σ_w √Δt).
+double gyro_arw(const core::GyroConfig& g) { return g.sigma_v_rad_s * std::sqrt(g.period_s); }
+
+}  // namespace
+
+namespace detail {
+
+struct EstimatorInbox final {
+  std::mutex mutex;
+  std::condition_variable ready;
+  std::vector<messages::VectorMeasurement> vectors;
+  std::vector<messages::GyroMeasurement> gyros;
+  std::vector<messages::Event> events;
+
+  template <class T>
+  void push(std::vector<T>& queue, const T& sample) {
+    {
+      const std::lock_guard lock(mutex);
+      queue.push_back(sample);
+    }
+    ready.notify_one();
+  }
+};
+
+struct EngineOutput final {
+  double filter_time_s;  // t_f: the newest information in it (≤ the output time)
+  physics::Quat q_BN;
+  Eigen::Vector3d omega_BN_B;
+  Eigen::Vector3d bias_B;
+  Matrix6d P;
+  bool is_prediction;
+};
+
+/// The filter behind the service: takes one stamp's vector batch or one gyro sample at a time, in
+/// any order (late input replays), and answers the estimate at an output time.
+class EstimatorEngine {
+ public:
+  virtual ~EstimatorEngine() = default;
+  EstimatorEngine() = default;
+  EstimatorEngine(const EstimatorEngine&) = delete;
+  EstimatorEngine& operator=(const EstimatorEngine&) = delete;
+
+  /// Vector measurements of one tick, sorted by (sensor id, seq).
+  virtual void submit(const std::vector<estimation::VectorMeasurement>& batch, std::uint64_t tick,
+                      double host_time_s) = 0;
+  virtual void submit_gyro(std::uint64_t tick, double t_s, const Eigen::Vector3d& omega_m_B) = 0;
+  /// The service's clock has reached t (all input up to it is in, or given up on).
+  virtual void advance_to(double t_s) = 0;
+  /// The estimate at output tick k (t_s = t_k); nullopt if the prediction failed (counted).
+  virtual std::optional<EngineOutput> output(std::uint64_t tick, double t_s) = 0;
+
+  EstimatorCounters counters;
+  double last_nis = 0.0;
+  std::uint32_t last_nis_dof = 0;
+  double nis_per_dof_sum = 0.0;
+  std::uint64_t nis_count = 0;
+
+ protected:
+  /// The NIS of an update applied for the first time (or grown by a late member); a replay of an
+  /// unchanged batch only refreshes last_nis.
+  void record_nis(double value, std::size_t vectors, bool new_information) {
+    if (!std::isfinite(value)) {
+      return;
+    }
+    last_nis = value;
+    last_nis_dof = static_cast<std::uint32_t>(3 * vectors);
+    if (new_information) {
+      nis_per_dof_sum += value / static_cast<double>(last_nis_dof);
+      ++nis_count;
+    }
+  }
+};
+
+}  // namespace detail
+
+namespace {
+
+using detail::EngineOutput;
+using detail::EstimatorEngine;
+
+/// The dynamics-driven MEKF behind estimation::AsyncEstimator (ω̂ from the torque-free model).
+class DynamicsEngine final : public EstimatorEngine {
+ public:
+  DynamicsEngine(estimation::Mekf mekf, const estimation::AsyncEstimatorOptions& options, std::uint64_t lag_ticks)
+      : async_(std::move(mekf), options), lag_ticks_(lag_ticks) {}
+
+  void submit(const std::vector<estimation::VectorMeasurement>& batch, std::uint64_t tick,
+              double host_time_s) override {
+    const double t = batch.front().t_s;
+    const bool on_time = t > async_.state().t_s + kStampTolerance_s;
+    double prior_nis = std::numeric_limits<double>::quiet_NaN();
+    if (on_time) {
+      estimation::MekfState prior;
+      if (async_.predict_at(t, prior) == estimation::PredictStatus::ok) {
+        prior_nis = nis(prior.q_BN, prior.P, batch);  // the prior the update is about to use
+      }
+    }
+    std::size_t accepted = 0;
+    for (const estimation::VectorMeasurement& m : batch) {
+      switch (async_.submit(m, host_time_s)) {
+        case estimation::SubmitResult::applied:
+        case estimation::SubmitResult::replayed: ++accepted; break;
+        case estimation::SubmitResult::duplicate: ++counters.duplicates; break;
+        case estimation::SubmitResult::dropped_late: ++counters.dropped_late; break;
+        case estimation::SubmitResult::rejected_future:
+        case estimation::SubmitResult::rejected_invalid: ++counters.rejected_by_filter; break;
+        case estimation::SubmitResult::filter_failed: ++counters.filter_failures; break;
+      }
+    }
+    counters.measurements_used += accepted;
+    if (!on_time) {
+      counters.late_replayed += accepted;
+    }
+    if (accepted > 0 && updated_ticks_.insert(tick).second) {
+      ++counters.updates;
+    }
+    if (on_time && accepted == batch.size()) {
+      record_nis(prior_nis, batch.size(), true);
+    }
+    while (!updated_ticks_.empty() && *updated_ticks_.begin() + lag_ticks_ < tick) {
+      updated_ticks_.erase(updated_ticks_.begin());
+    }
+  }
+
+  void submit_gyro(std::uint64_t, double, const Eigen::Vector3d&) override {}  // no gyro in this filter
+  void advance_to(double) override {}  // AsyncEstimator applies each batch on submission
+
+  std::optional<EngineOutput> output(std::uint64_t, double t_s) override {
+    const estimation::MekfState& s = async_.state();
+    if (std::abs(s.t_s - t_s) <= kStampTolerance_s) {
+      return EngineOutput{s.t_s, s.q_BN, s.omega_BN_B, Eigen::Vector3d::Zero(), s.P, false};
+    }
+    estimation::MekfState p;
+    if (async_.predict_at(t_s, p) != estimation::PredictStatus::ok) {
+      ++counters.filter_failures;
+      return std::nullopt;
+    }
+    return EngineOutput{s.t_s, p.q_BN, p.omega_BN_B, Eigen::Vector3d::Zero(), p.P, true};
+  }
+
+ private:
+  estimation::AsyncEstimator async_;
+  std::uint64_t lag_ticks_;
+  std::set<std::uint64_t> updated_ticks_;  // ticks with an applied batch (within the lag)
+};
+
+/// The gyro-driven MEKF, sequenced by tick (see the header): events are the ticks that carry a
+/// gyro sample or a vector batch; each event propagates from the previous one with the first gyro
+/// sample at or after it (the integrating gyro's interval), then updates with the batch. A
+/// checkpoint follows every event; late input rolls back to the last checkpoint it cannot affect.
+class GyroEngine final : public EstimatorEngine {
+ public:
+  GyroEngine(const estimation::GyroMekf& start, std::uint64_t start_tick, const TickSchedule& schedule,
+             double max_lag_s, double gyro_period_s)
+      : schedule_(schedule), max_lag_s_(max_lag_s), gyro_period_s_(gyro_period_s) {
+    history_.push_back({start_tick, start, Eigen::Vector3d::Zero(), true});
+  }
+
+  void submit(const std::vector<estimation::VectorMeasurement>& batch, std::uint64_t tick, double) override {
+    const bool late = tick <= history_.back().tick;
+    if (late && !acceptable(tick, batch.front().t_s)) {
+      counters.dropped_late += batch.size();
+      return;
+    }
+    Batch& b = vectors_[tick];
+    std::size_t added = 0;
+    for (const estimation::VectorMeasurement& m : batch) {
+      const bool dup = std::any_of(b.measurements.begin(), b.measurements.end(),
+                                   [&](const estimation::VectorMeasurement& x) { return x.sensor_id == m.sensor_id; });
+      if (dup) {
+        ++counters.duplicates;
+        continue;
+      }
+      b.measurements.insert(std::upper_bound(b.measurements.begin(), b.measurements.end(), m,
+                                             [](const auto& x, const auto& y) {
+                                               return std::tie(x.sensor_id, x.seq) < std::tie(y.sensor_id, y.seq);
+                                             }),
+                            m);
+      ++added;
+    }
+    if (added == 0) {
+      return;  // b was not empty: it held the originals
+    }
+    if (late) {
+      counters.late_replayed += added;
+      roll_back_to([tick](std::uint64_t c) { return c < tick; });
+    }
+    run_forward();
+  }
+
+  /// A gyro that stops would stall the filter: a vector batch older than max_lag with no gyro
+  /// sample after it is applied with the last rate held (a gyro sample that turns up after all is
+  /// used from there on).
+  void advance_to(double t_s) override {
+    now_s_ = std::max(now_s_, t_s);
+    run_forward();
+  }
+
+  void submit_gyro(std::uint64_t tick, double t_s, const Eigen::Vector3d& omega_m_B) override {
+    if (gyro_.contains(tick)) {
+      ++counters.duplicates;
+      return;
+    }
+    const bool late = tick <= history_.back().tick;
+    if (late && !acceptable(tick, t_s)) {
+      ++counters.dropped_late;
+      return;
+    }
+    // Events after the previous gyro sample propagated with a later one: replay from there.
+    const auto next = gyro_.lower_bound(tick);
+    const std::uint64_t previous = next == gyro_.begin() ? history_.front().tick : std::prev(next)->first;
+    gyro_.emplace(tick, GyroSample{t_s, omega_m_B});
+    ++counters.gyro_used;
+    if (late) {
+      ++counters.gyro_late_replayed;
+      roll_back_to([previous](std::uint64_t c) { return c <= previous; });
+    }
+    run_forward();
+  }
+
+  std::optional<EngineOutput> output(std::uint64_t tick, double t_s) override {
+    const Checkpoint& c = history_.back();
+    const estimation::GyroMekfState& s = c.filter.state();
+    const double t_f = schedule_.time_of(c.tick);
+    if (c.tick == tick && c.updated) {
+      return EngineOutput{t_f, s.q_BN, c.omega_m_B - s.bias_B, s.bias_B, s.P, false};
+    }
+    estimation::GyroMekf f = c.filter;  // predict-only copy, the last rate held
+    if (!f.predict(c.omega_m_B, std::max(0.0, t_s - s.t_s))) {
+      ++counters.filter_failures;
+      return std::nullopt;
+    }
+    const estimation::GyroMekfState& p = f.state();
+    return EngineOutput{t_f, p.q_BN, c.omega_m_B - p.bias_B, p.bias_B, p.P, true};
+  }
+
+ private:
+  struct GyroSample {
+    double t_s;
+    Eigen::Vector3d omega_m_B;
+  };
+  struct Batch {
+    std::vector<estimation::VectorMeasurement> measurements;  // sorted by (sensor id, seq)
+    std::size_t counted = 0;                                  // members already in the counters
+  };
+  struct Checkpoint {
+    std::uint64_t tick;
+    estimation::GyroMekf filter;  // after the event at `tick`
+    Eigen::Vector3d omega_m_B;    // the gyro sample it propagated with (zero before the first)
+    bool updated;                 // a vector update (or the TRIAD start) at `tick`
+  };
+
+  bool acceptable(std::uint64_t tick, double t_s) const {
+    return tick > history_.front().tick && schedule_.time_of(history_.back().tick) - t_s <= max_lag_s_;
+  }
+
+  template <class Keep>
+  void roll_back_to(Keep keep) {
+    while (history_.size() > 1 && !keep(history_.back().tick)) {
+      history_.pop_back();
+    }
+  }
+
+  void run_forward() {
+    for (;;) {
+      const std::uint64_t now = history_.back().tick;
+      const auto g = gyro_.upper_bound(now);
+      const auto v = vectors_.upper_bound(now);
+      if (g == gyro_.end() && v == vectors_.end()) {
+        break;
+      }
+      const std::uint64_t e = v == vectors_.end()  ? g->first
+                              : g == gyro_.end() ? v->first
+                                                 : std::min(g->first, v->first);
+      const auto cover = gyro_.lower_bound(e);
+      const bool hold = cover == gyro_.end();
+      if (hold && schedule_.time_of(e) >= now_s_ - max_lag_s_) {
+        break;  // beyond the newest gyro sample: wait for it
+      }
+      const Eigen::Vector3d omega_m_B = hold ? history_.back().omega_m_B : cover->second.omega_m_B;
+      estimation::GyroMekf f = history_.back().filter;
+      const double dt = std::max(0.0, schedule_.time_of(e) - f.state().t_s);
+      if (!f.predict(omega_m_B, dt)) {
+        ++counters.filter_failures;  // the inputs of this event are not kept
+        gyro_.erase(e);
+        vectors_.erase(e);
+        continue;
+      }
+      bool updated = false;
+      if (v != vectors_.end() && v->first == e) {
+        Batch& b = v->second;
+        const double prior_nis = nis(f.state().q_BN, f.state().P, b.measurements);
+        if (f.update(b.measurements) == estimation::UpdateStatus::applied) {
+          updated = true;
+          const bool grown = b.counted < b.measurements.size();
+          if (b.counted == 0) {
+            ++counters.updates;
+          }
+          counters.measurements_used += b.measurements.size() - b.counted;
+          b.counted = b.measurements.size();
+          record_nis(prior_nis, b.measurements.size(), grown);
+        } else {
+          ++counters.filter_failures;
+          vectors_.erase(v);
+        }
+      }
+      history_.push_back({e, std::move(f), omega_m_B, updated});
+    }
+    prune();
+  }
+
+  /// Keeps the checkpoints any acceptable late input may roll back to (max_lag plus one gyro
+  /// period, the reach of a late gyro sample) and the inputs after the oldest one.
+  void prune() {
+    const double keep_from = schedule_.time_of(history_.back().tick) - max_lag_s_ - gyro_period_s_;
+    while (history_.size() >= 2 && schedule_.time_of(history_[1].tick) < keep_from) {
+      history_.pop_front();
+    }
+    const std::uint64_t base = history_.front().tick;
+    gyro_.erase(gyro_.begin(), gyro_.upper_bound(base));
+    vectors_.erase(vectors_.begin(), vectors_.upper_bound(base));
+  }
+
+  TickSchedule schedule_;
+  double max_lag_s_;
+  double gyro_period_s_;
+  double now_s_ = 0.0;                        // the service's clock (advance_to)
+  std::map<std::uint64_t, GyroSample> gyro_;  // by tick, after the oldest checkpoint
+  std::map<std::uint64_t, Batch> vectors_;
+  std::deque<Checkpoint> history_;            // front: the oldest kept; back: the current state
+};
+
+}  // namespace
+
+EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus::Bus& bus,
+                                   std::shared_ptr<spdlog::logger> log, EstimatorOptions options)
+    : scenario_(scenario),
+      schedule_(scenario),
+      barrier_timeout_(options.barrier_timeout.value_or(std::chrono::milliseconds(
+          static_cast<std::int64_t>(500.0 * scenario.dynamics.lockstep_timeout_s)))),
+      poll_(options.poll),
+      log_(std::move(log)),
+      lockstep_(scenario.dynamics.lockstep),
+      output_every_(schedule_.every(scenario.estimator.output_period_s)),
+      lag_ticks_(static_cast<std::uint64_t>(std::ceil(scenario.estimator.max_lag_s / schedule_.tick_s())) + 1),
+      inbox_(std::make_unique<detail::EstimatorInbox>()),
+      vector_in_(bus.reader<messages::VectorMeasurement>(
+          {[in = inbox_.get()](const messages::VectorMeasurement& m) { in->push(in->vectors, m); },
+           [l = log_](const messages::Verdict& v) {
+             l->warn("rejected a sample of qvsim/measurement/vector: {} ({})", messages::reason_name(v.reason),
+                     v.field);
+           }})),
+      event_in_(bus.reader<messages::Event>(
+          {[in = inbox_.get()](const messages::Event& e) { in->push(in->events, e); }, {}})),
+      estimate_out_(bus.writer<messages::AttitudeEstimate>()),
+      event_out_(bus.writer<messages::Event>()),
+      end_tick_(schedule_.last_tick()) {
+  if (scenario.sensors.vectors.size() < 2) {
+    throw std::invalid_argument("estimator: TRIAD needs at least two vector sensors");
+  }
+  if (!scenario.sensors.gyro && !estimation::parse_fig9_filter(scenario.estimator.filter)) {
+    throw std::invalid_argument("estimator: unknown filter '" + scenario.estimator.filter + "'");
+  }
+  for (const core::VectorSensorConfig& c : scenario.sensors.vectors) {
+    sources_.push_back({c.sensor_id, c.r_N, c.sigma, Expectation{schedule_.every(c.period_s), 0, {}, false}});
+  }
+  std::sort(sources_.begin(), sources_.end(),
+            [](const VectorSource& a, const VectorSource& b) { return a.sensor_id < b.sensor_id; });
+  if (scenario.sensors.gyro) {
+    const std::uint64_t every = schedule_.every(scenario.sensors.gyro->period_s);
+    gyro_expected_ = Expectation{every, every, {}, false};  // the first sample is one period in
+    gyro_in_.emplace(bus.reader<messages::GyroMeasurement>(
+        {[in = inbox_.get()](const messages::GyroMeasurement& m) { in->push(in->gyros, m); },
+         [l = log_](const messages::Verdict& v) {
+           l->warn("rejected a sample of qvsim/measurement/gyro: {} ({})", messages::reason_name(v.reason), v.field);
+         }}));
+  }
+}
+
+EstimatorService::~EstimatorService() = default;
+
+EstimatorSummary EstimatorService::run(std::stop_token stop) {
+  EstimatorSummary summary;
+  summary.filter = scenario_.sensors.gyro ? "gyro" : scenario_.estimator.filter;
+  log_->info("estimator: {} filter, outputs every {} ticks up to tick {}, {} (barrier bound {} ms)",
+             summary.filter, output_every_, end_tick_, lockstep_ ? "lockstep" : "real-time",
+             barrier_timeout_.count());
+  if (!scenario_.sensors.gyro) {
+    log_->info("no gyro: the dynamics-driven filter is torque-free; commanded torques are covered by process "
+               "noise q_w = {} only",
+               scenario_.estimator.process_noise_q_w);
+  }
+  bool any_input = false;
+  // A barrier gives up once neither input nor a new barrier has started for barrier_timeout.
+  Clock::time_point last_progress = Clock::now();
+  std::optional<std::uint64_t> waiting_for;
+  while (!stop.stop_requested()) {
+    const std::uint64_t taken_before = summary.vector_taken + summary.gyro_taken;
+    take_inputs(summary);
+    if (summary.vector_taken + summary.gyro_taken != taken_before) {
+      any_input = true;
+      last_progress = Clock::now();
+    }
+    while (next_output_ <= end_tick_) {
+      if (lockstep_) {
+        if (!barrier_met(next_output_)) {
+          if (waiting_for != next_output_) {
+            waiting_for = next_output_;
+            last_progress = std::max(last_progress, Clock::now());
+          }
+          if (!any_input || Clock::now() - last_progress < barrier_timeout_) {
+            break;
+          }
+          give_up(next_output_, summary);
+        }
+      } else if (!clock_tick_ || *clock_tick_ < next_output_) {
+        break;
+      }
+      process_output(next_output_, summary);
+      next_output_ += output_every_;
+    }
+    if (next_output_ > end_tick_ || (summary.run_complete && !lockstep_)) {
+      break;
+    }
+    std::unique_lock lock(inbox_->mutex);
+    inbox_->ready.wait_for(lock, poll_, [this] {
+      return !inbox_->vectors.empty() || !inbox_->gyros.empty() || !inbox_->events.empty();
+    });
+  }
+
+  if (engine_) {
+    const EstimatorCounters& e = engine_->counters;
+    EstimatorCounters& c = summary.counters;
+    c.updates += e.updates;
+    c.measurements_used += e.measurements_used;
+    c.late_replayed += e.late_replayed;
+    c.gyro_used += e.gyro_used;
+    c.gyro_late_replayed += e.gyro_late_replayed;
+    c.dropped_late += e.dropped_late;
+    c.duplicates += e.duplicates;
+    c.rejected_by_filter += e.rejected_by_filter;
+    c.filter_failures += e.filter_failures;
+    summary.last_nis = engine_->last_nis;
+    summary.last_nis_dof = engine_->last_nis_dof;
+    summary.nis_count = engine_->nis_count;
+    summary.nis_per_dof_mean =
+        engine_->nis_count > 0 ? engine_->nis_per_dof_sum / static_cast<double>(engine_->nis_count) : 0.0;
+  }
+  summary.ok = summary.publish_failures == 0;
+  summary.vector_in = vector_in_.stats();
+  if (gyro_in_) {
+    summary.gyro_in = gyro_in_->stats();
+  }
+  summary.event_in = event_in_.stats();
+  summary.estimate_out = estimate_out_.stats();
+  summary.event_out = event_out_.stats();
+  log_->info("estimator done: {} estimates ({} predict-only), {} updates, {} measurements used, {} late replayed, "
+             "{} dropped late, {} duplicates, {} rejected by the bus, {} by this service, {} barrier timeouts, "
+             "mean NIS/dof {:.3f} over {} updates",
+             summary.estimates_published, summary.predictions_published, summary.counters.updates,
+             summary.counters.measurements_used, summary.counters.late_replayed, summary.counters.dropped_late,
+             summary.counters.duplicates, summary.vector_in.rejected_total() + summary.gyro_in.rejected_total(),
+             total(summary.vector_rejected) + total(summary.gyro_rejected), summary.barrier_timeouts,
+             summary.nis_per_dof_mean, summary.nis_count);
+  return summary;
+}
+
+void EstimatorService::take_inputs(EstimatorSummary& summary) {
+  std::vector<messages::VectorMeasurement> vectors;
+  std::vector<messages::GyroMeasurement> gyros;
+  std::vector<messages::Event> events;
+  {
+    const std::lock_guard lock(inbox_->mutex);
+    vectors.swap(inbox_->vectors);
+    gyros.swap(inbox_->gyros);
+    events.swap(inbox_->events);
+  }
+  for (const messages::VectorMeasurement& m : vectors) {
+    if (!check_vector(m, summary)) {
+      continue;
+    }
+    if (!seen_.emplace(m.header.tick, m.sensor_id).second) {
+      ++summary.counters.duplicates;
+      continue;
+    }
+    ++summary.vector_taken;
+    pending_.push_back(m);
+    clock_tick_ = std::max(clock_tick_.value_or(0), m.header.tick);
+    std::find_if(sources_.begin(), sources_.end(), [&](const VectorSource& x) {
+      return x.sensor_id == m.sensor_id;
+    })->expected.received(m.header.tick);
+  }
+  for (const messages::GyroMeasurement& m : gyros) {
+    if (!check_gyro(m, summary)) {
+      continue;
+    }
+    if (!seen_gyro_.insert(m.header.tick).second) {
+      ++summary.counters.duplicates;
+      continue;
+    }
+    ++summary.gyro_taken;
+    pending_gyro_.push_back(m);
+    clock_tick_ = std::max(clock_tick_.value_or(0), m.header.tick);
+    gyro_expected_->received(m.header.tick);
+  }
+  for (const messages::Event& e : events) {
+    if (is_run_complete(e) && !summary.run_complete) {
+      summary.run_complete = true;
+      end_tick_ = std::min(end_tick_, e.header.tick);
+      log_->info("run complete received (tick {})", e.header.tick);
+    }
+  }
+}
+
+bool EstimatorService::check_time(std::uint64_t tick, double t_s, std::uint64_t every, std::uint64_t first_due) const {
+  if (std::abs(t_s - schedule_.time_of(tick)) > 1e-9 * std::max(1.0, t_s) || tick > schedule_.last_tick()) {
+    return false;
+  }
+  // In real time a sensor may sample the first truth after a missed due tick (sensors_service.hpp).
+  return !lockstep_ || (tick >= first_due && TickSchedule::due(tick, every));
+}
+
+void EstimatorService::reject(messages::ReasonCounts& counts, messages::Reason reason, const char* topic,
+                              std::uint64_t tick, const char* why) {
+  const std::uint64_t n = ++counts[static_cast<std::size_t>(reason)];
+  if (worth_logging(n)) {
+    log_->warn("{} sample of tick {} rejected ({}): {}", topic, tick, messages::reason_name(reason), why);
+  }
+}
+
+bool EstimatorService::check_vector(const messages::VectorMeasurement& m, EstimatorSummary& summary) {
+  const auto s = std::find_if(sources_.begin(), sources_.end(),
+                              [&](const VectorSource& x) { return x.sensor_id == m.sensor_id; });
+  if (s == sources_.end()) {
+    reject(summary.vector_rejected, messages::Reason::unknown_code, "vector", m.header.tick, "unknown sensor id");
+    return false;
+  }
+  if (!check_time(m.header.tick, m.header.sim_time_s, s->expected.every, 0)) {
+    reject(summary.vector_rejected, messages::Reason::bad_timestamp, "vector", m.header.tick,
+           "sim time is not tick * h, or the tick is beyond the run or off the sensor's schedule");
+    return false;
+  }
+  if ((m.r_N - s->r_N).norm() > 1e-9 * s->r_N.norm() || std::abs(m.sigma - s->sigma) > 1e-12 * s->sigma) {
+    reject(summary.vector_rejected, messages::Reason::inconsistent, "vector", m.header.tick,
+           "reference or sigma differ from the scenario's");
+    return false;
+  }
+  return true;
+}
+
+bool EstimatorService::check_gyro(const messages::GyroMeasurement& m, EstimatorSummary& summary) {
+  if (!check_time(m.header.tick, m.header.sim_time_s, gyro_expected_->every, gyro_expected_->every)) {
+    reject(summary.gyro_rejected, messages::Reason::bad_timestamp, "gyro", m.header.tick,
+           "sim time is not tick * h, or the tick is beyond the run or off the gyro's schedule");
+    return false;
+  }
+  return true;
+}
+
+void EstimatorService::Expectation::received(std::uint64_t tick) {
+  absent = false;
+  if (tick == next) {
+    next += every;
+    while (ahead.erase(next) > 0) {
+      next += every;
+    }
+  } else if (tick > next) {
+    ahead.insert(tick);
+  }
+}
+
+std::uint64_t EstimatorService::Expectation::give_up(std::uint64_t k) {
+  const bool alive = !ahead.empty() && *ahead.rbegin() > k;  // it already sent later samples
+  std::uint64_t missing = 0;
+  while (next <= k) {
+    missing += ahead.erase(next) == 0 ? 1 : 0;
+    next += every;
+  }
+  while (ahead.erase(next) > 0) {
+    next += every;
+  }
+  absent = absent || (missing > 0 && !alive);
+  return missing;
+}
+
+bool EstimatorService::barrier_met(std::uint64_t k) const {
+  return std::all_of(sources_.begin(), sources_.end(), [k](const VectorSource& s) { return s.expected.holds(k); }) &&
+         (!gyro_expected_ || gyro_expected_->holds(k));
+}
+
+void EstimatorService::give_up(std::uint64_t k, EstimatorSummary& summary) {
+  std::uint64_t missing = 0;
+  std::string who;
+  for (VectorSource& s : sources_) {
+    if (const std::uint64_t n = s.expected.give_up(k); n > 0) {
+      missing += n;
+      who += " sensor " + std::to_string(s.sensor_id);
+    }
+  }
+  if (gyro_expected_) {
+    if (const std::uint64_t n = gyro_expected_->give_up(k); n > 0) {
+      missing += n;
+      who += " gyro";
+    }
+  }
+  ++summary.barrier_timeouts;
+  summary.measurements_missing += missing;
+  if (worth_logging(summary.barrier_timeouts)) {
+    log_->warn("lockstep barrier of tick {}: no new input for {} ms; going on without {} measurement(s) of{}, "
+               "which are no longer waited for until they send again",
+               k, barrier_timeout_.count(), missing, who);
+  }
+}
+
+void EstimatorService::try_start(const std::vector<estimation::VectorMeasurement>& vectors,
+                                 EstimatorSummary& summary) {
+  const auto anchor_id = static_cast<int>(sources_[0].sensor_id);
+  const auto second_id = static_cast<int>(sources_[1].sensor_id);
+  for (std::size_t i = 0; i < vectors.size();) {
+    const double t = vectors[i].t_s;
+    std::size_t end = i;
+    const estimation::VectorMeasurement* a = nullptr;
+    const estimation::VectorMeasurement* b = nullptr;
+    for (; end < vectors.size() && vectors[end].t_s == t; ++end) {
+      a = vectors[end].sensor_id == anchor_id ? &vectors[end] : a;
+      b = vectors[end].sensor_id == second_id ? &vectors[end] : b;
+    }
+    if (a != nullptr && b != nullptr) {
+      try {
+        const estimation::TriadSolution fix = estimation::triad(a->b_B, b->b_B, a->r_N, b->r_N, a->sigma, b->sigma);
+        const double sigma0 = scenario_.estimator.sigma_omega0_rad_s;
+        Matrix6d P0 = Matrix6d::Zero();
+        P0.topLeftCorner<3, 3>() = fix.covariance_B;
+        P0.bottomRightCorner<3, 3>() = sigma0 * sigma0 * Eigen::Matrix3d::Identity();
+        const auto start_tick = static_cast<std::uint64_t>(std::llround(t / schedule_.tick_s()));
+        if (scenario_.sensors.gyro) {
+          const core::GyroConfig& g = *scenario_.sensors.gyro;
+          estimation::GyroMekfState s0{t, fix.q_BN, Eigen::Vector3d::Zero(), P0};
+          estimation::GyroMekfOptions o;
+          o.sigma_v = gyro_arw(g);
+          o.sigma_u = g.sigma_u_rad_s2;
+          engine_ = std::make_unique<GyroEngine>(estimation::GyroMekf(s0, o), start_tick, schedule_,
+                                                 scenario_.estimator.max_lag_s, g.period_s);
+        } else {
+          const estimation::TorqueFreeModel model(scenario_.spacecraft.inertia_B);
+          estimation::MekfOptions o;
+          o.process_noise_psd = scenario_.estimator.process_noise_q_w;
+          estimation::MekfState s0{t, fix.q_BN, Eigen::Vector3d::Zero(), P0};
+          const estimation::Fig9Filter id = *estimation::parse_fig9_filter(scenario_.estimator.filter);
+          estimation::Mekf mekf(estimation::make_fig9_propagator(id, model, scenario_.estimator.h_max_s), s0, o);
+          estimation::AsyncEstimatorOptions ao;
+          ao.max_lag_s = scenario_.estimator.max_lag_s;
+          ao.same_stamp_tolerance_s = kStampTolerance_s;
+          ao.future_tolerance_s = scenario_.estimator.h_max_s;
+          engine_ = std::make_unique<DynamicsEngine>(std::move(mekf), ao, lag_ticks_);
+        }
+        start_tick_ = start_tick;
+        summary.start_time_s = t;
+        const Eigen::Vector4d q = physics::quat_to_xyzw(fix.q_BN);
+        log_->info("started from TRIAD of sensors {} and {} at t = {} s (tick {}): q_BN = [{:.6f}, {:.6f}, {:.6f}, "
+                   "{:.6f}], attitude sigma {:.3f} deg",
+                   anchor_id, second_id, t, start_tick, q.x(), q.y(), q.z(), q.w(),
+                   std::sqrt(fix.covariance_B.trace()) * 180.0 / std::numbers::pi);
+        return;
+      } catch (const std::invalid_argument& e) {
+        ++summary.triad_failures;
+        log_->warn("TRIAD at t = {} s failed ({}); waiting for the next pair", t, e.what());
+      }
+    }
+    i = end;
+  }
+}
+
+void EstimatorService::process_output(std::uint64_t k, EstimatorSummary& summary) {
+  const double t_k = schedule_.time_of(k);
+  const auto due_end = std::stable_partition(pending_.begin(), pending_.end(),
+                                             [k](const messages::VectorMeasurement& m) { return m.header.tick <= k; });
+  std::vector<messages::VectorMeasurement> due(pending_.begin(), due_end);
+  pending_.erase(pending_.begin(), due_end);
+  std::sort(due.begin(), due.end(), key_less);
+  const auto gyro_end = std::stable_partition(pending_gyro_.begin(), pending_gyro_.end(),
+                                              [k](const messages::GyroMeasurement& m) { return m.header.tick <= k; });
+  std::vector<messages::GyroMeasurement> due_gyro(pending_gyro_.begin(), gyro_end);
+  pending_gyro_.erase(pending_gyro_.begin(), gyro_end);
+  std::sort(due_gyro.begin(), due_gyro.end(),
+            [](const auto& a, const auto& b) { return a.header.tick < b.header.tick; });
+
+  std::vector<estimation::VectorMeasurement> vectors;
+  vectors.reserve(due.size());
+  for (const messages::VectorMeasurement& m : due) {
+    vectors.push_back(to_filter(m));
+  }
+  if (!engine_) {
+    try_start(vectors, summary);
+  }
+  if (!engine_) {
+    // Keep what a late partner could still complete into a pair; the rest is of no use.
+    const double oldest = t_k - scenario_.estimator.max_lag_s;
+    for (const messages::VectorMeasurement& m : due) {
+      if (m.header.sim_time_s >= oldest) {
+        pending_.push_back(m);
+      } else {
+        ++summary.counters.before_start;
+      }
+    }
+    summary.counters.before_start += due_gyro.size();
+    ++summary.outputs_without_estimate;
+    if (worth_logging(summary.outputs_without_estimate)) {
+      log_->warn("no estimate at tick {}: no TRIAD pair yet", k);
+    }
+    prune_seen(k);
+    return;
+  }
+
+  const std::uint64_t failures_before = engine_->counters.filter_failures;
+  // Vector batches before the gyro samples of the same ticks: a batch then waits for the gyro
+  // sample that covers it instead of arriving "late" behind it.
+  for (std::size_t i = 0; i < vectors.size();) {
+    std::size_t end = i;
+    while (end < vectors.size() && vectors[end].t_s == vectors[i].t_s) {
+      ++end;
+    }
+    const std::uint64_t tick = due[i].header.tick;
+    if (tick <= start_tick_) {
+      summary.counters.before_start += end - i;
+    } else {
+      const std::vector<estimation::VectorMeasurement> batch(vectors.begin() + static_cast<std::ptrdiff_t>(i),
+                                                             vectors.begin() + static_cast<std::ptrdiff_t>(end));
+      engine_->submit(batch, tick, t_k);
+    }
+    i = end;
+  }
+  for (const messages::GyroMeasurement& g : due_gyro) {
+    if (g.header.tick <= start_tick_) {
+      ++summary.counters.before_start;
+    } else {
+      engine_->submit_gyro(g.header.tick, g.header.sim_time_s, g.omega_m_B);
+    }
+  }
+  engine_->advance_to(t_k);
+  if (engine_->counters.filter_failures != failures_before) {
+    const std::string text = "estimator: the filter could not apply input up to tick " + std::to_string(k) +
+                             " (" + std::to_string(engine_->counters.filter_failures) +
+                             " failures so far); last good state kept";
+    log_->error("{}", text);
+    event_out_.write(
+        make_event(messages::EventKind::error, messages::Severity::warning, EventCode::none, text, k, t_k));
+  }
+  prune_seen(k);
+
+  const std::optional<EngineOutput> out = engine_->output(k, t_k);
+  if (!out) {
+    ++summary.publish_failures;
+    log_->error("no estimate at tick {}: the prediction failed", k);
+    return;
+  }
+  const EstimatorCounters& c = engine_->counters;
+  messages::AttitudeEstimate e;
+  e.header.tick = k;
+  e.header.sim_time_s = out->filter_time_s;
+  e.q_BN = out->q_BN;
+  e.omega_BN_B = out->omega_BN_B;
+  e.gyro_bias_B = out->bias_B;
+  e.covariance = out->P;
+  e.is_prediction = out->is_prediction;
+  e.last_nis = engine_->last_nis_dof > 0 ? engine_->last_nis : 0.0;
+  e.nis_dof = engine_->last_nis_dof;
+  e.updates = c.updates;
+  e.measurements_used = c.measurements_used;
+  e.measurements_late = c.late_replayed;
+  e.measurements_dropped = c.dropped_late + c.duplicates + c.rejected_by_filter + summary.counters.duplicates +
+                           total(summary.vector_rejected) + total(summary.gyro_rejected) +
+                           vector_in_.stats().rejected_total() + (gyro_in_ ? gyro_in_->stats().rejected_total() : 0);
+  if (!estimate_out_.write(e)) {
+    ++summary.publish_failures;
+    log_->error("estimate of tick {} was not published (refused: {})", k, estimate_out_.stats().refused_total());
+    return;
+  }
+  ++summary.estimates_published;
+  summary.predictions_published += out->is_prediction ? 1 : 0;
+  summary.last_output_tick = k;
+  log_->debug("estimate tick {}{}: |omega| = {:.6f} rad/s, {} updates", k, out->is_prediction ? " (prediction)" : "",
+              out->omega_BN_B.norm(), c.updates);
+}
+
+void EstimatorService::prune_seen(std::uint64_t k) {
+  // Older than any input the filter could still take: a repeat is dropped as late anyway.
+  const std::uint64_t keep_from = k > 2 * lag_ticks_ ? k - 2 * lag_ticks_ : 0;
+  seen_.erase(seen_.begin(), seen_.lower_bound({keep_from, 0}));
+  seen_gyro_.erase(seen_gyro_.begin(), seen_gyro_.lower_bound(keep_from));
+}
+
+JsonObject to_json(const EstimatorSummary& s) {
+  const EstimatorCounters& c = s.counters;
+  JsonObject counters;
+  counters.set("updates", c.updates)
+      .set("measurements_used", c.measurements_used)
+      .set("late_replayed", c.late_replayed)
+      .set("gyro_used", c.gyro_used)
+      .set("gyro_late_replayed", c.gyro_late_replayed)
+      .set("dropped_late", c.dropped_late)
+      .set("duplicates", c.duplicates)
+      .set("rejected_by_filter", c.rejected_by_filter)
+      .set("filter_failures", c.filter_failures)
+      .set("before_start", c.before_start);
+  JsonObject j;
+  j.set("filter", s.filter);
+  if (s.start_time_s) {
+    j.set("start_time_s", *s.start_time_s);
+  }
+  j.set("triad_failures", s.triad_failures)
+      .set("vector_taken", s.vector_taken)
+      .set("gyro_taken", s.gyro_taken)
+      .set("vector_rejected", reasons_json(s.vector_rejected))
+      .set("gyro_rejected", reasons_json(s.gyro_rejected))
+      .set("counters", counters)
+      .set("estimates_published", s.estimates_published)
+      .set("predictions_published", s.predictions_published)
+      .set("outputs_without_estimate", s.outputs_without_estimate)
+      .set("publish_failures", s.publish_failures)
+      .set("barrier_timeouts", s.barrier_timeouts)
+      .set("measurements_missing", s.measurements_missing)
+      .set("last_nis", s.last_nis)
+      .set("last_nis_dof", s.last_nis_dof)
+      .set("nis_per_dof_mean", s.nis_per_dof_mean)
+      .set("nis_count", s.nis_count)
+      .set("run_complete", s.run_complete);
+  if (s.last_output_tick) {
+    j.set("last_output_tick", *s.last_output_tick);
+  }
+  j.set("vector_in", reader_json(s.vector_in))
+      .set("gyro_in", reader_json(s.gyro_in))
+      .set("event_in", reader_json(s.event_in))
+      .set("estimate_out", writer_json(s.estimate_out))
+      .set("event_out", writer_json(s.event_out));
+  return j;
+}
+
+}  // namespace qvsim::services

@@ -1,0 +1,12 @@
+// qvsim-sensors: the sensors service as a process (docs/services.md, "Command line").
+#include "common/service_main.hpp"
+#include "sensors/sensors_service.hpp"
+
+int main(int argc, char** argv) {
+  using namespace qvsim::services;
+  return run_service_main(argc, argv, "sensors", [](const ServiceContext& ctx) {
+    SensorsService service(ctx.scenario, ctx.bus, ctx.log);
+    const SensorsSummary summary = service.run(ctx.stop);
+    return ServiceResult{summary.ok, to_json(summary)};
+  });
+}

@@ -1,0 +1,262 @@
+// The simulation scenario loader: a complete file maps onto SimScenario, and each rule refuses a
+// bad file with "FILE:LINE: key 'a.b': reason" pointing at the offending line.
+#include "core/sim_scenario.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "core/yaml_config.hpp"
+
+namespace qvsim::core {
+namespace {
+
+const std::string kGood = R"(seed: 7
+duration_s: 300
+spacecraft:
+  inertia_kg_m2: [10, 12, 8]
+  wheels:
+    x: {axis_B: [1, 0, 0], max_torque_N_m: 0.05, max_momentum_N_m_s: 1.0}
+    y: {axis_B: [0, 1, 0], max_torque_N_m: 0.05, max_momentum_N_m_s: 1.0}
+    z: {axis_B: [0, 0, 1], max_torque_N_m: 0.05, max_momentum_N_m_s: 1.5}
+  torque_disturbance_N_m: [1e-6, 0, -2e-6]
+initial:
+  q_BN: [0, 0, 0, 1]
+  omega_BN_B_rad_s: [0.05, -0.04, 0.03]
+  wheel_momenta_N_m_s: [0.1, 0, -0.2]
+dynamics:
+  tick_s: 0.01
+  lockstep: true
+  real_time_factor: 0
+  stale_command_timeout_s: 0.5
+  status_period_s: 1
+  lockstep_timeout_s: 5
+sensors:
+  vectors:
+    sun: {sensor_id: 1, r_N: [1, 0, 0], sigma: 0.005, period_s: 1}
+    mag: {sensor_id: 2, r_N: [0.5, 0.8660254037844386, 0], sigma: 0.01, period_s: 1}
+  gyro: {enabled: false, period_s: 0.1, sigma_v_rad_s: 1e-4}
+estimator:
+  filter: vi-s
+  output_period_s: 0.1
+  deadline_s: 1.0
+controller:
+  period_s: 0.1
+  use_truth: false
+  detumble_gain_N_m_s: 1.0
+  target_q_RN: [0, 0, 0.3826834323650898, 0.9238795325112867]
+  pointing_k_N_m: 0.5
+  pointing_p_N_m_s: 3
+  max_slew_rate_rad_s: 0.03
+  stale_estimate_timeout_s: 2
+)";
+
+/// kGood with `from` (which must occur once) replaced by `to`.
+std::string with(const std::string& from, const std::string& to, const std::string& base = kGood) {
+  const std::size_t at = base.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  EXPECT_EQ(base.find(from, at + 1), std::string::npos) << from << " occurs twice";
+  std::string out = base;
+  return out.replace(at, from.size(), to);
+}
+
+/// 1-based line of the first occurrence of `text` in `yaml`.
+int line_of(const std::string& yaml, const std::string& text) {
+  const std::size_t at = yaml.find(text);
+  EXPECT_NE(at, std::string::npos) << text;
+  int line = 1;
+  for (std::size_t i = 0; i < at; ++i) {
+    line += yaml[i] == '\n' ? 1 : 0;
+  }
+  return line;
+}
+
+/// Expects the scenario to be refused at the line holding `marker`, naming `key`. A mapping's
+/// place is the line of its first entry (ConfigMap's convention).
+void expect_refused(const std::string& yaml, const std::string& marker, const std::string& key,
+                    const std::string& reason_part) {
+  try {
+    parse_sim_scenario(yaml, "bad.yaml");
+    ADD_FAILURE() << "accepted; expected an error for " << key;
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    const std::string place = "bad.yaml:" + std::to_string(line_of(yaml, marker)) + ": key '" + key + "'";
+    EXPECT_EQ(msg.rfind(place, 0), 0u) << "message: " << msg << "\nexpected prefix: " << place;
+    EXPECT_NE(msg.find(reason_part), std::string::npos) << "message: " << msg << "\nexpected: " << reason_part;
+  }
+}
+
+TEST(SimScenario, ReadsEveryKeyOfAGoodFile) {
+  const SimScenario s = parse_sim_scenario(kGood, "good.yaml");
+  EXPECT_EQ(s.source_path, "good.yaml");
+  EXPECT_EQ(s.text, kGood);
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.duration_s, 300.0);
+  EXPECT_EQ(s.spacecraft.inertia_B, Eigen::Vector3d(10, 12, 8).asDiagonal().toDenseMatrix());
+  ASSERT_EQ(s.spacecraft.wheels.size(), 3u);  // in document order: x, y, z
+  EXPECT_EQ(s.spacecraft.wheels[0].axis_B, Eigen::Vector3d::UnitX());
+  EXPECT_EQ(s.spacecraft.wheels[2].axis_B, Eigen::Vector3d::UnitZ());
+  EXPECT_EQ(s.spacecraft.wheels[1].max_torque_N_m, 0.05);
+  EXPECT_EQ(s.spacecraft.wheels[2].max_momentum_N_m_s, 1.5);
+  EXPECT_FALSE(s.spacecraft.damper.has_value());
+  EXPECT_EQ(s.spacecraft.torque_disturbance_B.value(3.0), Eigen::Vector3d(1e-6, 0, -2e-6));
+  EXPECT_EQ(s.initial.q_BN.coeffs(), Eigen::Vector4d(0, 0, 0, 1));
+  EXPECT_EQ(s.initial.omega_BN_B, Eigen::Vector3d(0.05, -0.04, 0.03));
+  EXPECT_EQ(s.initial.wheel_momenta_N_m_s, Eigen::Vector3d(0.1, 0, -0.2));
+  EXPECT_EQ(s.dynamics.tick_s, 0.01);
+  EXPECT_TRUE(s.dynamics.lockstep);
+  EXPECT_EQ(s.dynamics.real_time_factor, 0.0);
+  EXPECT_EQ(s.dynamics.stale_command_timeout_s, 0.5);
+  EXPECT_EQ(s.dynamics.lockstep_timeout_s, 5.0);
+  ASSERT_EQ(s.sensors.vectors.size(), 2u);
+  EXPECT_EQ(s.sensors.vectors[0].name, "sun");
+  EXPECT_EQ(s.sensors.vectors[1].name, "mag");
+  EXPECT_EQ(s.sensors.vectors[1].sensor_id, 2u);
+  EXPECT_NEAR(s.sensors.vectors[1].r_N.dot(s.sensors.vectors[0].r_N), 0.5, 1e-15);  // 60° apart
+  EXPECT_EQ(s.sensors.vectors[0].sigma, 0.005);
+  EXPECT_FALSE(s.sensors.gyro.has_value()) << "enabled: false leaves the gyro out";
+  EXPECT_EQ(s.estimator.filter, "vi-s");
+  EXPECT_EQ(s.estimator.output_period_s, 0.1);
+  EXPECT_FALSE(s.controller.use_truth);
+  EXPECT_NEAR(s.controller.target_q_RN.angularDistance(physics::Quat::Identity()), std::numbers::pi / 4, 1e-12);
+  EXPECT_EQ(s.controller.pointing_k_N_m, 0.5);
+  EXPECT_EQ(s.controller.max_slew_rate_rad_s, 0.03);
+  EXPECT_EQ(ticks_per(s.controller.period_s, s.dynamics.tick_s), 10u);
+  EXPECT_EQ(ticks_per(s.duration_s, s.dynamics.tick_s), 30000u);
+}
+
+TEST(SimScenario, DefaultsFillWhatTheFileLeavesOut) {
+  const std::string minimal = R"(spacecraft:
+  inertia_kg_m2: [1, 2, 3]
+  wheels:
+    a: {axis_B: [1, 0, 0], max_torque_N_m: 0.1, max_momentum_N_m_s: 1}
+    b: {axis_B: [0, 1, 0], max_torque_N_m: 0.1, max_momentum_N_m_s: 1}
+    c: {axis_B: [0, 0, 1], max_torque_N_m: 0.1, max_momentum_N_m_s: 1}
+sensors:
+  vectors:
+    s1: {sensor_id: 1, r_N: [1, 0, 0], sigma: 0.01}
+    s2: {sensor_id: 2, r_N: [0, 1, 0], sigma: 0.01}
+  gyro: {}
+)";
+  const SimScenario s = parse_sim_scenario(minimal, "min.yaml");
+  const SimScenario defaults;
+  EXPECT_EQ(s.seed, defaults.seed);
+  EXPECT_EQ(s.duration_s, defaults.duration_s);
+  EXPECT_EQ(s.dynamics.tick_s, defaults.dynamics.tick_s);
+  EXPECT_EQ(s.dynamics.lockstep, defaults.dynamics.lockstep);
+  EXPECT_EQ(s.controller.period_s, defaults.controller.period_s);
+  EXPECT_EQ(s.initial.wheel_momenta_N_m_s, Eigen::Vector3d::Zero());
+  EXPECT_TRUE(s.sensors.gyro.has_value()) << "a gyro mapping turns the gyro on";
+  EXPECT_EQ(s.sensors.gyro->period_s, GyroConfig{}.period_s);
+}
+
+TEST(SimScenario, NearUnitAxesAndQuaternionsAreNormalised) {
+  std::string yaml = with("x: {axis_B: [1, 0, 0]", "x: {axis_B: [0.7071, 0.7071, 0]");
+  yaml = with("y: {axis_B: [0, 1, 0]", "y: {axis_B: [-0.7071, 0.7071, 0]", yaml);
+  yaml = with("q_BN: [0, 0, 0, 1]", "q_BN: [0, 0, 0.7071, 0.7071]", yaml);
+  const SimScenario s = parse_sim_scenario(yaml, "good.yaml");
+  EXPECT_NEAR(s.spacecraft.wheels[0].axis_B.norm(), 1.0, 1e-15);
+  EXPECT_NEAR(s.spacecraft.wheels[0].axis_B.x(), std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(s.initial.q_BN.norm(), 1.0, 1e-15);
+}
+
+TEST(SimScenario, RefusesUnknownKeys) {
+  expect_refused(with("  status_period_s: 1\n", "  status_period_s: 1\n  tick_ms: 10\n"), "tick_ms", "dynamics.tick_ms",
+                 "unknown key");
+  expect_refused(with("max_momentum_N_m_s: 1.5}", "max_momentum_N_m_s: 1.5, mass_kg: 1}"), "mass_kg",
+                 "spacecraft.wheels.z.mass_kg", "unknown key");
+  expect_refused(with("seed: 7", "seed: 7\nsead: 8"), "sead", "sead", "unknown key");
+}
+
+TEST(SimScenario, RefusesWrongTypesAndRanges) {
+  expect_refused(with("tick_s: 0.01", "tick_s: fast"), "tick_s", "dynamics.tick_s", "expected a number");
+  expect_refused(with("lockstep: true", "lockstep: yes"), "lockstep", "dynamics.lockstep",
+                 "expected one of true, false");
+  expect_refused(with("filter: vi-s", "filter: ukf"), "filter", "estimator.filter", "expected one of");
+  expect_refused(
+      with("max_torque_N_m: 0.05, max_momentum_N_m_s: 1.5", "max_torque_N_m: -0.05, max_momentum_N_m_s: 1.5"), "-0.05",
+      "spacecraft.wheels.z.max_torque_N_m", "must be > 0");
+  expect_refused(with("seed: 7", "seed: -7"), "seed", "seed", "must be >= 0");
+  expect_refused(with("sigma: 0.005", "sigma: 0.7"), "sigma: 0.7", "sensors.vectors.sun.sigma", "must be < 0.5");
+}
+
+TEST(SimScenario, RefusesAMissingRequiredKey) {
+  // At the line of the mapping that should hold it (its first entry).
+  expect_refused(with("  inertia_kg_m2: [10, 12, 8]\n", ""), "  wheels:", "spacecraft.inertia_kg_m2",
+                 "required key is missing");
+}
+
+TEST(SimScenario, RefusesPeriodsThatAreNotWholeTicks) {
+  expect_refused(with("sigma: 0.005, period_s: 1}", "sigma: 0.005, period_s: 1.005}"), "1.005",
+                 "sensors.vectors.sun.period_s", "whole multiple of dynamics.tick_s");
+  expect_refused(with("period_s: 0.1\n  use_truth", "period_s: 0.015\n  use_truth"), "0.015", "controller.period_s",
+                 "whole multiple");
+  expect_refused(with("output_period_s: 0.1", "output_period_s: 0.004"), "0.004", "estimator.output_period_s",
+                 "whole multiple");
+  expect_refused(with("duration_s: 300", "duration_s: 300.001"), "duration_s", "duration_s", "whole multiple");
+}
+
+TEST(SimScenario, RefusesAnInertiaThatIsNotPositiveDefinite) {
+  expect_refused(with("inertia_kg_m2: [10, 12, 8]", "inertia_kg_m2: [10, 12, -8]"), "inertia_kg_m2",
+                 "spacecraft.inertia_kg_m2", "positive definite");
+}
+
+TEST(SimScenario, RefusesATickTooLongForTheInitialRate) {
+  // h·|ω0| = 0.01 · 60 > 0.5 rad per tick.
+  expect_refused(with("omega_BN_B_rad_s: [0.05, -0.04, 0.03]", "omega_BN_B_rad_s: [60, 0, 0]"), "omega_BN_B_rad_s",
+                 "initial.omega_BN_B_rad_s", "too fast for the tick");
+}
+
+TEST(SimScenario, RefusesBadWheels) {
+  expect_refused(with("x: {axis_B: [1, 0, 0]", "x: {axis_B: [2, 0, 0]"), "[2, 0, 0]", "spacecraft.wheels.x.axis_B",
+                 "unit vector");
+  expect_refused(with("z: {axis_B: [0, 0, 1]", "z: {axis_B: [0.7071067811865476, 0.7071067811865476, 0]"), "x: {axis_B",
+                 "spacecraft.wheels", "span three dimensions");
+  expect_refused(with("    z: {axis_B: [0, 0, 1], max_torque_N_m: 0.05, max_momentum_N_m_s: 1.5}\n", ""), "x: {axis_B",
+                 "spacecraft.wheels", "expected 3 to 12 wheels");
+  expect_refused(with("    y: {axis_B", "    x: {axis_B"), "x: {axis_B", "spacecraft.wheels.x", "name given twice");
+  expect_refused(with("wheel_momenta_N_m_s: [0.1, 0, -0.2]", "wheel_momenta_N_m_s: [0.1, 0]"), "wheel_momenta",
+                 "initial.wheel_momenta_N_m_s", "one momentum per wheel");
+  expect_refused(with("wheel_momenta_N_m_s: [0.1, 0, -0.2]", "wheel_momenta_N_m_s: [0.1, 0, -2]"), "wheel_momenta",
+                 "initial.wheel_momenta_N_m_s", "beyond its max_momentum_N_m_s");
+}
+
+TEST(SimScenario, RefusesAnUnobservableSensorSet) {
+  const std::string mag = "    mag: {sensor_id: 2, r_N: [0.5, 0.8660254037844386, 0], sigma: 0.01, period_s: 1}\n";
+  expect_refused(with(mag, ""), "sun: {sensor_id", "sensors.vectors", "at least two vector sensors");
+  expect_refused(with("r_N: [0.5, 0.8660254037844386, 0]", "r_N: [-1, 0, 0]"), "sun: {sensor_id", "sensors.vectors",
+                 "(anti)parallel");
+  expect_refused(with("mag: {sensor_id: 2", "mag: {sensor_id: 1"), "mag:", "sensors.vectors.mag.sensor_id",
+                 "already used by sensor 'sun'");
+}
+
+TEST(SimScenario, RefusesANonUnitQuaternion) {
+  expect_refused(with("q_BN: [0, 0, 0, 1]", "q_BN: [0, 0, 0, 2]"), "q_BN", "initial.q_BN", "unit quaternion");
+  expect_refused(with("target_q_RN: [0, 0, 0.3826834323650898, 0.9238795325112867]", "target_q_RN: [0, 0, 0, 0]"),
+                 "target_q_RN", "controller.target_q_RN", "unit quaternion");
+}
+
+TEST(SimScenario, RefusesInconsistentSections) {
+  expect_refused(with("lockstep: true", "lockstep: false"), "real_time_factor", "dynamics.real_time_factor",
+                 "must be > 0 without lockstep");
+  expect_refused(with("stale_command_timeout_s: 0.5", "stale_command_timeout_s: 0.1"), "stale_command_timeout_s",
+                 "dynamics.stale_command_timeout_s", "must exceed controller.period_s");
+  expect_refused(with("stale_estimate_timeout_s: 2", "stale_estimate_timeout_s: 0.1"), "stale_estimate_timeout_s",
+                 "controller.stale_estimate_timeout_s", "must exceed estimator.output_period_s");
+  expect_refused(with("q_BN: [0, 0, 0, 1]", "q_BN: [0, 0, 0, 1]\n  omega_DN_B_rad_s: [0, 0, 0]"), "omega_DN_B",
+                 "initial.omega_DN_B_rad_s", "without spacecraft.damper");
+}
+
+TEST(SimScenario, LoadsAFileAndNamesAMissingOne) {
+  EXPECT_THROW(load_sim_scenario("/nonexistent/scenario.yaml"), ConfigError);
+  try {
+    load_sim_scenario("/nonexistent/scenario.yaml");
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/scenario.yaml: cannot open the file");
+  }
+}
+
+}  // namespace
+}  // namespace qvsim::core

@@ -1,0 +1,245 @@
+// The dynamics service alone on the in-process bus, driven by a scripted command publisher:
+// momentum exchange with the wheels (inertial H conserved, the body matches an RK4 reference),
+// wheel saturation (analytic ramps), lockstep waits and their determinism, the lockstep timeout,
+// the stale-command timeout in real-time mode, bad commands (rejected, counted, never used) and
+// a failing integrator (error event, nothing non-finite published).
+#include "dynamics/dynamics_service.hpp"
+
+#include <chrono>
+#include <functional>
+#include <optional>
+#include <random>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "service_test_support.hpp"
+#include "wheel_plant.hpp"
+
+namespace qvsim::services {
+namespace {
+
+using messages::ActuatorCommand;
+using messages::TruthState;
+using testing::Recorder;
+
+/// Plays the controller: on each control tick's TruthState it publishes what `reply` returns,
+/// after `delay` (a lockstep run must not depend on it).
+class ScriptedCommander final {
+ public:
+  using Reply = std::function<std::vector<ActuatorCommand>(const TruthState&)>;
+
+  ScriptedCommander(
+      const bus::Bus& bus, std::uint64_t control_every, Reply reply,
+      std::function<std::chrono::microseconds()> delay = [] { return std::chrono::microseconds(0); })
+      : state_in_(bus.reader<TruthState>()),
+        command_out_(bus.writer<ActuatorCommand>()),
+        thread_([this, control_every, reply = std::move(reply), delay = std::move(delay)](std::stop_token stop) {
+          while (!stop.stop_requested()) {
+            state_in_.wait(std::chrono::milliseconds(5));
+            for (const TruthState& s : state_in_.take()) {
+              if (s.header.tick % control_every != 0) {
+                continue;
+              }
+              std::this_thread::sleep_for(delay());
+              for (ActuatorCommand& c : reply(s)) {
+                if (c.header.seq != 0) {
+                  command_out_.write_raw(c);  // pre-stamped: sent exactly as given
+                } else {
+                  command_out_.write(c);
+                }
+              }
+            }
+          }
+        }) {}
+
+ private:
+  bus::Reader<TruthState> state_in_;
+  bus::Writer<ActuatorCommand> command_out_;
+  std::jthread thread_;  // last: stops before the endpoints go
+};
+
+ActuatorCommand command(std::uint64_t tick, const Eigen::Vector3d& wheel_torques) {
+  ActuatorCommand c;
+  c.header.tick = tick;
+  c.header.sim_time_s = static_cast<double>(tick) * 0.01;
+  c.apply_tick = tick;
+  c.wheel_torques = wheel_torques;
+  return c;
+}
+
+ScriptedCommander::Reply constant(const Eigen::Vector3d& tau) {
+  return [tau](const TruthState& s) { return std::vector<ActuatorCommand>{command(s.header.tick, tau)}; };
+}
+
+struct Outcome final {
+  DynamicsSummary summary;
+  std::vector<TruthState> truth;
+  std::vector<messages::Event> events;
+};
+
+Outcome run_dynamics(
+    const core::SimScenario& s, std::uint32_t domain, const ScriptedCommander::Reply& reply,
+    std::function<std::chrono::microseconds()> delay = [] { return std::chrono::microseconds(0); }) {
+  const bus::Bus bus = testing::make_bus(domain, "dynamics", s.dynamics.lockstep);
+  Recorder<TruthState> truth(bus);
+  Recorder<messages::Event> events(bus);
+  DynamicsService service(s, bus, testing::quiet_logger("dynamics"));
+  std::optional<ScriptedCommander> commander;
+  commander.emplace(bus, core::ticks_per(s.controller.period_s, s.dynamics.tick_s), reply, std::move(delay));
+  Outcome out;
+  out.summary = service.run(std::stop_token{});
+  commander.reset();
+  out.truth = truth.samples();
+  out.events = events.samples();
+  return out;
+}
+
+Eigen::Vector3d inertial_momentum(const core::SimScenario& s, const TruthState& x) {
+  return x.q_BN.toRotationMatrix() * (s.spacecraft.inertia_B * x.omega_BN_B + x.h_wheels_B);
+}
+
+TEST(DynamicsService, WheelTorqueExchangesMomentumWithTheBodyAndKeepsInertialH) {
+  const core::SimScenario s = testing::small_scenario(5.0);
+  const Eigen::Vector3d tau(0.01, -0.02, 0.015);
+  const Outcome out = run_dynamics(s, 11, constant(tau));
+  ASSERT_TRUE(out.summary.ok) << out.summary.failure;
+  ASSERT_EQ(out.truth.size(), 501u);
+  EXPECT_EQ(out.summary.last_tick, 500u);
+  EXPECT_EQ(out.summary.steps, 500u);
+  EXPECT_EQ(out.summary.commands_applied, 50u);
+  const Eigen::Vector3d H0 = inertial_momentum(s, out.truth.front());
+  for (std::size_t k = 0; k < out.truth.size(); ++k) {
+    const TruthState& x = out.truth[k];
+    ASSERT_EQ(x.header.tick, k);
+    EXPECT_EQ(x.header.sim_time_s, static_cast<double>(k) * 0.01);
+    EXPECT_LT((x.h_wheels_B - tau * x.header.sim_time_s).norm(), 1e-14) << k;  // ḣ_w = τ_w
+    EXPECT_LT((inertial_momentum(s, x) - H0).norm(), 1e-13) << "tick " << k;
+  }
+  // The body feels −τ_w: compare with an independent RK4 plant at a tenth of the step.
+  physics::AttitudeState x0;
+  x0.omega_BN_B = s.initial.omega_BN_B;
+  testing::WheelPlant reference(s.spacecraft.inertia_B, Eigen::Matrix3d::Identity(), x0, Eigen::Vector3d::Zero());
+  reference.hold(tau, 5.0, 0.001);
+  const TruthState& last = out.truth.back();
+  EXPECT_LT(physics::angle_between(last.q_BN, reference.state().q_BN), 2e-6);
+  EXPECT_LT((last.omega_BN_B - reference.state().omega_BN_B).norm(), 1e-7);
+}
+
+TEST(DynamicsService, WheelsSaturateInTorqueAndMomentum) {
+  core::SimScenario s = testing::small_scenario(6.0);
+  s.spacecraft.wheels[0].max_momentum_N_m_s = 0.2;  // 0.05 N m fills it in 4 s
+  const Outcome out = run_dynamics(s, 12, constant(Eigen::Vector3d(1.0, -0.01, 0.0)));
+  ASSERT_TRUE(out.summary.ok) << out.summary.failure;
+  for (const TruthState& x : out.truth) {
+    const double t = x.header.sim_time_s;
+    EXPECT_NEAR(x.h_wheels_B.x(), std::min(0.05 * t, 0.2), 1e-12) << t;
+    EXPECT_NEAR(x.h_wheels_B.y(), -0.01 * t, 1e-12) << t;
+  }
+  EXPECT_EQ(out.summary.torque_limited_ticks, 600u) << "wheel x is asked for 1 N m every tick";
+  EXPECT_GT(out.summary.momentum_limited_ticks, 190u);
+  EXPECT_NEAR(out.summary.final_wheel_momenta_N_m_s[0], 0.2, 1e-15);
+}
+
+TEST(DynamicsService, LockstepRunsWaitForCommandsAndAreBitIdenticalWhateverTheTiming) {
+  const core::SimScenario s = testing::small_scenario(1.0);
+  // The command depends on the state, so any mix-up of ticks would change the trajectory.
+  const auto reply = [](const TruthState& x) {
+    return std::vector<ActuatorCommand>{command(x.header.tick, -0.5 * x.omega_BN_B)};
+  };
+  const Outcome prompt = run_dynamics(s, 13, reply);
+  std::mt19937 rng(3);
+  const Outcome slow = run_dynamics(
+      s, 14, reply, [&rng] { return std::chrono::microseconds(std::uniform_int_distribution<int>(0, 3000)(rng)); });
+  ASSERT_TRUE(prompt.summary.ok && slow.summary.ok);
+  EXPECT_GT(slow.summary.lockstep_waits, 5u) << "a slow controller is waited for";
+  EXPECT_EQ(slow.summary.lockstep_timeouts, 0u);
+  EXPECT_EQ(prompt.summary.truth_sha256.size(), 64u);
+  EXPECT_EQ(prompt.summary.truth_sha256, slow.summary.truth_sha256);
+  EXPECT_EQ(prompt.summary.commands_applied, 10u);
+  // The digest covers the trajectory: another command gives another digest.
+  const Outcome other = run_dynamics(s, 15, [](const TruthState& x) {
+    return std::vector<ActuatorCommand>{command(x.header.tick, -0.4 * x.omega_BN_B)};
+  });
+  EXPECT_NE(other.summary.truth_sha256, prompt.summary.truth_sha256);
+}
+
+TEST(DynamicsService, ALockstepWaitThatTimesOutEndsTheRunWithAnError) {
+  core::SimScenario s = testing::small_scenario(1.0);
+  s.dynamics.lockstep_timeout_s = 0.2;
+  const auto start = std::chrono::steady_clock::now();
+  const Outcome out = run_dynamics(s, 16, [](const TruthState&) { return std::vector<ActuatorCommand>{}; });
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
+  EXPECT_FALSE(out.summary.ok);
+  EXPECT_EQ(out.summary.lockstep_timeouts, 1u);
+  EXPECT_EQ(out.summary.steps, 0u);
+  EXPECT_EQ(out.truth.size(), 1u) << "tick 0 only";
+  EXPECT_TRUE(testing::has_event(out.events, messages::EventKind::error, EventCode::lockstep_timeout));
+  EXPECT_TRUE(testing::has_event(out.events, messages::EventKind::info, EventCode::run_complete));
+}
+
+TEST(DynamicsService, BadCommandsAreRejectedCountedAndNeverUsed) {
+  const core::SimScenario s = testing::small_scenario(1.0);
+  const Eigen::Vector3d tau(0.01, 0.0, -0.01);
+  const Outcome clean = run_dynamics(s, 17, constant(tau));
+  const Outcome dirty = run_dynamics(s, 18, [tau](const TruthState& x) {
+    std::vector<ActuatorCommand> out;
+    if (x.header.tick == 30) {
+      ActuatorCommand nan = command(30, Eigen::Vector3d(std::nan(""), 0.0, 0.0));
+      nan.header.seq = 1000;
+      nan.header.source = "intruder";
+      nan.header.wall_time_ns = 1'700'000'000'000'000'000;
+      out.push_back(nan);  // the bus must refuse it
+      ActuatorCommand two_wheels = command(30, Eigen::Vector3d::Zero());
+      two_wheels.wheel_torques = Eigen::Vector2d(0.05, 0.05);
+      out.push_back(two_wheels);  // valid on the bus, useless here
+    }
+    out.push_back(command(x.header.tick, tau));
+    return out;
+  });
+  ASSERT_TRUE(dirty.summary.ok) << dirty.summary.failure;
+  EXPECT_EQ(dirty.summary.command_stats.rejected[static_cast<std::size_t>(messages::Reason::non_finite)], 1u);
+  EXPECT_EQ(dirty.summary.command_stats.rejected_total(), 1u);
+  EXPECT_EQ(dirty.summary.commands_bad_wheel_count, 1u);
+  EXPECT_EQ(dirty.summary.truth_sha256, clean.summary.truth_sha256) << "neither bad command was used";
+}
+
+TEST(DynamicsService, StaleCommandsAreZeroedInRealTimeMode) {
+  core::SimScenario s = testing::small_scenario(3.0);
+  s.dynamics.lockstep = false;
+  s.dynamics.real_time_factor = 4.0;  // 3 s of sim in 0.75 s
+  s.dynamics.stale_command_timeout_s = 0.5;
+  const Outcome out = run_dynamics(s, 19, [](const TruthState& x) {
+    return x.header.sim_time_s < 1.0 ? std::vector<ActuatorCommand>{command(x.header.tick, Eigen::Vector3d(0.01, 0, 0))}
+                                     : std::vector<ActuatorCommand>{};
+  });
+  ASSERT_TRUE(out.summary.ok) << out.summary.failure;
+  EXPECT_EQ(out.summary.last_tick, 300u);
+  // The torque acted from the first command until 0.5 s after the last one (t < 1.0 s, give or
+  // take the hand-over latency): between 1.4 and 1.9 s of 0.01 N m, not the 3 s it would be held.
+  const double h_x = out.summary.final_wheel_momenta_N_m_s[0];
+  EXPECT_GT(h_x, 0.01 * 1.3);
+  EXPECT_LT(h_x, 0.01 * 1.9);
+  EXPECT_GT(out.summary.stale_command_ticks, 100u);
+  EXPECT_TRUE(testing::has_event(out.events, messages::EventKind::fault, EventCode::stale_input));
+  EXPECT_GT(out.summary.jitter_max_s, 0.0) << "a paced run measures its tick starts";
+  EXPECT_LE(out.summary.jitter_p50_s, out.summary.jitter_p99_s);
+  EXPECT_LE(out.summary.jitter_p99_s, out.summary.jitter_max_s);
+}
+
+TEST(DynamicsService, AFailingIntegratorStopsTheRunAndPublishesNothingNonFinite) {
+  core::SimScenario s = testing::small_scenario(1.0);
+  s.spacecraft.torque_disturbance_B = physics::Signal3::constant(Eigen::Vector3d(1e300, 0, 0));
+  const Outcome out = run_dynamics(s, 20, constant(Eigen::Vector3d::Zero()));
+  EXPECT_FALSE(out.summary.ok);
+  EXPECT_NE(out.summary.failure.find("integration failed"), std::string::npos) << out.summary.failure;
+  EXPECT_EQ(out.summary.steps, 0u);
+  ASSERT_EQ(out.truth.size(), 1u);
+  EXPECT_TRUE(out.summary.final_state.omega_BN_B.allFinite()) << "the last good state is kept";
+  EXPECT_TRUE(out.summary.final_state.omega_BN_B.isApprox(s.initial.omega_BN_B, 1e-14));
+  EXPECT_TRUE(testing::has_event(out.events, messages::EventKind::error, EventCode::integration_error));
+  EXPECT_TRUE(testing::has_event(out.events, messages::EventKind::info, EventCode::run_complete));
+}
+
+}  // namespace
+}  // namespace qvsim::services

@@ -1,0 +1,63 @@
+// The command line every service binary shares (docs/services.md) and the bus it leads to.
+#include "common/service_main.hpp"
+
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace qvsim::services {
+namespace {
+
+ServiceOptions parse(std::vector<const char*> args) {
+  args.insert(args.begin(), "qvsim-test");
+  return parse_service_options(static_cast<int>(args.size()), args.data());
+}
+
+TEST(ServiceOptions, DefaultsFollowTheContract) {
+  const ServiceOptions o = parse({"--scenario", "s.yaml"});
+  EXPECT_EQ(o.scenario_path, "s.yaml");
+  EXPECT_EQ(o.backend, bus::BackendKind::fastdds);
+  EXPECT_EQ(o.domain_id, 0u);
+  EXPECT_EQ(o.out_dir, ".");
+  EXPECT_EQ(o.log_level, spdlog::level::info);
+  EXPECT_EQ(o.interfaces, std::vector<std::string>{"127.0.0.1"});
+  EXPECT_FALSE(o.help);
+}
+
+TEST(ServiceOptions, ReadsEveryOptionInBothSpellings) {
+  const ServiceOptions o = parse({"--scenario=d.yaml", "--dds", "cyclone", "--domain=17", "--out", "runs/a",
+                                  "--log-level", "error", "--interfaces", "127.0.0.1,10.0.0.2"});
+  EXPECT_EQ(o.scenario_path, "d.yaml");
+  EXPECT_EQ(o.backend, bus::BackendKind::cyclone);
+  EXPECT_EQ(o.domain_id, 17u);
+  EXPECT_EQ(o.out_dir, "runs/a");
+  EXPECT_EQ(o.log_level, spdlog::level::err);
+  EXPECT_EQ(o.interfaces, (std::vector<std::string>{"127.0.0.1", "10.0.0.2"}));
+  EXPECT_TRUE(parse({"--help"}).help);
+}
+
+TEST(ServiceOptions, RefusesWhatTheContractDoesNotAllow) {
+  EXPECT_THROW(parse({}), UsageError);                                           // no scenario
+  EXPECT_THROW(parse({"--scenario", "s.yaml", "--dds", "inproc"}), UsageError);  // processes need DDS
+  EXPECT_THROW(parse({"--scenario", "s.yaml", "--domain", "233"}), UsageError);  // > kMaxDomainId
+  EXPECT_THROW(parse({"--scenario", "s.yaml", "--domain", "1x"}), UsageError);
+  EXPECT_THROW(parse({"--scenario", "s.yaml", "--log-level", "loud"}), UsageError);
+  EXPECT_THROW(parse({"--scenario", "s.yaml", "--verbose", "1"}), UsageError);
+  EXPECT_THROW(parse({"--scenario"}), UsageError);  // a value is required
+  EXPECT_THROW(parse({"s.yaml"}), UsageError);
+}
+
+TEST(ServiceOptions, TheBusUsesTheLockstepQosSetOnlyInLockstep) {
+  const ServiceOptions o = parse({"--scenario", "s.yaml", "--domain", "5"});
+  core::SimScenario s;
+  s.dynamics.lockstep = true;
+  bus::BusConfig c = service_bus_config(o, "dynamics", s);
+  EXPECT_EQ(c.qos_set, bus::QosSet::lockstep);
+  EXPECT_EQ(c.service, "dynamics");
+  EXPECT_EQ(c.domain_id, 5u);
+  s.dynamics.lockstep = false;
+  EXPECT_EQ(service_bus_config(o, "dynamics", s).qos_set, bus::QosSet::realtime);
+}
+
+}  // namespace
+}  // namespace qvsim::services

@@ -1,0 +1,11 @@
+# The whole pipeline: these tests run the real `qvsim run` (which starts build/bin/qvsim-<service>)
+# and read its summary.json. They get the qvsim path at compile time and are built after it and the
+# service binaries.
+qvsim_add_tests(LIBS qvsim_core)
+file(GLOB system_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src ${system_tests})
+  get_filename_component(name ${src} NAME_WE)
+  target_compile_definitions(system_${name} PRIVATE QVSIM_BINARY="$<TARGET_FILE:qvsim>"
+                                                    QVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(system_${name} qvsim qvsim-dynamics qvsim-sensors qvsim-estimator qvsim-controller)
+endforeach()

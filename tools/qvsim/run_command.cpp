@@ -1,0 +1,668 @@
+#include "run_command.hpp"
+
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <stop_token>
+#include <thread>
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include "bus/bus.hpp"
+#include "cli_args.hpp"
+#include "common/json_writer.hpp"
+#include "common/service_main.hpp"
+#include "controller/controller_service.hpp"
+#include "core/sim_scenario.hpp"
+#include "demo_scenario.hpp"
+#include "dynamics/dynamics_service.hpp"
+#include "estimator/estimator_service.hpp"
+#include "process_supervisor.hpp"
+#include "run_monitor.hpp"
+#include "sensors/sensors_service.hpp"
+
+namespace qvsim::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;
+constexpr int kExitBadInput = 2;
+
+/// Estimate error below which the estimate counts as converged (the requirement's 1°).
+constexpr double kConvergedDeg = 1.0;
+/// After dynamics has ended, how long the other services get to finish on their own.
+constexpr auto kEndGrace = std::chrono::seconds(15);
+/// After SIGINT, how long a service gets before SIGKILL.
+constexpr auto kStopGrace = std::chrono::seconds(10);
+
+// The order the services start in: consumers first, the clock (dynamics) last.
+constexpr std::array<const char*, 4> kServices = {"estimator", "controller", "sensors", "dynamics"};
+
+constexpr FlagSpec kFlags[] = {
+    {"--duration", "SECONDS", "override the scenario's duration_s"},
+    {"--dds", "fastdds|cyclone|inproc|SERVICE=VENDOR,...",
+     "backend (default fastdds); per service for a mixed run, others fastdds"},
+    {"--domain", "N", "DDS domain id (default 0; 0..232)"},
+    {"--out", "DIR", "output folder (default out/run-<timestamp>)"},
+    {"--log-level", "trace|debug|info|warn|error", "services' log level (default info)"},
+    {"--timeout", "SECONDS", "wall-clock bound on the whole run (default none): then stop and fail"},
+    {"--help", "", "this text"},
+};
+
+constexpr const char* kUsageHead =
+    "usage: qvsim run [SCENARIO.yaml] [flags]   (no scenario: the embedded scenarios/demo.yaml)\n"
+    "\n"
+    "Runs dynamics, sensors, estimator and controller (each a process, or threads with --dds inproc),\n"
+    "streams their logs, shows progress, writes DIR/summary.json and DIR/<service>.json.\n"
+    "Exit codes: 0 ok, 1 a service failed or the run did not complete, 2 bad input.\n\nflags:\n";
+
+struct Options final {
+  std::string scenario_path;  // empty: embedded demo
+  std::optional<double> duration_s;
+  bool inproc = false;
+  std::map<std::string, bus::BackendKind> backends;  // per service (processes)
+  std::uint32_t domain_id = 0;
+  std::string out_dir;
+  std::string log_level = "info";
+  std::optional<double> timeout_s;
+};
+
+bus::BackendKind parse_vendor(std::string_view flag, std::string_view text) {
+  const std::optional<bus::BackendKind> kind = bus::backend_from_name(text);
+  if (!kind || *kind == bus::BackendKind::inproc) {
+    throw UsageError(std::string(flag) + ": expected fastdds or cyclone, got '" + std::string(text) + "'");
+  }
+  return *kind;
+}
+
+void parse_dds(const std::string& text, Options& out) {
+  for (const char* s : kServices) {
+    out.backends[s] = bus::BackendKind::fastdds;
+  }
+  if (text == "inproc") {
+    out.inproc = true;
+    return;
+  }
+  if (text.find('=') == std::string::npos) {
+    const bus::BackendKind kind = parse_vendor("--dds", text);
+    for (auto& [name, backend] : out.backends) {
+      backend = kind;
+    }
+    return;
+  }
+  std::stringstream items(text);
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos) {
+      throw UsageError("--dds: expected SERVICE=VENDOR, got '" + item + "'");
+    }
+    const std::string service = item.substr(0, eq);
+    if (!out.backends.contains(service)) {
+      throw UsageError("--dds: unknown service '" + service + "' (dynamics, sensors, estimator, controller)");
+    }
+    out.backends[service] = parse_vendor("--dds " + service, std::string_view(item).substr(eq + 1));
+  }
+}
+
+std::string default_out_dir() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  std::array<char, 32> stamp{};
+  std::strftime(stamp.data(), stamp.size(), "%Y%m%d-%H%M%S", &utc);
+  return "out/run-" + std::string(stamp.data());
+}
+
+std::optional<Options> parse_options(std::span<const std::string> args) {
+  Options out;
+  if (!args.empty() && !args.front().starts_with("-")) {
+    out.scenario_path = args.front();
+    args = args.subspan(1);
+  }
+  const ParsedFlags flags = ParsedFlags::parse(args, kFlags);
+  if (flags.has("--help")) {
+    return std::nullopt;
+  }
+  if (const auto v = flags.value("--duration")) {
+    out.duration_s = parse_number("--duration", *v, core::Bound::positive);
+  }
+  parse_dds(flags.value("--dds").value_or("fastdds"), out);
+  if (const auto v = flags.value("--domain")) {
+    const long id = parse_integer("--domain", *v, 0);
+    if (id > static_cast<long>(bus::kMaxDomainId)) {
+      throw UsageError("--domain: must be <= " + std::to_string(bus::kMaxDomainId) + ", got '" + *v + "'");
+    }
+    out.domain_id = static_cast<std::uint32_t>(id);
+  }
+  out.out_dir = flags.value("--out").value_or(default_out_dir());
+  if (const auto v = flags.value("--log-level")) {
+    out.log_level = *v;  // checked by the services; in-process below
+  }
+  if (const auto v = flags.value("--timeout")) {
+    out.timeout_s = parse_number("--timeout", *v, core::Bound::positive);
+  }
+  return out;
+}
+
+/// The scenario text as run: the file (or the embedded demo) with --duration and the monitor applied.
+std::string scenario_text(const Options& options) {
+  std::string text;
+  if (options.scenario_path.empty()) {
+    text = std::string(demo_scenario_text());
+  } else {
+    std::ifstream in(options.scenario_path);
+    if (!in) {
+      throw core::ConfigError(options.scenario_path + ": cannot read the file");
+    }
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    text = buffer.str();
+  }
+  YAML::Node root = YAML::Load(text);
+  // The monitor subscribes to qvsim/state: the dynamics must wait for it as well as the sensors.
+  root["dynamics"]["monitor_state_readers"] = 1;
+  std::string note = "monitor_state_readers = 1 (qvsim run's monitor)";
+  if (options.duration_s) {
+    root["duration_s"] = *options.duration_s;
+    note += fmt::format(", duration_s = {} (qvsim run --duration)", *options.duration_s);
+  }
+  YAML::Emitter emitter;
+  emitter.SetDoublePrecision(17);
+  emitter << root;
+  return "# " + (options.scenario_path.empty() ? std::string("scenarios/demo.yaml (embedded)") : options.scenario_path) +
+         " with " + note + "\n" + emitter.c_str() + "\n";
+}
+
+/// Blocks SIGINT/SIGTERM in this thread (and every thread it creates later); they are then read
+/// with sigtimedwait by the supervision loop.
+sigset_t block_stop_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  return set;
+}
+
+/// Waits up to `timeout` for SIGINT/SIGTERM; the signal number or 0.
+int wait_signal(const sigset_t& set, std::chrono::milliseconds timeout) {
+  const timespec ts{static_cast<time_t>(timeout.count() / 1000), static_cast<long>(timeout.count() % 1000) * 1'000'000};
+  const int sig = sigtimedwait(&set, nullptr, &ts);
+  return sig > 0 ? sig : 0;
+}
+
+fs::path binary_dir() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path(".") : self.parent_path();
+}
+
+std::string fmt_opt(const std::optional<double>& v, const char* unit) {
+  return v ? fmt::format("{:.3f}{}", *v, unit) : std::string("-");
+}
+
+void print_progress(const RunMonitor& monitor, double duration_s, Clock::time_point start) {
+  const MonitorProgress p = monitor.progress();
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  print_line(fmt::format("[qvsim run] sim {:.2f}/{:.2f} s  RTF {:.1f}  pointing error {}  estimate error {}",
+                         p.sim_time_s, duration_s, wall > 0 ? p.sim_time_s / wall : 0.0,
+                         fmt_opt(p.pointing_error_deg, " deg"), fmt_opt(p.attitude_error_deg, " deg")));
+}
+
+// --- collecting the services' summaries -----------------------------------------------------
+
+std::optional<YAML::Node> load_json(const fs::path& path) {
+  try {
+    return YAML::LoadFile(path.string());  // JSON is YAML (flow style)
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+/// The value at node[k1][k2]..., if every member exists and converts to T.
+template <class T>
+std::optional<T> get(const std::optional<YAML::Node>& node, std::initializer_list<const char*> keys) {
+  if (!node) {
+    return std::nullopt;
+  }
+  // Each level in a fresh Node: assigning to a yaml-cpp Node would rewrite the tree it refers to.
+  std::vector<YAML::Node> path{*node};
+  for (const char* k : keys) {
+    const YAML::Node& parent = path.back();
+    if (!parent.IsMap() || !parent[k]) {
+      return std::nullopt;
+    }
+    path.push_back(parent[k]);
+  }
+  try {
+    return path.back().as<T>();
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+/// Every rejection a service counted: the bus's ("rejected_total" of each reader) and its own
+/// input checks (the per-reason objects "*_rejected").
+std::uint64_t count_rejections(const YAML::Node& node) {
+  std::uint64_t total = 0;
+  if (!node.IsMap()) {
+    return 0;
+  }
+  for (const auto& member : node) {
+    const std::string key = member.first.as<std::string>();
+    const YAML::Node& value = member.second;
+    if (key == "rejected_total" && value.IsScalar()) {
+      total += value.as<std::uint64_t>();
+    } else if (key.ends_with("_rejected") && value.IsMap()) {
+      for (const auto& reason : value) {
+        total += reason.second.as<std::uint64_t>();
+      }
+    } else if (value.IsMap()) {
+      total += count_rejections(value);
+    }
+  }
+  return total;
+}
+
+struct ServiceOutcome final {
+  std::string name;
+  bus::BackendKind backend = bus::BackendKind::fastdds;
+  int exit_code = -1;
+};
+
+double opt_or_nan(const std::optional<double>& v) { return v.value_or(std::nan("")); }
+
+/// Writes DIR/summary.json; returns whether the run completed.
+bool write_summary(const Options& options, const core::SimScenario& scenario, const RunMonitor& monitor,
+                   const std::vector<ServiceOutcome>& outcomes, double wall_s, bool stopped) {
+  std::map<std::string, std::optional<YAML::Node>> json;
+  for (const char* s : kServices) {
+    json[s] = load_json(fs::path(options.out_dir) / (std::string(s) + ".json"));
+  }
+  const MonitorFigures f = monitor.figures(kConvergedDeg);
+  const double tick_s = scenario.dynamics.tick_s;
+  const std::uint64_t expected_last = static_cast<std::uint64_t>(std::llround(scenario.duration_s / tick_s));
+  const std::optional<std::uint64_t> last_tick = get<std::uint64_t>(json["dynamics"], {"last_tick"});
+  const std::uint64_t ticks = last_tick ? *last_tick + 1 : f.truth_samples;
+  const double sim_time_s = last_tick ? static_cast<double>(*last_tick) * tick_s : monitor.progress().sim_time_s;
+
+  std::uint64_t rejected = 0;
+  for (const auto& [name, node] : json) {
+    if (node) {
+      rejected += count_rejections(*node);
+    }
+  }
+  rejected += get<std::uint64_t>(json["controller"], {"inputs_out_of_order"}).value_or(0) +
+              get<std::uint64_t>(json["controller"], {"inputs_bad_time"}).value_or(0) +
+              get<std::uint64_t>(json["dynamics"], {"commands_bad_wheel_count"}).value_or(0);
+
+  bool all_ok = !stopped;
+  services::JsonObject per_service;
+  for (const ServiceOutcome& o : outcomes) {
+    all_ok = all_ok && o.exit_code == 0;
+    services::JsonObject s;
+    s.set("exit_code", o.exit_code)
+        .set("restarts", 0)
+        .set("backend", options.inproc ? std::string_view("inproc") : bus::backend_name(o.backend))
+        .set("ok", get<bool>(json[o.name], {"ok"}).value_or(false));
+    per_service.set(o.name, s);
+  }
+  const bool complete = all_ok && last_tick && *last_tick == expected_last;
+
+  services::JsonObject out;
+  out.set("scenario", options.scenario_path.empty() ? std::string("scenarios/demo.yaml (embedded)") : options.scenario_path)
+      .set("seed", scenario.seed)
+      .set("duration_s", scenario.duration_s)
+      .set("lockstep", scenario.dynamics.lockstep)
+      .set("domain", options.domain_id)
+      .set("complete", complete)
+      .set("stopped", stopped)
+      .set("sim_time_s", sim_time_s)
+      .set("wall_time_s", wall_s)
+      .set("real_time_factor", wall_s > 0 ? sim_time_s / wall_s : std::nan(""))
+      .set("ticks", ticks)
+      .set("attitude_error_deg_final", opt_or_nan(f.attitude_error_deg_final))
+      .set("attitude_error_deg_rms", opt_or_nan(f.attitude_error_deg_rms))
+      .set("attitude_error_deg_max", opt_or_nan(f.attitude_error_deg_max))
+      .set("attitude_converged_threshold_deg", kConvergedDeg)
+      .set("attitude_converged_s", opt_or_nan(f.attitude_converged_s))
+      .set("estimates_matched", f.estimates_matched)
+      .set("pointing_error_deg_final", opt_or_nan(f.pointing_error_deg_final))
+      .set("pointing_error_deg_rms", opt_or_nan(f.pointing_error_deg_rms))
+      .set("pointing_start_s", get<double>(json["controller"], {"pointing_start_s"}).value_or(std::nan("")))
+      .set("estimator_updates", get<std::uint64_t>(json["estimator"], {"counters", "updates"}).value_or(0))
+      .set("commands_applied", get<std::uint64_t>(json["dynamics"], {"commands_applied"}).value_or(0))
+      .set("stale_commands", get<std::uint64_t>(json["dynamics"], {"stale_command_ticks"}).value_or(0))
+      .set("stale_estimates", get<std::uint64_t>(json["controller"], {"stale_inputs"}).value_or(0))
+      .set("rejected_samples", rejected)
+      .set("truth_sha256", get<std::string>(json["dynamics"], {"truth_sha256"}).value_or(""))
+      .set("services", per_service);
+  services::write_json_file(options.out_dir, "summary", out);
+  return complete;
+}
+
+// --- the two ways to run the services -----------------------------------------------------
+
+/// Returns whether the run was stopped (signal or timeout).
+bool supervise_processes(const Options& options, const fs::path& scenario_file, const core::SimScenario& scenario,
+                         const RunMonitor& monitor, const sigset_t& signals, std::vector<ServiceOutcome>& outcomes) {
+  const fs::path dir = binary_dir();
+  std::vector<std::unique_ptr<ChildProcess>> children;
+  for (const char* name : kServices) {
+    const fs::path binary = dir / (std::string("qvsim-") + name);
+    const bus::BackendKind backend = options.backends.at(name);
+    outcomes.push_back(ServiceOutcome{name, backend, -1});
+    children.push_back(std::make_unique<ChildProcess>(
+        name, binary.string(),
+        std::vector<std::string>{"--scenario", scenario_file.string(), "--dds", std::string(bus::backend_name(backend)),
+                                 "--domain", std::to_string(options.domain_id), "--out", options.out_dir,
+                                 "--log-level", options.log_level}));
+  }
+  const Clock::time_point start = Clock::now();
+  Clock::time_point last_progress = start;
+  std::optional<Clock::time_point> dynamics_done;
+  bool stopped = false;
+  bool stopping = false;
+  const auto stop_all = [&](const char* why) {
+    print_line(std::string("[qvsim run] ") + why + ": stopping the services");
+    for (auto& c : children) {
+      c->signal(SIGINT);
+    }
+    stopping = true;
+  };
+  while (true) {
+    bool all_done = true;
+    for (std::size_t i = 0; i < children.size(); ++i) {
+      if (const std::optional<int> code = children[i]->poll()) {
+        if (outcomes[i].exit_code < 0) {
+          outcomes[i].exit_code = *code;
+          print_line(fmt::format("[qvsim run] {} exited with code {}", children[i]->name(), *code));
+          if (outcomes[i].name == std::string("dynamics")) {
+            dynamics_done = Clock::now();
+          }
+          if (*code != 0 && !stopping) {
+            stop_all("a service failed");
+          }
+        }
+      } else {
+        all_done = false;
+      }
+    }
+    if (all_done) {
+      break;
+    }
+    if (stopping) {
+      // Bounded: SIGKILL whatever is left after the grace period.
+      for (std::size_t i = 0; i < children.size(); ++i) {
+        if (outcomes[i].exit_code < 0) {
+          outcomes[i].exit_code = children[i]->wait_for(kStopGrace);
+          print_line(fmt::format("[qvsim run] {} exited with code {}", children[i]->name(), outcomes[i].exit_code));
+        }
+      }
+      break;
+    }
+    if (const int sig = wait_signal(signals, std::chrono::milliseconds(100)); sig != 0) {
+      stopped = true;
+      stop_all(sig == SIGINT ? "SIGINT" : "SIGTERM");
+      continue;
+    }
+    const Clock::time_point now = Clock::now();
+    if (options.timeout_s && now - start > std::chrono::duration<double>(*options.timeout_s)) {
+      stopped = true;
+      stop_all("--timeout passed");
+      continue;
+    }
+    if (dynamics_done && now - *dynamics_done > kEndGrace) {
+      stop_all("the run is over but services are still running");
+      continue;
+    }
+    if (now - last_progress >= std::chrono::seconds(1)) {
+      print_progress(monitor, scenario.duration_s, start);
+      last_progress = now;
+    }
+  }
+  return stopped;
+}
+
+spdlog::level::level_enum parse_level(const std::string& text) {
+  if (text == "error") {
+    return spdlog::level::err;
+  }
+  const spdlog::level::level_enum level = spdlog::level::from_str(text);
+  if (level == spdlog::level::off || text == "warning" || text == "err") {
+    throw UsageError("--log-level: expected trace, debug, info, warn or error, got '" + text + "'");
+  }
+  return level;
+}
+
+/// One service on its own thread: constructs nothing (the service exists already), runs, writes
+/// DIR/<name>.json as the binary would.
+template <class Service>
+std::jthread run_service_thread(Service& service, std::string name, std::string out_dir, std::atomic<int>& exit_code,
+                                std::shared_ptr<spdlog::logger> log) {
+  return std::jthread([&service, name = std::move(name), out_dir = std::move(out_dir), &exit_code,
+                       log = std::move(log)](std::stop_token stop) {
+    services::JsonObject summary;
+    bool ok = false;
+    try {
+      const auto result = service.run(stop);
+      ok = result.ok;
+      summary.set("service", name).set("ok", ok).set("stopped_by_signal", stop.stop_requested());
+      summary.append(services::to_json(result));
+    } catch (const std::exception& e) {
+      log->error("failed: {}", e.what());
+      summary.set("service", name).set("ok", false).set("error", e.what());
+    }
+    try {
+      services::write_json_file(out_dir, name, summary);
+    } catch (const std::exception& e) {
+      log->error("{}", e.what());
+      ok = false;
+    }
+    exit_code = ok ? 0 : 1;
+  });
+}
+
+bool supervise_inproc(const Options& options, const core::SimScenario& scenario, const RunMonitor& monitor,
+                      const sigset_t& signals, std::vector<ServiceOutcome>& outcomes) {
+  const spdlog::level::level_enum level = parse_level(options.log_level);
+  services::ServiceOptions service_options;
+  service_options.backend = bus::BackendKind::inproc;
+  service_options.domain_id = options.domain_id;
+  const auto bus_for = [&](const char* name) { return bus::Bus(services::service_bus_config(service_options, name, scenario)); };
+  const auto log_for = [&](const char* name) { return services::make_service_logger(name, level); };
+
+  // Every service exists (endpoints created) before any runs, so no sample is lost.
+  const bus::Bus estimator_bus = bus_for("estimator");
+  const bus::Bus controller_bus = bus_for("controller");
+  const bus::Bus sensors_bus = bus_for("sensors");
+  const bus::Bus dynamics_bus = bus_for("dynamics");
+  services::EstimatorService estimator(scenario, estimator_bus, log_for("estimator"));
+  services::ControllerService controller(scenario, controller_bus, log_for("controller"));
+  services::SensorsService sensors(scenario, sensors_bus, log_for("sensors"));
+  services::DynamicsService dynamics(scenario, dynamics_bus, log_for("dynamics"));
+
+  std::array<std::atomic<int>, 4> codes;
+  for (auto& c : codes) {
+    c = -1;
+  }
+  std::vector<std::jthread> threads;
+  threads.push_back(run_service_thread(estimator, "estimator", options.out_dir, codes[0], log_for("estimator")));
+  threads.push_back(run_service_thread(controller, "controller", options.out_dir, codes[1], log_for("controller")));
+  threads.push_back(run_service_thread(sensors, "sensors", options.out_dir, codes[2], log_for("sensors")));
+  threads.push_back(run_service_thread(dynamics, "dynamics", options.out_dir, codes[3], log_for("dynamics")));
+
+  const Clock::time_point start = Clock::now();
+  Clock::time_point last_progress = start;
+  std::optional<Clock::time_point> dynamics_done;
+  bool stopped = false;
+  bool stopping = false;
+  while (true) {
+    bool all_done = true;
+    for (std::size_t i = 0; i < codes.size(); ++i) {
+      const int code = codes[i];
+      all_done = all_done && code >= 0;
+      if (code > 0 && !stopping) {
+        print_line(fmt::format("[qvsim run] {} failed: stopping the services", kServices[i]));
+        stopping = true;
+      }
+    }
+    if (codes[3] >= 0 && !dynamics_done) {
+      dynamics_done = Clock::now();
+    }
+    if (all_done) {
+      break;
+    }
+    if (const int sig = wait_signal(signals, std::chrono::milliseconds(100)); sig != 0) {
+      print_line(std::string("[qvsim run] ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") + ": stopping the services");
+      stopped = stopping = true;
+    }
+    const Clock::time_point now = Clock::now();
+    if (options.timeout_s && now - start > std::chrono::duration<double>(*options.timeout_s) && !stopping) {
+      print_line("[qvsim run] --timeout passed: stopping the services");
+      stopped = stopping = true;
+    }
+    if (dynamics_done && now - *dynamics_done > kEndGrace && !stopping) {
+      print_line("[qvsim run] the run is over but services are still running: stopping them");
+      stopping = true;
+    }
+    if (stopping) {
+      for (auto& t : threads) {
+        t.request_stop();
+      }
+    }
+    if (now - last_progress >= std::chrono::seconds(1)) {
+      print_progress(monitor, scenario.duration_s, start);
+      last_progress = now;
+    }
+  }
+  threads.clear();  // joins
+  for (std::size_t i = 0; i < codes.size(); ++i) {
+    outcomes.push_back(ServiceOutcome{kServices[i], bus::BackendKind::inproc, codes[i]});
+  }
+  return stopped;
+}
+
+}  // namespace
+
+int run_run_command(std::span<const std::string> args) {
+  // First, before any thread exists (the monitor's bus makes some): they all inherit the mask.
+  const sigset_t signals = block_stop_signals();
+  Options options;
+  core::SimScenario scenario;
+  std::string text;
+  try {
+    const std::optional<Options> parsed = parse_options(args);
+    if (!parsed) {
+      std::fputs(kUsageHead, stdout);
+      std::fputs(flags_help(kFlags).c_str(), stdout);
+      return kExitOk;
+    }
+    options = *parsed;
+    if (options.inproc) {
+      parse_level(options.log_level);
+    }
+    text = scenario_text(options);
+    scenario = core::parse_sim_scenario(
+        text, options.scenario_path.empty() ? std::string("scenarios/demo.yaml (embedded)") : options.scenario_path);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "qvsim run: %s\n%s%s", e.what(), kUsageHead, flags_help(kFlags).c_str());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qvsim run: %s\n", e.what());
+    return kExitBadInput;
+  }
+
+  const fs::path scenario_file = fs::path(options.out_dir) / "scenario.yaml";
+  try {
+    fs::create_directories(options.out_dir);
+    for (const char* s : kServices) {  // a reused folder must not lend us an old run's figures
+      fs::remove(fs::path(options.out_dir) / (std::string(s) + ".json"));
+    }
+    fs::remove(fs::path(options.out_dir) / "summary.json");
+    std::ofstream out(scenario_file);
+    out << text;
+    if (!out.flush()) {
+      throw std::runtime_error("cannot write " + scenario_file.string());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qvsim run: %s\n", e.what());
+    return kExitFailed;
+  }
+
+  // The launcher's participant: the backend most services use (the vendors interoperate).
+  bus::BusConfig bus_config;
+  bus_config.service = "launcher";
+  bus_config.domain_id = options.domain_id;
+  bus_config.qos_set = scenario.dynamics.lockstep ? bus::QosSet::lockstep : bus::QosSet::realtime;
+  if (options.inproc) {
+    bus_config.backend = bus::BackendKind::inproc;
+  } else {
+    int cyclone = 0;
+    for (const auto& [name, kind] : options.backends) {
+      cyclone += kind == bus::BackendKind::cyclone ? 1 : 0;
+    }
+    bus_config.backend = cyclone > 2 ? bus::BackendKind::cyclone : bus::BackendKind::fastdds;
+  }
+  bus::BusConfig state_bus_config = bus_config;
+  state_bus_config.service = "launcher-state";
+  state_bus_config.qos_set = bus::QosSet::realtime;
+  std::optional<bus::Bus> bus;
+  std::optional<bus::Bus> state_bus;
+  std::optional<RunMonitor> monitor;
+  try {
+    bus.emplace(bus_config);
+    state_bus.emplace(state_bus_config);
+    monitor.emplace(scenario, *state_bus, *bus);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qvsim run: cannot make the launcher's bus: %s\n", e.what());
+    return kExitFailed;
+  }
+  print_line(fmt::format("[qvsim run] {} s of {} on {} (domain {}), output in {}", scenario.duration_s,
+                         options.scenario_path.empty() ? "scenarios/demo.yaml (embedded)" : options.scenario_path,
+                         options.inproc ? "inproc" : "processes", options.domain_id, options.out_dir));
+
+  const Clock::time_point start = Clock::now();
+  std::vector<ServiceOutcome> outcomes;
+  bool stopped = false;
+  try {
+    stopped = options.inproc ? supervise_inproc(options, scenario, *monitor, signals, outcomes)
+                             : supervise_processes(options, scenario_file, scenario, *monitor, signals, outcomes);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qvsim run: %s\n", e.what());
+    return kExitFailed;
+  }
+  const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  bool complete = false;
+  try {
+    complete = write_summary(options, scenario, *monitor, outcomes, wall_s, stopped);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qvsim run: %s\n", e.what());
+    return kExitFailed;
+  }
+  print_progress(*monitor, scenario.duration_s, start);
+  print_line(fmt::format("[qvsim run] {} in {:.2f} s wall; summary in {}/summary.json",
+                         complete ? "complete" : "NOT complete", wall_s, options.out_dir));
+  return complete ? kExitOk : kExitFailed;
+}
+
+}  // namespace qvsim::cli
