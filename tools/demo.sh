@@ -1,14 +1,21 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds what is stale, then runs the paper's numerical
-# examples (seed §9A/§9B) and the filter comparison (seed §9C) and prints their summaries.
-# (The distributed DDS demo scenario replaces this once the services exist.)
+# The main job: installs what is missing, builds what is stale, then
+#  1. runs scenarios/demo.yaml with the four services as separate processes on Cyclone DDS,
+#     bound to loopback (detumble, then pointing; the estimator and controller close the loop),
+#  2. reproduces the paper's numerical examples (seed §9A/§9B) and filter comparison (§9C),
+# and prints the run's summary.json and both reproduction summaries.
+# (Recording and the report of a run come with the recorder issue.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/build.sh
 out=${1:-out/demo}
 mkdir -p "$out"
+build/bin/qvsim run scenarios/demo.yaml --dds cyclone --out "$out/run"
 build/bin/qvsim paper --out "$out/paper"
 build/bin/qvsim fig9 --out "$out/fig9"
+echo
+echo "== $out/run/summary.json"
+cat "$out/run/summary.json"
 echo
 cat "$out/paper/summary.md"
 echo
