@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing, builds what is stale, then
-#  1. runs scenarios/demo.yaml with the four services as separate processes on Cyclone DDS,
+#  1. runs scenarios/demo.yaml with the four services as separate processes on Fast DDS,
 #     bound to loopback (detumble, then pointing; the estimator and controller close the loop),
 #  2. reproduces the paper's numerical examples (seed §9A/§9B) and filter comparison (§9C),
 # and prints the run's summary.json and both reproduction summaries.
@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 tools/build.sh
 out=${1:-out/demo}
 mkdir -p "$out"
-build/bin/qvsim run scenarios/demo.yaml --dds cyclone --out "$out/run"
+build/bin/qvsim run scenarios/demo.yaml --dds fastdds --out "$out/run"
 build/bin/qvsim paper --out "$out/paper"
 build/bin/qvsim fig9 --out "$out/fig9"
 echo

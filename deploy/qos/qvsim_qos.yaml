@@ -28,18 +28,20 @@ sets:
       {reliability: reliable, history: keep_all, max_samples: 100, durability: volatile}
   # Lockstep: every consumer waits at the tick barrier for the samples scheduled up to tick k, so
   # each of those must arrive: reliable and keep_all (dds_notes.md pitfall 10: a small keep_last
-  # loses samples under packet loss even when reliable).
+  # loses samples under packet loss even when reliable). Transient-local: "matched" is one-sided
+  # (a writer counts a reader it has discovered before the reader has discovered it), and a
+  # volatile reader would then drop tick 0 as history; with transient_local it is delivered late.
   lockstep:
     qvsim/state:
-      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile}
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: transient_local}
     qvsim/measurement/vector:
-      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile}
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: transient_local}
     qvsim/measurement/gyro:
-      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile}
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: transient_local}
     qvsim/command:
-      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile, deadline_ms: 1000}
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: transient_local, deadline_ms: 1000}
     qvsim/estimate:
-      {reliability: reliable, history: keep_all, max_samples: 1000, durability: volatile, deadline_ms: 1000}
+      {reliability: reliable, history: keep_all, max_samples: 1000, durability: transient_local, deadline_ms: 1000}
     qvsim/status:
       {reliability: reliable, history: keep_last, depth: 1, durability: transient_local, liveliness_lease_ms: 3000}
     qvsim/event:

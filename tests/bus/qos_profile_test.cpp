@@ -56,6 +56,8 @@ TEST(QosProfile, LockstepMakesEverythingTheBarrierWaitsForReliableAndKeepAll) {
        {TopicId::state, TopicId::vector_measurement, TopicId::gyro_measurement, TopicId::command, TopicId::estimate}) {
     EXPECT_EQ(lockstep[t].reliability, Reliability::reliable) << topic_name(t);
     EXPECT_EQ(lockstep[t].history, History::keep_all) << topic_name(t);
+    // "Matched" is one-sided: a reader that matches after the first sample must still get it.
+    EXPECT_EQ(lockstep[t].durability, Durability::transient_local) << topic_name(t);
   }
   // The rest is the same in both sets.
   for (const TopicId t : {TopicId::status, TopicId::event, TopicId::fault}) {

@@ -117,15 +117,11 @@ TEST(QvsimRun, InprocClosesTheLoopAndRepeatsBitExactly) {
   }
 }
 
-// The Fast DDS and mixed process deployments are DISABLED: on this 2-core machine about one run in
-// five ends early (a service exits 1, the truth_sha256 covers fewer ticks) — a race with Fast DDS
-// participants that is not understood yet (see the closing note). Cyclone-only runs have
-// not failed. Run them by hand with --gtest_also_run_disabled_tests.
-TEST(QvsimRun, DISABLED_FastddsProcessesCloseTheLoopAndMatchInproc) { check_deployment("fastdds", "fastdds", 150); }
+TEST(QvsimRun, FastddsProcessesCloseTheLoopAndMatchInproc) { check_deployment("fastdds", "fastdds", 150); }
 
 TEST(QvsimRun, CycloneProcessesCloseTheLoopAndMatchInproc) { check_deployment("cyclone", "cyclone", 160); }
 
-TEST(QvsimRun, DISABLED_MixedVendorsCloseTheLoopAndMatchInproc) {
+TEST(QvsimRun, MixedVendorsCloseTheLoopAndMatchInproc) {
   check_deployment("mixed", "dynamics=fastdds,sensors=cyclone,estimator=fastdds,controller=cyclone", 170);
 }
 
