@@ -14,20 +14,6 @@ namespace {
 using physics::Signal3;
 using physics::Vector3d;
 
-Signal3 read_signal(const ConfigMap& parent, std::string_view key) {
-  if (parent.holds_sequence(key)) {
-    return Signal3::constant(parent.vector3(key));
-  }
-  const ConfigMap m = parent.map(key);
-  m.allow_only({"offset", "amplitude", "frequency_rad_s", "phase_rad"});
-  Signal3 s;
-  s.offset = m.optional_vector3("offset").value_or(Vector3d::Zero());
-  s.amplitude = m.optional_vector3("amplitude").value_or(Vector3d::Zero());
-  s.angular_frequency = m.optional_vector3("frequency_rad_s").value_or(Vector3d::Zero());
-  s.phase = m.optional_vector3("phase_rad").value_or(Vector3d::Zero());
-  return s;
-}
-
 void read_spacecraft(const ConfigMap& sc, PhysicsScenario& out) {
   sc.allow_only({"inertia_kg_m2", "rotors", "torque_ext_N_m", "damper"});
   if (const auto components = sc.optional_numbers("inertia_kg_m2", {3, 6})) {
@@ -183,6 +169,20 @@ std::unique_ptr<physics::Propagator> make_propagator(IntegratorKind kind, const 
       return std::make_unique<physics::DormandPrinceIntegrator>(model, settings.rk45);
   }
   throw std::invalid_argument("unknown integrator kind");
+}
+
+physics::Signal3 read_signal(const ConfigMap& parent, std::string_view key) {
+  if (parent.holds_sequence(key)) {
+    return physics::Signal3::constant(parent.vector3(key));
+  }
+  const ConfigMap m = parent.map(key);
+  m.allow_only({"offset", "amplitude", "frequency_rad_s", "phase_rad"});
+  physics::Signal3 s;
+  s.offset = m.optional_vector3("offset").value_or(physics::Vector3d::Zero());
+  s.amplitude = m.optional_vector3("amplitude").value_or(physics::Vector3d::Zero());
+  s.angular_frequency = m.optional_vector3("frequency_rad_s").value_or(physics::Vector3d::Zero());
+  s.phase = m.optional_vector3("phase_rad").value_or(physics::Vector3d::Zero());
+  return s;
 }
 
 }  // namespace qvsim::core

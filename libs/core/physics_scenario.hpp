@@ -40,6 +40,8 @@
 
 namespace qvsim::core {
 
+class ConfigMap;  // core/yaml_config.hpp
+
 enum class IntegratorKind { vi, rk4, midpoint, rk45 };
 
 /// "vi", "rk4", "midpoint", "rk45"; nullopt for any other name.
@@ -72,6 +74,9 @@ struct PhysicsScenario final {
 PhysicsScenario load_physics_scenario(const std::string& path);
 /// The same from text; source_name stands in for the file name in messages.
 PhysicsScenario parse_physics_scenario(const std::string& yaml_text, const std::string& source_name);
+
+/// A SIGNAL (see the schema above) under `key` of `parent`; shared by every scenario loader.
+physics::Signal3 read_signal(const ConfigMap& parent, std::string_view key);
 
 /// Inertia matrix from [Ixx, Iyy, Izz] or [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (matrix entries).
 /// Throws std::invalid_argument for another length; does not check definiteness.

@@ -98,20 +98,6 @@ double period_or(const ConfigMap& map, std::string_view key, double fallback, do
   return period;
 }
 
-physics::Signal3 read_signal(const ConfigMap& parent, std::string_view key) {
-  if (parent.holds_sequence(key)) {
-    return physics::Signal3::constant(parent.vector3(key));
-  }
-  const ConfigMap m = parent.map(key);
-  m.allow_only({"offset", "amplitude", "frequency_rad_s", "phase_rad"});
-  physics::Signal3 s;
-  s.offset = m.optional_vector3("offset").value_or(Vector3d::Zero());
-  s.amplitude = m.optional_vector3("amplitude").value_or(Vector3d::Zero());
-  s.angular_frequency = m.optional_vector3("frequency_rad_s").value_or(Vector3d::Zero());
-  s.phase = m.optional_vector3("phase_rad").value_or(Vector3d::Zero());
-  return s;
-}
-
 void read_wheels(const ConfigMap& sc, const YAML::Node& node, SpacecraftConfig& out) {
   const ConfigMap wheels = sc.map("wheels");
   const std::vector<std::string> names = key_names(wheels, node);

@@ -8,13 +8,13 @@
 #include <map>
 #include <mutex>
 #include <numbers>
-#include <numeric>
 #include <span>
 #include <stdexcept>
 #include <tuple>
 
 #include <Eigen/Cholesky>
 
+#include "common/rejection_report.hpp"
 #include "common/run_events.hpp"
 #include "estimation/async_estimator.hpp"
 #include "estimation/fig9_experiment.hpp"
@@ -31,24 +31,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr double kStampTolerance_s = 1e-9;  // AsyncEstimatorOptions::same_stamp_tolerance_s
-
-/// Warn for the first few of a kind, then only every 1000th: a flood of bad input must not become
-/// a flood of log lines (the counters keep the full picture).
-bool worth_logging(std::uint64_t count) { return count <= 10 || count % 1000 == 0; }
-
-JsonObject reasons_json(const messages::ReasonCounts& counts) {
-  JsonObject out;
-  for (std::size_t i = 0; i < counts.size(); ++i) {
-    if (counts[i] != 0) {
-      out.set(messages::reason_name(static_cast<messages::Reason>(i)), counts[i]);
-    }
-  }
-  return out;
-}
-
-std::uint64_t total(const messages::ReasonCounts& counts) {
-  return std::accumulate(counts.begin(), counts.end(), std::uint64_t{0});
-}
 
 /// Normalised innovation squared yᵀ S⁻¹ y of a batch against the prior (q̂, P), with the update's
 /// model (mekf_update.hpp): b̂ = A(q̂) r, H = [S(b̂) 0], R = σ² 1 per vector. NaN if S is not

@@ -8,6 +8,7 @@
 #include <thread>
 #include <utility>
 
+#include "common/rejection_report.hpp"
 #include "common/run_events.hpp"
 #include "estimation/random_stream.hpp"
 #include "physics/quaternion.hpp"
@@ -19,20 +20,6 @@ using Clock = std::chrono::steady_clock;
 
 /// GyroMeasurement.sensor_id of the scenario's one gyro.
 constexpr std::uint32_t kGyroSensorId = 0;
-
-/// Warn for the first few rejections of a kind, then only every 1000th: a flood of bad input must
-/// not become a flood of log lines (the counters keep the full picture).
-bool worth_logging(std::uint64_t count) { return count <= 10 || count % 1000 == 0; }
-
-JsonObject reasons_json(const messages::ReasonCounts& counts) {
-  JsonObject out;
-  for (std::size_t i = 0; i < counts.size(); ++i) {
-    if (counts[i] != 0) {
-      out.set(messages::reason_name(static_cast<messages::Reason>(i)), counts[i]);
-    }
-  }
-  return out;
-}
 
 estimation::VectorSensorConfig vector_model(const core::VectorSensorConfig& c) {
   estimation::VectorSensorConfig m;

@@ -1,0 +1,20 @@
+#pragma once
+// How services report rejected input: rate-limited warnings and per-reason JSON counters.
+#include <cstdint>
+
+#include "common/json_writer.hpp"
+#include "messages/validation.hpp"
+
+namespace qvsim::services {
+
+/// Warn for the first few of a kind, then only every 1000th: a flood of bad input must not become
+/// a flood of log lines (the counters keep the full picture).
+bool worth_logging(std::uint64_t count);
+
+/// {"reason": count, ...} for the reasons with a non-zero count.
+JsonObject reasons_json(const messages::ReasonCounts& counts);
+
+/// Sum over all reasons.
+std::uint64_t total(const messages::ReasonCounts& counts);
+
+}  // namespace qvsim::services
