@@ -31,6 +31,13 @@
 //           and reports the stalls (runs of ticks over one period late) behind the p99.
 //           --timer-slack-ns N / --fifo P run the launcher (and so every service) with that
 //           timer slack or under SCHED_FIFO priority P: experiments, not the default.
+//           --jitter-variants runs the qvsim jitter runs once per variant of the dynamics' own
+//           pacing (services/common/tick_pacer.hpp) set through the scenario: "default" (the
+//           scenario's keys as shipped), or "+"-joined "spin:US" (dynamics.spin_margin_s) and
+//           "fifo:P" (dynamics.fifo_priority); the bare loop runs the same TickPacer settings in
+//           the bench's thread, and once more as the plain sleep_until loop the dynamics had before.
+//           The jitter scenario publishes the state every tick (state_publish_every_ticks 1), the
+//           load the figures before that key existed were taken with.
 //
 // Runs are interleaved (rep 1 of every backend, then rep 2, ...) with the backend order rotated,
 // so a busy phase of the shared machine hits all backends alike. Every run is bounded in wall
@@ -39,7 +46,8 @@
 // BusConfig and service defaults; nothing here changes them).
 //
 //   pipeline_bench [--reps N] [--parts speed,latency,jitter] [--bindir DIR] [--work DIR]
-//                  [--domain-base N] [--quick] [--timer-slack-ns N] [--fifo P]
+//                  [--domain-base N] [--domain-count N] [--backends inproc,fastdds,cyclone,mixed]
+//                  [--quick] [--timer-slack-ns N] [--fifo P] [--jitter-variants V,V,...]
 // Exit status 1 if any run failed or a digest differed; missed targets only print MISS.
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -60,6 +68,7 @@
 #include <vector>
 
 #include "common/service_main.hpp"
+#include "common/tick_pacer.hpp"
 #include "controller/controller_service.hpp"
 #include "core/sim_scenario.hpp"
 #include "dynamics/dynamics_service.hpp"
@@ -99,15 +108,59 @@ constexpr double kJitterTickS = 0.001;           // the 1 kHz tick
 constexpr double kTargetSpeedRatio = 1.0 / 3.0;  // distributed lockstep within 3× of in-process
 constexpr double kTargetJitterP99 = 0.10;        // p99 lateness < 10 % of the tick
 
+/// One setting of the dynamics' real-time pacing (--jitter-variants).
+struct JitterVariant final {
+  std::string name;
+  std::optional<double> spin_margin_s;  // nothing: the scenario's own
+  std::optional<int> fifo_priority;
+};
+
+JitterVariant parse_variant(const std::string& text) {
+  JitterVariant v{text, std::nullopt, std::nullopt};
+  if (text == "default") {
+    return v;
+  }
+  std::size_t from = 0;
+  while (from <= text.size()) {
+    const std::size_t end = std::min(text.find('+', from), text.size());
+    const std::string part = text.substr(from, end - from);
+    if (part.rfind("spin:", 0) == 0) {
+      v.spin_margin_s = 1e-6 * std::stod(part.substr(5));
+    } else if (part.rfind("fifo:", 0) == 0) {
+      v.fifo_priority = std::stoi(part.substr(5));
+    } else {
+      throw std::invalid_argument("--jitter-variants: '" + part + "' is not default, spin:US or fifo:P");
+    }
+    from = end + 1;
+  }
+  return v;
+}
+
 struct Options final {
   int reps = 3;
   bool speed = true, latency = true, jitter = true;
   fs::path bindir;
   fs::path work;
   std::uint32_t domain_base = 200;
+  std::uint32_t domain_count = 30;
+  std::vector<std::string> backends;  // empty: all
   double full_s = 0.0;  // 0: the scenario's duration
   bench::ChildScheduling jitter_scheduling;
+  std::vector<JitterVariant> jitter_variants{JitterVariant{"default", std::nullopt, std::nullopt}};
 };
+
+std::vector<std::string> split_commas(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t from = 0;
+  while (from <= text.size()) {
+    const std::size_t end = std::min(text.find(',', from), text.size());
+    if (end > from) {
+      out.push_back(text.substr(from, end - from));
+    }
+    from = end + 1;
+  }
+  return out;
+}
 
 fs::path self_dir() {
   std::error_code ec;
@@ -140,6 +193,15 @@ Options parse(int argc, char** argv) {
       o.work = value();
     } else if (a == "--domain-base") {
       o.domain_base = static_cast<std::uint32_t>(std::stoul(value()));
+    } else if (a == "--domain-count") {
+      o.domain_count = std::max<std::uint32_t>(1, static_cast<std::uint32_t>(std::stoul(value())));
+    } else if (a == "--backends") {
+      o.backends = split_commas(value());
+    } else if (a == "--jitter-variants") {
+      o.jitter_variants.clear();
+      for (const std::string& v : split_commas(value())) {
+        o.jitter_variants.push_back(parse_variant(v));
+      }
     } else if (a == "--timer-slack-ns") {
       o.jitter_scheduling.timer_slack_ns = std::stoul(value());
     } else if (a == "--fifo") {
@@ -150,11 +212,13 @@ Options parse(int argc, char** argv) {
     } else {
       throw std::invalid_argument("unknown flag " + a +
                                   " (--reps N, --parts speed,latency,jitter, --bindir DIR, --work DIR, "
-                                  "--domain-base N, --quick, --timer-slack-ns N, --fifo P)");
+                                  "--domain-base N, --domain-count N, --backends LIST, --quick, "
+                                  "--timer-slack-ns N, --fifo P, --jitter-variants LIST)");
     }
   }
-  if (o.domain_base + 29 > bus::kMaxDomainId) {
-    throw std::invalid_argument("--domain-base: the runs use N..N+29, at most " + std::to_string(bus::kMaxDomainId));
+  if (o.domain_base + o.domain_count - 1 > bus::kMaxDomainId) {
+    throw std::invalid_argument("--domain-base/--domain-count: the runs use N..N+count-1, at most " +
+                                std::to_string(bus::kMaxDomainId));
   }
   if (!fs::exists(o.bindir / "qvsim")) {
     o.bindir = self_dir();
@@ -162,14 +226,16 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-/// Domain ids 200..229 in turn: runs never overlap, and 30 ids keep clear of the tests' (< 200).
+/// Domain ids base..base+count-1 in turn (default 200..229, clear of the tests' ids): runs never
+/// overlap.
 class Domains final {
  public:
-  explicit Domains(std::uint32_t base) : base_(base) {}
-  std::uint32_t next() { return base_ + (n_++ % 30); }
+  Domains(std::uint32_t base, std::uint32_t count) : base_(base), count_(count) {}
+  std::uint32_t next() { return base_ + (n_++ % count_); }
 
  private:
   std::uint32_t base_;
+  std::uint32_t count_;
   std::uint32_t n_ = 0;
 };
 
@@ -288,11 +354,20 @@ void fail(const std::string& what) {
   g_failed = true;
 }
 
-/// The rep's backend order: rotated by one each rep.
+std::vector<std::string> g_backends;  // --backends (empty: all)
+
+bool selected(const Backend& b) {
+  return g_backends.empty() || std::find(g_backends.begin(), g_backends.end(), b.label) != g_backends.end();
+}
+
+/// The rep's backend order: rotated by one each rep (the --backends selection only).
 std::vector<const Backend*> order(int rep) {
   std::vector<const Backend*> out;
   for (std::size_t i = 0; i < kBackends.size(); ++i) {
-    out.push_back(&kBackends[(i + static_cast<std::size_t>(rep)) % kBackends.size()]);
+    const Backend& b = kBackends[(i + static_cast<std::size_t>(rep)) % kBackends.size()];
+    if (selected(b)) {
+      out.push_back(&b);
+    }
   }
   return out;
 }
@@ -560,7 +635,7 @@ void latency_part(const Options& o, Domains& domains) {
     print_percentiles("vector -> estimate", pool(&bench::LatencyReport::vector_to_estimate_s));
     print_percentiles("estimate -> command", pool(&bench::LatencyReport::estimate_to_command_s));
     print_percentiles("state -> command (e2e)", pool(&bench::LatencyReport::state_to_command_s));
-    print_percentiles("state(k) -> state(k+1)", pool(&bench::LatencyReport::round_trip_s));
+    print_percentiles("state(k) -> next state", pool(&bench::LatencyReport::round_trip_s));
     // What the measurement-tick barriers cost of the run: mean round trip × barriers per run.
     std::vector<double> share;
     for (const bench::LatencyReport& r : rs) {
@@ -583,42 +658,66 @@ void latency_part(const Options& o, Domains& domains) {
 
 // --- jitter --------------------------------------------------------------------------------
 
-fs::path write_jitter_scenario(const Options& o) {
+fs::path write_jitter_scenario(const Options& o, const JitterVariant& v) {
   YAML::Node root = YAML::LoadFile(demo_path());
   root["duration_s"] = kJitterS;
   root["dynamics"]["tick_s"] = kJitterTickS;
   root["dynamics"]["lockstep"] = false;
   root["dynamics"]["real_time_factor"] = 1.0;
+  root["dynamics"]["state_publish_every_ticks"] = 1;  // the load the "before" figures had
+  if (v.spin_margin_s) {
+    root["dynamics"]["spin_margin_s"] = *v.spin_margin_s;
+  }
+  if (v.fifo_priority) {
+    root["dynamics"]["fifo_priority"] = *v.fifo_priority;
+  }
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << root;
   fs::create_directories(o.work);
-  const fs::path p = o.work / "jitter_1khz.yaml";
-  std::ofstream(p) << "# scenarios/demo.yaml with a 1 ms real-time tick (pipeline_bench)\n" << e.c_str() << "\n";
+  const fs::path p = o.work / ("jitter_1khz_" + v.name + ".yaml");
+  std::ofstream(p) << "# scenarios/demo.yaml with a 1 ms real-time tick (pipeline_bench, variant " << v.name << ")\n"
+                   << e.c_str() << "\n";
   return p;
 }
 
-/// The machine's own baseline: this thread sleeping to absolute 1 ms deadlines for kJitterS, as the
-/// dynamics' loop does (sleep_until on the steady clock, lateness = max(0, now − due)), with no
-/// work and no bus; the lateness of every tick as a fraction of the period.
-std::vector<double> bare_tick_lateness() {
+/// The machine's own baseline: this thread waiting for absolute 1 ms deadlines for kJitterS with
+/// no work and no bus, the lateness of every tick as a fraction of the period. With a variant: the
+/// dynamics' TickPacer with the variant's settings (the shipped scenario's for the keys it leaves
+/// alone); without: std::this_thread::sleep_until, the dynamics' loop before the pacer.
+std::vector<double> bare_tick_lateness(const std::optional<services::PacingOptions>& pacing) {
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kJitterTickS));
   const auto ticks = static_cast<std::size_t>(std::llround(kJitterS / kJitterTickS));
   std::vector<double> late;
   late.reserve(ticks);
+  const auto log = services::make_service_logger("bare", spdlog::level::warn);
+  std::optional<services::TickPacer> pacer;
+  if (pacing) {
+    pacer.emplace(*pacing, *log);
+  }
   const Clock::time_point t0 = Clock::now();
   for (std::size_t k = 0; k < ticks; ++k) {
     const Clock::time_point due = t0 + static_cast<Clock::rep>(k) * period;
-    std::this_thread::sleep_until(due);
-    late.push_back(std::max(0.0, std::chrono::duration<double>(Clock::now() - due).count()) / kJitterTickS);
+    if (pacer) {
+      late.push_back(pacer->wait_until(due) / kJitterTickS);
+    } else {
+      std::this_thread::sleep_until(due);
+      late.push_back(std::max(0.0, std::chrono::duration<double>(Clock::now() - due).count()) / kJitterTickS);
+    }
   }
   return late;
 }
 
+services::PacingOptions bare_pacing(const JitterVariant& v) {
+  const core::DynamicsConfig shipped = demo_scenario(0).dynamics;
+  return services::PacingOptions{.spin_margin_s = v.spin_margin_s.value_or(shipped.spin_margin_s),
+                                 .timer_slack_ns = 1,
+                                 .fifo_priority = v.fifo_priority.value_or(shipped.fifo_priority)};
+}
+
 void jitter_part(const Options& o, Domains& domains) {
-  const fs::path scenario = write_jitter_scenario(o);
-  std::printf("\n== 1 kHz real-time tick jitter: demo with tick 1 ms, RTF 1, %g s (%s); timer slack %s, %s ==\n",
-              kJitterS, scenario.string().c_str(),
+  std::printf("\n== 1 kHz real-time tick jitter: demo with tick 1 ms, RTF 1, %g s; launcher timer slack %s, %s ==\n",
+              kJitterS,
               o.jitter_scheduling.timer_slack_ns > 0
                   ? (std::to_string(o.jitter_scheduling.timer_slack_ns) + " ns").c_str()
                   : "inherited",
@@ -626,95 +725,97 @@ void jitter_part(const Options& o, Domains& domains) {
                   ? ("SCHED_FIFO " + std::to_string(o.jitter_scheduling.fifo_priority)).c_str()
                   : "SCHED_OTHER");
   std::map<std::string, std::vector<double>> p50, p99, mx;
-  for (int rep = 0; rep < o.reps; ++rep) {
-    {
-      const std::vector<double> late = bare_tick_lateness();
-      const Percentiles p = Percentiles::of(late);
-      p50["bare"].push_back(p.p50);
-      p99["bare"].push_back(p.p99);
-      mx["bare"].push_back(p.max);
-      std::printf(
-          "  rep %d %-8s %zu ticks: lateness p50 %.4f  p99 %.4f  max %.3f of the period (the bench's own thread, "
-          "no qvsim, %s)\n",
-          rep + 1, "bare", late.size(), p.p50, p.p99, p.max,
-          o.jitter_scheduling.fifo_priority > 0 || o.jitter_scheduling.timer_slack_ns > 0
-              ? "NOT under the experiment's scheduling"
-              : "default scheduling");
-      std::fflush(stdout);
+  std::vector<std::string> labels;
+  const auto add = [&](const std::string& label, double a, double b, double c) {
+    if (!p50.contains(label)) {
+      labels.push_back(label);
     }
-    for (const Backend* b : order(rep)) {
-      const std::string tag = std::string(b->label) + "_jitter_" + std::to_string(rep);
-      const std::uint32_t domain = domains.next();
-      std::optional<bench::LatencyMonitor> monitor;  // inproc: its hub is in the launcher's process
-      if (std::string(b->label) != "inproc") {
-        bus::BusConfig config;
-        config.backend = b->monitor;
-        config.domain_id = domain;
-        monitor.emplace(config, bus::QosSet::realtime);
-      }
-      const LaunchResult r = launch(o, tag, *b, scenario, kJitterS, domain, "warn", o.jitter_scheduling);
-      if (std::string(b->label) == "fastdds") {  // the same run recorded (issue 5: jitter with vs without)
-        const LaunchResult rec = launch(o, tag + "_rec", *b, scenario, kJitterS, domains.next(), "warn",
-                                        o.jitter_scheduling, true);
-        if (const auto d = load_json(rec.dir / "dynamics.json"); rec.ok && d) {
-          p50["fastdds+rec"].push_back((*d)["tick_jitter_p50_s"].as<double>() / kJitterTickS);
-          p99["fastdds+rec"].push_back((*d)["tick_jitter_p99_s"].as<double>() / kJitterTickS);
-          mx["fastdds+rec"].push_back((*d)["tick_jitter_max_s"].as<double>() / kJitterTickS);
-          std::printf("  rep %d %-8s with the recorder: lateness p50 %.4f  p99 %.4f  max %.3f of the period\n", rep + 1,
-                      b->label, p50["fastdds+rec"].back(), p99["fastdds+rec"].back(), mx["fastdds+rec"].back());
-        } else {
-          fail("fastdds+rec jitter rep " + std::to_string(rep + 1) + ": " + rec.why);
+    p50[label].push_back(a);
+    p99[label].push_back(b);
+    mx[label].push_back(c);
+  };
+  const auto bare = [&](int rep, const std::string& label, const std::optional<services::PacingOptions>& pacing) {
+    const std::vector<double> late = bare_tick_lateness(pacing);
+    const Percentiles p = Percentiles::of(late);
+    add(label, p.p50, p.p99, p.max);
+    std::printf("  rep %d %-24s %zu ticks: lateness p50 %.4f  p99 %.4f  max %.3f of the period (the bench's thread)\n",
+                rep + 1, label.c_str(), late.size(), p.p50, p.p99, p.max);
+    std::fflush(stdout);
+  };
+  for (int rep = 0; rep < o.reps; ++rep) {
+    bare(rep, "bare sleep_until", std::nullopt);
+    for (const JitterVariant& v : o.jitter_variants) {
+      bare(rep, "bare " + v.name, bare_pacing(v));
+      const fs::path scenario = write_jitter_scenario(o, v);
+      for (const Backend* b : order(rep)) {
+        const std::string label = std::string(b->label) + " " + v.name;
+        const std::string tag = std::string(b->label) + "_jitter_" + v.name + "_" + std::to_string(rep);
+        const std::uint32_t domain = domains.next();
+        std::optional<bench::LatencyMonitor> monitor;  // inproc: its hub is in the launcher's process
+        if (std::string(b->label) != "inproc") {
+          bus::BusConfig config;
+          config.backend = b->monitor;
+          config.domain_id = domain;
+          monitor.emplace(config, bus::QosSet::realtime);
         }
-      }
-      const auto dyn = load_json(r.dir / "dynamics.json");
-      if (!r.ok || !dyn) {
-        fail(std::string(b->label) + " jitter rep " + std::to_string(rep + 1) + ": " + r.why);
-        continue;
-      }
-      const double a = (*dyn)["tick_jitter_p50_s"].as<double>() / kJitterTickS;
-      const double c = (*dyn)["tick_jitter_p99_s"].as<double>() / kJitterTickS;
-      const double m = (*dyn)["tick_jitter_max_s"].as<double>() / kJitterTickS;
-      const auto steps = (*dyn)["steps"].as<std::uint64_t>();
-      const auto stale = (*dyn)["stale_command_ticks"].as<std::uint64_t>();
-      p50[b->label].push_back(a);
-      p99[b->label].push_back(c);
-      mx[b->label].push_back(m);
-      std::printf(
-          "  rep %d %-8s %llu ticks: lateness p50 %.4f  p99 %.4f  max %.3f of the period; %llu stale-command "
-          "ticks\n",
-          rep + 1, b->label, static_cast<unsigned long long>(steps), a, c, m, static_cast<unsigned long long>(stale));
-      if (monitor) {
-        const bench::StateLateness sl = monitor->state_lateness(kJitterTickS);
-        std::string big;  // the stalls over 20 ms, where the p99 comes from when it is large
-        for (std::size_t i = 0; i < sl.stall_sizes_s.size(); ++i) {
-          if (sl.stall_sizes_s[i] > 0.020) {
-            big += (big.empty() ? "" : ", ") +
-                   std::to_string(static_cast<int>(std::lround(1e3 * sl.stall_sizes_s[i]))) + " ms at tick " +
-                   std::to_string(sl.stall_ticks[i]);
+        const LaunchResult r = launch(o, tag, *b, scenario, kJitterS, domain, "warn", o.jitter_scheduling);
+        if (std::string(b->label) == "fastdds" && &v == &o.jitter_variants.front()) {
+          // The same run recorded (issue 5: jitter with vs without the recorder).
+          const LaunchResult rec = launch(o, tag + "_rec", *b, scenario, kJitterS, domains.next(), "warn",
+                                          o.jitter_scheduling, true);
+          if (const auto d = load_json(rec.dir / "dynamics.json"); rec.ok && d) {
+            add(label + " +rec", (*d)["tick_jitter_p50_s"].as<double>() / kJitterTickS,
+                (*d)["tick_jitter_p99_s"].as<double>() / kJitterTickS,
+                (*d)["tick_jitter_max_s"].as<double>() / kJitterTickS);
+            std::printf("  rep %d %-24s with the recorder: lateness p50 %.4f  p99 %.4f  max %.3f of the period\n",
+                        rep + 1, label.c_str(), p50[label + " +rec"].back(), p99[label + " +rec"].back(),
+                        mx[label + " +rec"].back());
+          } else {
+            fail(label + " +rec jitter rep " + std::to_string(rep + 1) + ": " + rec.why);
           }
         }
+        const auto dyn = load_json(r.dir / "dynamics.json");
+        if (!r.ok || !dyn) {
+          fail(label + " jitter rep " + std::to_string(rep + 1) + ": " + r.why);
+          continue;
+        }
+        const double a = (*dyn)["tick_jitter_p50_s"].as<double>() / kJitterTickS;
+        const double c = (*dyn)["tick_jitter_p99_s"].as<double>() / kJitterTickS;
+        const double m = (*dyn)["tick_jitter_max_s"].as<double>() / kJitterTickS;
+        const auto steps = (*dyn)["steps"].as<std::uint64_t>();
+        const auto stale = (*dyn)["stale_command_ticks"].as<std::uint64_t>();
+        const std::string refused = (*dyn)["pacing"]["refused"].as<std::string>("");
+        add(label, a, c, m);
         std::printf(
-            "    from the state stamps (%zu ticks heard): %zu ticks > 1 period late in %zu stall(s), longest "
-            "%.1f ms; stalls > 20 ms: %s\n",
-            sl.ticks, sl.late_ticks, sl.stalls, 1e3 * sl.longest_stall_s, big.empty() ? "none" : big.c_str());
+            "  rep %d %-24s %llu ticks: lateness p50 %.4f  p99 %.4f  max %.3f of the period; %llu stale-command "
+            "ticks%s%s\n",
+            rep + 1, label.c_str(), static_cast<unsigned long long>(steps), a, c, m,
+            static_cast<unsigned long long>(stale), refused.empty() ? "" : "; pacing refused: ", refused.c_str());
+        if (monitor) {
+          const bench::StateLateness sl = monitor->state_lateness(kJitterTickS, 1);
+          std::string big;  // the stalls over 20 ms, where the p99 comes from when it is large
+          for (std::size_t i = 0; i < sl.stall_sizes_s.size(); ++i) {
+            if (sl.stall_sizes_s[i] > 0.020) {
+              big += (big.empty() ? "" : ", ") +
+                     std::to_string(static_cast<int>(std::lround(1e3 * sl.stall_sizes_s[i]))) + " ms at tick " +
+                     std::to_string(sl.stall_ticks[i]);
+            }
+          }
+          std::printf(
+              "    from the state stamps (%zu ticks heard): %zu ticks > 1 period late in %zu stall(s), longest "
+              "%.1f ms; stalls > 20 ms: %s\n",
+              sl.ticks, sl.late_ticks, sl.stalls, 1e3 * sl.longest_stall_s, big.empty() ? "none" : big.c_str());
+        }
+        std::fflush(stdout);
       }
-      std::fflush(stdout);
     }
   }
-  std::printf("\n  %-8s %-26s %-26s %s\n", "backend", "p50 / period (median, range)", "p99 / period", "max / period");
-  std::vector<const char*> labels{"bare"};
-  for (const Backend& b : kBackends) {
-    labels.push_back(b.label);
-  }
-  labels.push_back("fastdds+rec");
-  for (const char* label : labels) {
-    if (p99[label].empty()) {
-      continue;
-    }
-    std::printf("  %-8s %.4f [%.4f..%.4f]     %.4f [%.4f..%.4f]    %.3f [%.3f..%.3f]   target p99 < %.2f: %s\n", label,
-                median(p50[label]), min_of(p50[label]), max_of(p50[label]), median(p99[label]), min_of(p99[label]),
-                max_of(p99[label]), median(mx[label]), min_of(mx[label]), max_of(mx[label]), kTargetJitterP99,
-                max_of(p99[label]) < kTargetJitterP99 ? "PASS" : "MISS");
+  std::printf("\n  %-24s %-26s %-26s %s\n", "run", "p50 / period (median, range)", "p99 / period", "max / period");
+  for (const std::string& label : labels) {
+    std::printf("  %-24s %.4f [%.4f..%.4f]     %.4f [%.4f..%.4f]    %.3f [%.3f..%.3f]   target p99 < %.2f: %s\n",
+                label.c_str(), median(p50[label]), min_of(p50[label]), max_of(p50[label]), median(p99[label]),
+                min_of(p99[label]), max_of(p99[label]), median(mx[label]), min_of(mx[label]), max_of(mx[label]),
+                kTargetJitterP99, max_of(p99[label]) < kTargetJitterP99 ? "PASS" : "MISS");
   }
 }
 
@@ -730,9 +831,10 @@ int main(int argc, char** argv) {
   }
   fs::create_directories(o.work);
   std::printf("pipeline_bench: %d rep(s), binaries %s, work dir %s, domains %u..%u\n", o.reps, o.bindir.c_str(),
-              o.work.c_str(), o.domain_base, o.domain_base + 29);
+              o.work.c_str(), o.domain_base, o.domain_base + o.domain_count - 1);
   std::fflush(stdout);
-  Domains domains(o.domain_base);
+  Domains domains(o.domain_base, o.domain_count);
+  g_backends = o.backends;
   try {
     if (o.speed) {
       speed_part(o, domains);

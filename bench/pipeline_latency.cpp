@@ -99,6 +99,7 @@ LatencyReport LatencyMonitor::report(const core::SimScenario& scenario) const {
     sensor_every.push_back(core::ticks_per(v.period_s, h));
   }
   const std::uint64_t control_every = core::ticks_per(scenario.controller.period_s, h);
+  const std::uint64_t state_every = scenario.dynamics.state_publish_every_ticks;
 
   LatencyReport r;
   r.heard_state = s.state.size();
@@ -116,7 +117,7 @@ LatencyReport LatencyMonitor::report(const core::SimScenario& scenario) const {
     const auto t_vector = at(vector, k);
     const auto t_estimate = at(estimate, k);
     const auto t_command = at(command, k);
-    const auto t_next = at(state, k + 1);
+    const auto t_next = at(state, k + state_every);  // the next state published
     const auto n_vectors = vector.count.find(k);
     if (!t_state || !t_vector || !t_estimate || !t_command || !t_next || n_vectors == vector.count.end() ||
         n_vectors->second != sensor_every.size()) {
@@ -141,7 +142,7 @@ LatencyReport LatencyMonitor::report(const core::SimScenario& scenario) const {
   return r;
 }
 
-StateLateness LatencyMonitor::state_lateness(double tick_s) const {
+StateLateness LatencyMonitor::state_lateness(double tick_s, std::uint64_t state_every) const {
   ByTick state;
   {
     const std::lock_guard lock(mutex_);
@@ -163,7 +164,7 @@ StateLateness LatencyMonitor::state_lateness(double tick_s) const {
   double stall = 0.0;
   for (const auto& [k, wall] : state.latest) {
     const double late = offset(k, wall) - zero;
-    const bool consecutive = previous && *previous + 1 == k;
+    const bool consecutive = previous && *previous + state_every == k;
     if (stall > 0.0 && (!consecutive || late <= tick_s)) {
       out.stall_sizes_s.push_back(stall);
       stall = 0.0;

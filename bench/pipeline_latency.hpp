@@ -50,7 +50,7 @@ struct LatencyReport final {
   std::vector<double> vector_to_estimate_s;
   std::vector<double> estimate_to_command_s;
   std::vector<double> state_to_command_s;  ///< end to end
-  std::vector<double> round_trip_s;        ///< state(k) → state(k+1)
+  std::vector<double> round_trip_s;        ///< state(k) → the next state published (k + state_publish_every_ticks)
   /// Steady-state speed from the stamps, sim s per wall s from the first state heard at or after
   /// a tenth of the run to the last one: (k_last − k_first)·h / (wall_last − wall_first); no
   /// process start-up, discovery, tick-0 matching transient or shut-down in it. Empty when fewer
@@ -62,7 +62,8 @@ struct LatencyReport final {
 /// Tick lateness seen from the state stamps of a paced (real-time) run: lateness_k = o_k − min o,
 /// o_k = wall(state k) − k·h, over the ticks heard (the earliest-published tick counts as on time,
 /// so this is a lower bound of the dynamics' own figure, plus the publish time). A stall is a run
-/// of consecutive heard ticks more than one period late; its size is its largest lateness.
+/// of consecutive heard ticks (state_every apart: the state's publishing period) more than one
+/// period late; its size is its largest lateness.
 struct StateLateness final {
   std::size_t ticks = 0;       ///< heard
   std::size_t late_ticks = 0;  ///< more than one period late
@@ -81,7 +82,7 @@ class LatencyMonitor final {
   explicit LatencyMonitor(const bus::BusConfig& base, bus::QosSet others = bus::QosSet::lockstep);
 
   LatencyReport report(const core::SimScenario& scenario) const;
-  StateLateness state_lateness(double tick_s) const;
+  StateLateness state_lateness(double tick_s, std::uint64_t state_every) const;
 
  private:
   struct Stamp final {

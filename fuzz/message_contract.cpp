@@ -204,17 +204,24 @@ std::string contract_violation(const messages::Event& m, const ValidationLimits&
 std::string contract_violation(const messages::FaultCommand& m, const ValidationLimits& limits) {
   Rules r;
   header_rules(r, m.header, limits);
-  r.require(static_cast<std::uint32_t>(m.kind) <= 6, "unknown kind");
+  r.require(static_cast<std::uint32_t>(m.kind) <= 8, "unknown kind");
   r.require(!m.target.empty() && m.target.size() <= messages::kMaxTargetChars && printable(m.target),
             "target is not 1..32 printable characters");
   r.require(m.topic.size() <= messages::kMaxTopicChars && printable(m.topic), "topic is not <= 64 printable characters");
-  switch (m.kind) {
-    case messages::FaultKind::drop:
-    case messages::FaultKind::corrupt:
+  const std::uint32_t kind = static_cast<std::uint32_t>(m.kind);
+  r.require(kind < 1 || kind > 4 || !m.topic.empty(), "a topic fault without a topic");
+  switch (kind) {
+    case 1:  // drop
+    case 3:  // duplicate
+    case 4:  // reorder
+    case 7:  // loss
       r.require(in_range(m.magnitude, 0.0L, 1.0L), "probability outside [0, 1]");
       break;
-    case messages::FaultKind::delay:
-      r.require(in_range(m.magnitude, 0.0L, kDoubleMax), "delay negative or not finite");
+    case 2:  // delay
+      r.require(in_range(m.magnitude, 0.0L, 60.0L), "delay outside [0, 60] s");
+      break;
+    case 5:  // kill: restart after
+      r.require(in_range(m.magnitude, 0.0L, kDoubleMax), "restart delay negative or not finite");
       break;
     default:
       r.require(std::isfinite(m.magnitude), "magnitude not finite");

@@ -21,6 +21,10 @@ dynamics:
   stale_command_timeout_s: 0.5
   status_period_s: 1
   lockstep_timeout_s: 10
+  # TruthState every 10 ticks (0.1 s: the controller's and the estimator's period, a tenth of the
+  # sensors'), not every tick: the per-tick state traffic was most of a distributed run's CPU
+  # (docs/performance.md, "Distributed pipeline"). Every tick is still stepped and hashed.
+  state_publish_every_ticks: 10
 sensors:
   vectors:
     sun: {sensor_id: 1, r_N: [1, 0, 0], sigma: 0.001, period_s: 1}

@@ -1,13 +1,17 @@
 # The fault campaign (docs/services.md, "Faults"): the demo spacecraft in real time at 4× the wall
-# clock, with one fault of each process kind, each given time to recover before the next:
+# clock, with one fault of each kind, each given time to recover before the next:
 #   qvsim hosts up 3
 #   qvsim run scenarios/faults.yaml --deployment deploy/examples/three-hosts.yaml
+#   qvsim report out/run-<timestamp>      # the faults table: each fault, its detection and recovery
 #   qvsim hosts down
-# (or on loopback: qvsim run scenarios/faults.yaml). summary.json "faults" lists each fault with
-# its detection latency and recovery; the launcher publishes every step as an Event.
-# Schema: scenarios/README.md ("Simulation scenarios"); faults: libs/core/sim_scenario.hpp.
+# (or on loopback: qvsim run scenarios/faults.yaml — then the network faults, loss and partition,
+# are skipped, each with a note in summary.json "faults", and the rest runs as above).
+# summary.json "faults" lists each fault with its detection latency and recovery, or for the
+# topic faults (delay, drop) what the shim did and what the receivers counted; the launcher and
+# the services' shims publish every step as an Event. Schema: scenarios/README.md ("Simulation
+# scenarios"); faults: libs/core/sim_scenario.hpp.
 seed: 42
-duration_s: 240
+duration_s: 280
 spacecraft:
   inertia_kg_m2: [10, 12, 8]
   wheels:
@@ -54,8 +58,12 @@ supervision:
   max_restarts: 3
   backoff_s: 0.5
   backoff_max_s: 8
-faults:                           # at_s: sim time; restart_after_s, duration_s: wall clock
+faults:  # at_s: sim time; kill/pause/loss/partition durations: wall clock; delay/drop: sim time
+  late_vectors:    {type: delay, target: sensors, topic: qvsim/measurement/vector, at_s: 20, duration_s: 10, delay_s: 0.2}
   estimator_crash: {type: kill, target: estimator, at_s: 40, restart_after_s: 2}
+  lossy_vectors:   {type: drop, target: sensors, topic: qvsim/measurement/vector, at_s: 65, duration_s: 10, probability: 0.5}
   sensors_stall:   {type: pause, target: sensors, at_s: 90, duration_s: 5}
+  lossy_link:      {type: loss, target: controller, peer: dynamics, at_s: 115, duration_s: 5, percent: 30}   # --deployment only
   dynamics_crash:  {type: kill, target: dynamics, at_s: 140, restart_after_s: 1}
   controller_crash: {type: kill, target: controller, at_s: 190}   # restarted by the policy
+  controller_cut:  {type: partition, target: controller, at_s: 220, duration_s: 6}   # --deployment only: its host cut off

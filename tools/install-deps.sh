@@ -11,6 +11,8 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
   clang-14 libclang-rt-14-dev llvm-14  # libFuzzer targets (preset fuzz); llvm-14: llvm-symbolizer-14
   iproute2  # ip netns: deploy/hosts, qvsim run --deployment
+  nftables  # packet loss and partitions between emulated hosts, multicast-free discovery tests
+  openssl   # qvsim keystore: the DDS Security CA, identities and signed documents
 )
 
 missing=()

@@ -4,12 +4,13 @@
 #   tools/test.sh --slow   the slow ones too (1e6-step drifts, full Monte Carlo campaigns)
 #   tools/test.sh --asan   then the same tests again under AddressSanitizer + UBSan (preset asan,
 #                          build-asan/; suppressions: tools/sanitizers/lsan.supp)
-#   tools/test.sh --fuzz   then every libFuzzer target for QVSIM_FUZZ_SECONDS (default 15) each
+#   tools/test.sh --fuzz   then every libFuzzer target for QVSIM_FUZZ_SECONDS (default 15, in CI 10) each
 #                          (preset fuzz, build-fuzz/; seeds fuzz/corpus/<target>/)
 #   --skip-default         leaves the default build and tests out (to rerun one stage alone)
+#   CI=true (environment)  as --asan --fuzz: CI runs all three stages (.ci/run)
 # Each stage uses its own build directory, so the default build stays a plain Release build and
-# the stages can be rerun alone. CI runs the default stage only until the sanitizer and fuzz
-# stages' time on a clean 2-core machine has been measured to fit CI's budget (issue 7).
+# the stages can be rerun alone. Each stage prints its time; docs/performance.md ("Test stages")
+# has the measured times of a clean CI run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -26,6 +27,10 @@ for arg in "$@"; do
     *) echo "usage: tools/test.sh [--slow] [--asan] [--fuzz] [--skip-default]" >&2; exit 2 ;;
   esac
 done
+if [ "${CI:-}" = true ]; then
+  asan=true
+  fuzz=true
+fi
 label_filter=()
 if ! $slow; then
   label_filter=(-LE slow)
@@ -69,6 +74,9 @@ if $fuzz; then
   fi
   cmake --build --preset fuzz
   seconds="${QVSIM_FUZZ_SECONDS:-15}"
+  if [ "${CI:-}" = true ] && [ -z "${QVSIM_FUZZ_SECONDS:-}" ]; then
+    seconds=10  # CI's budget (45 min for all stages): 12 targets × 10 s
+  fi
   export ASAN_SYMBOLIZER_PATH=/usr/bin/llvm-symbolizer-14  # readable stacks in a finding's report
   mkdir -p build-fuzz/artifacts build-fuzz/logs
   for exe in build-fuzz/fuzz/*_fuzzer; do

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "bus/backend.hpp"
 #include "bus/bus_config.hpp"
@@ -35,7 +36,14 @@ class Bus final {
 
   template <TopicType T>
   Writer<T> writer() const {
-    return Writer<T>(backend_->create_writer(TopicOf<T>::id, qos_[TopicOf<T>::id]), config_.service, config_.limits);
+    return writer<T>(config_.service);
+  }
+  /// A writer whose samples name `source` instead of the bus's service: a second writer of a
+  /// topic in one participant needs its own (the recorder tracks seq per topic and source).
+  template <TopicType T>
+  Writer<T> writer(std::string source) const {
+    return Writer<T>(backend_->create_writer(TopicOf<T>::id, qos_[TopicOf<T>::id]), std::move(source), config_.limits,
+                     shim_);
   }
 
   template <TopicType T>
@@ -66,11 +74,14 @@ class Bus final {
   const QosProfile& qos() const { return qos_; }
   /// The participant's transport as the vendor holds it (network rule, docs/dds.md).
   TransportReport transport() const { return backend_->transport(); }
+  /// The faults of this participant's publishing path (bus/fault_shim.hpp); its writers consult it.
+  FaultShim& faults() const { return *shim_; }
 
  private:
   BusConfig config_;
   QosProfile qos_;
   std::shared_ptr<detail::Backend> backend_;
+  std::shared_ptr<FaultShim> shim_ = std::make_shared<FaultShim>();
 };
 
 }  // namespace qvsim::bus

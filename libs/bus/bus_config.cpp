@@ -23,7 +23,65 @@ std::optional<in_addr> parse_ipv4(std::string_view text) {
   return addr;
 }
 
+/// A unicast address a datagram can be sent to: not 0.0.0.0, not multicast (224/4), not broadcast.
+bool is_unicast_ipv4(const in_addr& addr) {
+  const std::uint32_t a = ntohl(addr.s_addr);
+  return a != 0 && (a >> 28) != 0xE && a != 0xFFFFFFFF;
+}
+
+void validate_discovery(const BusConfig& config) {
+  const Discovery& d = config.discovery;
+  if (d.mode == DiscoveryMode::multicast) {
+    return;
+  }
+  const std::string mode(discovery_name(d.mode));
+  if (config.backend == BackendKind::inproc) {
+    throw BusError("bus: discovery '" + mode + "' is for the DDS backends (an inproc bus has no network)");
+  }
+  const auto check = [&](const std::string& what, const std::string& address) {
+    const std::optional<in_addr> addr = parse_ipv4(address);
+    if (!addr || !is_unicast_ipv4(*addr)) {
+      throw BusError("bus: discovery " + what + " '" + address + "' is not an IPv4 unicast address");
+    }
+    if (loopback_only(config) && !is_loopback_ipv4(address)) {
+      throw BusError("bus: discovery " + what + " " + address +
+                     " is not on loopback but the bus may use loopback only (name the interfaces: the "
+                     "multi-host opt-in)");
+    }
+  };
+  if (d.mode == DiscoveryMode::peers) {
+    if (d.peers.empty()) {
+      throw BusError("bus: discovery 'peers' needs at least one peer address");
+    }
+    for (const std::string& peer : d.peers) {
+      check("peer", peer);
+    }
+    return;
+  }
+  if (config.backend == BackendKind::cyclone) {
+    throw BusError(
+        "bus: a cyclone bus cannot use a discovery server: it is Fast DDS's own protocol, which Cyclone DDS "
+        "does not speak (use discovery peers for mixed vendors)");
+  }
+  check("server", d.server_address);
+  if (d.server_port == 0) {
+    throw BusError("bus: discovery server port 0 is not a port (fastdds discovery's default is 11811)");
+  }
+}
+
 }  // namespace
+
+std::string_view discovery_name(DiscoveryMode mode) {
+  switch (mode) {
+    case DiscoveryMode::peers:
+      return "peers";
+    case DiscoveryMode::server:
+      return "server";
+    case DiscoveryMode::multicast:
+      break;
+  }
+  return "multicast";
+}
 
 std::string_view backend_name(BackendKind kind) {
   switch (kind) {
@@ -95,6 +153,10 @@ void validate(const BusConfig& config) {
   if (config.fastdds_shared_memory && config.backend != BackendKind::fastdds) {
     throw BusError("bus: fastdds_shared_memory is only for the fastdds backend");
   }
+  if (config.security && config.backend == BackendKind::inproc) {
+    throw BusError("bus: security is for the DDS backends (the in-process bus has no wire to protect)");
+  }
+  validate_discovery(config);
 }
 
 }  // namespace qvsim::bus

@@ -38,6 +38,37 @@ std::optional<BackendKind> backend_from_name(std::string_view name);
 /// Highest DDS domain id whose RTPS UDP ports (7400 + 250·id + ...) fit in 16 bits.
 inline constexpr std::uint32_t kMaxDomainId = 232;
 
+/// How participants find each other (docs/dds.md "Discovery").
+///   multicast: SPDP multicast on the configured interfaces (the vendors' default protocol).
+///   peers:     SPDP by unicast only, to the listed IPv4 addresses (the other hosts; 127.0.0.1 for
+///              this host), multicast off. Both vendors; no port is named: each side probes the
+///              discovery ports of participant indices 0..kMaxPeerParticipantIndex on every peer
+///              (7410 + 250·domain + 2·index).
+///   server:    a Fast DDS discovery server at server_address:server_port (`fastdds discovery -i 0
+///              -l ADDR -p PORT`); the participant is its client. Fast DDS only: Cyclone DDS does not
+///              speak that protocol, so a Cyclone bus with it is an error.
+enum class DiscoveryMode { multicast, peers, server };
+
+/// Highest participant index a peer is probed for: how many participants (of both vendors, one
+/// per Cyclone domain of a process) one host may hold on a domain and still be found.
+inline constexpr std::uint32_t kMaxPeerParticipantIndex = 19;
+
+struct Discovery final {
+  DiscoveryMode mode = DiscoveryMode::multicast;
+  std::vector<std::string> peers;    ///< mode peers: IPv4 unicast addresses, at least one
+  std::string server_address;        ///< mode server: IPv4 unicast address of the server
+  std::uint16_t server_port = 11811; ///< mode server: its UDP port (fastdds discovery's default)
+};
+
+std::string_view discovery_name(DiscoveryMode mode);  ///< "multicast", "peers", "server"
+
+/// DDS Security (bus/security.hpp): the keystore folder `qvsim keystore init` made and the
+/// identity (a folder in it) this participant authenticates as.
+struct SecurityConfig final {
+  std::string keystore;  ///< DIR (relative paths are taken from the working directory)
+  std::string identity;  ///< e.g. "dynamics"
+};
+
 struct BusConfig final {
   BackendKind backend = BackendKind::inproc;
   std::uint32_t domain_id = 0;    ///< 0..kMaxDomainId; inproc buses meet by domain id too
@@ -48,11 +79,18 @@ struct BusConfig final {
   /// is the multi-host opt-in.
   std::vector<std::string> interfaces = {"127.0.0.1"};
   bool fastdds_shared_memory = false;  ///< opt in to Fast DDS's SHM transport (same host only)
+  Discovery discovery;                 ///< default: multicast
   messages::ValidationLimits limits;   ///< what every reader of this bus accepts
+  /// Authenticated, access-controlled and encrypted (fastdds, cyclone); none: an open participant.
+  /// The in-process backend refuses it (nothing goes over a wire there to protect).
+  std::optional<SecurityConfig> security;
 };
 
 /// Throws BusError: domain id out of range, bad service name, no interfaces or one that is not
-/// an IPv4 address, shared memory asked of a backend other than fastdds.
+/// an IPv4 address, shared memory asked of a backend other than fastdds; discovery peers that are
+/// missing or not IPv4 unicast addresses, a server address or port that cannot be one, a server
+/// asked of a Cyclone bus, peers or a server asked of the inproc backend, and (network rule) a
+/// peer or server off loopback while the interfaces are loopback only.
 void validate(const BusConfig& config);
 
 /// Throws BusError naming the first configured address that no local interface has (a typo in

@@ -1,6 +1,9 @@
 #pragma once
 // Writer<T>: publishes samples of one topic (see Bus::writer). Move-only. write() may be called
-// from one thread at a time; stats() from any thread.
+// from one thread at a time; stats() from any thread. With a fault set on the topic in the bus's
+// FaultShim (bus/fault_shim.hpp), write() hands the stamped sample to the shim, which sends it
+// now, later (from its timer thread: the endpoint and counters are shared with it), twice, or
+// never.
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -11,6 +14,7 @@
 #include <utility>
 
 #include "bus/backend.hpp"
+#include "bus/fault_shim.hpp"
 
 namespace qvsim::bus {
 
@@ -18,17 +22,19 @@ template <TopicType T>
 class Writer final {
  public:
   Writer(std::unique_ptr<detail::WriterEndpoint> endpoint, std::string service,
-         const messages::ValidationLimits& limits)
+         const messages::ValidationLimits& limits, std::shared_ptr<FaultShim> shim = nullptr)
       : endpoint_(std::move(endpoint)),
         service_(std::move(service)),
         limits_(limits),
-        counters_(std::make_unique<Counters>()) {}
+        counters_(std::make_shared<Counters>()),
+        shim_(std::move(shim)) {}
 
   static constexpr TopicId topic() { return TopicOf<T>::id; }
 
   /// Stamps the header (seq = previous + 1, source = the bus's service, wall clock = now; the
   /// caller sets tick and sim time), validates, and publishes. An invalid sample is not sent:
-  /// false, counted in stats().refused by reason. False also if the vendor refused it.
+  /// false, counted in stats().refused by reason. False also if the vendor refused it. A sample
+  /// the fault shim drops or delays counts as written (its seq is used).
   bool write(T sample) {
     sample.header.seq = seq_ + 1;
     sample.header.source = service_;
@@ -40,6 +46,13 @@ class Writer final {
       ++counters_->refused[static_cast<std::size_t>(verdict.reason)];
       return false;
     }
+    if (shim_ && shim_->engaged(topic())) [[unlikely]] {
+      ++seq_;
+      const std::uint64_t tick = sample.header.tick;
+      return shim_->route(topic(), tick, [endpoint = endpoint_, counters = counters_, s = std::move(sample)] {
+        return send(*endpoint, *counters, s);
+      });
+    }
     if (!write_raw(sample)) {
       return false;
     }
@@ -49,14 +62,7 @@ class Writer final {
 
   /// Publishes the sample exactly as given: no stamping, no validation (replay, fault injection
   /// and tests). Texts longer than the wire bound are cut to it by the DDS backends.
-  bool write_raw(const T& sample) {
-    if (!endpoint_->write(&sample)) {
-      ++counters_->transport_failures;
-      return false;
-    }
-    ++counters_->published;
-    return true;
-  }
+  bool write_raw(const T& sample) { return send(*endpoint_, *counters_, sample); }
 
   WriterStats stats() const {
     WriterStats s;
@@ -88,11 +94,21 @@ class Writer final {
     std::array<std::atomic<std::uint64_t>, messages::kReasonCount> refused{};
   };
 
-  std::unique_ptr<detail::WriterEndpoint> endpoint_;
+  static bool send(detail::WriterEndpoint& endpoint, Counters& counters, const T& sample) {
+    if (!endpoint.write(&sample)) {
+      ++counters.transport_failures;
+      return false;
+    }
+    ++counters.published;
+    return true;
+  }
+
+  std::shared_ptr<detail::WriterEndpoint> endpoint_;  // shared with samples the shim holds
   std::string service_;
   messages::ValidationLimits limits_;
   std::uint64_t seq_ = 0;
-  std::unique_ptr<Counters> counters_;  // atomics do not move; the Writer does
+  std::shared_ptr<Counters> counters_;  // atomics do not move; the Writer does
+  std::shared_ptr<FaultShim> shim_;     // null: no faults (a Writer not made by a Bus)
 };
 
 }  // namespace qvsim::bus

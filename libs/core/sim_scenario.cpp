@@ -13,6 +13,7 @@
 #include "core/physics_scenario.hpp"
 #include "core/yaml_config.hpp"
 #include "messages/actuator_command.hpp"
+#include "messages/fault_command.hpp"
 #include "messages/validation.hpp"
 
 namespace qvsim::core {
@@ -36,6 +37,11 @@ const double kMaxTime_s = kSampleLimits.max_sim_time_s;
 constexpr double kMaxTicks = 9007199254740992.0;
 // Readers besides the services' own that a deployment may add (qvsim run adds one monitor).
 constexpr long kMaxMonitorStateReaders = 64;
+// The highest SCHED_FIFO priority (sched_get_priority_max on Linux).
+constexpr long kMaxFifoPriority = 99;
+// Restarts of one service before the launcher gives up (a larger count is a typo, and would
+// not fit the 32-bit counter).
+constexpr long kMaxRestarts = 1000;
 // Largest rotation per tick the VI is asked to take at the initial rate (vi_spec §7 feasibility
 // is φ·φ ≤ ½; this keeps a wide margin for the rate to grow under control torques).
 constexpr double kMaxRotationPerTick_rad = 0.5;
@@ -213,7 +219,8 @@ void read_initial(const ConfigMap& init, const SpacecraftConfig& sc, double tick
 void read_dynamics(const ConfigMap& dyn, DynamicsConfig& out) {
   dyn.allow_only(
       {"tick_s", "real_time_factor", "lockstep", "stale_command_timeout_s", "status_period_s", "lockstep_timeout_s",
-       "monitor_state_readers", "checkpoint_every_ticks"});
+       "monitor_state_readers", "checkpoint_every_ticks", "state_publish_every_ticks", "spin_margin_s",
+       "fifo_priority"});
   out.tick_s = seconds_or(dyn, "tick_s", out.tick_s);
   out.real_time_factor = non_negative_or(dyn, "real_time_factor", out.real_time_factor);
   out.lockstep = boolean(dyn, "lockstep", out.lockstep);
@@ -228,8 +235,22 @@ void read_dynamics(const ConfigMap& dyn, DynamicsConfig& out) {
   out.monitor_state_readers = static_cast<std::uint32_t>(monitors);
   out.checkpoint_every_ticks = static_cast<std::uint64_t>(
       dyn.optional_integer("checkpoint_every_ticks", 0).value_or(static_cast<long>(out.checkpoint_every_ticks)));
+  out.state_publish_every_ticks = static_cast<std::uint64_t>(
+      dyn.optional_integer("state_publish_every_ticks", 1).value_or(static_cast<long>(out.state_publish_every_ticks)));
+  const long fifo = dyn.optional_integer("fifo_priority", 0).value_or(out.fifo_priority);
+  if (fifo > kMaxFifoPriority) {
+    dyn.fail("fifo_priority", "must be at most " + std::to_string(kMaxFifoPriority) + " (SCHED_FIFO), got " +
+                                  std::to_string(fifo));
+  }
+  out.fifo_priority = static_cast<int>(fifo);
   if (!out.lockstep && out.real_time_factor == 0.0) {
     dyn.fail("real_time_factor", "must be > 0 without lockstep (nothing else would pace the run)");
+  }
+  out.spin_margin_s = non_negative_or(dyn, "spin_margin_s", out.spin_margin_s);
+  if (dyn.contains("spin_margin_s") && out.real_time_factor > 0.0 &&
+      out.spin_margin_s >= out.tick_s / out.real_time_factor) {
+    dyn.fail("spin_margin_s", "must be below one tick of wall clock, tick_s / real_time_factor = " +
+                                  num(out.tick_s / out.real_time_factor) + " s (got " + num(out.spin_margin_s) + ")");
   }
 }
 
@@ -335,28 +356,86 @@ void read_controller(const ConfigMap& ctl, double tick_s, ControllerConfig& out)
 /// Wall-clock allowance for a restarted service to start, rediscover its peers and catch up.
 constexpr double kRestartAllowanceS = 5.0;
 
+/// A topic the target publishes (services/common/fault_listener.cpp has the same table).
+std::string published_topic(const ConfigMap& f, const std::string& target) {
+  if (target == "dynamics") {
+    return f.choice("topic", {"qvsim/state", "qvsim/status", "qvsim/event"});
+  }
+  if (target == "sensors") {
+    return f.choice("topic", {"qvsim/measurement/vector", "qvsim/measurement/gyro"});
+  }
+  if (target == "estimator") {
+    return f.choice("topic", {"qvsim/estimate", "qvsim/event"});
+  }
+  return f.choice("topic", {"qvsim/command", "qvsim/status", "qvsim/event"});
+}
+
+// Longest delay the shim holds a sample for (messages::kMaxFaultDelay_s).
+constexpr double kMaxDelayS = messages::kMaxFaultDelay_s;
+
+FaultSpec::Type fault_type(const ConfigMap& f) {
+  const std::string t =
+      f.choice("type", {"kill", "pause", "delay", "drop", "duplicate", "reorder", "loss", "partition"});
+  constexpr std::pair<std::string_view, FaultSpec::Type> kTypes[] = {
+      {"kill", FaultSpec::Type::kill},          {"pause", FaultSpec::Type::pause},
+      {"delay", FaultSpec::Type::delay},        {"drop", FaultSpec::Type::drop},
+      {"duplicate", FaultSpec::Type::duplicate}, {"reorder", FaultSpec::Type::reorder},
+      {"loss", FaultSpec::Type::loss},          {"partition", FaultSpec::Type::partition}};
+  for (const auto& [name, type] : kTypes) {
+    if (name == t) {
+      return type;
+    }
+  }
+  return FaultSpec::Type::kill;  // choice() allows nothing else
+}
+
 void read_faults(const ConfigMap& faults, const YAML::Node& node, double tick_s, std::vector<FaultSpec>& out) {
   for (const std::string& name : key_names(faults, node)) {
     const ConfigMap f = faults.map(name);
-    f.allow_only({"type", "target", "at_s", "restart_after_s", "duration_s"});
     FaultSpec spec;
     spec.name = name;
-    spec.type = f.choice("type", {"kill", "pause"}) == "kill" ? FaultSpec::Type::kill : FaultSpec::Type::pause;
+    spec.type = fault_type(f);
+    using T = FaultSpec::Type;
+    switch (spec.type) {
+      case T::kill: f.allow_only({"type", "target", "at_s", "restart_after_s"}); break;
+      case T::pause: f.allow_only({"type", "target", "at_s", "duration_s"}); break;
+      case T::delay: f.allow_only({"type", "target", "topic", "at_s", "duration_s", "delay_s"}); break;
+      case T::drop:
+      case T::duplicate:
+      case T::reorder: f.allow_only({"type", "target", "topic", "at_s", "duration_s", "probability"}); break;
+      case T::loss: f.allow_only({"type", "target", "peer", "at_s", "duration_s", "percent"}); break;
+      case T::partition: f.allow_only({"type", "target", "at_s", "duration_s"}); break;
+    }
     spec.target = f.choice("target", {"dynamics", "sensors", "estimator", "controller"});
     spec.at_s = f.number("at_s", Bound::non_negative);
     if (spec.at_s > 0.0) {
       period_or(f, "at_s", spec.at_s, tick_s);  // on a tick, so "at t" is one definite tick
     }
-    if (spec.type == FaultSpec::Type::kill) {
-      if (f.contains("duration_s")) {
-        f.fail("duration_s", "is for type pause (a kill lasts until restart_after_s)");
-      }
-      spec.restart_after_s = f.optional_number("restart_after_s", Bound::non_negative);
-    } else {
+    if (spec.type == T::kill) {
       if (f.contains("restart_after_s")) {
-        f.fail("restart_after_s", "is for type kill");
+        spec.restart_after_s = seconds_or(f, "restart_after_s", 0.0, Bound::non_negative);
       }
-      spec.duration_s = f.number("duration_s", Bound::positive);
+    } else if (is_topic_fault(spec.type)) {
+      // Simulation time, on a whole number of ticks: the fault's window is a set of ticks.
+      spec.duration_s = period_or(f, "duration_s", f.number("duration_s", Bound::positive), tick_s);
+    } else {
+      spec.duration_s = at_most(f, "duration_s", f.number("duration_s", Bound::positive), kMaxTime_s,
+                                "s, the longest simulation time a sample may carry");
+    }
+    if (is_topic_fault(spec.type)) {
+      spec.topic = published_topic(f, spec.target);
+    }
+    if (spec.type == T::delay) {
+      spec.delay_s = at_most(f, "delay_s", f.number("delay_s", Bound::positive), kMaxDelayS,
+                             "s, the longest the shim holds a sample");
+    } else if (spec.type == T::drop || spec.type == T::duplicate || spec.type == T::reorder) {
+      spec.probability = at_most(f, "probability", f.number("probability", Bound::positive), 1.0, "a probability");
+    } else if (spec.type == T::loss) {
+      spec.peer = f.choice("peer", {"dynamics", "sensors", "estimator", "controller"});
+      if (spec.peer == spec.target) {
+        f.fail("peer", "must differ from target (loss is between the hosts of two services)");
+      }
+      spec.probability = at_most(f, "percent", f.number("percent", Bound::positive), 100.0, "percent") / 100.0;
     }
     out.push_back(spec);
   }
@@ -366,9 +445,13 @@ void read_faults(const ConfigMap& faults, const YAML::Node& node, double tick_s,
 void read_supervision(const ConfigMap& sup, SupervisionConfig& out) {
   sup.allow_only({"restart", "max_restarts", "backoff_s", "backoff_max_s"});
   out.restart_on_failure = sup.optional_choice("restart", {"on_failure", "never"}).value_or("never") == "on_failure";
-  out.max_restarts = static_cast<std::uint32_t>(sup.optional_integer("max_restarts", 0).value_or(out.max_restarts));
-  out.backoff_s = positive_or(sup, "backoff_s", out.backoff_s);
-  out.backoff_max_s = positive_or(sup, "backoff_max_s", out.backoff_max_s);
+  const long restarts = sup.optional_integer("max_restarts", 0).value_or(out.max_restarts);
+  if (restarts > kMaxRestarts) {
+    sup.fail("max_restarts", "must be at most " + std::to_string(kMaxRestarts) + ", got " + std::to_string(restarts));
+  }
+  out.max_restarts = static_cast<std::uint32_t>(restarts);
+  out.backoff_s = seconds_or(sup, "backoff_s", out.backoff_s);
+  out.backoff_max_s = seconds_or(sup, "backoff_max_s", out.backoff_max_s);
   if (out.backoff_max_s < out.backoff_s) {
     sup.fail("backoff_max_s", "must be >= backoff_s = " + num(out.backoff_s));
   }
@@ -381,6 +464,31 @@ void read_supervision(const ConfigMap& sup, SupervisionConfig& out) {
     m->fail(key, reason);
   }
   root.fail(section, "(default " + std::string(key) + ") " + reason);
+}
+
+/// dynamics.state_publish_every_ticks must divide the period of everything that reads the state
+/// at given ticks, or those ticks would never be published.
+void check_state_consumers(const ConfigMap& root, const SimScenario& s) {
+  const std::uint64_t every = s.dynamics.state_publish_every_ticks;
+  const double h = s.dynamics.tick_s;
+  std::vector<std::pair<std::string, double>> periods;
+  for (const VectorSensorConfig& v : s.sensors.vectors) {
+    periods.emplace_back("sensors.vectors." + v.name + ".period_s", v.period_s);
+  }
+  if (s.sensors.gyro) {
+    periods.emplace_back("sensors.gyro.period_s", s.sensors.gyro->period_s);
+  }
+  periods.emplace_back("estimator.output_period_s", s.estimator.output_period_s);
+  if (s.controller.use_truth) {
+    periods.emplace_back("controller.period_s (use_truth)", s.controller.period_s);
+  }
+  for (const auto& [name, period_s] : periods) {
+    if (ticks_per(period_s, h) % every != 0) {
+      fail_in(root, "dynamics", "state_publish_every_ticks",
+              "= " + std::to_string(every) + " must divide " + name + " = " + std::to_string(ticks_per(period_s, h)) +
+                  " ticks (those ticks' states would never be published)");
+    }
+  }
 }
 
 /// Rules that relate sections to each other.
@@ -396,6 +504,7 @@ void check_consistency(const ConfigMap& root, const SimScenario& s) {
         root, "dynamics", "stale_command_timeout_s",
         "must exceed controller.period_s = " + num(s.controller.period_s) + " s (every held command would be stale)");
   }
+  check_state_consumers(root, s);
   if (!s.controller.use_truth && s.estimator.output_period_s >= s.controller.stale_estimate_timeout_s) {
     fail_in(root, "controller", "stale_estimate_timeout_s",
             "must exceed estimator.output_period_s = " + num(s.estimator.output_period_s) +
@@ -412,12 +521,38 @@ void check_faults_in_lockstep(const ConfigMap& root, const SimScenario& s) {
   }
   for (const FaultSpec& f : s.faults) {
     std::optional<double> outage_s;
-    if (f.type == FaultSpec::Type::pause) {
-      outage_s = f.duration_s;
-    } else if (f.restart_after_s) {
-      outage_s = *f.restart_after_s + kRestartAllowanceS;
-    } else if (s.supervision.restart_on_failure && s.supervision.max_restarts > 0) {
-      outage_s = s.supervision.backoff_max_s + kRestartAllowanceS;
+    using T = FaultSpec::Type;
+    switch (f.type) {
+      case T::pause:
+      case T::partition:
+        outage_s = f.duration_s;
+        break;
+      case T::kill:
+        if (f.restart_after_s) {
+          outage_s = *f.restart_after_s + kRestartAllowanceS;
+        } else if (s.supervision.restart_on_failure && s.supervision.max_restarts > 0) {
+          outage_s = s.supervision.backoff_max_s + kRestartAllowanceS;
+        }
+        break;
+      case T::delay:
+        outage_s = f.delay_s;  // every delayed sample holds its consumer's barrier this long
+        break;
+      case T::reorder:
+        outage_s = 0.1;  // a held sample waits at most bus::FaultShim::kReorderHold
+        break;
+      case T::drop:
+        if (f.topic != "qvsim/status" && f.topic != "qvsim/event") {
+          root.map("faults").map(f.name).fail(
+              "type", "a dropped sample of " + f.topic +
+                          " never reaches the lockstep barrier that waits for it (each costs the barrier's timeout, "
+                          "a dropped command or state ends the run): drop needs lockstep: false");
+        }
+        outage_s = 0.0;
+        break;
+      case T::duplicate:
+      case T::loss:
+        outage_s = 0.0;  // receivers drop the repeats; reliable topics resend what is lost
+        break;
     }
     if (!outage_s) {
       root.map("faults").map(f.name).fail(
@@ -471,6 +606,29 @@ SimScenario read_scenario(const ConfigMap& root, const std::string& text, const 
 }
 
 }  // namespace
+
+const char* fault_type_name(FaultSpec::Type type) {
+  switch (type) {
+    case FaultSpec::Type::kill: return "kill";
+    case FaultSpec::Type::pause: return "pause";
+    case FaultSpec::Type::delay: return "delay";
+    case FaultSpec::Type::drop: return "drop";
+    case FaultSpec::Type::duplicate: return "duplicate";
+    case FaultSpec::Type::reorder: return "reorder";
+    case FaultSpec::Type::loss: return "loss";
+    case FaultSpec::Type::partition: return "partition";
+  }
+  return "unknown";
+}
+
+bool is_topic_fault(FaultSpec::Type type) {
+  return type == FaultSpec::Type::delay || type == FaultSpec::Type::drop || type == FaultSpec::Type::duplicate ||
+         type == FaultSpec::Type::reorder;
+}
+
+bool is_network_fault(FaultSpec::Type type) {
+  return type == FaultSpec::Type::loss || type == FaultSpec::Type::partition;
+}
 
 SimScenario load_sim_scenario(const std::string& path) {
   std::ifstream file(path);

@@ -56,6 +56,19 @@ struct DynamicsConfig final {
   /// Write a checkpoint (DIR/dynamics.checkpoint, atomic write + rename) every this many ticks,
   /// for a restarted dynamics to resume from; 0 = never.
   std::uint64_t checkpoint_every_ticks = 0;
+  /// TruthState goes out on the ticks that are multiples of this (and on the last tick); every
+  /// tick is still stepped and hashed (truth_sha256). It must divide every state consumer's period
+  /// in ticks: each sensor's, estimator.output_period_s (where the launcher and the report match
+  /// estimates with truth) and, with controller.use_truth, controller.period_s.
+  std::uint64_t state_publish_every_ticks = 1;
+  /// Real-time pacing (services/common/tick_pacer.hpp): busy-wait this last part of each wait for
+  /// a tick start, >= 0 and (when given) below one tick of wall clock. 50 µs: the smallest margin
+  /// that took the median lateness of a bare 1 kHz loop to 0 on the 2-core test VM (20 µs: 0.025
+  /// of the period; docs/performance.md), at up to 5 % of a core at 1 kHz.
+  double spin_margin_s = 50e-6;
+  /// 1..99: the tick thread runs SCHED_FIFO at this priority with memory locked (a warning, not a
+  /// failure, where that is not permitted); 0 = the normal policy.
+  int fifo_priority = 0;
 };
 
 struct VectorSensorConfig final {
@@ -102,17 +115,36 @@ struct ControllerConfig final {
   double stale_estimate_timeout_s = 2.0;  ///< older input: safe mode, zero wheel torque (controller_service.hpp says why)
 };
 
-/// One fault `qvsim run` injects (tools/qvsim/fault_plan.hpp executes them). Durations are wall
-/// clock: in lockstep, simulation time stands still while a service of the loop is down.
+/// One fault `qvsim run` injects (tools/qvsim/fault_supervisor.hpp executes them; docs/services.md,
+/// "Faults"). at_s is simulation time.
+///   kill, pause          the target's process (SIGKILL / SIGSTOP); durations are wall clock: in
+///                        lockstep, simulation time stands still while a service is down;
+///   delay, drop, duplicate, reorder
+///                        `topic` in the target's publishing path (bus/fault_shim.hpp), sent as a
+///                        FaultCommand; duration_s is simulation time (the samples with ticks in
+///                        [at_s, at_s + duration_s) are hit, the same ones in every lockstep run);
+///   loss, partition      nftables in the hosts' network namespaces of a --deployment run
+///                        (without one: skipped, noted in the summary); duration_s is wall clock.
 struct FaultSpec final {
-  enum class Type { kill, pause };
+  enum class Type { kill, pause, delay, drop, duplicate, reorder, loss, partition };
   std::string name;        ///< the key in `faults:`
-  Type type = Type::kill;  ///< kill: SIGKILL; pause: SIGSTOP, then SIGCONT after duration_s
-  std::string target;      ///< dynamics | sensors | estimator | controller
+  Type type = Type::kill;
+  std::string target;      ///< dynamics | sensors | estimator | controller (loss, partition: its host)
   double at_s = 0.0;       ///< simulation time of the injection
   std::optional<double> restart_after_s;  ///< kill: restart after this long (unset: the restart policy decides)
-  double duration_s = 0.0;                ///< pause: how long the service stays stopped
+  double duration_s = 0.0;                ///< every type but kill: how long the fault lasts
+  std::string topic;       ///< topic faults: a topic the target publishes ("qvsim/measurement/vector", ...)
+  std::string peer;        ///< loss: the service at the other end (its host)
+  double delay_s = 0.0;    ///< delay: wall-clock seconds each sample is held
+  double probability = 0.0;  ///< drop, duplicate, reorder: per sample; loss: per packet (percent / 100)
 };
+
+/// "kill", "pause", "delay", ...
+const char* fault_type_name(FaultSpec::Type type);
+/// delay, drop, duplicate, reorder: applied by the target's publish-path shim.
+bool is_topic_fault(FaultSpec::Type type);
+/// loss, partition: applied between the hosts of a deployment.
+bool is_network_fault(FaultSpec::Type type);
 
 /// What the launcher does when a service process ends before the run is over.
 struct SupervisionConfig final {

@@ -1,6 +1,8 @@
 #pragma once
-// qvsim/fault: an operator's fault injection request (idl/qvsim.idl, FaultCommand). Only the
-// message is defined here; the fault shim that applies it comes later.
+// qvsim/fault: a fault injection request (idl/qvsim.idl, FaultCommand), from the launcher (the
+// scenario's faults) or an operator (`qvsim fault`). Topic kinds are applied by the target
+// service's publish-path shim (bus/fault_shim.hpp, services/common/fault_listener.hpp); process and
+// network kinds by the launcher (tools/qvsim/fault_supervisor.hpp). docs/services.md, "Faults".
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -12,10 +14,41 @@ namespace qvsim::messages {
 inline constexpr std::size_t kMaxTargetChars = 32;  ///< IDL string<32>
 inline constexpr std::size_t kMaxTopicChars = 64;   ///< IDL string<64>
 
-/// What the fault does; `magnitude` means: drop — probability in [0, 1]; delay — seconds ≥ 0;
-/// corrupt — probability in [0, 1]; bias — an additive offset in the topic's units; clear,
-/// freeze, stop — unused (any finite value).
-enum class FaultKind : std::uint32_t { clear = 0, drop = 1, delay = 2, corrupt = 3, freeze = 4, bias = 5, stop = 6 };
+/// Longest delay a FaultCommand may ask for (a larger one is a typo, and would hold the writer's
+/// samples in memory for that long).
+inline constexpr double kMaxFaultDelay_s = 60.0;
+
+/// What the fault does, and what `magnitude` means:
+///   topic faults, on `topic` in the publishing path of `target` (a service or "*"), for samples
+///   with header.tick in [start_tick, start_tick + duration_ticks) (start_tick 0: from the first
+///   sample written after the command arrives; duration_ticks 0: until cleared):
+///     drop — probability in [0, 1];  delay — wall-clock seconds in [0, kMaxFaultDelay_s];
+///     duplicate — probability in [0, 1] (the sample is sent twice, same seq);
+///     reorder — probability in [0, 1] (the sample is held back behind the next one);
+///   launcher faults (durations: duration_ticks × dynamics.tick_s of wall clock, like the
+///   scenario's kill and pause):
+///     kill — `target` service, SIGKILL; magnitude ≥ 0: restart after that many seconds (0: the
+///            restart policy decides); pause — SIGSTOP for the duration (magnitude unused);
+///     loss — packet loss probability in [0, 1] between the hosts of services `target` and
+///            `topic` (a deployment only); partition — the host of service `target` cut off from
+///            the others (magnitude unused);
+///   clear — ends the faults of `fault_id` (0: every fault) at `target` (magnitude unused).
+enum class FaultKind : std::uint32_t {
+  clear = 0,
+  drop = 1,
+  delay = 2,
+  duplicate = 3,
+  reorder = 4,
+  kill = 5,
+  pause = 6,
+  loss = 7,
+  partition = 8,
+};
+
+/// Its name ("drop", ...), or "unknown".
+const char* fault_kind_name(FaultKind kind);
+/// The kind applied in a service's publishing path (drop, delay, duplicate, reorder).
+bool is_topic_fault(FaultKind kind);
 
 bool is_known(FaultKind kind);
 
@@ -31,7 +64,8 @@ struct FaultCommand final {
 };
 
 /// Header; known kind (unknown_code); target 1..32 and topic ≤ 64 printable characters
-/// (bad_text); finite magnitude in the kind's range (non_finite / out_of_range).
+/// (bad_text); a topic fault names its topic (bad_text); finite magnitude in the kind's range
+/// (non_finite / out_of_range).
 Verdict validate(const FaultCommand& f, const ValidationLimits& limits = {});
 
 }  // namespace qvsim::messages

@@ -12,6 +12,8 @@
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 
+#include "common/fault_listener.hpp"
+
 namespace qvsim::services {
 namespace {
 
@@ -37,6 +39,25 @@ std::uint32_t parse_domain(std::string_view text) {
                      std::string(text) + "'");
   }
   return n;
+}
+
+/// "ADDR:PORT" of --discovery-server; the address is checked by the bus.
+bus::Discovery parse_server(std::string_view text) {
+  const std::size_t colon = text.rfind(':');
+  std::uint32_t port = 0;
+  const char* end = text.data() + text.size();
+  const bool parsed = colon != std::string_view::npos && colon > 0 && colon + 1 < text.size() && [&] {
+    const auto [ptr, ec] = std::from_chars(text.data() + colon + 1, end, port);
+    return ec == std::errc() && ptr == end;
+  }();
+  if (!parsed || port == 0 || port > 65535) {
+    throw UsageError("--discovery-server: expected ADDR:PORT (port 1..65535), got '" + std::string(text) + "'");
+  }
+  bus::Discovery d;
+  d.mode = bus::DiscoveryMode::server;
+  d.server_address = std::string(text.substr(0, colon));
+  d.server_port = static_cast<std::uint16_t>(port);
+  return d;
 }
 
 spdlog::level::level_enum parse_level(std::string_view text) {
@@ -134,9 +155,32 @@ ServiceOptions parse_service_options(int argc, const char* const* argv) {
       if (out.interfaces.empty()) {
         throw UsageError("--interfaces: expected ADDR[,ADDR...]");
       }
+    } else if (key == "--peers" || key == "--discovery-server") {
+      if (out.discovery.mode != bus::DiscoveryMode::multicast) {
+        throw UsageError(std::string(key) + ": only one of --peers and --discovery-server");
+      }
+      if (key == "--peers") {
+        out.discovery.mode = bus::DiscoveryMode::peers;
+        out.discovery.peers = split_commas(*value);
+        if (out.discovery.peers.empty()) {
+          throw UsageError("--peers: expected ADDR[,ADDR...]");
+        }
+      } else {
+        out.discovery = parse_server(*value);
+      }
+    } else if (key == "--secure") {
+      out.secure_dir = *value;  // checked by the bus, which names a missing file
+      if (out.secure_dir.empty()) {
+        throw UsageError("--secure: expected the keystore folder");
+      }
+    } else if (key == "--identity") {
+      out.identity = *value;
     } else {
       throw UsageError("unknown option '" + std::string(key) + "'");
     }
+  }
+  if (!out.identity.empty() && out.secure_dir.empty()) {
+    throw UsageError("--identity: only with --secure DIR");
   }
   if (!have_scenario || out.scenario_path.empty()) {
     throw UsageError("--scenario FILE.yaml is required");
@@ -147,7 +191,9 @@ ServiceOptions parse_service_options(int argc, const char* const* argv) {
 std::string usage_text(std::string_view service) {
   return "usage: qvsim-" + std::string(service) +
          " --scenario FILE.yaml [--dds fastdds|cyclone] [--domain N] [--out DIR]\n"
-         "       [--log-level trace|debug|info|warn|error] [--interfaces ADDR,...] [--resume]\n";
+         "       [--log-level trace|debug|info|warn|error] [--interfaces ADDR,...] [--resume]\n"
+         "       [--peers ADDR,... | --discovery-server ADDR:PORT]\n"
+         "       [--secure KEYSTORE_DIR [--identity NAME]]   DDS Security (default identity: the service)\n";
 }
 
 std::shared_ptr<spdlog::logger> make_service_logger(std::string_view service, spdlog::level::level_enum level) {
@@ -165,7 +211,11 @@ bus::BusConfig service_bus_config(const ServiceOptions& options, std::string_vie
   config.domain_id = options.domain_id;
   config.service = std::string(service);
   config.interfaces = options.interfaces;
+  config.discovery = options.discovery;
   config.qos_set = scenario.dynamics.lockstep ? bus::QosSet::lockstep : bus::QosSet::realtime;
+  if (!options.secure_dir.empty()) {
+    config.security = bus::SecurityConfig{options.secure_dir, options.identity.empty() ? std::string(service) : options.identity};
+  }
   return config;
 }
 
@@ -202,6 +252,16 @@ int run_service_main(int argc, const char* const* argv, std::string_view service
   log->info("starting: scenario {}, {} domain {}, {} mode", options.scenario_path, bus::backend_name(options.backend),
             options.domain_id, scenario.dynamics.lockstep ? "lockstep" : "real-time");
 
+  // The publish-path faults of qvsim/fault (fault_listener.hpp), for the services that publish.
+  std::optional<FaultListener> faults;
+  try {
+    if (!published_topics(service).empty()) {
+      faults.emplace(scenario, *bus, log);
+    }
+  } catch (const std::exception& e) {
+    log->error("cannot subscribe to qvsim/fault: {}", e.what());
+    return 1;
+  }
   std::stop_source stop;
   ServiceResult result;
   {
@@ -217,6 +277,10 @@ int run_service_main(int argc, const char* const* argv, std::string_view service
   JsonObject summary;
   summary.set("service", service).set("ok", result.ok).set("stopped_by_signal", stop.stop_requested());
   summary.append(result.summary);
+  if (faults) {
+    summary.set("fault_shim", faults->summary());
+    faults.reset();
+  }
   try {
     write_json_file(options.out_dir, service, summary);
   } catch (const std::exception& e) {

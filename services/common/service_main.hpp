@@ -13,9 +13,11 @@
 //
 // run_service_main: blocks SIGINT/SIGTERM in every thread (before any is created) and watches them
 // on its own thread, which requests ctx.stop; parses the options; makes the logger; loads the
-// scenario; makes the bus (lockstep QoS set when scenario.dynamics.lockstep); calls the body;
+// scenario; makes the bus (lockstep QoS set when scenario.dynamics.lockstep); for a service that
+// publishes (published_topics), subscribes to qvsim/fault (fault_listener.hpp); calls the body;
 // writes OUT/<service>.json: {"service", "ok", "stopped_by_signal", then the body's summary
-// members (and "error" if the body threw)}, so a summary need not carry those three itself.
+// members (and "error" if the body threw), then "fault_shim"}, so a summary need not carry
+// those three itself.
 // Exit codes: 0 the body returned ok (also after a signal), 1 the body failed or threw, or the
 // bus could not be made, 2 bad command line or scenario (nothing ran).
 #include <cstdint>
@@ -48,6 +50,13 @@ struct ServiceOptions final {
   std::string out_dir = ".";                                  ///< --out DIR
   spdlog::level::level_enum log_level = spdlog::level::info;  ///< --log-level trace|debug|info|warn|error
   std::vector<std::string> interfaces = {"127.0.0.1"};        ///< --interfaces ADDR,... (checked by the bus)
+  /// --peers ADDR,... (static unicast peers) or --discovery-server ADDR:PORT (Fast DDS only);
+  /// neither: multicast. Checked by the bus.
+  bus::Discovery discovery;
+  /// --secure DIR: DDS Security with the keystore DIR (`qvsim keystore init DIR`) as identity
+  /// --identity NAME (default: the service's name). Empty: an open participant.
+  std::string secure_dir;
+  std::string identity;  ///< --identity NAME (only with --secure)
   bool resume = false;  ///< --resume (no value): a restarted service continues from its saved state (dynamics)
   bool help = false;                                          ///< --help / -h: print usage_text, run nothing
 };

@@ -136,9 +136,16 @@ class ControllerService::Run final {
                                    schedule_.time_of(last_tick_)));
   }
 
+  /// Lockstep: until the dynamics' command reader and the input's publisher are matched. Real
+  /// time: the command reader only. Waiting there for the input's publisher as well held the
+  /// first command back by as long as that match took (about 1 s in some mixed-vendor runs, where
+  /// a Fast DDS estimator's writer matched the Cyclone controller late), and the dynamics, which
+  /// does not wait for the estimator, zeroed the torque as stale meanwhile; commanding at once,
+  /// in safe mode until the first input comes ("no input yet"), puts the lateness where it is.
   bool wait_for_peers(const std::stop_token& stop) {
     const Clock::time_point deadline = Clock::now() + seconds(s_.dynamics.lockstep_timeout_s);
-    while (io_.command_out.stats().matched_readers < 1 || io_.input_stats().matched_writers < 1) {
+    const auto input_pending = [this] { return s_.dynamics.lockstep && io_.input_stats().matched_writers < 1; };
+    while (io_.command_out.stats().matched_readers < 1 || input_pending()) {
       if (stop.stop_requested()) {
         summary_.stopped = true;
         return false;

@@ -21,7 +21,9 @@
 // it then publishes ActuatorCommand{tick k, apply_tick k}, and finally waits for
 // Event{run_complete}. The input's age is t_k − its sim time. Real-time mode: it runs every
 // period_s / real_time_factor of wall clock on the newest input, whose age is the wall time
-// since it arrived × real_time_factor; the command carries the input's tick (apply at once).
+// since it arrived × real_time_factor; the command carries the input's tick (apply at once). It
+// starts once the dynamics' command reader is matched, without waiting for the input's publisher
+// (safe mode, zero torque, until the first input).
 //
 // Inputs: the bus rejects invalid samples (non-finite, non-unit quaternion, absurd magnitudes,
 // bad timestamps) and counts them; this service also drops, and counts, inputs that go back in

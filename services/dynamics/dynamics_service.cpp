@@ -14,6 +14,7 @@
 
 #include "common/run_events.hpp"
 #include "common/sha256.hpp"
+#include "common/tick_pacer.hpp"
 #include "common/tick_schedule.hpp"
 #include "common/wheel_bank.hpp"
 #include "dynamics/dynamics_checkpoint.hpp"
@@ -73,6 +74,7 @@ class DynamicsRun final {
         schedule_(scenario),
         control_every_(schedule_.every(scenario.controller.period_s)),
         status_every_(schedule_.every(scenario.dynamics.status_period_s)),
+        publish_every_(scenario.dynamics.state_publish_every_ticks),
         wheels_(scenario.spacecraft.wheels, scenario.initial.wheel_momenta_N_m_s),
         vi_(make_model(scenario, wheels_)) {
     physics::AttitudeState x0;
@@ -180,18 +182,24 @@ class DynamicsRun final {
     // Tick first_tick_ (0, or a resumed checkpoint's) is due now.
     const Clock::time_point t0 = Clock::now() - (rtf > 0.0 ? seconds(schedule_.time_of(first_tick_) / rtf) : Clock::duration{});
     const std::uint64_t checkpoint_every = options_.checkpoint_dir.empty() ? 0 : s_.dynamics.checkpoint_every_ticks;
-    log_.info("running {} ticks of {} s ({}, real-time factor {})", schedule_.last_tick(), schedule_.tick_s(),
-              lockstep() ? "lockstep" : "real-time", rtf);
+    log_.info("running {} ticks of {} s ({}, real-time factor {}, state every {} tick(s))", schedule_.last_tick(),
+              schedule_.tick_s(), lockstep() ? "lockstep" : "real-time", rtf, publish_every_);
+    std::optional<TickPacer> pacer;  // on this thread, for the loop's lifetime only
+    if (rtf > 0.0) {
+      pacer.emplace(PacingOptions{.spin_margin_s = s_.dynamics.spin_margin_s,
+                                  .timer_slack_ns = 1,
+                                  .fifo_priority = s_.dynamics.fifo_priority},
+                    log_);
+      summary_.pacing = pacer->report();
+    }
     for (std::uint64_t k = first_tick_;; ++k) {
       if (stop.stop_requested()) {
         summary_.stopped = true;
         log_.info("stop requested at tick {}", k);
         return;
       }
-      if (rtf > 0.0) {
-        const Clock::time_point due = t0 + seconds(schedule_.time_of(k) / rtf);
-        std::this_thread::sleep_until(due);
-        record_jitter(std::max(0.0, seconds_between(due, Clock::now())));
+      if (pacer) {
+        record_jitter(pacer->wait_until(t0 + seconds(schedule_.time_of(k) / rtf)));
       }
       if (checkpoint_every > 0 && k % checkpoint_every == 0 && k != first_tick_) {
         save_checkpoint(k);
@@ -222,9 +230,10 @@ class DynamicsRun final {
     summary_.jitter_max_s = std::max(summary_.jitter_max_s, late_s);
   }
 
+  /// Hashes tick k's truth; publishes it on the ticks of state_publish_every_ticks and the last.
   bool publish_truth(std::uint64_t k) {
     const physics::AttitudeState& x = vi_.state();
-    messages::TruthState truth;
+    messages::TruthState& truth = last_truth_.emplace();
     truth.header.tick = k;
     truth.header.sim_time_s = schedule_.time_of(k);
     truth.q_BN = x.q_BN;
@@ -235,14 +244,31 @@ class DynamicsRun final {
     truth.energy_J = vi_.energy();
     truth.H_N = vi_.angular_momentum_N();
     truth.newton_iterations = last_newton_iterations_;
-    if (!state_out_.write(truth)) {
-      fail("tick " + std::to_string(k) + ": the truth state failed validation or could not be sent; stopping",
-           EventCode::integration_error, k);
+    // The writer validates what it sends (with the bus's limits): a bad state ends the run at the
+    // next published tick at the latest.
+    last_truth_published_ = false;
+    if ((k % publish_every_ == 0 || k == schedule_.last_tick()) && !write_last_truth()) {
       return false;
     }
     hash_truth(truth);
+    return true;
+  }
+
+  bool write_last_truth() {
+    const std::uint64_t k = last_truth_->header.tick;
+    if (!state_out_.write(*last_truth_)) {
+      return fail_truth(k);
+    }
+    last_truth_published_ = true;
     summary_.last_tick = k;
     return true;
+  }
+
+  bool fail_truth(std::uint64_t k) {
+    truth_refused_ = true;
+    fail("tick " + std::to_string(k) + ": the truth state failed validation or could not be sent; stopping",
+         EventCode::integration_error, k);
+    return false;
   }
 
   void hash_truth(const messages::TruthState& truth) {
@@ -408,6 +434,11 @@ class DynamicsRun final {
   }
 
   void finish(Clock::time_point start) {
+    // A run that ended between published ticks (stopped, or a failed step: the state is the last
+    // good one) still shows its last hashed tick.
+    if (last_truth_ && !last_truth_published_ && !truth_refused_) {
+      write_last_truth();
+    }
     const std::uint64_t k = summary_.last_tick;
     publish_status(k, summary_.ok ? ServiceMode::stopping : ServiceMode::failed);
     const std::string what =
@@ -438,6 +469,7 @@ class DynamicsRun final {
   const TickSchedule schedule_;
   const std::uint64_t control_every_;
   const std::uint64_t status_every_;
+  const std::uint64_t publish_every_;
   WheelBank wheels_;
   physics::VariationalIntegrator vi_;
   ActuatorCommand held_;                 // zero torques until the first command
@@ -450,6 +482,9 @@ class DynamicsRun final {
   std::vector<double> jitter_;
   double jitter_sum_sq_ = 0.0;
   Sha256 sha_;
+  std::optional<messages::TruthState> last_truth_;  // the last tick hashed
+  bool last_truth_published_ = false;
+  bool truth_refused_ = false;  // the writer refused a truth state: never send it again
   std::string scenario_sha256_;
   std::uint64_t first_tick_ = 0;  // 0, or the resumed checkpoint's tick
   DynamicsSummary summary_;
@@ -479,6 +514,14 @@ JsonObject to_json(const DynamicsSummary& s) {
   out.set("tick_jitter_p50_s", s.jitter_p50_s)
       .set("tick_jitter_p99_s", s.jitter_p99_s)
       .set("tick_jitter_max_s", s.jitter_max_s);
+  if (s.pacing) {
+    JsonObject pacing;
+    pacing.set("timer_slack_ns", s.pacing->timer_slack_ns)
+        .set("fifo", s.pacing->fifo)
+        .set("memory_locked", s.pacing->memory_locked)
+        .set("refused", s.pacing->refused);
+    out.set("pacing", pacing);
+  }
   out.set("wall_time_s", s.wall_time_s).set("truth_sha256", s.truth_sha256);
   out.set("resumed_from_tick", s.resumed_from_tick ? static_cast<std::int64_t>(*s.resumed_from_tick) : std::int64_t{-1})
       .set("checkpoints_written", s.checkpoints_written);

@@ -9,9 +9,14 @@
 // torque. Commands are held (zero-order hold) from their apply_tick until the next one.
 //
 // Pacing: with real_time_factor r > 0 tick k starts at start + k·h/r on the steady clock
-// (absolute-deadline sleeps, so lateness does not accumulate); the lateness of each tick start is
-// the tick jitter (p50/p99/max in the summary, RMS/max in every status). r = 0: as fast as
+// (common/tick_pacer.hpp: absolute-deadline sleeps, so lateness does not accumulate; timer slack
+// 1 ns; dynamics.spin_margin_s of busy wait; opt-in SCHED_FIFO); the lateness of each tick start
+// is the tick jitter (p50/p99/max in the summary, RMS/max in every status). r = 0: as fast as
 // possible.
+//
+// State: TruthState(k) is published on the ticks k that are multiples of
+// dynamics.state_publish_every_ticks and on the last tick (and, when the run ends early, on the
+// last tick it reached); the loader makes every consumer's period a multiple of it.
 //
 // Lockstep: on control ticks (multiples of controller.period_s) the step waits for the command
 // with apply_tick = k; the wait is bounded by dynamics.lockstep_timeout_s of wall clock (and the
@@ -27,7 +32,8 @@
 // state (nothing non-finite is ever published) and ends the run with ok = false. The run always
 // ends with Event{run_complete} and a final status.
 //
-// truth_sha256: SHA-256 over the raw bytes, in order, of every published tick's tick number,
+// truth_sha256: SHA-256 over the raw bytes, in order, of every tick's tick number (published or
+// not, so the digest does not depend on state_publish_every_ticks),
 // t_k, q_BN (x, y, z, w), ω, ρ, the per-wheel momenta, ω_D (with a damper), H_N and the energy:
 // equal digests mean bit-identical runs. (A resumed process hashes the ticks it published only.)
 //
@@ -50,6 +56,7 @@
 
 #include "bus/bus.hpp"
 #include "common/json_writer.hpp"
+#include "common/tick_pacer.hpp"
 #include "core/sim_scenario.hpp"
 #include "physics/spacecraft_model.hpp"
 
@@ -75,6 +82,7 @@ struct DynamicsSummary final {
   double jitter_p50_s = 0.0;   ///< tick-start lateness (paced runs; 0 otherwise)
   double jitter_p99_s = 0.0;
   double jitter_max_s = 0.0;
+  std::optional<PacingReport> pacing;  ///< what the real-time pacing applied (paced runs only)
   double wall_time_s = 0.0;
   std::string truth_sha256;
   std::optional<std::uint64_t> resumed_from_tick;  ///< the checkpoint's tick when resumed

@@ -313,6 +313,21 @@ TEST(SimScenario, RefusesTimesBeyondTheLongestSampleTime) {
                  "dynamics.real_time_factor", "s of wall clock");
 }
 
+TEST(SimScenario, RefusesFaultAndSupervisionTimesBeyondTheLimit) {
+  // These become wall-clock waits of the launcher; 1e300 s would overflow them.
+  expect_refused(kGood + "faults:\n  crash: {type: kill, target: sensors, at_s: 1, restart_after_s: 1e300}\n",
+                 "restart_after_s", "faults.crash.restart_after_s", "must be at most 1000000000");
+  expect_refused(kGood + "faults:\n  nap: {type: pause, target: sensors, at_s: 1, duration_s: 1e12}\n",
+                 "duration_s: 1e12", "faults.nap.duration_s", "must be at most 1000000000");
+  expect_refused(kGood + "faults:\n  late: {type: pause, target: sensors, at_s: 2e9, duration_s: 1}\n", "at_s: 2e9",
+                 "faults.late.at_s", "must be at most 1000000000");
+  expect_refused(kGood + "supervision: {restart: on_failure, backoff_s: 1e12, backoff_max_s: 2e12}\n", "supervision:",
+                 "supervision.backoff_s", "must be at most 1000000000");
+  // 2^32 + 1 restarts used to wrap to 1 in the 32-bit counter.
+  expect_refused(kGood + "supervision: {max_restarts: 4294967297}\n", "supervision:", "supervision.max_restarts",
+                 "must be at most 1000");
+}
+
 TEST(SimScenario, RefusesMoreTicksThanCountExactly) {
   // 1e8 s at 1 ns per tick: 1e17 ticks, beyond 2^53 ≈ 9.007e15 where k·h stops being exact.
   expect_refused(with("tick_s: 0.01", "tick_s: 1e-9", with("duration_s: 300", "duration_s: 1e8")), "duration_s",
@@ -324,6 +339,41 @@ TEST(SimScenario, RefusesNumbersADoubleCannotHold) {
   expect_refused(with("seed: 7", "seed: 99999999999999999999"), "seed", "seed", "integer out of range");
   expect_refused(with("  status_period_s: 1\n", "  status_period_s: 1\n  monitor_state_readers: 65\n"),
                  "monitor_state_readers", "dynamics.monitor_state_readers", "must be at most 64");
+}
+
+TEST(SimScenario, StatePublishingMustDivideEveryConsumersPeriod) {
+  const auto dyn = [](const std::string& keys, const std::string& base = kGood) {
+    return with("  status_period_s: 1\n", "  status_period_s: 1\n" + keys, base);
+  };
+  EXPECT_EQ(parse_sim_scenario(kGood, "good.yaml").dynamics.state_publish_every_ticks, 1u);
+  EXPECT_EQ(parse_sim_scenario(dyn("  state_publish_every_ticks: 10\n"), "good.yaml").dynamics.state_publish_every_ticks,
+            10u);
+  expect_refused(dyn("  state_publish_every_ticks: 0\n"), "state_publish_every_ticks",
+                 "dynamics.state_publish_every_ticks", "must be >= 1");
+  // 4 divides the sensors' 100 ticks but not the estimator's 10.
+  expect_refused(dyn("  state_publish_every_ticks: 4\n"), "state_publish_every_ticks",
+                 "dynamics.state_publish_every_ticks", "must divide estimator.output_period_s");
+  // 20 would miss half the estimator's ticks; 10 with a gyro at 0.05 s (5 ticks) its samples.
+  expect_refused(dyn("  state_publish_every_ticks: 20\n"), "state_publish_every_ticks",
+                 "dynamics.state_publish_every_ticks", "must divide estimator.output_period_s");
+  expect_refused(dyn("  state_publish_every_ticks: 10\n",
+                     with("gyro: {enabled: false, period_s: 0.1", "gyro: {enabled: true, period_s: 0.05")),
+                 "state_publish_every_ticks", "dynamics.state_publish_every_ticks", "must divide sensors.gyro.period_s");
+}
+
+TEST(SimScenario, ReadsThePacingKeysAndBoundsThem) {
+  const std::string real_time = with("lockstep: true", "lockstep: false", with("real_time_factor: 0", "real_time_factor: 2"));
+  const auto dyn = [&real_time](const std::string& keys) {
+    return with("  status_period_s: 1\n", "  status_period_s: 1\n" + keys, real_time);
+  };
+  const SimScenario s = parse_sim_scenario(dyn("  spin_margin_s: 0.001\n  fifo_priority: 10\n"), "good.yaml");
+  EXPECT_EQ(s.dynamics.spin_margin_s, 0.001);
+  EXPECT_EQ(s.dynamics.fifo_priority, 10);
+  // One tick of wall clock is tick_s / real_time_factor = 5 ms here.
+  expect_refused(dyn("  spin_margin_s: 0.005\n"), "spin_margin_s", "dynamics.spin_margin_s", "below one tick");
+  expect_refused(dyn("  spin_margin_s: -1e-6\n"), "spin_margin_s", "dynamics.spin_margin_s", "must be >= 0");
+  expect_refused(dyn("  fifo_priority: 100\n"), "fifo_priority", "dynamics.fifo_priority", "must be at most 99");
+  expect_refused(dyn("  fifo_priority: -1\n"), "fifo_priority", "dynamics.fifo_priority", "must be >= 0");
 }
 
 TEST(SimScenario, LoadsAFileAndNamesAMissingOne) {

@@ -22,12 +22,15 @@ FaultCommand good(FaultKind kind, double magnitude) {
 TEST(FaultCommand, AcceptsEachKindInItsRange) {
   EXPECT_TRUE(validate(good(FaultKind::clear, 0.0)).ok());
   EXPECT_TRUE(validate(good(FaultKind::drop, 1.0)).ok());
-  EXPECT_TRUE(validate(good(FaultKind::corrupt, 0.0)).ok());
+  EXPECT_TRUE(validate(good(FaultKind::duplicate, 0.0)).ok());
+  EXPECT_TRUE(validate(good(FaultKind::reorder, 0.5)).ok());
   EXPECT_TRUE(validate(good(FaultKind::delay, 0.25)).ok());
-  EXPECT_TRUE(validate(good(FaultKind::freeze, 0.0)).ok());
-  EXPECT_TRUE(validate(good(FaultKind::bias, -0.01)).ok());
-  EXPECT_TRUE(validate(good(FaultKind::stop, 0.0)).ok());
-  FaultCommand every = good(FaultKind::stop, 0.0);
+  EXPECT_TRUE(validate(good(FaultKind::delay, kMaxFaultDelay_s)).ok());
+  EXPECT_TRUE(validate(good(FaultKind::kill, 2.0)).ok());
+  EXPECT_TRUE(validate(good(FaultKind::pause, -3.0)).ok());  // magnitude unused
+  EXPECT_TRUE(validate(good(FaultKind::loss, 0.3)).ok());
+  EXPECT_TRUE(validate(good(FaultKind::partition, 0.0)).ok());
+  FaultCommand every = good(FaultKind::pause, 0.0);
   every.target = std::string("*");  // (assigning the literal trips GCC 12's -Wrestrict bug 105329)
   every.topic.clear();              // the service itself
   EXPECT_TRUE(validate(every).ok());
@@ -38,7 +41,7 @@ TEST(FaultCommand, RejectsEachDefectWithItsReasonAndField) {
   f.header.seq = 0;
   EXPECT_EQ(validate(f).reason, Reason::bad_header);
 
-  f = good(static_cast<FaultKind>(7), 0.5);
+  f = good(static_cast<FaultKind>(9), 0.5);
   EXPECT_EQ(validate(f).reason, Reason::unknown_code);
 
   f = good(FaultKind::drop, 0.5);
@@ -50,10 +53,19 @@ TEST(FaultCommand, RejectsEachDefectWithItsReasonAndField) {
   f.topic = std::string(kMaxTopicChars + 1, 't');
   EXPECT_EQ(validate(f).field, "topic");
 
+  f = good(FaultKind::delay, 0.2);
+  f.topic.clear();  // a topic fault must say which topic
+  EXPECT_EQ(validate(f).reason, Reason::bad_text);
+  EXPECT_EQ(validate(f).field, "topic");
+
   EXPECT_EQ(validate(good(FaultKind::drop, 1.01)).reason, Reason::out_of_range);
-  EXPECT_EQ(validate(good(FaultKind::corrupt, -0.1)).reason, Reason::out_of_range);
+  EXPECT_EQ(validate(good(FaultKind::duplicate, -0.1)).reason, Reason::out_of_range);
+  EXPECT_EQ(validate(good(FaultKind::reorder, 1.5)).reason, Reason::out_of_range);
+  EXPECT_EQ(validate(good(FaultKind::loss, 1.5)).reason, Reason::out_of_range);
   EXPECT_EQ(validate(good(FaultKind::delay, -1.0)).reason, Reason::out_of_range);
-  EXPECT_EQ(validate(good(FaultKind::bias, std::nan(""))).reason, Reason::non_finite);
+  EXPECT_EQ(validate(good(FaultKind::delay, kMaxFaultDelay_s * 1.01)).reason, Reason::out_of_range);
+  EXPECT_EQ(validate(good(FaultKind::kill, -1.0)).reason, Reason::out_of_range);
+  EXPECT_EQ(validate(good(FaultKind::pause, std::nan(""))).reason, Reason::non_finite);
   EXPECT_EQ(validate(good(FaultKind::delay, INFINITY)).reason, Reason::non_finite);
 }
 

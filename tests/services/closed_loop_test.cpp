@@ -39,6 +39,7 @@ ClosedLoop run_closed_loop(const core::SimScenario& s, std::uint32_t domain) {
 core::SimScenario demo_on_truth() {
   core::SimScenario s = core::load_sim_scenario(std::string(QVSIM_SCENARIOS_DIR) + "/demo.yaml");
   s.controller.use_truth = true;
+  s.dynamics.state_publish_every_ticks = 1;  // the checks below look at every tick's state
   return s;
 }
 

@@ -1,8 +1,9 @@
 // The dynamics service alone on the in-process bus, driven by a scripted command publisher:
 // momentum exchange with the wheels (inertial H conserved, the body matches an RK4 reference),
 // wheel saturation (analytic ramps), lockstep waits and their determinism, the lockstep timeout,
-// the stale-command timeout in real-time mode, bad commands (rejected, counted, never used) and
-// a failing integrator (error event, nothing non-finite published).
+// the stale-command timeout in real-time mode, bad commands (rejected, counted, never used), a
+// failing integrator (error event, nothing non-finite published) and publishing every n-th state
+// (the digest and the published states as when every state is published).
 #include "dynamics/dynamics_service.hpp"
 
 #include <chrono>
@@ -162,6 +163,36 @@ TEST(DynamicsService, LockstepRunsWaitForCommandsAndAreBitIdenticalWhateverTheTi
     return std::vector<ActuatorCommand>{command(x.header.tick, -0.4 * x.omega_BN_B)};
   });
   EXPECT_NE(other.summary.truth_sha256, prompt.summary.truth_sha256);
+}
+
+TEST(DynamicsService, PublishingEveryNthStateKeepsTheDigestAndTheStatesOfThoseTicks) {
+  core::SimScenario every_tick = testing::small_scenario(1.03);  // last tick 103: not a multiple of 5
+  core::SimScenario every_5th = every_tick;
+  every_5th.dynamics.state_publish_every_ticks = 5;
+  const auto reply = [](const TruthState& x) {
+    return std::vector<ActuatorCommand>{command(x.header.tick, -0.4 * x.omega_BN_B)};
+  };
+  const Outcome all = run_dynamics(every_tick, 120, reply);
+  const Outcome some = run_dynamics(every_5th, 121, reply);
+  ASSERT_TRUE(all.summary.ok) << all.summary.failure;
+  ASSERT_TRUE(some.summary.ok) << some.summary.failure;
+  ASSERT_EQ(all.truth.size(), 104u);
+  EXPECT_EQ(some.summary.truth_sha256, all.summary.truth_sha256) << "the digest covers every tick, published or not";
+  EXPECT_EQ(some.summary.steps, 103u);
+  EXPECT_EQ(some.summary.last_tick, 103u);
+  EXPECT_EQ(some.summary.state_stats.published, 22u);  // 0, 5, ..., 100 and the last tick
+  ASSERT_EQ(some.truth.size(), 22u);
+  for (std::size_t i = 0; i < some.truth.size(); ++i) {
+    const TruthState& x = some.truth[i];
+    const std::uint64_t k = i + 1 < some.truth.size() ? 5 * i : 103;
+    ASSERT_EQ(x.header.tick, k);
+    const TruthState& ref = all.truth[k];  // the same tick of the run that published every one
+    EXPECT_EQ(x.header.sim_time_s, ref.header.sim_time_s);
+    EXPECT_EQ(x.q_BN.coeffs(), ref.q_BN.coeffs()) << k;
+    EXPECT_EQ(x.omega_BN_B, ref.omega_BN_B) << k;
+    EXPECT_EQ(x.h_wheels_B, ref.h_wheels_B) << k;
+    EXPECT_EQ(x.energy_J, ref.energy_J) << k;
+  }
 }
 
 TEST(DynamicsService, ALockstepWaitThatTimesOutEndsTheRunWithAnError) {

@@ -45,12 +45,17 @@ TEST(FullLoop, DemoConvergesOnTheEstimate) {
   EXPECT_TRUE(m.ok);
   EXPECT_EQ(c.safe_entries, 0u);
 
+  // The demo publishes the state every state_publish_every_ticks (the estimator's output ticks
+  // among them): ticks 0, n, 2n, ..., 30000.
   const std::vector<messages::TruthState> x = truth.samples();
-  ASSERT_EQ(x.size(), 30001u);
+  const std::uint64_t every = s.dynamics.state_publish_every_ticks;
+  ASSERT_EQ(x.size(), 30000u / every + 1);
   double worst_estimate_after_100 = 0.0;
   double worst_estimate_rate_after_100 = 0.0;
   for (const messages::AttitudeEstimate& est : estimates.samples()) {
-    const messages::TruthState& t = x[est.header.tick];
+    ASSERT_EQ(est.header.tick % every, 0u);
+    const messages::TruthState& t = x[est.header.tick / every];
+    ASSERT_EQ(t.header.tick, est.header.tick);
     if (est.header.sim_time_s >= 100.0) {
       worst_estimate_after_100 = std::max(worst_estimate_after_100, physics::angle_between(est.q_BN, t.q_BN));
       worst_estimate_rate_after_100 = std::max(worst_estimate_rate_after_100, (est.omega_BN_B - t.omega_BN_B).norm());
@@ -60,7 +65,7 @@ TEST(FullLoop, DemoConvergesOnTheEstimate) {
   double settled_s = 0.0;
   for (const auto& state : x) {
     if (physics::angle_between(state.q_BN, s.controller.target_q_RN) >= 2.0 * kDeg) {
-      settled_s = state.header.sim_time_s + s.dynamics.tick_s;
+      settled_s = state.header.sim_time_s + static_cast<double>(every) * s.dynamics.tick_s;
     }
   }
   std::printf(

@@ -59,5 +59,25 @@ TEST(ServiceOptions, TheBusUsesTheLockstepQosSetOnlyInLockstep) {
   EXPECT_EQ(service_bus_config(o, "dynamics", s).qos_set, bus::QosSet::realtime);
 }
 
+TEST(ServiceOptions, DiscoveryFlagsReachTheBus) {
+  const core::SimScenario s;
+  EXPECT_EQ(service_bus_config(parse({"--scenario", "s.yaml"}), "x", s).discovery.mode, bus::DiscoveryMode::multicast);
+  const bus::BusConfig peers =
+      service_bus_config(parse({"--scenario", "s.yaml", "--peers", "10.77.0.1,10.77.0.2"}), "x", s);
+  EXPECT_EQ(peers.discovery.mode, bus::DiscoveryMode::peers);
+  EXPECT_EQ(peers.discovery.peers, (std::vector<std::string>{"10.77.0.1", "10.77.0.2"}));
+  const bus::BusConfig server =
+      service_bus_config(parse({"--scenario", "s.yaml", "--discovery-server=10.77.0.1:11811"}), "x", s);
+  EXPECT_EQ(server.discovery.mode, bus::DiscoveryMode::server);
+  EXPECT_EQ(server.discovery.server_address, "10.77.0.1");
+  EXPECT_EQ(server.discovery.server_port, 11811);
+  for (const char* bad : {"10.77.0.1", "10.77.0.1:", ":11811", "10.77.0.1:0", "10.77.0.1:65536", "10.77.0.1:1x"}) {
+    EXPECT_THROW(parse({"--scenario", "s.yaml", "--discovery-server", bad}), UsageError) << bad;
+  }
+  EXPECT_THROW(parse({"--scenario", "s.yaml", "--peers", ","}), UsageError);
+  EXPECT_THROW(parse({"--scenario", "s.yaml", "--peers", "10.77.0.1", "--discovery-server", "10.77.0.1:11811"}),
+               UsageError);  // one mode
+}
+
 }  // namespace
 }  // namespace qvsim::services

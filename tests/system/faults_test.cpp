@@ -10,17 +10,33 @@
 //    deterministic, so the reference is that run, made here);
 //  * pause the sensors for 5 s (real time): the estimator coasts (its attitude σ grows while no
 //    measurement comes) and reconverges after the resumption.
+//  * delay the vector measurements by 0.2 s of wall clock (real time at 4×, gyro on): each
+//    delayed measurement reaches the estimator after gyro samples of later ticks, so it is
+//    replayed late (estimator counters.late_replayed), none is too old to use, and the estimate
+//    still converges; the shim delayed exactly the measurements scheduled in the window;
+//  * drop / duplicate / reorder on three topics at once: the recorder, an independent receiver,
+//    counts each as its sequence tracker sees it (a gap, a repeat, a late seq) — the same numbers
+//    the shims report;
+//  * `qvsim fault --run DIR` against a running `qvsim run`: a pause of the sensors is executed
+//    and detected by the launcher, and a drop is applied by the sensors' shim;
+//  * with three emulated hosts (deploy/hosts/up.sh, prefix qvf6): 30% packet loss between the
+//    controller's and the dynamics' hosts loses no command (reliable keep-all), and a partition
+//    of the controller's host is detected within the participant lease and healed.
+// Domain ids 182..189 for the tests added with the shim (190..194 for the first four).
 // The scenarios are scenarios/demo.yaml with the keys each test changes. Thresholds are the
 // requirement's (1°), not figures from an earlier run. Each run is bounded by --timeout and by
 // timeout(1) around the launcher (whose SIGKILL also ends the services: PDEATHSIG).
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <iostream>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -37,10 +53,11 @@ struct RunResult final {
   fs::path dir;
 };
 
-/// scenarios/demo.yaml with `edit` applied, run as processes.
+/// Writes scenarios/demo.yaml with `edit` applied to DIR/input.yaml; the `qvsim run` command line
+/// for it (`run_flags` instead of the loopback --dds fastdds), bounded by --timeout and timeout(1).
 template <class Edit>
-RunResult run_scenario(const std::string& label, int domain, int timeout_s, Edit edit) {
-  RunResult r;
+std::string prepare(RunResult& r, const std::string& label, int domain, int timeout_s, Edit edit,
+                    const std::string& run_flags = "--dds fastdds") {
   r.dir = fs::temp_directory_path() / ("qvsim_faults_" + std::to_string(::getpid()) + "_" + label);
   fs::remove_all(r.dir);
   fs::create_directories(r.dir);
@@ -53,11 +70,12 @@ RunResult run_scenario(const std::string& label, int domain, int timeout_s, Edit
     out << scenario;
     std::ofstream(file) << out.c_str() << "\n";
   }
-  const std::string cmd = "timeout -k 5 " + std::to_string(timeout_s + 20) + " '" + QVSIM_BINARY + "' run '" +
-                          file.string() + "' --dds fastdds --domain " + std::to_string(domain) + " --out '" +
-                          (r.dir / "out").string() + "' --timeout " + std::to_string(timeout_s) + " >'" +
-                          (r.dir / "log.txt").string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
+  return "timeout -k 5 " + std::to_string(timeout_s + 20) + " '" + QVSIM_BINARY + "' run '" + file.string() + "' " +
+         run_flags + " --domain " + std::to_string(domain) + " --out '" + (r.dir / "out").string() + "' --timeout " +
+         std::to_string(timeout_s) + " >'" + (r.dir / "log.txt").string() + "' 2>&1";
+}
+
+void finish(RunResult& r, int status) {
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (fs::exists(r.dir / "out" / "summary.json")) {
     r.summary = YAML::LoadFile((r.dir / "out" / "summary.json").string());
@@ -65,7 +83,33 @@ RunResult run_scenario(const std::string& label, int domain, int timeout_s, Edit
   if (fs::exists(r.dir / "out" / "dynamics.json")) {
     r.dynamics = YAML::LoadFile((r.dir / "out" / "dynamics.json").string());
   }
+}
+
+/// scenarios/demo.yaml with `edit` applied, run as processes.
+template <class Edit>
+RunResult run_scenario(const std::string& label, int domain, int timeout_s, Edit edit,
+                       const std::string& run_flags = "--dds fastdds") {
+  RunResult r;
+  const std::string cmd = prepare(r, label, domain, timeout_s, edit, run_flags);
+  finish(r, std::system(cmd.c_str()));
   return r;
+}
+
+/// A service's DIR/out/<name>.json.
+YAML::Node service_json(const RunResult& r, const std::string& name) {
+  return YAML::LoadFile((r.dir / "out" / (name + ".json")).string());
+}
+
+/// A topic fault of the scenario.
+void topic_fault(YAML::Node& s, const std::string& name, const std::string& type, const std::string& target,
+                 const std::string& topic, double at_s, double duration_s, const char* key, double value) {
+  YAML::Node f = s["faults"][name];
+  f["type"] = type;
+  f["target"] = target;
+  f["topic"] = topic;
+  f["at_s"] = at_s;
+  f["duration_s"] = duration_s;
+  f[key] = value;
 }
 
 double number(const YAML::Node& n) { return n && !n.IsNull() ? n.as<double>() : std::nan(""); }
@@ -185,6 +229,225 @@ TEST(Faults, LockstepScenarioRefusesAFaultLongerThanItsBounds) {
     s["faults"]["long_stall"]["duration_s"] = 8;  // lockstep_timeout_s 10 < 2 × 8
   });
   EXPECT_EQ(r.exit_code, 2) << "see " << r.dir / "log.txt";
+  cleanup(r);
+}
+
+/// Three emulated hosts (deploy/hosts/up.sh 3 PREFIX) for the life of the object; needs root.
+class Hosts final {
+ public:
+  explicit Hosts(std::string prefix) : prefix_(std::move(prefix)) {
+    ok_ = ::geteuid() == 0 && std::system("command -v nft >/dev/null") == 0 &&
+          std::system(("bash '" + script("up.sh") + "' 3 " + prefix_ + " >/dev/null").c_str()) == 0;
+  }
+  ~Hosts() { std::system(("bash '" + script("down.sh") + "' " + prefix_ + " >/dev/null 2>&1").c_str()); }
+  Hosts(const Hosts&) = delete;
+  Hosts& operator=(const Hosts&) = delete;
+  bool ok() const { return ok_; }
+  /// qvsim run's flags for deploy/examples/three-hosts.yaml on these hosts.
+  std::string run_flags() const {
+    return "--deployment '" + std::string(QVSIM_SOURCE_DIR) + "/deploy/examples/three-hosts.yaml' --hosts-prefix " +
+           prefix_;
+  }
+  /// No nft table of ours is left in any host.
+  bool clean() const {
+    for (int i = 1; i <= 3; ++i) {
+      const std::string cmd = "ip netns exec " + prefix_ + "-h" + std::to_string(i) + " nft list tables | grep -q qvsim_fault";
+      if (std::system(cmd.c_str()) == 0) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+ private:
+  static std::string script(const char* name) { return std::string(QVSIM_SOURCE_DIR) + "/deploy/hosts/" + name; }
+  std::string prefix_;
+  bool ok_ = false;
+};
+
+TEST(Faults, DelayedMeasurementsAreReplayedLateAndTheEstimateStillConverges) {
+  const RunResult r = run_scenario("delay", 182, 40, [](YAML::Node& s) {
+    real_time(s, 40);
+    s["sensors"]["gyro"]["enabled"] = true;  // the gyro keeps the filter's clock going meanwhile
+    // 0.2 s of wall clock at 4x is 0.8 s of sim time: within estimator.max_lag_s = 2.
+    topic_fault(s, "late_vectors", "delay", "sensors", "qvsim/measurement/vector", 10, 20, "delay_s", 0.2);
+  });
+  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  const YAML::Node f = r.summary["faults"]["late_vectors"];
+  ASSERT_TRUE(f.IsMap());
+  EXPECT_TRUE(f["armed"].as<bool>());
+  // Two vector sensors at 1 Hz, ticks [1000, 3000): 2 x 20 samples held back.
+  EXPECT_EQ(f["shim"]["delayed"].as<int>(), 40);
+  const YAML::Node est = f["receivers"]["estimator"];
+  std::cout << "[ measured ] delayed " << f["shim"]["delayed"] << ", late_replayed " << est["late_replayed"]
+            << ", dropped_late " << est["dropped_late"] << ", final error " << r.summary["attitude_error_deg_final"]
+            << " deg\n";
+  EXPECT_GE(est["late_replayed"].as<int>(), 36) << "each delayed measurement arrives behind later gyro samples";
+  EXPECT_EQ(est["dropped_late"].as<int>(), 0) << "0.8 s of sim time late is within max_lag_s";
+  EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
+  EXPECT_TRUE(r.summary["complete"].as<bool>());
+  cleanup(r);
+}
+
+TEST(Faults, DropDuplicateAndReorderShowInTheReceiversCounters) {
+  const RunResult r = run_scenario("drop_dup_reorder", 183, 40, [](YAML::Node& s) {
+    real_time(s, 40);
+    topic_fault(s, "lossy_vectors", "drop", "sensors", "qvsim/measurement/vector", 5, 10, "probability", 0.5);
+    topic_fault(s, "echoed_commands", "duplicate", "controller", "qvsim/command", 5, 10, "probability", 1.0);
+    topic_fault(s, "shuffled_estimates", "reorder", "estimator", "qvsim/estimate", 15, 10, "probability", 0.5);
+  });
+  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  const YAML::Node faults = r.summary["faults"];
+  // Drop: 20 scheduled measurements in the window, about half gone; the recorder sees each as a
+  // hole in the writer's sequence (lost or, for a best-effort topic, missing as its QoS allows).
+  const YAML::Node drop = faults["lossy_vectors"];
+  const int dropped = drop["shim"]["dropped"].as<int>();
+  EXPECT_GT(dropped, 2);
+  EXPECT_LT(dropped, 18);
+  const YAML::Node rec_drop = drop["receivers"]["recorder"];
+  EXPECT_EQ(rec_drop["lost"].as<int>() + rec_drop["missing_allowed"].as<int>(), dropped);
+  // Duplicate with p = 1: every command of the 10 s window twice (the controller runs at 10 Hz).
+  const YAML::Node dup = faults["echoed_commands"];
+  const int duplicated = dup["shim"]["duplicated"].as<int>();
+  EXPECT_NEAR(duplicated, 100, 3);
+  EXPECT_EQ(dup["receivers"]["recorder"]["duplicates"].as<int>(), duplicated);
+  // Reorder: a held estimate arrives behind the next one, a late seq for the recorder.
+  const YAML::Node reo = faults["shuffled_estimates"];
+  const int reordered = reo["shim"]["reordered"].as<int>();
+  EXPECT_GT(reordered, 5);
+  EXPECT_EQ(reo["receivers"]["recorder"]["late"].as<int>(), reordered);
+  EXPECT_EQ(reo["receivers"]["recorder"]["lost"].as<int>(), 0);
+  std::cout << "[ measured ] dropped " << dropped << " (recorder lost+missing " << rec_drop["lost"].as<int>() + rec_drop["missing_allowed"].as<int>()
+            << "), duplicated " << duplicated << " (recorder " << dup["receivers"]["recorder"]["duplicates"]
+            << "), reordered " << reordered << " (recorder late " << reo["receivers"]["recorder"]["late"]
+            << ", controller out of order " << reo["receivers"]["controller"]["inputs_out_of_order"] << ")\n";
+  EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
+  cleanup(r);
+}
+
+TEST(Faults, QvsimFaultAtRunTimePausesAServiceAndDropsItsSamples) {
+  RunResult r;
+  const std::string cmd = prepare(r, "runtime", 184, 50, [](YAML::Node& s) { real_time(s, 100); });
+  std::thread launcher([&] { finish(r, std::system(cmd.c_str())); });
+  const fs::path out = r.dir / "out";
+  for (int i = 0; i < 200 && !fs::exists(out / "control.json"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(3));  // the services are up and running
+  const std::string qvsim = std::string("'") + QVSIM_BINARY + "' fault --run '" + out.string() + "' ";
+  const int pause = std::system(
+      (qvsim + "pause --target sensors --duration-s 3 --id 8 --wait-s 0.5 >'" + (r.dir / "fault_pause.txt").string() +
+       "' 2>&1")
+          .c_str());
+  std::this_thread::sleep_for(std::chrono::seconds(4));  // the pause is over
+  const int drop = std::system((qvsim + "drop --target sensors --topic qvsim/measurement/vector --probability 1 "
+                                        "--duration-s 8 --id 7 --wait-s 0.5 >'" +
+                                (r.dir / "fault_drop.txt").string() + "' 2>&1")
+                                   .c_str());
+  const int bad = std::system((qvsim + "drop --target sensors --topic qvsim/measurement/vector --probability 2 "
+                                       ">/dev/null 2>&1")
+                                  .c_str());
+  launcher.join();
+  EXPECT_EQ(WEXITSTATUS(drop), 0) << "see " << r.dir / "fault_drop.txt";
+  EXPECT_EQ(WEXITSTATUS(pause), 0) << "see " << r.dir / "fault_pause.txt";
+  EXPECT_EQ(WEXITSTATUS(bad), 2) << "a probability of 2 is refused before anything is sent";
+  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  EXPECT_FALSE(fs::exists(out / "control.json")) << "removed at the end of the run";
+  // The pause: executed by the launcher and seen by it as a fault (watchdog or safe mode).
+  const YAML::Node p = r.summary["faults"]["runtime-8-pause"];
+  ASSERT_TRUE(p.IsMap()) << "see " << r.dir / "log.txt";
+  EXPECT_TRUE(p["runtime"].as<bool>());
+  EXPECT_NEAR(number(p["back_after_s"]), 3.0, 0.5);
+  std::cout << "[ measured ] runtime pause: detected after " << p["detection_latency_s"] << " s by "
+            << p["detected_by"] << ", back after " << p["back_after_s"] << " s\n";
+  EXPECT_GT(number(p["detection_latency_s"]), 0.0);
+  EXPECT_LT(number(p["detection_latency_s"]), 2.0);
+  // The drop: the 8 s of sim time from the first sample after its arrival, two sensors at 1 Hz
+  // sampling at the same ticks: 16 (15 if the first sensor's sample of that tick just missed it).
+  const YAML::Node shim = service_json(r, "sensors")["fault_shim"];
+  EXPECT_GE(shim["topics"]["qvsim/measurement/vector"]["dropped"].as<int>(), 15);
+  EXPECT_LE(shim["topics"]["qvsim/measurement/vector"]["dropped"].as<int>(), 16);
+  cleanup(r);
+}
+
+TEST(Faults, LossBetweenHostsLosesNoCommand) {
+  const Hosts hosts("qvf6a");
+  if (!hosts.ok()) {
+    GTEST_SKIP() << "needs root, iproute2 and nft (network namespaces)";
+  }
+  const RunResult r = run_scenario(
+      "loss", 185, 40,
+      [](YAML::Node& s) {
+        real_time(s, 48);
+        YAML::Node f = s["faults"]["wan"];
+        f["type"] = "loss";
+        f["target"] = "controller";  // host h3 in three-hosts.yaml
+        f["peer"] = "dynamics";      // host h1, with the launcher and the recorder
+        f["at_s"] = 8;
+        f["duration_s"] = 6;  // wall clock: 24 s of sim time
+        f["percent"] = 30;
+      },
+      hosts.run_flags());
+  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  EXPECT_TRUE(hosts.clean()) << "the nft tables are removed after the fault";
+  const YAML::Node f = r.summary["faults"]["wan"];
+  ASSERT_TRUE(f.IsMap());
+  EXPECT_FALSE(f["skipped"]) << f["skipped"];
+  EXPECT_NEAR(number(f["back_after_s"]), 6.0, 0.5);
+  // The rules did drop packets: about 30% of what crossed between the two hosts.
+  EXPECT_GT(f["dropped_packets"].as<long>(), 50);
+  // qvsim/command is reliable keep-all: the lost packets are sent again. The recorder (on h1,
+  // behind the same loss) misses none, and the dynamics took every command the controller sent
+  // but those in flight when the run ended.
+  EXPECT_EQ(f["recorder_command"]["lost"].as<long>(), 0);
+  const long published = f["commands_published"].as<long>();
+  std::cout << "[ measured ] loss: nft dropped " << f["dropped_packets"] << " packets; commands published "
+            << published << ", accepted " << f["commands_accepted"] << "; recorder lost "
+            << f["recorder_command"]["lost"] << "\n";
+  EXPECT_GT(published, 400);
+  EXPECT_GE(f["commands_accepted"].as<long>(), published - 5);
+  EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
+  cleanup(r);
+}
+
+TEST(Faults, PartitionedHostIsDetectedWithinTheLeaseAndRejoins) {
+  const Hosts hosts("qvf6b");
+  if (!hosts.ok()) {
+    GTEST_SKIP() << "needs root, iproute2 and nft (network namespaces)";
+  }
+  const RunResult r = run_scenario(
+      "partition", 186, 45,
+      [](YAML::Node& s) {
+        real_time(s, 80);
+        YAML::Node f = s["faults"]["cut"];
+        f["type"] = "partition";
+        f["target"] = "controller";  // host h3 cut off from h1 (launcher, dynamics) and h2
+        f["at_s"] = 20;
+        f["duration_s"] = 8;  // wall clock: longer than the participant lease
+      },
+      hosts.run_flags());
+  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  EXPECT_TRUE(hosts.clean());
+  const YAML::Node f = r.summary["faults"]["cut"];
+  ASSERT_TRUE(f.IsMap());
+  EXPECT_FALSE(f["skipped"]) << f["skipped"];
+  EXPECT_GT(f["dropped_packets"].as<long>(), 0);
+  // Seen at once by its symptoms (commands stop: the dynamics zeroes the torques) ...
+  EXPECT_LT(number(f["detection_latency_s"]), 2.0);
+  std::cout << "[ measured ] partition: detected after " << f["detection_latency_s"] << " s (" << f["detected_by"]
+            << "), liveliness lost after " << f["liveliness_lost_after_s"] << " s, unmatched after "
+            << f["unmatched_after_s"] << " s; healed after " << f["back_after_s"] << " s, rematched "
+            << f["rematched_after_heal_s"] << " s after the heal, recovered " << f["recovery_s"] << " s after the cut\n";
+  // ... and by DDS within the participant lease (bus::kParticipantLease = 5 s, from the last
+  // packet before the cut; the vendors check leases on a timer: 1 s of slack, and 0.1 s polling).
+  EXPECT_GT(number(f["unmatched_after_s"]), 2.5);
+  EXPECT_LT(number(f["unmatched_after_s"]), 6.6);
+  // Healed: the controller's status writer is matched and alive again, the loop runs again.
+  EXPECT_NEAR(number(f["back_after_s"]), 8.0, 0.5);
+  EXPECT_LT(number(f["rematched_after_heal_s"]), 6.0);
+  EXPECT_GT(number(f["recovery_s"]), number(f["back_after_s"]));
+  EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
+  EXPECT_EQ(r.summary["services"]["controller"]["exit_code"].as<int>(), 0);
   cleanup(r);
 }
 

@@ -144,10 +144,15 @@ TEST(QvsimRecording, ARunsRecordingDecodesInFullWithFoxglovesLibraries) {
   for (const auto& [topic, count] : node.counts) {
     EXPECT_EQ(count, recorder["topics"][topic]["messages"].as<std::uint64_t>()) << topic;
   }
-  // Against the run's own figures: one state per tick, the last tick, the estimator's updates.
+  // Against the run's own figures: one state per state_publish_every_ticks (and the last tick),
+  // the last tick, the estimator's updates.
   const auto ticks = summary["ticks"].as<std::uint64_t>();
-  EXPECT_EQ(node.counts.at("qvsim/state"), ticks);
-  EXPECT_EQ(node.last.at("qvsim/state")["header"]["tick"].as<std::uint64_t>(), ticks - 1);
+  const auto every = YAML::LoadFile(std::string(QVSIM_SOURCE_DIR) + "/scenarios/demo.yaml")["dynamics"]
+                                   ["state_publish_every_ticks"]
+                                       .as<std::uint64_t>(1);
+  const std::uint64_t last = ticks - 1;
+  EXPECT_EQ(node.counts.at("qvsim/state"), last / every + 1 + (last % every != 0 ? 1 : 0));
+  EXPECT_EQ(node.last.at("qvsim/state")["header"]["tick"].as<std::uint64_t>(), last);
   EXPECT_EQ(node.last.at("qvsim/estimate")["updates"].as<std::uint64_t>(),
             summary["estimator_updates"].as<std::uint64_t>());
   EXPECT_EQ(node.last.at("qvsim/state")["header"]["source"].as<std::string>(), "dynamics");

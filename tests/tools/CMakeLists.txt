@@ -20,3 +20,7 @@ foreach(src ${report_tests})
   get_filename_component(name ${src} NAME_WE)
   target_link_libraries(tools_${name} PRIVATE qvsim_report_for_tests)
 endforeach()
+# The launcher's process sampling, compiled from its source for its unit test.
+target_sources(tools_resource_usage_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/qvsim/resource_usage.cpp)
+target_include_directories(tools_resource_usage_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/qvsim)
+target_link_libraries(tools_resource_usage_test PRIVATE qvsim_service_common)

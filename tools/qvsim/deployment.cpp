@@ -45,6 +45,8 @@ class Section final {
     }
   }
   bool contains(std::string_view key) const { return static_cast<bool>(node_[std::string(key)]); }
+  bool is_map(std::string_view key) const { return node_[std::string(key)].IsMap(); }
+  bool is_sequence(std::string_view key) const { return node_[std::string(key)].IsSequence(); }
   std::string text(std::string_view key) const {
     const YAML::Node v = node_[std::string(key)];
     if (!v) {
@@ -105,7 +107,83 @@ std::string checked_address(const Section& s, std::string_view key, const std::s
   return address;
 }
 
+constexpr std::uint16_t kDefaultServerPort = 11811;  // fastdds discovery's
+
+/// `discovery: multicast | {peers: auto} | {peers: [addr, ...]} | {server: {host: h, port: p}}`.
+DeploymentDiscovery parse_discovery(const Section& root, const std::vector<DeploymentHost>& hosts) {
+  DeploymentDiscovery out;
+  constexpr const char* kForms =
+      "expected multicast, {peers: auto}, {peers: [ADDR, ...]} or {server: {host: HOST, port: PORT}}";
+  if (!root.is_map("discovery")) {
+    if (root.text("discovery") != "multicast") {
+      root.fail("discovery", kForms);
+    }
+    return out;
+  }
+  const Section d = root.map("discovery");
+  d.allow_only({"peers", "server"});
+  if (d.keys().size() != 1) {
+    root.fail("discovery", kForms);
+  }
+  if (d.contains("peers")) {
+    out.mode = bus::DiscoveryMode::peers;
+    if (!d.is_sequence("peers")) {
+      if (d.text("peers") != "auto") {
+        d.fail("peers", "expected auto or a list of IPv4 addresses");
+      }
+      out.peers_auto = true;
+      return out;
+    }
+    for (const std::string& a : d.texts("peers")) {
+      out.peers.push_back(checked_address(d, "peers", a));
+    }
+    return out;
+  }
+  out.mode = bus::DiscoveryMode::server;
+  const Section s = d.map("server");
+  s.allow_only({"host", "port"});
+  out.server_host = s.text("host");
+  if (std::none_of(hosts.begin(), hosts.end(), [&](const DeploymentHost& h) { return h.name == out.server_host; })) {
+    s.fail("host", "'" + out.server_host + "' is not one of the hosts");
+  }
+  out.server_port = kDefaultServerPort;
+  if (s.contains("port")) {
+    const std::string text = s.text("port");
+    unsigned long port = 0;
+    std::size_t used = 0;
+    try {
+      port = std::stoul(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != text.size() || text.empty() || text.front() == '-' || port == 0 || port > 65535) {
+      s.fail("port", "expected a UDP port 1..65535, got '" + text + "'");
+    }
+    out.server_port = static_cast<std::uint16_t>(port);
+  }
+  return out;
+}
+
 }  // namespace
+
+bus::Discovery Deployment::bus_discovery() const {
+  bus::Discovery out;
+  out.mode = discovery.mode;
+  if (discovery.mode == bus::DiscoveryMode::peers) {
+    if (discovery.peers_auto) {
+      // Its own host's address too: participants on one host find each other only by it.
+      for (const DeploymentHost& h : hosts) {
+        out.peers.push_back(h.address);
+      }
+    } else {
+      out.peers = discovery.peers;
+    }
+  } else if (discovery.mode == bus::DiscoveryMode::server) {
+    out.server_address = host(discovery.server_host).address;
+    out.server_port = discovery.server_port;
+  }
+  return out;
+}
 
 bool is_plain_name(const std::string& name, std::size_t max_chars) {
   return !name.empty() && name.size() <= max_chars && std::all_of(name.begin(), name.end(), [](char c) {
@@ -179,9 +257,7 @@ Deployment parse_deployment(const std::string& text, const std::string& source,
   }
 
   if (root.contains("discovery")) {
-    if (root.text("discovery") != "multicast") {
-      root.fail("discovery", "only 'multicast' is implemented (static peers need a peer list in libs/bus)");
-    }
+    d.discovery = parse_discovery(root, d.hosts);
   }
 
   const Section services = root.map("services");
@@ -211,6 +287,15 @@ Deployment parse_deployment(const std::string& text, const std::string& source,
   for (const char* name : kServiceNames) {
     if (!d.services.contains(name)) {
       root.fail("services", std::string("service '") + name + "' has no host");
+    }
+  }
+  if (d.discovery.mode == bus::DiscoveryMode::server) {
+    for (const auto& [name, service] : d.services) {
+      if (service.dds == bus::BackendKind::cyclone) {
+        root.fail("discovery", "service '" + name +
+                                   "' runs on cyclone, which cannot use a Fast DDS discovery server (it is Fast "
+                                   "DDS's own protocol): use 'discovery: {peers: auto}' for mixed vendors");
+      }
     }
   }
   return d;

@@ -6,7 +6,14 @@
 //   hosts:
 //     h1: {address: 10.77.0.1}       # the host's address: the default interface of its services
 //   launcher: {host: h1}             # where `qvsim run`'s own participant (the monitor) lives
-//   discovery: multicast             # SPDP multicast on the named interfaces (the only mode so far)
+//   discovery: multicast             # how participants find each other, one of:
+//     multicast                      #   SPDP multicast on the named interfaces (default)
+//     {peers: auto}                  #   static unicast peers = every host's address (its own too:
+//                                    #   participants on one host find each other by it); both vendors
+//     {peers: [10.77.0.1, ...]}      #   the same with the list given (list every host)
+//     {server: {host: h1, port: 11811}}  # a Fast DDS discovery server that `qvsim run` starts on h1
+//                                    #   (fast-discovery-server -i 0 -l <h1 address> -p PORT, port
+//                                    #   default 11811); Fast DDS only: a cyclone service is refused
 //   services:
 //     dynamics: {host: h1, dds: fastdds}                       # interfaces default [host address]
 //     sensors:  {host: h2, dds: cyclone, interfaces: [10.77.0.2]}
@@ -15,8 +22,10 @@
 // Every key is checked (unknown keys are errors; "FILE:LINE: key 'a.b': reason"). Host names are
 // 1..12 letters, digits or '-', so "<prefix>-<host>" is a valid namespace name. The addresses are
 // checked again by each service's bus, inside its namespace (an address the host lacks is an error
-// there). Static unicast peers (`discovery: {peers: [...]}`) are recognised and refused: libs/bus
-// has no peer list yet (BusConfig would need one for both vendors).
+// there). Every participant of the run (services, recorder, the launcher's monitor) gets the same
+// discovery setting (`--peers A,B,...` / `--discovery-server ADDR:PORT` on the service binaries).
+// On real machines the same layout is run by systemd units, one per service (docs/real-hosts.md).
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -37,16 +46,29 @@ struct DeploymentService final {
   std::vector<std::string> interfaces;  ///< IPv4 addresses (default: the host's address)
 };
 
+/// The `discovery:` key. peers_auto: every host's address. server: a Fast DDS discovery server
+/// that `qvsim run` starts on server_host.
+struct DeploymentDiscovery final {
+  bus::DiscoveryMode mode = bus::DiscoveryMode::multicast;
+  bool peers_auto = false;
+  std::vector<std::string> peers;  ///< the listed addresses (mode peers, not auto)
+  std::string server_host;
+  std::uint16_t server_port = 11811;
+};
+
 struct Deployment final {
   std::string source;
   std::string namespace_prefix = "qvsim";
   std::vector<DeploymentHost> hosts;
   std::string launcher_host;
+  DeploymentDiscovery discovery;
   std::map<std::string, DeploymentService> services;  ///< dynamics, sensors, estimator, controller
 
   const DeploymentHost& host(const std::string& name) const;
   /// The network namespace of a host: "<namespace_prefix>-<host>".
   std::string netns_of(const std::string& host_name) const;
+  /// The BusConfig.discovery of every participant of the run (the same on every host).
+  bus::Discovery bus_discovery() const;
 };
 
 /// Throws core::ConfigError. `prefix_override` (qvsim run --hosts-prefix) replaces namespace_prefix.

@@ -2,10 +2,21 @@
 // Fault injection and restart supervision for `qvsim run` with service processes.
 //
 // Faults come from the scenario's `faults:` (core::FaultSpec), each injected when the monitor's
-// simulation time reaches its at_s:
+// simulation time reaches its at_s, and from qvsim/fault at run time (`qvsim fault`, whose
+// launcher kinds — kill, pause, loss, partition, clear — the launcher executes itself):
 //   kill   SIGKILL the service; restart it after restart_after_s (wall clock), or, without one,
 //          as the restart policy says;
-//   pause  SIGSTOP, and SIGCONT after duration_s (wall clock).
+//   pause  SIGSTOP, and SIGCONT after duration_s (wall clock);
+//   delay, drop, duplicate, reorder
+//          a FaultCommand for the target's publish-path shim (services/common/fault_listener.hpp),
+//          published as soon as the run has started (the first truth sample) with start_tick =
+//          at_s / tick and duration_ticks = duration_s / tick: the service applies it by sample
+//          tick, so it hits the same samples however late the launcher polls; the launcher's own
+//          "injected" Event comes at at_s;
+//   loss, partition
+//          nftables rules in the deployment's host namespaces (net_faults.hpp), removed after
+//          duration_s (wall clock) and always at the end of the run; without --deployment (or
+//          when both services share a host) the fault is skipped and the summary says why.
 // Restart policy (scenario `supervision:`): a service that ends before the run is over (any exit
 // that is not the end of its run, or a kill fault without restart_after_s) is restarted after
 // backoff_s, doubling with every restart of that service up to backoff_max_s, at most
@@ -30,6 +41,17 @@
 //                        every estimate is within 1° (until the run's end).
 //   attitude_sigma_deg_before / _max_during: the estimate's attitude σ (√trace P_δθ) at the
 //                        injection and its largest value up to the return (coasting shows as growth).
+//   topic faults: `shim` (the target's counters for the topic: dropped, delayed, duplicated,
+//                        reordered), `receivers` (the recorder's view of the topic: lost, late,
+//                        duplicates; and the consumer's own counters: for measurements the
+//                        estimator's late_replayed / dropped_late / duplicates, for the command
+//                        topic the dynamics' commands_accepted / commands_late, ...);
+//   loss:                `dropped_packets` (nft's counters), `commands_published` (controller) vs
+//                        `commands_accepted` (dynamics) and the recorder's qvsim/command losses;
+//   partition:           `liveliness_lost_after_s` (the launcher's status reader: a writer not
+//                        alive, status lease 3 s), `unmatched_after_s` (a status writer gone: the
+//                        participant lease bus::kParticipantLease), `healed_after_s`, and after
+//                        the heal `rematched_after_s`, `recovery_s` (streams flowing again).
 // Every injection, restart, resumption, detection and recovery is published as an Event on
 // qvsim/event by the launcher (codes in fault_events below) and logged.
 #include <chrono>
@@ -37,6 +59,7 @@
 #include <deque>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -44,6 +67,8 @@
 #include "bus/bus.hpp"
 #include "common/json_writer.hpp"
 #include "core/sim_scenario.hpp"
+#include "deployment.hpp"
+#include "net_faults.hpp"
 #include "process_supervisor.hpp"
 #include "run_monitor.hpp"
 
@@ -57,6 +82,8 @@ enum class FaultEventCode : std::uint32_t {
   detected = 103,   ///< kind fault: the first sign of the fault
   recovered = 104,  ///< kind resumed: streams (and estimate) back to normal
   gave_up = 105,    ///< kind error: the restart policy's max_restarts reached
+  skipped = 106,    ///< kind info: a fault that cannot apply to this run (no deployment, ...)
+  healed = 107,     ///< kind resumed: a network fault's rules removed
 };
 
 /// One service process slot: the current process and how to start another.
@@ -72,8 +99,10 @@ class FaultSupervisor final {
  public:
   using Clock = std::chrono::steady_clock;
 
-  /// `bus` publishes the launcher's events.
-  FaultSupervisor(const core::SimScenario& scenario, const bus::Bus& bus, const RunMonitor& monitor);
+  /// `bus` publishes the launcher's events and FaultCommands and reads qvsim/fault; `deployment`
+  /// (may be null) is where network faults apply; `out_dir` holds the services' summaries.
+  FaultSupervisor(const core::SimScenario& scenario, const bus::Bus& bus, const RunMonitor& monitor,
+                  const Deployment* deployment, std::string out_dir);
 
   /// The process of `slot` exited with `code`. True: it will be restarted (the run goes on);
   /// false: the exit is final (the launcher's usual rules apply).
@@ -82,7 +111,9 @@ class FaultSupervisor final {
   void step(std::vector<ServiceSlot>& slots, bool run_over);
   /// A restart or a resumption is pending (the run is not over for the service).
   bool pending(const ServiceSlot& slot) const;
-  /// summary.json "faults".
+  /// Removes every network fault still applied (also done by NetFaults' destructor).
+  void heal_all();
+  /// summary.json "faults" (after the services have written their summaries).
   services::JsonObject to_json() const;
 
  private:
@@ -104,6 +135,16 @@ class FaultSupervisor final {
     };
     std::vector<Watch> watches;  // streams alive at the injection, with their silence bounds
     bool dead = false;  // killed and never restarted
+    bool runtime = false;             // from qvsim/fault, not the scenario
+    std::uint64_t fault_id = 0;       // the FaultCommand's (scenario faults: index + 1)
+    bool armed = false;               // topic faults: the FaultCommand published
+    std::string skipped;              // why the fault did not apply
+    std::optional<Clock::time_point> heal_due;  // network faults
+    std::int64_t dropped_packets = -1;
+    bus::ReaderStats status_before;   // partition: the launcher's status reader at the injection
+    std::optional<double> liveliness_lost_s;
+    std::optional<double> unmatched_s;
+    std::optional<double> rematched_s;  // after the heal
   };
   struct Pending {
     std::string service;
@@ -113,6 +154,12 @@ class FaultSupervisor final {
   };
 
   void inject(Tracked& f, std::size_t index, std::vector<ServiceSlot>& slots);
+  void inject_network(Tracked& f, std::size_t index);
+  void heal(Tracked& f, std::size_t index);
+  void arm_topic_faults();
+  void take_commands(std::vector<ServiceSlot>& slots);
+  void track_network(Tracked& f);
+  services::JsonObject outcome_json(const Tracked& f) const;
   void restart(ServiceSlot& slot, std::optional<std::size_t> fault);
   void track(Tracked& f, std::size_t index);
   void publish(messages::EventKind kind, FaultEventCode code, const std::string& text);
@@ -122,11 +169,18 @@ class FaultSupervisor final {
 
   const core::SimScenario& scenario_;
   const RunMonitor& monitor_;
+  const Deployment* deployment_;
+  std::string out_dir_;
   bus::Writer<messages::Event> event_out_;
+  bus::Writer<messages::FaultCommand> fault_out_;
+  std::mutex inbox_mutex_;
+  std::vector<messages::FaultCommand> inbox_;  // launcher kinds from qvsim/fault
+  std::optional<NetFaults> net_;
   std::vector<Tracked> faults_;
   std::vector<Pending> pending_;
   std::vector<std::string> killed_by_fault_;  // services whose next exit is a fault's doing
   std::vector<std::pair<std::string, std::size_t>> kill_fault_of_;  // service → fault index
+  bus::Reader<messages::FaultCommand> fault_in_;  // last: its callback uses the inbox
 };
 
 }  // namespace qvsim::cli

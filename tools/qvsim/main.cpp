@@ -5,8 +5,10 @@
 #include <string_view>
 #include <vector>
 
+#include "fault_command.hpp"
 #include "fig9_command.hpp"
 #include "hosts_command.hpp"
+#include "keystore_command.hpp"
 #include "mcap_command.hpp"
 #include "paper_command.hpp"
 #include "propagate_command.hpp"
@@ -29,8 +31,11 @@ constexpr const char* kUsage =
     "              (qvsim run --help)\n"
     "  hosts       emulated hosts (network namespaces) for run --deployment: hosts up N | hosts down\n"
     "              (qvsim hosts --help)\n"
+    "  keystore    DDS Security keystore for run --secure: keystore init DIR | keystore add DIR NAME\n"
+    "              (qvsim keystore --help)\n"
     "  report      plots, index.html and summary.md of a recording (FILE.mcap or a run directory)\n"
     "              (qvsim report --help)\n"
+    "  fault       inject a fault into a running qvsim run: fault --run DIR KIND ... (qvsim fault --help)\n"
     "  replay      republish a recording's samples on the bus (qvsim replay --help)\n"
     "  mcap        inspect or recover a recording: mcap info FILE | mcap recover FILE [--out F]\n";
 
@@ -52,6 +57,9 @@ int main(int argc, char** argv) {
     if (command == "report") {
       return qvsim::cli::run_report_command(args);
     }
+    if (command == "fault") {
+      return qvsim::cli::run_fault_command(args);
+    }
     if (command == "replay") {
       return qvsim::cli::run_replay_command(args);
     }
@@ -60,6 +68,9 @@ int main(int argc, char** argv) {
     }
     if (command == "hosts") {
       return qvsim::cli::run_hosts_command(args);
+    }
+    if (command == "keystore") {
+      return qvsim::cli::run_keystore_command(args);
     }
     if (command == "fig9") {
       return qvsim::cli::run_fig9_command(argc - 1, argv + 1);

@@ -19,6 +19,9 @@
 #include <system_error>
 #include <vector>
 
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
 #include "cli_args.hpp"
 #include "core/sim_scenario.hpp"
 #include "report_data.hpp"
@@ -199,6 +202,105 @@ class ScanPrinter final {
   int last_tenth_ = 0;
 };
 
+/// "1.234" for a number member, "" if absent or null.
+std::string seconds(const YAML::Node& n, const char* key, const char* unit = " s") {
+  if (!n[key] || n[key].IsNull()) {
+    return "";
+  }
+  try {
+    return fmt::format("{:.3g}{}", n[key].as<double>(), unit);
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
+/// "key n, key n" for the members of a counters object that exist.
+std::string counters(const YAML::Node& n) {
+  std::string out;
+  if (!n || !n.IsMap()) {
+    return out;
+  }
+  for (const auto& m : n) {
+    if (m.second.IsScalar()) {
+      out += (out.empty() ? "" : ", ") + m.first.as<std::string>() + " " + m.second.as<std::string>();
+    }
+  }
+  return out;
+}
+
+/// The rows of RUNDIR/summary.json "faults" (qvsim run: fault_supervisor.hpp says what they hold).
+std::vector<FaultRow> fault_rows(const fs::path& run_dir) {
+  std::vector<FaultRow> rows;
+  YAML::Node summary;
+  try {
+    summary = YAML::LoadFile((run_dir / "summary.json").string());  // JSON is YAML (flow style)
+  } catch (const std::exception&) {
+    return rows;  // no summary (an interrupted run): the recording's events still tell
+  }
+  const YAML::Node faults = summary["faults"];
+  if (!faults || !faults.IsMap()) {
+    return rows;
+  }
+  for (const auto& entry : faults) {
+    const YAML::Node f = entry.second;
+    FaultRow row;
+    row.name = entry.first.as<std::string>();
+    const std::string type = f["type"].as<std::string>("?");
+    row.what = type + " " + f["target"].as<std::string>("?");
+    if (f["topic"]) {
+      row.what += " " + f["topic"].as<std::string>();
+    }
+    if (f["peer"]) {
+      row.what += " ↔ " + f["peer"].as<std::string>() + " " + seconds(f, "percent", "%");
+    }
+    row.what += f["delay_s"] ? ", " + seconds(f, "delay_s") : f["probability"] ? ", p " + seconds(f, "probability", "") : "";
+    const std::string during = f["restart_after_s"] ? seconds(f, "restart_after_s") : seconds(f, "duration_s");
+    if (!during.empty()) {
+      row.what += (type == "kill" ? ", restart after " : " for ") + during +
+                  (f["topic"] ? " sim" : "");
+    }
+    if (f["skipped"]) {
+      row.at = "skipped: " + f["skipped"].as<std::string>();
+    } else if (!f["injected"].as<bool>(false)) {
+      row.at = "not injected";
+    } else {
+      row.at = "sim " + seconds(f, "time_s");
+    }
+    if (const std::string d = seconds(f, "detection_latency_s"); !d.empty()) {
+      row.detection = d + " (" + f["detected_by"].as<std::string>("") + ")";
+    }
+    if (const std::string l = seconds(f, "unmatched_after_s"); !l.empty()) {
+      row.detection += "; DDS unmatched after " + l;
+    }
+    std::string recovery;
+    for (const auto& [key, label] : {std::pair{"back_after_s", "back "}, std::pair{"recovery_s", "recovered "},
+                                     std::pair{"rematched_after_heal_s", "rematched after heal "}}) {
+      if (const std::string v = seconds(f, key); !v.empty()) {
+        recovery += (recovery.empty() ? "" : ", ") + std::string(label) + v;
+      }
+    }
+    if (const std::string v = seconds(f, "reconverged_sim_s", " s sim"); !v.empty()) {
+      recovery += (recovery.empty() ? "" : ", ") + std::string("estimate < 1° after ") + v;
+    }
+    row.recovery = recovery;
+    if (f["shim"]) {
+      row.effect = "shim: " + counters(f["shim"]);
+      for (const auto& receiver : f["receivers"]) {
+        row.effect += "; " + receiver.first.as<std::string>() + ": " + counters(receiver.second);
+      }
+    } else if (f["dropped_packets"]) {
+      row.effect = "nft dropped " + f["dropped_packets"].as<std::string>() + " packets";
+      if (f["commands_published"]) {
+        row.effect += fmt::format("; commands published {}, accepted {}; recorder qvsim/command: {}",
+                                  f["commands_published"].as<std::string>(), f["commands_accepted"].as<std::string>(""),
+                                  counters(f["recorder_command"]));
+      }
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 int make_report(const Settings& s) {
   const Clock::time_point start = Clock::now();
   fs::path file = s.input;
@@ -221,6 +323,7 @@ int make_report(const Settings& s) {
       }
     }
     std::sort(context.run_files.begin(), context.run_files.end());
+    context.faults = fault_rows(run_dir);
   }
 
   std::fprintf(stderr, "qvsim report: reading %s (%s mode)\n", file.c_str(), s.tolerant ? "tolerant" : "strict");

@@ -265,6 +265,17 @@ void write_summary_md(const fs::path& dir, const Recording& r, const Series& s, 
       md += fmt::format("\n… and {} more in events.csv.\n", r.events.size() - kMaxListedEvents);
     }
   }
+  if (!context.faults.empty()) {
+    md += fmt::format("\n## Faults ({}, from summary.json)\n\n"
+                      "Times in wall-clock seconds after the injection unless marked sim (docs/services.md, "
+                      "\"Faults\").\n\n"
+                      "| fault | what | injected | detected | recovered | effect |\n|---|---|---|---|---|---|\n",
+                      context.faults.size());
+    for (const FaultRow& x : context.faults) {
+      md += fmt::format("| {} | {} | {} | {} | {} | {} |\n", cell(x.name), cell(x.what), cell(x.at),
+                        cell(x.detection), cell(x.recovery), cell(x.effect));
+    }
+  }
   md += fmt::format("\n## Fault commands ({})\n\n", r.faults.size());
   if (!r.faults.empty()) {
     md += "| t [s] | tick | fault id | target | topic | kind | magnitude | start tick | ticks |\n"
@@ -272,7 +283,7 @@ void write_summary_md(const fs::path& dir, const Recording& r, const Series& s, 
     for (std::size_t i = 0; i < std::min(r.faults.size(), kMaxListedEvents); ++i) {
       const messages::FaultCommand& x = r.faults[i].sample;
       md += fmt::format("| {:.3f} | {} | {} | {} | {} | {} | {} | {} | {} |\n", x.header.sim_time_s, x.header.tick,
-                        x.fault_id, cell(x.target), cell(x.topic), fault_kind_name(x.kind), num(x.magnitude),
+                        x.fault_id, cell(x.target), cell(x.topic), report::fault_kind_name(x.kind), num(x.magnitude),
                         x.start_tick, x.duration_ticks);
     }
   }

@@ -13,6 +13,16 @@
 
 namespace qvsim::cli::report {
 
+/// One fault of the run as `qvsim run` summed it up (RUNDIR/summary.json "faults"), as table cells.
+struct FaultRow final {
+  std::string name;
+  std::string what;       ///< "pause sensors", "delay sensors qvsim/measurement/vector 0.2 s", ...
+  std::string at;         ///< sim time of the injection, or why it did not apply
+  std::string detection;  ///< latency and the sign, or "-"
+  std::string recovery;   ///< back / recovered / reconverged, or "-"
+  std::string effect;     ///< what the receivers counted (topic faults, loss, partition)
+};
+
 /// What the report says besides the figures.
 struct ReportContext final {
   std::filesystem::path input;      ///< FILE.mcap or RUNDIR, as given
@@ -21,6 +31,7 @@ struct ReportContext final {
   std::string scenario_note;        ///< why there is no target, if so
   std::optional<physics::Quat> target_q_RN;
   std::vector<std::string> run_files;  ///< the RUNDIR's other files (summary.json, <service>.json, ...)
+  std::vector<FaultRow> faults;        ///< from RUNDIR/summary.json (none for a bare FILE.mcap)
   std::string plot_note;            ///< what became of the plots
 };
 

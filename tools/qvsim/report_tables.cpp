@@ -164,7 +164,7 @@ void write_faults(const fs::path& dir, const Recording& r) {
     const messages::FaultCommand& x = f.sample;
     csv << x.header.sim_time_s << x.header.tick;
     csv.text(x.header.source) << x.fault_id;
-    csv.text(x.target).text(x.topic).text(fault_kind_name(x.kind)) << x.magnitude << x.start_tick
+    csv.text(x.target).text(x.topic).text(report::fault_kind_name(x.kind)) << x.magnitude << x.start_tick
                                                                       << x.duration_ticks;
     csv.end_row();
   }
@@ -183,7 +183,7 @@ std::string mode_name(messages::ServiceMode mode) {
   return name_of(mode, std::array{"starting", "running", "degraded", "safe", "stopping", "failed"});
 }
 std::string fault_kind_name(messages::FaultKind kind) {
-  return name_of(kind, std::array{"clear", "drop", "delay", "corrupt", "freeze", "bias", "stop"});
+  return name_of(kind, std::array{"clear", "drop", "delay", "duplicate", "reorder", "kill", "pause", "loss", "partition"});
 }
 
 void write_tables(const fs::path& dir, const Recording& recording, const Series& series) {

@@ -11,11 +11,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -37,6 +39,8 @@
 #include "estimator/estimator_service.hpp"
 #include "fault_supervisor.hpp"
 #include "process_supervisor.hpp"
+#include "resource_usage.hpp"
+#include "run_control.hpp"
 #include "run_monitor.hpp"
 #include "run_recording.hpp"
 #include "sensors/sensors_service.hpp"
@@ -72,6 +76,7 @@ constexpr FlagSpec kFlags[] = {
     {"--timeout", "SECONDS", "wall-clock bound on the whole run (default none): then stop and fail"},
     {"--deployment", "FILE", "run each service in its host's network namespace (deploy/examples/three-hosts.yaml)"},
     {"--hosts-prefix", "PREFIX", "with --deployment: namespace prefix instead of the file's (qvsim hosts up --prefix)"},
+    {"--secure", "KEYSTORE_DIR", "DDS Security: every service authenticates as itself (qvsim keystore init DIR)"},
     {"--help", "", "this text"},
 };
 
@@ -94,6 +99,7 @@ struct Options final {
   std::optional<Deployment> deployment;
   bool record = true;
   std::optional<bus::BackendKind> recorder_backend;  // --dds recorder=VENDOR
+  std::string secure_dir;  // --secure, made absolute; empty: open participants
 };
 
 bus::BackendKind parse_vendor(std::string_view flag, std::string_view text) {
@@ -186,6 +192,25 @@ std::optional<Options> parse_options(std::span<const std::string> args) {
     }
   } else if (flags.has("--hosts-prefix")) {
     throw UsageError("--hosts-prefix: only with --deployment");
+  }
+  if (const auto v = flags.value("--secure")) {
+    if (out.inproc) {
+      throw UsageError("--secure: not with --dds inproc (the in-process bus has no wire to protect)");
+    }
+    // Refused before anything starts: the vendors' plugins cannot talk to each other.
+    std::set<bus::BackendKind> vendors;
+    for (const auto& [name, backend] : out.backends) {
+      vendors.insert(backend);
+    }
+    if (out.recorder_backend) {
+      vendors.insert(*out.recorder_backend);
+    }
+    if (vendors.size() > 1) {
+      throw UsageError(
+          "--secure: a mixed-vendor run cannot be secure: Fast DDS 2.9.1 and Cyclone 0.10.2 cannot complete the "
+          "security handshake with each other (docs/dds.md)");
+    }
+    out.secure_dir = fs::absolute(*v).string();
   }
   return out;
 }
@@ -325,7 +350,7 @@ double opt_or_nan(const std::optional<double>& v) { return v.value_or(std::nan("
 /// Writes DIR/summary.json; returns whether the run completed.
 bool write_summary(const Options& options, const core::SimScenario& scenario, const RunMonitor& monitor,
                    const std::vector<ServiceOutcome>& outcomes, double wall_s, bool stopped,
-                   const services::JsonObject& faults) {
+                   const services::JsonObject& faults, const services::JsonObject& resources) {
   std::map<std::string, std::optional<YAML::Node>> json;
   for (const char* s : kServices) {
     json[s] = load_json(fs::path(options.out_dir) / (std::string(s) + ".json"));
@@ -385,11 +410,16 @@ bool write_summary(const Options& options, const core::SimScenario& scenario, co
       .set("estimator_updates", get<std::uint64_t>(json["estimator"], {"counters", "updates"}).value_or(0))
       .set("commands_applied", get<std::uint64_t>(json["dynamics"], {"commands_applied"}).value_or(0))
       .set("stale_commands", get<std::uint64_t>(json["dynamics"], {"stale_command_ticks"}).value_or(0))
+      .set("tick_jitter_p50_s", get<double>(json["dynamics"], {"tick_jitter_p50_s"}).value_or(std::nan("")))
+      .set("tick_jitter_p99_s", get<double>(json["dynamics"], {"tick_jitter_p99_s"}).value_or(std::nan("")))
       .set("stale_estimates", get<std::uint64_t>(json["controller"], {"stale_inputs"}).value_or(0))
       .set("rejected_samples", rejected)
       .set("truth_sha256", get<std::string>(json["dynamics"], {"truth_sha256"}).value_or(""))
       .set("services", per_service);
-  if (!scenario.faults.empty()) {
+  if (!resources.empty()) {
+    out.set("resources", resources);
+  }
+  if (!scenario.faults.empty() || !faults.empty()) {  // scenario faults, or qvsim fault at run time
     const TruthContinuity c = monitor.continuity();
     services::JsonObject continuity;
     continuity.set("replayed_ticks", c.replayed_ticks)
@@ -431,6 +461,69 @@ std::string ip_binary() {
   throw std::runtime_error("--deployment: iproute2's ip not found (tools/install-deps.sh installs it)");
 }
 
+/// The service binaries' flags for a deployment's discovery setting (none for multicast).
+std::vector<std::string> discovery_flags(const Deployment& deployment) {
+  const bus::Discovery d = deployment.bus_discovery();
+  switch (d.mode) {
+    case bus::DiscoveryMode::peers: {
+      std::string list;
+      for (const std::string& a : d.peers) {
+        list += (list.empty() ? "" : ",") + a;
+      }
+      return {"--peers", list};
+    }
+    case bus::DiscoveryMode::server:
+      return {"--discovery-server", d.server_address + ":" + std::to_string(d.server_port)};
+    case bus::DiscoveryMode::multicast:
+      break;
+  }
+  return {};
+}
+
+/// An executable found on PATH (ChildProcess execs a path).
+std::string program_on_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path != nullptr ? path : "/usr/bin:/bin");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    const fs::path candidate = fs::path(dir.empty() ? "." : dir) / name;
+    if (::access(candidate.c_str(), X_OK) == 0) {
+      return candidate.string();
+    }
+  }
+  throw std::runtime_error(name + " not found on PATH (fastdds-tools; tools/install-deps.sh installs it)");
+}
+
+/// The Fast DDS discovery server of a `discovery: {server: ...}` deployment, in its host's
+/// namespace: `fast-discovery-server -i 0 -l ADDR -p PORT` (the program `fastdds discovery` runs;
+/// exec'd directly so that our SIGTERM reaches it), with a profile that keeps it to UDPv4 on that
+/// address (its default is every interface plus shared memory).
+std::unique_ptr<ChildProcess> start_discovery_server(const Deployment& deployment, const fs::path& out_dir) {
+  const bus::Discovery d = deployment.bus_discovery();
+  const fs::path profile = out_dir / "discovery_server.xml";
+  std::ofstream xml(profile);
+  xml << "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
+         "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\"><profiles>\n"
+         "<transport_descriptors><transport_descriptor><transport_id>udp</transport_id><type>UDPv4</type>"
+         "<interfaceWhiteList><address>"
+      << d.server_address
+      << "</address></interfaceWhiteList></transport_descriptor></transport_descriptors>\n"
+         "<participant profile_name=\"qvsim_discovery_server\" is_default_profile=\"true\"><rtps>"
+         "<userTransports><transport_id>udp</transport_id></userTransports>"
+         "<useBuiltinTransports>false</useBuiltinTransports>"
+         // The tool takes the protocol from the profile once one is given.
+         "<builtin><discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config></builtin>"
+         "</rtps></participant></profiles></dds>\n";
+  if (!xml.flush()) {
+    throw std::runtime_error("cannot write " + profile.string());
+  }
+  return std::make_unique<ChildProcess>(
+      "discovery-server", ip_binary(),
+      std::vector<std::string>{"netns", "exec", deployment.netns_of(deployment.discovery.server_host),
+                               program_on_path("fast-discovery-server"), "-i", "0", "-l", d.server_address, "-p",
+                               std::to_string(d.server_port), "-x", profile.string()});
+}
+
 /// One service process: the binary, or in a deployment `ip netns exec <ns> binary ...` (ip execs
 /// the binary in place, so the child's pid is the service's and signals reach it) bound to the
 /// host's interfaces.
@@ -444,6 +537,9 @@ std::unique_ptr<ChildProcess> spawn_service(const Options& options, const fs::pa
   if (resume) {
     args.emplace_back("--resume");
   }
+  if (!options.secure_dir.empty()) {
+    args.insert(args.end(), {"--secure", options.secure_dir});  // identity: the service's name
+  }
   if (!options.deployment) {
     return std::make_unique<ChildProcess>(name, binary.string(), args);
   }
@@ -455,6 +551,8 @@ std::unique_ptr<ChildProcess> spawn_service(const Options& options, const fs::pa
   std::vector<std::string> wrapped{"netns", "exec", options.deployment->netns_of(d.host), binary.string()};
   wrapped.insert(wrapped.end(), args.begin(), args.end());
   wrapped.insert(wrapped.end(), {"--interfaces", interfaces});
+  const std::vector<std::string> discovery = discovery_flags(*options.deployment);
+  wrapped.insert(wrapped.end(), discovery.begin(), discovery.end());
   return std::make_unique<ChildProcess>(name, ip_binary(), wrapped);
 }
 
@@ -467,6 +565,9 @@ std::unique_ptr<ChildProcess> spawn_recorder(const Options& options, const fs::p
                                 "--domain", std::to_string(options.domain_id), "--out", options.out_dir,
                                 "--log-level", options.log_level, "--file", kRecordingFile, "--expect-writers",
                                 expected_writers(scenario)};
+  if (!options.secure_dir.empty()) {
+    args.insert(args.end(), {"--secure", options.secure_dir});  // identity "recorder"
+  }
   if (!options.deployment) {
     return start_recorder_process(binary.string(), args, options.out_dir);
   }
@@ -474,28 +575,16 @@ std::unique_ptr<ChildProcess> spawn_recorder(const Options& options, const fs::p
   std::vector<std::string> wrapped{"netns", "exec", options.deployment->netns_of(host), binary.string()};
   wrapped.insert(wrapped.end(), args.begin(), args.end());
   wrapped.insert(wrapped.end(), {"--interfaces", options.deployment->host(host).address});
+  const std::vector<std::string> discovery = discovery_flags(*options.deployment);
+  wrapped.insert(wrapped.end(), discovery.begin(), discovery.end());
   return start_recorder_process(ip_binary(), wrapped, options.out_dir);
-}
-
-/// Moves this (still single-threaded) process into a host's network namespace, so that the
-/// launcher's own participants live on that host; threads made later inherit it.
-void enter_netns(const std::string& netns) {
-  const std::string path = "/var/run/netns/" + netns;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    throw std::runtime_error("no network namespace " + netns + " (qvsim hosts up N first)");
-  }
-  const int rc = ::setns(fd, CLONE_NEWNET);
-  ::close(fd);
-  if (rc != 0) {
-    throw std::runtime_error("cannot enter network namespace " + netns + " (root needed)");
-  }
 }
 
 /// Returns whether the run was stopped (signal or timeout).
 bool supervise_processes(const Options& options, const fs::path& scenario_file, const core::SimScenario& scenario,
                          const RunMonitor& monitor, const bus::Bus& bus, const sigset_t& signals,
-                         std::vector<ServiceOutcome>& outcomes, services::JsonObject& faults_json) {
+                         std::vector<ServiceOutcome>& outcomes, services::JsonObject& faults_json,
+                         services::JsonObject& resources_json) {
   const bus::BackendKind recorder_backend = options.recorder_backend.value_or(bus.config().backend);
   std::unique_ptr<ChildProcess> recorder;
   if (options.record) {
@@ -503,8 +592,14 @@ bool supervise_processes(const Options& options, const fs::path& scenario_file, 
   }
   std::vector<ServiceSlot> slots;
   for (const char* name : kServices) {
-    if (recorder && std::string_view(name) == "dynamics") {
-      wait_for_recorder_match(fs::path(options.out_dir));  // the clock starts last
+    if (std::string_view(name) == "dynamics") {  // the clock starts last, once everyone listens
+      if (recorder) {
+        wait_for_recorder_match(fs::path(options.out_dir));
+      }
+      if (!monitor.wait_for_estimate_writers(1, std::chrono::seconds(10))) {
+        print_line("[qvsim run] warning: the estimator's estimate writer not matched within 10 s; the "
+                   "summary's accuracy figures may miss the start");
+      }
     }
     outcomes.push_back(ServiceOutcome{name, options.backends.at(name), -1});
     ServiceSlot slot;
@@ -515,7 +610,8 @@ bool supervise_processes(const Options& options, const fs::path& scenario_file, 
     slot.child = slot.spawn(false);
     slots.push_back(std::move(slot));
   }
-  FaultSupervisor faults(scenario, bus, monitor);
+  FaultSupervisor faults(scenario, bus, monitor, options.deployment ? &*options.deployment : nullptr, options.out_dir);
+  ResourceMonitor resources;  // RSS and descriptors of every process, once a second
   // Which process of each slot has had its exit dealt with: restarts + 1 (0: none yet).
   std::vector<std::uint32_t> handled(slots.size(), 0);
   const Clock::time_point start = Clock::now();
@@ -525,6 +621,7 @@ bool supervise_processes(const Options& options, const fs::path& scenario_file, 
   bool stopping = false;
   const auto stop_all = [&](const char* why) {
     print_line(std::string("[qvsim run] ") + why + ": stopping the services");
+    faults.heal_all();  // a partitioned service could not hear its peers say goodbye
     for (auto& slot : slots) {
       slot.child->signal(SIGCONT);  // a paused service could not act on SIGINT
       slot.child->signal(SIGINT);
@@ -591,15 +688,24 @@ bool supervise_processes(const Options& options, const fs::path& scenario_file, 
     if (now - last_progress >= std::chrono::seconds(1)) {
       print_progress(monitor, scenario.duration_s, start);
       last_progress = now;
+      for (const ServiceSlot& slot : slots) {
+        resources.sample(slot.name, slot.child->pid(), now);
+      }
+      if (recorder) {
+        resources.sample("recorder", recorder->pid(), now);
+      }
+      resources.sample("launcher", ::getpid(), now);
     }
   }
+  faults.heal_all();  // network faults never outlive the run (a throw unwinds through NetFaults too)
   for (std::size_t i = 0; i < slots.size(); ++i) {
     outcomes[i].restarts = slots[i].restarts;
   }
   if (recorder) {
     outcomes.push_back(ServiceOutcome{"recorder", recorder_backend, stop_recorder_process(*recorder)});
   }
-  faults_json = faults.to_json();
+  faults_json = faults.to_json();  // reads the summaries the services and the recorder wrote
+  resources_json = resources.to_json();
   return stopped;
 }
 
@@ -793,6 +899,16 @@ int run_run_command(std::span<const std::string> args) {
       return kExitFailed;
     }
   }
+  // Before any participant, so that the first client finds it (clients retry every 450 ms anyway).
+  std::unique_ptr<ChildProcess> discovery_server;
+  if (options.deployment && options.deployment->discovery.mode == bus::DiscoveryMode::server) {
+    try {
+      discovery_server = start_discovery_server(*options.deployment, options.out_dir);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "qvsim run: cannot start the discovery server: %s\n", e.what());
+      return kExitFailed;
+    }
+  }
   // The launcher's participant: the backend most services use (the vendors interoperate).
   bus::BusConfig bus_config;
   bus_config.service = "launcher";
@@ -800,6 +916,7 @@ int run_run_command(std::span<const std::string> args) {
   bus_config.qos_set = scenario.dynamics.lockstep ? bus::QosSet::lockstep : bus::QosSet::realtime;
   if (options.deployment) {
     bus_config.interfaces = {options.deployment->host(options.deployment->launcher_host).address};
+    bus_config.discovery = options.deployment->bus_discovery();
   }
   if (options.inproc) {
     bus_config.backend = bus::BackendKind::inproc;
@@ -810,6 +927,9 @@ int run_run_command(std::span<const std::string> args) {
     }
     bus_config.backend = cyclone > 2 ? bus::BackendKind::cyclone : bus::BackendKind::fastdds;
   }
+  if (!options.secure_dir.empty()) {
+    bus_config.security = bus::SecurityConfig{options.secure_dir, "monitor"};  // both launcher buses
+  }
   bus::BusConfig state_bus_config = bus_config;
   state_bus_config.service = "launcher-state";
   state_bus_config.qos_set = bus::QosSet::realtime;
@@ -819,6 +939,17 @@ int run_run_command(std::span<const std::string> args) {
   try {
     bus.emplace(bus_config);
     state_bus.emplace(state_bus_config);
+    if (!options.inproc) {  // for `qvsim fault --run DIR` (run_control.hpp)
+      RunControl control;
+      control.pid = ::getpid();
+      control.out_dir = options.out_dir;
+      control.bus = bus_config;
+      control.netns =
+          options.deployment ? options.deployment->netns_of(options.deployment->launcher_host) : std::string();
+      control.tick_s = scenario.dynamics.tick_s;
+      control.lockstep = scenario.dynamics.lockstep;
+      write_run_control(control);
+    }
     monitor.emplace(scenario, *state_bus, *bus);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim run: cannot make the launcher's bus: %s\n", e.what());
@@ -834,19 +965,29 @@ int run_run_command(std::span<const std::string> args) {
   const Clock::time_point start = Clock::now();
   std::vector<ServiceOutcome> outcomes;
   services::JsonObject faults;
+  services::JsonObject resources;
   bool stopped = false;
   try {
     stopped = options.inproc
                   ? supervise_inproc(options, scenario, text, *monitor, signals, outcomes)
-                  : supervise_processes(options, scenario_file, scenario, *monitor, *bus, signals, outcomes, faults);
+                  : supervise_processes(options, scenario_file, scenario, *monitor, *bus, signals, outcomes, faults,
+                                        resources);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim run: %s\n", e.what());
+    std::error_code ignored;
+    fs::remove(fs::path(options.out_dir) / kControlFile, ignored);
     return kExitFailed;
   }
+  std::error_code ignored;
+  fs::remove(fs::path(options.out_dir) / kControlFile, ignored);  // the run's bus is going away
   const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  if (discovery_server) {  // the services have exited: nothing needs it any more
+    discovery_server->signal(SIGTERM);
+    discovery_server->wait_for(std::chrono::seconds(5));
+  }
   bool complete = false;
   try {
-    complete = write_summary(options, scenario, *monitor, outcomes, wall_s, stopped, faults);
+    complete = write_summary(options, scenario, *monitor, outcomes, wall_s, stopped, faults, resources);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim run: %s\n", e.what());
     return kExitFailed;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <thread>
 
 #include "common/run_events.hpp"
 #include "physics/quaternion.hpp"
@@ -189,6 +190,17 @@ std::vector<std::pair<double, double>> RunMonitor::attitude_sigmas() const {
 TruthContinuity RunMonitor::continuity() const {
   const std::lock_guard lock(mutex_);
   return continuity_;
+}
+
+bool RunMonitor::wait_for_estimate_writers(std::uint32_t writers, std::chrono::milliseconds timeout) const {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (estimate_in_.stats().matched_writers < writers) {
+    if (std::chrono::steady_clock::now() >= deadline) {
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
 }
 
 }  // namespace qvsim::cli

@@ -88,6 +88,13 @@ class RunMonitor final {
   /// (estimate tick time t_k, attitude σ deg = √trace P_δθ) of every estimate, in arrival order.
   std::vector<std::pair<double, double>> attitude_sigmas() const;
   TruthContinuity continuity() const;
+  /// The status reader's counters: writers alive / not alive (liveliness, lease 3 s) and matched
+  /// writers (gone when a participant's lease, bus::kParticipantLease, ends).
+  bus::ReaderStats status_stats() const { return status_in_.stats(); }
+  /// Polls until the estimate reader has matched `writers` writers (true) or `timeout` passed.
+  /// The launcher waits for this before it starts the clock: a run shorter than discovery would
+  /// otherwise end before the monitor heard a single estimate (no accuracy figures).
+  bool wait_for_estimate_writers(std::uint32_t writers, std::chrono::milliseconds timeout) const;
 
  private:
   void on_truth(const messages::TruthState& s);

@@ -12,6 +12,8 @@
 #include <dds/ddsi/ddsi_serdata.h>
 
 #include "bus/cyclone/cyclone_conversions.hpp"
+#include "bus/cyclone/cyclone_discovery.hpp"
+#include "bus/cyclone/cyclone_security.hpp"
 
 namespace qvsim::bus {
 namespace {
@@ -442,6 +444,8 @@ std::string cyclone_domain_config(const BusConfig& config) {
   // with it its readers, which reliable writers would otherwise keep waiting for (default 10 s).
   xml += "</Interfaces></General><Discovery><LeaseDuration>" + std::to_string(kParticipantLease.count()) +
          "s</LeaseDuration></Discovery></Domain></CycloneDDS>";
+  xml += cyclone_discovery_config(config);
+  xml += cyclone_security_config(config);
   return xml;
 }
 

@@ -28,6 +28,8 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include "bus/fastdds/fastdds_conversions.hpp"
+#include "bus/fastdds/fastdds_discovery.hpp"
+#include "bus/fastdds/fastdds_security.hpp"
 #include "bus/fastdds/fastdds_wire.hpp"
 
 namespace qvsim::bus {
@@ -115,6 +117,8 @@ dds::DomainParticipantQos participant_qos(const BusConfig& config) {
   if (config.fastdds_shared_memory) {
     q.transport().user_transports.push_back(std::make_shared<rtps::SharedMemTransportDescriptor>());
   }
+  fastdds::apply_discovery(config, q);
+  fastdds::apply_security(config, q);
   return q;
 }
 

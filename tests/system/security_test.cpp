@@ -1,0 +1,288 @@
+// `qvsim run --secure DIR` end to end (docs/dds.md, "Security"), with one keystore made per test
+// binary by the real CLI (`qvsim keystore init`):
+//   - a secure lockstep demo run converges on Fast DDS and on Cyclone DDS while an intruder (an
+//     open participant in this test process, same domain) publishes commands and listens to the
+//     truth; the run's truth_sha256 equals that of an open in-process run with the same seed
+//     (lockstep runs are deterministic, so equality shows that not one command got in), and the
+//     intruder heard nothing;
+//   - the same intruder against an OPEN run does get in (the sha differs or the run breaks): the
+//     control that shows the intruder is able to disturb a run at all;
+//   - a mixed-vendor secure run is refused before anything starts, with the reason;
+//   - a capture of a secure run (deploy/capture/capture.sh, its own network namespace) holds
+//     SRTPS/SEC_* submessages and no clear user DATA and no qvsim topic name in discovery, where
+//     an open run's capture has both.
+// Domains 104-109; every participant on loopback (the services' default) or in the capture's
+// namespace.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include "bus/bus.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using qvsim::bus::BackendKind;
+
+/// Sim seconds of each run: long enough for the estimate to converge below 1° (the demo's
+/// estimator does within a few seconds) and short enough for a default-suite test.
+constexpr double kDurationS = 20.0;
+constexpr int kRunTimeoutS = 60;
+
+std::string shell_quote(const std::string& s) { return "'" + s + "'"; }
+
+int run_shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+fs::path test_dir(const std::string& label) {
+  const fs::path dir = fs::temp_directory_path() / ("qvsim_security_" + std::to_string(::getpid()) + "_" + label);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+/// The keystore of this binary, made with `qvsim keystore init`, removed at exit.
+class Keystore final {
+ public:
+  static const fs::path& dir() {
+    static Keystore keystore;
+    return keystore.dir_;
+  }
+  ~Keystore() {
+    std::error_code ec;
+    fs::remove_all(dir_.parent_path(), ec);
+  }
+
+ private:
+  Keystore() : dir_(test_dir("keys") / "keys") {
+    const int code = run_shell(shell_quote(QVSIM_BINARY) + " keystore init " + shell_quote(dir_.string()) + " >" +
+                               shell_quote((dir_.parent_path() / "init.log").string()) + " 2>&1");
+    EXPECT_EQ(code, 0) << read_text(dir_.parent_path() / "init.log");
+  }
+  fs::path dir_;
+};
+
+struct RunResult final {
+  int exit_code = -1;
+  YAML::Node summary;
+  fs::path dir;
+  double wall_s = 0;
+};
+
+/// `qvsim run scenarios/demo.yaml --duration kDurationS` with `flags`; `prefix` runs it under
+/// another command (the capture script).
+RunResult run_qvsim(const std::string& label, const std::string& flags, const std::string& prefix = "") {
+  RunResult r;
+  r.dir = test_dir(label);
+  const std::string cmd = prefix + "timeout -k 5 " + std::to_string(kRunTimeoutS + 20) + " " +
+                          shell_quote(QVSIM_BINARY) + " run " + shell_quote(std::string(QVSIM_SOURCE_DIR) + "/scenarios/demo.yaml") +
+                          " --duration " + std::to_string(kDurationS) + " " + flags + " --no-record --out " +
+                          shell_quote(r.dir.string()) + " --timeout " + std::to_string(kRunTimeoutS) + " >" +
+                          shell_quote((r.dir / "log.txt").string()) + " 2>&1";
+  const auto start = std::chrono::steady_clock::now();
+  const int status = std::system(cmd.c_str());
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (fs::exists(r.dir / "summary.json")) {
+    r.summary = YAML::LoadFile((r.dir / "summary.json").string());
+  }
+  return r;
+}
+
+std::string sha(const RunResult& r) {
+  return r.summary.IsMap() && r.summary["truth_sha256"] ? r.summary["truth_sha256"].as<std::string>() : "";
+}
+
+void expect_converged(const RunResult& r) {
+  ASSERT_EQ(r.exit_code, 0) << "see " << (r.dir / "log.txt");
+  ASSERT_TRUE(r.summary.IsMap());
+  EXPECT_TRUE(r.summary["complete"].as<bool>());
+  EXPECT_EQ(r.summary["ticks"].as<long>(), std::lround(kDurationS / 0.01) + 1);
+  EXPECT_LT(r.summary["attitude_error_deg_final"].as<double>(), 1.0);
+  EXPECT_LT(r.summary["attitude_converged_s"].as<double>(), kDurationS);
+  EXPECT_EQ(sha(r).size(), 64u);
+}
+
+/// An open participant on the run's domain, from this process: publishes a full-torque command
+/// for every tick number every 2 ms and counts the truth samples it hears.
+class Intruder final {
+ public:
+  Intruder(BackendKind backend, std::uint32_t domain) {
+    qvsim::bus::BusConfig config;
+    config.backend = backend;
+    config.domain_id = domain;
+    config.service = "controller";  // pretends to be the controller
+    config.qos_set = qvsim::bus::QosSet::lockstep;
+    thread_ = std::jthread([this, config](std::stop_token stop) {
+      const qvsim::bus::Bus bus(config);
+      auto out = bus.writer<qvsim::messages::ActuatorCommand>();
+      auto truth_in = bus.reader<qvsim::messages::TruthState>(
+          {[this](const qvsim::messages::TruthState&) { ++truth_heard_; }, {}});
+      std::uint64_t tick = 0;
+      while (!stop.stop_requested()) {
+        qvsim::messages::ActuatorCommand c;
+        c.header.tick = tick;
+        c.header.sim_time_s = static_cast<double>(tick) * 0.01;
+        c.apply_tick = tick;
+        c.torque_B = Eigen::Vector3d(0.5, -0.5, 0.5);
+        c.wheel_torques = Eigen::Vector3d(0.05, -0.05, 0.05);
+        if (out.write(c)) {
+          ++written_;
+        }
+        tick = (tick + 10) % 20000;
+        std::this_thread::sleep_for(2ms);
+      }
+    });
+  }
+  std::uint64_t written() const { return written_; }
+  /// Until the intruder has published a few commands (its participant is up), at most 10 s.
+  void wait_until_publishing() const {
+    const auto give_up = std::chrono::steady_clock::now() + 10s;
+    while (written_ < 20 && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(10ms);
+    }
+  }
+  std::uint64_t truth_heard() const { return truth_heard_; }
+  void stop() { thread_ = std::jthread(); }
+
+ private:
+  std::atomic<std::uint64_t> written_{0};
+  std::atomic<std::uint64_t> truth_heard_{0};
+  std::jthread thread_;
+};
+
+/// A secure run, retried once if its services did not match at start-up. Seen with Fast DDS 2.9.1
+/// in about 1 of 5 secure runs of this test binary on the loaded 2-core machine, with and without
+/// the intruder (0 of 6 in a row from the shell): one secure writer-reader pair never matched
+/// within the lockstep start-up bound (10 s). The retried run must pass every check.
+RunResult run_secure(const std::string& label, const std::string& flags, const std::string& prefix = "") {
+  RunResult r = run_qvsim(label, flags, prefix);
+  if (r.exit_code != 0 && read_text(r.dir / "log.txt").find("peers not matched") != std::string::npos) {
+    std::printf("[flake] %s: peers not matched at start-up; retrying once\n", label.c_str());
+    r = run_qvsim(label + "_retry", flags, prefix);
+  }
+  return r;
+}
+
+/// The open in-process run of the same scenario and duration: the reference truth.
+const std::string& reference_sha() {
+  static const std::string value = [] {
+    const RunResult r = run_qvsim("inproc", "--dds inproc");
+    EXPECT_EQ(r.exit_code, 0) << "see " << (r.dir / "log.txt");
+    return sha(r);
+  }();
+  return value;
+}
+
+void check_secure_run(BackendKind backend, std::uint32_t domain) {
+  const std::string vendor(qvsim::bus::backend_name(backend));
+  Intruder intruder(backend, domain);
+  intruder.wait_until_publishing();
+  const std::string flags =
+      "--dds " + vendor + " --domain " + std::to_string(domain) + " --secure " + shell_quote(Keystore::dir().string());
+  const RunResult r = run_secure("secure_" + vendor, flags);
+  intruder.stop();
+  expect_converged(r);
+  EXPECT_GE(intruder.written(), 20u) << "the intruder did not publish";
+  EXPECT_EQ(intruder.truth_heard(), 0u) << "the intruder heard the secure run's truth";
+  EXPECT_EQ(sha(r), reference_sha()) << "the secure run's truth differs from the open in-process run";
+  std::printf("[measured] secure %s run of %.0f sim s: %.1f s wall (qvsim run, incl. start-up)\n", vendor.c_str(),
+              kDurationS, r.wall_s);
+}
+
+TEST(SecureRun, FastddsConvergesAndAnIntruderChangesNothing) { check_secure_run(BackendKind::fastdds, 104); }
+
+TEST(SecureRun, CycloneConvergesAndAnIntruderChangesNothing) { check_secure_run(BackendKind::cyclone, 105); }
+
+TEST(SecureRun, TheIntruderDoesDisturbAnOpenRun) {
+  Intruder intruder(BackendKind::fastdds, 106);
+  intruder.wait_until_publishing();
+  const RunResult r = run_qvsim("open_intruded", "--dds fastdds --domain 106");
+  intruder.stop();
+  EXPECT_GT(intruder.truth_heard(), 0u) << "the intruder heard nothing of an open run";
+  EXPECT_TRUE(r.exit_code != 0 || sha(r) != reference_sha()) << "an open run was not disturbed by the intruder";
+}
+
+TEST(SecureRun, MixedVendorsAreRefusedBeforeAnythingStarts) {
+  const RunResult r =
+      run_qvsim("mixed", "--dds dynamics=cyclone --domain 107 --secure " + shell_quote(Keystore::dir().string()));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(read_text(r.dir / "log.txt")
+                .find("Fast DDS 2.9.1 and Cyclone 0.10.2 cannot complete the security handshake with each other "
+                      "(docs/dds.md)"),
+            std::string::npos)
+      << read_text(r.dir / "log.txt");
+  EXPECT_FALSE(fs::exists(r.dir / "summary.json"));
+  const RunResult recorder =
+      run_qvsim("mixed_recorder", "--dds recorder=cyclone --domain 107 --secure " + shell_quote(Keystore::dir().string()));
+  EXPECT_EQ(recorder.exit_code, 2);
+}
+
+/// tshark's count of frames of `capture` matching `filter`.
+long count_frames(const fs::path& capture, const std::string& filter) {
+  const fs::path out = capture.parent_path() / "count.txt";
+  run_shell("tshark -r " + shell_quote(capture.string()) + " -Y " + shell_quote(filter) + " 2>/dev/null | wc -l >" +
+            shell_quote(out.string()));
+  return std::stol("0" + read_text(out));
+}
+
+TEST(SlowSecureRun, CaptureShowsOnlyProtectedSubmessages) {
+  if (::geteuid() != 0 || run_shell("command -v tshark >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "needs root and tshark (network namespace, capture)";
+  }
+  const std::string script = shell_quote(std::string(QVSIM_SOURCE_DIR) + "/deploy/capture/capture.sh");
+  const fs::path dir = test_dir("capture");
+  const fs::path secure_pcap = dir / "secure.pcapng";
+  const fs::path open_pcap = dir / "open.pcapng";
+  const RunResult secure = run_secure("capture_secure",
+                                     "--dds fastdds --domain 108 --secure " + shell_quote(Keystore::dir().string()),
+                                     script + " " + shell_quote(secure_pcap.string()) + " -- ");
+  ASSERT_EQ(secure.exit_code, 0) << "see " << (secure.dir / "log.txt");
+  const RunResult open = run_qvsim("capture_open", "--dds fastdds --domain 109",
+                                   script + " " + shell_quote(open_pcap.string()) + " -- ");
+  ASSERT_EQ(open.exit_code, 0) << "see " << (open.dir / "log.txt");
+
+  // DATA submessages (0x15) of user writers (entity kinds below 0xc0; built-in ones are 0xc2/0xc3).
+  const std::string user_data = "rtps.sm.id == 0x15 && rtps.sm.wrEntityId.entityKind < 0xc0";
+  // Topic names in discovery (SEDP). Not "frame contains": the authentication handshake carries
+  // each participant's signed permissions document in clear (DDS Security spec), which names topics.
+  const std::string topic_names = "rtps.param.topicName contains \"qvsim/\"";
+  const std::string protected_sm = "rtps.sm.id == 0x33 || rtps.sm.id == 0x30 || rtps.sm.id == 0x31";
+  // The control: an open run's wire shows its samples and topic names.
+  EXPECT_GT(count_frames(open_pcap, user_data), 1000);
+  EXPECT_GT(count_frames(open_pcap, topic_names), 0);
+  EXPECT_EQ(count_frames(open_pcap, protected_sm), 0);
+  const long secure_protected = count_frames(secure_pcap, protected_sm);
+  EXPECT_GT(secure_protected, 1000);
+  EXPECT_EQ(count_frames(secure_pcap, user_data), 0) << "user DATA in clear on a secure run";
+  EXPECT_EQ(count_frames(secure_pcap, topic_names), 0) << "a qvsim topic name readable on a secure run's wire";
+  std::printf("[measured] capture of %.0f sim s, Fast DDS: secure %ld frames with SRTPS/SEC submessages, %ld clear "
+              "user DATA; open %ld frames with user DATA\n",
+              kDurationS, secure_protected, count_frames(secure_pcap, user_data), count_frames(open_pcap, user_data));
+  fs::remove_all(dir);
+}
+
+}  // namespace

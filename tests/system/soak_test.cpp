@@ -1,0 +1,161 @@
+// Soak: a long sped-up real-time run of the demo spacecraft with periodic kills and pauses, on
+// the real launcher and service processes (loopback, Fast DDS, own domain ids 198..199). What
+// must hold at the end:
+//  * the run completes: every tick, every service back after each fault, exit codes 0;
+//  * memory stays flat: the RSS of every process that lived through the faults (dynamics, the
+//    recorder, the launcher itself) grows less than 5 % from its warm state to its end, and the
+//    open descriptors do not grow (a leaked socket or file per restart of a peer would show);
+//    the figures are the launcher's own /proc sampling (summary.json "resources",
+//    tools/qvsim/resource_usage.hpp);
+//  * the recording stays complete: nothing lost on a keep-all topic, and every state the
+//    dynamics published is in the file.
+// Two sizes of the same run at 20× the wall clock: `Soak` (10 min of sim time, in the default
+// suite and in CI) and `SlowSoak` (3 h of sim time, label slow: tools/test.sh --slow). Faults
+// every `period` of sim time, cycling through: kill the estimator (restart after 1 s), pause the
+// sensors 1 s, kill the controller (restarted by the supervision policy). The dynamics and the
+// recorder are never killed: they see their peers come and go all run long, which is where leaks
+// would collect. Real time, not lockstep: repeated kills in lockstep do not all recover yet
+// (docs/services.md, "Known problems").
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SoakPlan final {
+  const char* label;
+  int domain;
+  double duration_s;  // sim
+  double period_s;    // sim, one kill or pause in each third of it
+  int timeout_s;      // wall
+};
+
+YAML::Node soak_scenario(const SoakPlan& plan) {
+  YAML::Node s = YAML::LoadFile(std::string(QVSIM_SOURCE_DIR) + "/scenarios/demo.yaml");
+  s["duration_s"] = plan.duration_s;
+  s["dynamics"]["lockstep"] = false;
+  s["dynamics"]["real_time_factor"] = 20;
+  s["supervision"]["restart"] = "on_failure";
+  s["supervision"]["backoff_s"] = 0.5;
+  s["supervision"]["backoff_max_s"] = 1;
+  const int cycles = static_cast<int>(plan.duration_s / plan.period_s);
+  s["supervision"]["max_restarts"] = cycles;
+  for (int c = 0; c < cycles; ++c) {
+    const double t0 = c * plan.period_s;
+    const std::string n = std::to_string(c);
+    YAML::Node kill_estimator;
+    kill_estimator["type"] = "kill";
+    kill_estimator["target"] = "estimator";
+    kill_estimator["at_s"] = t0 + 0.2 * plan.period_s;
+    kill_estimator["restart_after_s"] = 1;
+    s["faults"]["estimator_crash_" + n] = kill_estimator;
+    YAML::Node pause_sensors;
+    pause_sensors["type"] = "pause";
+    pause_sensors["target"] = "sensors";
+    pause_sensors["at_s"] = t0 + 0.5 * plan.period_s;
+    pause_sensors["duration_s"] = 1;
+    s["faults"]["sensors_stall_" + n] = pause_sensors;
+    YAML::Node kill_controller;
+    kill_controller["type"] = "kill";
+    kill_controller["target"] = "controller";
+    kill_controller["at_s"] = t0 + 0.8 * plan.period_s;
+    s["faults"]["controller_crash_" + n] = kill_controller;
+  }
+  return s;
+}
+
+double number(const YAML::Node& n) { return n && !n.IsNull() ? n.as<double>() : std::nan(""); }
+
+void run_soak(const SoakPlan& plan) {
+  const fs::path dir = fs::temp_directory_path() / ("qvsim_soak_" + std::to_string(::getpid()) + "_" + plan.label);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path file = dir / "soak.yaml";
+  const YAML::Node scenario = soak_scenario(plan);
+  {
+    YAML::Emitter out;
+    out.SetDoublePrecision(17);
+    out << scenario;
+    std::ofstream(file) << out.c_str() << "\n";
+  }
+  const fs::path out_dir = dir / "out";
+  const std::string cmd = "timeout -k 5 " + std::to_string(plan.timeout_s + 30) + " '" + QVSIM_BINARY + "' run '" +
+                          file.string() + "' --dds fastdds --domain " + std::to_string(plan.domain) + " --out '" +
+                          out_dir.string() + "' --timeout " + std::to_string(plan.timeout_s) + " >'" +
+                          (dir / "log.txt").string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "see " << dir / "log.txt";
+  const YAML::Node summary = YAML::LoadFile((out_dir / "summary.json").string());
+  const YAML::Node dynamics = YAML::LoadFile((out_dir / "dynamics.json").string());
+  const YAML::Node recorder = YAML::LoadFile((out_dir / "recorder.json").string());
+
+  // Completed, with every fault injected and every killed service back.
+  ASSERT_TRUE(summary["complete"].as<bool>()) << "see " << dir / "log.txt";
+  const int cycles = static_cast<int>(plan.duration_s / plan.period_s);
+  int injected = 0;
+  for (const auto& f : summary["faults"]) {
+    injected += f.second["injected"].as<bool>() ? 1 : 0;
+  }
+  EXPECT_EQ(injected, 3 * cycles);
+  EXPECT_EQ(summary["services"]["estimator"]["restarts"].as<int>(), cycles);
+  EXPECT_EQ(summary["services"]["controller"]["restarts"].as<int>(), cycles);
+  EXPECT_EQ(summary["services"]["dynamics"]["restarts"].as<int>(), 0);
+  for (const auto& s : summary["services"]) {
+    EXPECT_EQ(s.second["exit_code"].as<int>(), 0) << s.first.as<std::string>();
+  }
+  // Still flying: the loop closed again after the last fault.
+  EXPECT_LT(number(summary["attitude_error_deg_final"]), 1.0);
+  EXPECT_LT(number(summary["pointing_error_deg_final"]), 2.0);
+
+  // Memory and descriptors flat in every process that lived through all the faults.
+  const YAML::Node resources = summary["resources"];
+  ASSERT_TRUE(resources.IsMap()) << "no resources in summary.json";
+  for (const char* name : {"dynamics", "recorder", "launcher"}) {
+    const YAML::Node r = resources[name];
+    ASSERT_TRUE(r.IsMap()) << name;
+    EXPECT_EQ(r["processes"].as<int>(), 1) << name;
+    ASSERT_TRUE(r["verdict"].as<bool>()) << name << " sampled too briefly: " << r["life_s"].as<double>() << " s";
+    EXPECT_LT(number(r["rss_growth_pct"]), 5.0)
+        << name << ": " << r["rss_kb_warm"].as<long>() << " kB warm, " << r["rss_kb_final"].as<long>() << " kB at the end";
+    EXPECT_LE(r["fds_final"].as<long>(), r["fds_warm"].as<long>() + 2) << name << ": descriptors grew";
+    std::printf("%-10s RSS %ld kB warm, %ld kB final (%+.2f %%), peak %ld kB; fds %ld -> %ld; %.0f s\n", name,
+                r["rss_kb_warm"].as<long>(), r["rss_kb_final"].as<long>(), number(r["rss_growth_pct"]),
+                r["rss_kb_peak"].as<long>(), r["fds_warm"].as<long>(), r["fds_final"].as<long>(), number(r["life_s"]));
+  }
+  // Every process of a restarted service sampled as a new one.
+  EXPECT_EQ(resources["estimator"]["processes"].as<int>(), cycles + 1);
+  EXPECT_EQ(resources["controller"]["processes"].as<int>(), cycles + 1);
+
+  // The recording is complete: nothing lost on a keep-all topic, every state the dynamics
+  // published (one per state_publish_every_ticks) is in the file.
+  EXPECT_EQ(summary["recording"]["lost"].as<long>(), 0);
+  EXPECT_EQ(recorder["topics"]["qvsim/command"]["lost"].as<long>(), 0);
+  const long every = scenario["dynamics"]["state_publish_every_ticks"].as<long>(1);
+  EXPECT_EQ(recorder["topics"]["qvsim/state"]["messages"].as<long>(),
+            dynamics["topics"]["qvsim/state"]["published"].as<long>());
+  EXPECT_GE(recorder["topics"]["qvsim/state"]["messages"].as<long>(), summary["ticks"].as<long>() / every);
+  if (!::testing::Test::HasFailure()) {
+    fs::remove_all(dir);
+  }
+}
+
+TEST(Soak, TenMinutesOfSimTimeWithNineFaultsKeepMemoryFlatAndTheRecordingWhole) {
+  run_soak(SoakPlan{"bounded", 198, 600.0, 200.0, 120});
+}
+
+TEST(SlowSoak, ThreeHoursOfSimTimeWithFaultsKeepMemoryFlatAndTheRecordingWhole) {
+  run_soak(SoakPlan{"hours", 199, 10800.0, 600.0, 900});
+}
+
+}  // namespace
