@@ -35,12 +35,17 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
+
+#include "bus/cdr_codec.hpp"
+#include "bus/topics.hpp"
+#include "mcap/mcap_reader.hpp"
 
 namespace {
 
@@ -158,6 +163,7 @@ TEST(Faults, KilledDynamicsResumesFromItsCheckpointWithoutAJump) {
     s["duration_s"] = 40;
     s["dynamics"]["checkpoint_every_ticks"] = 100;
     s["dynamics"]["lockstep_timeout_s"] = 20;  // the loader wants 2 × (1 s + 5 s restart allowance)
+    s["dynamics"]["state_publish_every_ticks"] = 1;  // continuity is checked tick by tick
   };
   const RunResult r = run_scenario("kill_dynamics", 191, 60, [&](YAML::Node& s) {
     lockstep(s);
@@ -174,14 +180,43 @@ TEST(Faults, KilledDynamicsResumesFromItsCheckpointWithoutAJump) {
   const long resumed = c["resumed_from_tick"].as<long>();
   EXPECT_GE(resumed, 1400);
   EXPECT_EQ(resumed % 100, 0);
-  EXPECT_LE(static_cast<double>(resumed) * 0.01, number(r.summary["faults"]["dynamics_crash"]["time_s"]) + 1e-9);
-  // The replayed ticks are the states first published: continuity of attitude.
-  EXPECT_GT(c["replayed_ticks"].as<long>(), 0);
-  EXPECT_LT(number(c["replay_max_angle_rad"]), 1e-9);
-  // Sim time without a gap: the monitor never saw a tick skipped by more than it may drop
-  // (its state reader is best effort) — a resume from a later or no checkpoint would jump.
-  EXPECT_LE(c["max_forward_gap_ticks"].as<long>(), 50);
   EXPECT_EQ(r.summary["ticks"].as<long>(), 4001);
+  // Continuity, from the recording (every state either process published; the recorder's reader
+  // is reliable, the monitor's best effort and lossy at this speed): the restarted process (its
+  // seq starts again) re-publishes from its checkpoint ticks the first process had published —
+  // so the checkpoint is at or before the kill — with the same attitude, and no tick of the run
+  // is missing: no jump, no gap.
+  std::map<std::uint64_t, qvsim::messages::TruthState> first;
+  std::map<std::uint64_t, bool> seen;
+  std::uint64_t last_seq = 0;
+  bool restarted = false;
+  long replayed = 0;
+  double replay_max_angle = 0.0;
+  const qvsim::mcap::FileContents file = qvsim::mcap::read_file(r.dir / "out" / "run.mcap");
+  for (const qvsim::mcap::Message& m : file.messages) {
+    if (file.channels.at(m.channel_id).topic != qvsim::bus::topic_name(qvsim::bus::TopicId::state)) {
+      continue;
+    }
+    const auto state = qvsim::bus::decode_cdr<qvsim::messages::TruthState>(m.data);
+    ASSERT_TRUE(state.has_value());
+    restarted = restarted || state->header.seq <= last_seq;
+    last_seq = state->header.seq;
+    seen[state->header.tick] = true;
+    if (!restarted) {
+      first[state->header.tick] = *state;
+    } else if (const auto it = first.find(state->header.tick); it != first.end()) {
+      ++replayed;
+      replay_max_angle = std::max(replay_max_angle, it->second.q_BN.angularDistance(state->q_BN));
+    }
+  }
+  ASSERT_TRUE(restarted);
+  ASSERT_FALSE(first.empty());
+  const long first_last = static_cast<long>(first.rbegin()->first);
+  EXPECT_LE(resumed, first_last + 1);  // a checkpoint from after the kill would leave a gap
+  EXPECT_NEAR(static_cast<double>(replayed), static_cast<double>(first_last + 1 - resumed), 1.0);
+  EXPECT_LT(replay_max_angle, 1e-9);
+  EXPECT_EQ(seen.size(), 4001u);
+  EXPECT_EQ(seen.rbegin()->first, 4000u);
 
   // The reference: the same run without the fault (lockstep: the same trajectory).
   const RunResult ref = run_scenario("kill_dynamics_ref", 192, 60, lockstep);

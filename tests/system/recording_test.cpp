@@ -263,10 +263,15 @@ TEST(QvsimRecording, ReplayedMeasurementsReproduceTheRecordedEstimates) {
                              "' --dds fastdds --domain 228 --out '" + again.string() + "' --log-level warn";
   const std::string start_estimator = "'" + bin("qvsim-estimator").string() + "'" + common + " & echo $! >'" +
                                       (again / "estimator.pid").string() + "'";
-  const std::string start_recorder = "'" + bin("qvsim-recorder").string() + "'" + common + " & echo $! >'" +
-                                     (again / "recorder.pid").string() + "'";
+  const std::string start_recorder = "'" + bin("qvsim-recorder").string() + "'" + common +
+                                     " --expect-writers estimate & echo $! >'" + (again / "recorder.pid").string() + "'";
   ASSERT_EQ(shell(start_recorder), 0);
   ASSERT_EQ(shell(start_estimator), 0);
+  // The replay takes milliseconds and the estimator leaves right after its last estimate: the
+  // recorder must have matched the estimate writer before (it writes recorder.matched then).
+  ASSERT_EQ(shell("timeout 30 sh -c 'while [ ! -f \"" + (again / "recorder.matched").string() +
+                  "\" ]; do sleep 0.05; done'"),
+            0);
   ASSERT_EQ(shell("timeout 60 '" + std::string(QVSIM_BINARY) + "' replay '" + (first / "run.mcap").string() +
                   "' --topics measurements --rate 0 --dds fastdds --domain 228 --wait-readers 2 >'" +
                   (again / "replay.txt").string() + "' 2>&1"),

@@ -51,26 +51,20 @@ YAML::Node soak_scenario(const SoakPlan& plan) {
   s["supervision"]["backoff_max_s"] = 1;
   const int cycles = static_cast<int>(plan.duration_s / plan.period_s);
   s["supervision"]["max_restarts"] = cycles;
+  const auto fault = [&s](const std::string& name, const char* type, const char* target, double at_s) {
+    YAML::Node f;
+    f["type"] = type;
+    f["target"] = target;
+    f["at_s"] = at_s;
+    s["faults"][name] = f;
+    return f;
+  };
   for (int c = 0; c < cycles; ++c) {
     const double t0 = c * plan.period_s;
     const std::string n = std::to_string(c);
-    YAML::Node kill_estimator;
-    kill_estimator["type"] = "kill";
-    kill_estimator["target"] = "estimator";
-    kill_estimator["at_s"] = t0 + 0.2 * plan.period_s;
-    kill_estimator["restart_after_s"] = 1;
-    s["faults"]["estimator_crash_" + n] = kill_estimator;
-    YAML::Node pause_sensors;
-    pause_sensors["type"] = "pause";
-    pause_sensors["target"] = "sensors";
-    pause_sensors["at_s"] = t0 + 0.5 * plan.period_s;
-    pause_sensors["duration_s"] = 1;
-    s["faults"]["sensors_stall_" + n] = pause_sensors;
-    YAML::Node kill_controller;
-    kill_controller["type"] = "kill";
-    kill_controller["target"] = "controller";
-    kill_controller["at_s"] = t0 + 0.8 * plan.period_s;
-    s["faults"]["controller_crash_" + n] = kill_controller;
+    fault("estimator_crash_" + n, "kill", "estimator", t0 + 0.2 * plan.period_s)["restart_after_s"] = 1;
+    fault("sensors_stall_" + n, "pause", "sensors", t0 + 0.5 * plan.period_s)["duration_s"] = 1;
+    fault("controller_crash_" + n, "kill", "controller", t0 + 0.8 * plan.period_s);  // the policy restarts it
   }
   return s;
 }
