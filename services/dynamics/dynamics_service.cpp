@@ -12,6 +12,7 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include "common/lateness_histogram.hpp"
 #include "common/run_events.hpp"
 #include "common/sha256.hpp"
 #include "common/tick_pacer.hpp"
@@ -45,17 +46,6 @@ physics::SpacecraftModel make_model(const core::SimScenario& s, const WheelBank&
   model.damper = s.spacecraft.damper;
   physics::validate(model);
   return model;
-}
-
-/// The q-th quantile (nearest rank) of the samples; 0 for none.
-double quantile(std::vector<double> samples, double q) {
-  if (samples.empty()) {
-    return 0.0;
-  }
-  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(samples.size())));
-  const std::size_t i = std::clamp<std::size_t>(rank, 1, samples.size()) - 1;
-  std::nth_element(samples.begin(), samples.begin() + static_cast<std::ptrdiff_t>(i), samples.end());
-  return samples[i];
 }
 
 /// One run of the service: the integrator, the wheels, the held command and the counters.
@@ -225,9 +215,8 @@ class DynamicsRun final {
   }
 
   void record_jitter(double late_s) {
-    jitter_.push_back(late_s);
-    jitter_sum_sq_ += late_s * late_s;
-    summary_.jitter_max_s = std::max(summary_.jitter_max_s, late_s);
+    jitter_.add(late_s);
+    summary_.jitter_max_s = jitter_.max();
   }
 
   /// Hashes tick k's truth; publishes it on the ticks of state_publish_every_ticks and the last.
@@ -306,7 +295,7 @@ class DynamicsRun final {
     status.samples_received = in.accepted;
     status.samples_rejected = in.rejected_total() + summary_.commands_bad_wheel_count;
     status.deadlines_missed = summary_.lockstep_timeouts + stale_events_;
-    status.tick_jitter_rms_s = jitter_.empty() ? 0.0 : std::sqrt(jitter_sum_sq_ / static_cast<double>(jitter_.size()));
+    status.tick_jitter_rms_s = jitter_.rms();
     status.tick_jitter_max_s = summary_.jitter_max_s;
     status_out_.write(status);
   }
@@ -448,8 +437,8 @@ class DynamicsRun final {
     event_out_.write(make_event(EventKind::info, summary_.ok ? Severity::info : Severity::error,
                                 EventCode::run_complete, what, k, schedule_.time_of(k)));
     log_.info("{}", what);
-    summary_.jitter_p50_s = quantile(jitter_, 0.50);
-    summary_.jitter_p99_s = quantile(jitter_, 0.99);
+    summary_.jitter_p50_s = jitter_.quantile(0.50);
+    summary_.jitter_p99_s = jitter_.quantile(0.99);
     summary_.wall_time_s = seconds_between(start, Clock::now());
     summary_.truth_sha256 = sha_.hex_digest();
     summary_.final_state = vi_.state();
@@ -479,8 +468,7 @@ class DynamicsRun final {
   std::uint64_t stale_events_ = 0;
   std::uint32_t last_newton_iterations_ = 0;
   std::uint64_t heartbeat_ = 0;
-  std::vector<double> jitter_;
-  double jitter_sum_sq_ = 0.0;
+  LatenessHistogram jitter_;  // bounded: a long run must not grow with its ticks
   Sha256 sha_;
   std::optional<messages::TruthState> last_truth_;  // the last tick hashed
   bool last_truth_published_ = false;

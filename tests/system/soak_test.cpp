@@ -3,7 +3,8 @@
 // must hold at the end:
 //  * the run completes: every tick, every service back after each fault, exit codes 0;
 //  * memory stays flat: the RSS of every process that lived through the faults (dynamics, the
-//    recorder, the launcher itself) grows less than 5 % from its warm state to its end, and the
+//    recorder, the launcher itself — allowed in addition the per-estimate series its summary needs)
+//    grows less than 5 % from its warm state to its end, and the
 //    open descriptors do not grow (a leaked socket or file per restart of a peer would show);
 //    the figures are the launcher's own /proc sampling (summary.json "resources",
 //    tools/qvsim/resource_usage.hpp);
@@ -25,6 +26,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <string_view>
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -115,12 +117,17 @@ void run_soak(const SoakPlan& plan) {
   // Memory and descriptors flat in every process that lived through all the faults.
   const YAML::Node resources = summary["resources"];
   ASSERT_TRUE(resources.IsMap()) << "no resources in summary.json";
+  // The launcher keeps each matched estimate's error and σ for the summary (RunMonitor, ≤ 64 B
+  // each): its allowance is that on top of the 5 %.
+  const double launcher_series_kb = 64.0 * summary["estimates_matched"].as<double>() / 1024.0;
   for (const char* name : {"dynamics", "recorder", "launcher"}) {
     const YAML::Node r = resources[name];
     ASSERT_TRUE(r.IsMap()) << name;
     EXPECT_EQ(r["processes"].as<int>(), 1) << name;
     ASSERT_TRUE(r["verdict"].as<bool>()) << name << " sampled too briefly: " << r["life_s"].as<double>() << " s";
-    EXPECT_LT(number(r["rss_growth_pct"]), 5.0)
+    const double allowance_pct =
+        std::string_view(name) == "launcher" ? 100.0 * launcher_series_kb / r["rss_kb_warm"].as<double>() : 0.0;
+    EXPECT_LT(number(r["rss_growth_pct"]), 5.0 + allowance_pct)
         << name << ": " << r["rss_kb_warm"].as<long>() << " kB warm, " << r["rss_kb_final"].as<long>() << " kB at the end";
     EXPECT_LE(r["fds_final"].as<long>(), r["fds_warm"].as<long>() + 2) << name << ": descriptors grew";
     std::printf("%-10s RSS %ld kB warm, %ld kB final (%+.2f %%), peak %ld kB; fds %ld -> %ld; %.0f s\n", name,
@@ -135,9 +142,12 @@ void run_soak(const SoakPlan& plan) {
   // published (one per state_publish_every_ticks) is in the file.
   EXPECT_EQ(summary["recording"]["lost"].as<long>(), 0);
   EXPECT_EQ(recorder["topics"]["qvsim/command"]["lost"].as<long>(), 0);
+  // The real-time QoS set makes the state best effort: a gap is counted as missing_allowed, and
+  // the very last state may leave with the process (no later sample shows its gap).
   const long every = scenario["dynamics"]["state_publish_every_ticks"].as<long>(1);
-  EXPECT_EQ(recorder["topics"]["qvsim/state"]["messages"].as<long>(),
-            dynamics["topics"]["qvsim/state"]["published"].as<long>());
+  const YAML::Node state = recorder["topics"]["qvsim/state"];
+  EXPECT_GE(state["messages"].as<long>() + state["missing_allowed"].as<long>(),
+            dynamics["topics"]["qvsim/state"]["published"].as<long>() - 1);
   EXPECT_GE(recorder["topics"]["qvsim/state"]["messages"].as<long>(), summary["ticks"].as<long>() / every);
   if (!::testing::Test::HasFailure()) {
     fs::remove_all(dir);
