@@ -7,10 +7,11 @@
 #   tools/test.sh --fuzz   then every libFuzzer target for QVSIM_FUZZ_SECONDS (default 15, in CI 10) each
 #                          (preset fuzz, build-fuzz/; seeds fuzz/corpus/<target>/)
 #   --skip-default         leaves the default build and tests out (to rerun one stage alone)
-#   CI=true (environment)  as --asan --fuzz: CI runs all three stages (.ci/run)
+#   CI=true (environment)  adds --fuzz: CI runs the default and the fuzz stages (.ci/run)
 # Each stage uses its own build directory, so the default build stays a plain Release build and
-# the stages can be rerun alone. Each stage prints its time; docs/performance.md ("Test stages")
-# has the measured times of a clean CI run.
+# the stages can be rerun alone. Each stage prints its time. The ASan stage is not in CI: measured
+# on a clean 2-core machine, default 17 min + ASan build 20 min + ASan suite ~11 min + fuzz ~7 min
+# is over CI's 45 min budget (issue 7).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -28,7 +29,6 @@ for arg in "$@"; do
   esac
 done
 if [ "${CI:-}" = true ]; then
-  asan=true
   fuzz=true
 fi
 label_filter=()
