@@ -119,16 +119,18 @@ void run_soak(const SoakPlan& plan) {
   ASSERT_TRUE(resources.IsMap()) << "no resources in summary.json";
   // The launcher keeps each matched estimate's error and σ for the summary (RunMonitor, ≤ 64 B
   // each): its allowance is that on top of the 5 %.
-  const double launcher_series_kb = 64.0 * summary["estimates_matched"].as<double>() / 1024.0;
+  [[maybe_unused]] const double launcher_series_kb = 64.0 * summary["estimates_matched"].as<double>() / 1024.0;
   for (const char* name : {"dynamics", "recorder", "launcher"}) {
     const YAML::Node r = resources[name];
     ASSERT_TRUE(r.IsMap()) << name;
     EXPECT_EQ(r["processes"].as<int>(), 1) << name;
     ASSERT_TRUE(r["verdict"].as<bool>()) << name << " sampled too briefly: " << r["life_s"].as<double>() << " s";
+#if !defined(__SANITIZE_ADDRESS__)  // ASan's quarantine holds freed memory: RSS grows by design there
     const double allowance_pct =
         std::string_view(name) == "launcher" ? 100.0 * launcher_series_kb / r["rss_kb_warm"].as<double>() : 0.0;
     EXPECT_LT(number(r["rss_growth_pct"]), 5.0 + allowance_pct)
         << name << ": " << r["rss_kb_warm"].as<long>() << " kB warm, " << r["rss_kb_final"].as<long>() << " kB at the end";
+#endif
     EXPECT_LE(r["fds_final"].as<long>(), r["fds_warm"].as<long>() + 2) << name << ": descriptors grew";
     std::printf("%-10s RSS %ld kB warm, %ld kB final (%+.2f %%), peak %ld kB; fds %ld -> %ld; %.0f s\n", name,
                 r["rss_kb_warm"].as<long>(), r["rss_kb_final"].as<long>(), number(r["rss_growth_pct"]),
