@@ -12,7 +12,7 @@ endif()
 option(QVSIM_WERROR "Treat compiler warnings as errors" OFF)
 option(QVSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(QVSIM_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(QVSIM_FUZZ "Build the libFuzzer targets in fuzz/ (clang; preset fuzz)" OFF)
+option(QVSIM_FUZZ "Build the libFuzzer targets in fuzz/ (clang; preset asan)" OFF)
 
 # Every executable lands in build/bin so the README's paths hold.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,8 +1,9 @@
 # libFuzzer targets (issue 7, "Hostile input"): the scenario loaders, every topic validator, and
-# the MCAP reader and recovery. Configure with the preset `fuzz` (clang, ASan + UBSan, build-fuzz/);
-# tools/test.sh runs each target for a bounded time in CI, seeded from fuzz/corpus/<target>/.
+# the MCAP reader and recovery. They build in the preset `asan` tree (clang, ASan + UBSan, every
+# library compiled with libFuzzer's coverage hooks, build-asan/); `cmake --build --preset fuzz`
+# builds only them. tools/test.sh runs each for a bounded time in CI, seeded from fuzz/corpus/<target>/.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  message(FATAL_ERROR "QVSIM_FUZZ needs clang's libFuzzer: configure with `cmake --preset fuzz`")
+  message(FATAL_ERROR "QVSIM_FUZZ needs clang's libFuzzer: configure with `cmake --preset asan`")
 endif()
 
 add_library(qvsim_fuzz_support STATIC field_codec.cpp message_codec.cpp message_contract.cpp scenario_oracle.cpp
@@ -12,7 +13,7 @@ target_link_libraries(qvsim_fuzz_support PUBLIC qvsim_messages qvsim_core qvsim_
 
 add_custom_target(qvsim_fuzzers)
 
-# qvsim_add_fuzzer(NAME SOURCE [DEFINITIONS ...]): the libFuzzer executable build-fuzz/fuzz/NAME.
+# qvsim_add_fuzzer(NAME SOURCE [DEFINITIONS ...]): the libFuzzer executable build-asan/fuzz/NAME.
 function(qvsim_add_fuzzer name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE qvsim_fuzz_support qvsim_warnings)

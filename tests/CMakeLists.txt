@@ -1,6 +1,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# One precompiled header for every test executable: GoogleTest, Eigen and the standard headers
+# most tests use are parsed once instead of in each of ~90 test sources (each executable is one
+# source, so a per-target header would save nothing). The compilers use it only where the flags
+# and macros that reach these headers match, and otherwise silently compile without it.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp "// the translation unit of qvsim_test_pch\n")
+add_library(qvsim_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp)
+target_link_libraries(qvsim_test_pch PRIVATE GTest::gtest Eigen3::Eigen qvsim_warnings)
+target_precompile_headers(qvsim_test_pch PRIVATE <gtest/gtest.h> <Eigen/Dense> <chrono> <cmath> <filesystem>
+                          <fstream> <map> <sstream> <string> <thread> <vector>)
+
 # qvsim_add_tests(LIBS lib...): every *_test.cpp in the calling folder becomes one GoogleTest
 # executable linked against LIBS, registered with ctest test by test. Tests carry the folder name
 # as a label; suites named Slow* get the label "slow" instead.
@@ -14,6 +24,7 @@ function(qvsim_add_tests)
     add_executable(${target} ${src})
     set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
     target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main qvsim_warnings)
+    target_precompile_headers(${target} REUSE_FROM qvsim_test_pch)
     # Suites named Slow* (long soaks, full Monte Carlo campaigns) get the label "slow"; the README's
     # test command runs everything else, and each slow test has a bounded sibling that CI runs.
     # (One label only: gtest_discover_tests flattens a list value into separate properties.)

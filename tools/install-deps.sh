@@ -4,12 +4,12 @@
 set -euo pipefail
 
 packages=(
-  cmake g++ make pkg-config
+  cmake g++ make ninja-build lld pkg-config  # the presets build with Ninja and link with lld
   libeigen3-dev libyaml-cpp-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
-  clang-14 libclang-rt-14-dev llvm-14  # libFuzzer targets (preset fuzz); llvm-14: llvm-symbolizer-14
+  clang-14 libclang-rt-14-dev llvm-14  # preset asan: sanitizers and libFuzzer; llvm-14: llvm-symbolizer-14
   iproute2  # ip netns: deploy/hosts, qvsim run --deployment
   nftables  # packet loss and partitions between emulated hosts, multicast-free discovery tests
   openssl   # qvsim keystore: the DDS Security CA, identities and signed documents

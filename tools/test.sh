@@ -2,16 +2,16 @@
 # Runs all tests: installs what is missing, builds what is stale, then ctest.
 #   tools/test.sh          every test except the long ones labelled "slow"
 #   tools/test.sh --slow   the slow ones too (1e6-step drifts, full Monte Carlo campaigns)
-#   tools/test.sh --asan   then the same tests again under AddressSanitizer + UBSan (preset asan,
-#                          build-asan/; suppressions: tools/sanitizers/lsan.supp)
+#   tools/test.sh --asan   then the same tests again under AddressSanitizer + UBSan (preset asan:
+#                          clang-14, build-asan/; suppressions: tools/sanitizers/lsan.supp)
 #   tools/test.sh --fuzz   then every libFuzzer target for QVSIM_FUZZ_SECONDS (default 15, in CI 10) each
-#                          (preset fuzz, build-fuzz/; seeds fuzz/corpus/<target>/)
+#                          (built in build-asan/ too; seeds fuzz/corpus/<target>/)
 #   --skip-default         leaves the default build and tests out (to rerun one stage alone)
-#   CI=true (environment)  adds --fuzz: CI runs the default and the fuzz stages (.ci/run)
-# Each stage uses its own build directory, so the default build stays a plain Release build and
-# the stages can be rerun alone. Each stage prints its time. The ASan stage is not in CI: measured
-# on a clean 2-core machine, default 17 min + ASan build 20 min + ASan suite ~11 min + fuzz ~7 min
-# is over CI's 45 min budget (issue 7).
+#   CI=true (environment)  adds --asan and --fuzz: CI runs all three stages (.ci/run)
+# The default build stays a plain Release build in build/. One instrumented tree, build-asan/,
+# serves the sanitizer suite and the fuzzers (its libraries carry libFuzzer's coverage hooks,
+# which cost the suite little), so CI compiles the sources twice, not three times. Each stage
+# prints its time; measured on this 2-core machine in docs/performance.md ("CI stages").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -29,6 +29,7 @@ for arg in "$@"; do
   esac
 done
 if [ "${CI:-}" = true ]; then
+  asan=true
   fuzz=true
 fi
 label_filter=()
@@ -51,13 +52,13 @@ if $default; then
   stage_done "default build and tests"
 fi
 
+if ($asan || $fuzz) && [ ! -f build-asan/CMakeCache.txt ]; then
+  cmake --preset asan >/dev/null
+fi
 if $asan; then
-  # The whole suite again, instrumented (gcc, -O1, assertions on). The sanitizers' options are in
-  # the asan test preset; the vendor DDS libraries are not instrumented, so only their leaks at
+  # The whole suite again, instrumented (clang, -O1, assertions on). The sanitizers' options are
+  # in the asan test preset; the vendor DDS libraries are not instrumented, so only their leaks at
   # exit are suppressed, each entry justified in the suppressions file.
-  if [ ! -f build-asan/CMakeCache.txt ]; then
-    cmake --preset asan >/dev/null
-  fi
   cmake --build --preset asan
   ctest --preset asan "${label_filter[@]}"
   stage_done "ASan + UBSan build and tests"
@@ -67,33 +68,30 @@ if $fuzz; then
   # Every fuzzer for a fixed time from its committed seeds (plus the shipped scenarios for the
   # loaders). A crash, sanitizer report, leak, timeout (10 s per input), an allocation above
   # 64 MB (inputs are a few KB: nothing may allocate by a length it read) or RSS above 1 GB fails
-  # the stage and leaves the input in build-fuzz/artifacts/. Reproduce one with
-  #   build-fuzz/fuzz/<target>_fuzzer build-fuzz/artifacts/<file>
-  if [ ! -f build-fuzz/CMakeCache.txt ]; then
-    cmake --preset fuzz >/dev/null
-  fi
-  cmake --build --preset fuzz
+  # the stage and leaves the input in build-asan/fuzz-artifacts/. Reproduce one with
+  #   build-asan/fuzz/<target>_fuzzer build-asan/fuzz-artifacts/<file>
+  cmake --build --preset fuzz  # the fuzzers only; a no-op after the asan stage
   seconds="${QVSIM_FUZZ_SECONDS:-15}"
   if [ "${CI:-}" = true ] && [ -z "${QVSIM_FUZZ_SECONDS:-}" ]; then
     seconds=10  # CI's budget (45 min for all stages): 12 targets × 10 s
   fi
   export ASAN_SYMBOLIZER_PATH=/usr/bin/llvm-symbolizer-14  # readable stacks in a finding's report
-  mkdir -p build-fuzz/artifacts build-fuzz/logs
-  for exe in build-fuzz/fuzz/*_fuzzer; do
+  mkdir -p build-asan/fuzz-artifacts build-asan/fuzz-logs
+  for exe in build-asan/fuzz/*_fuzzer; do
     target=$(basename "$exe" _fuzzer)
-    corpus=build-fuzz/corpus/$target  # grows across local runs; CI starts from the seeds
+    corpus=build-asan/fuzz-corpus/$target  # grows across local runs; CI starts from the seeds
     mkdir -p "$corpus"
     inputs=("$corpus" "fuzz/corpus/$target")
     extra=()
     case "$target" in
       *_scenario) inputs+=(scenarios); extra+=(-dict=fuzz/scenario.dict) ;;
     esac
-    log=build-fuzz/logs/$target.log
+    log=build-asan/fuzz-logs/$target.log
     if ! "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=1024 -malloc_limit_mb=64 \
-        -print_final_stats=1 -artifact_prefix="build-fuzz/artifacts/$target-" "${extra[@]}" "${inputs[@]}" \
+        -print_final_stats=1 -artifact_prefix="build-asan/fuzz-artifacts/$target-" "${extra[@]}" "${inputs[@]}" \
         >"$log" 2>&1; then
       tail -n 60 "$log" >&2
-      echo "test.sh: fuzzer $target found a problem (log: $log, input: build-fuzz/artifacts/)" >&2
+      echo "test.sh: fuzzer $target found a problem (log: $log, input: build-asan/fuzz-artifacts/)" >&2
       exit 1
     fi
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")

@@ -21,12 +21,12 @@ using MeanMap = std::function<std::pair<physics::Quat, Eigen::Vector3d>(const ph
 
 inline Matrix6 finite_difference_transition(const MeanMap& map, const physics::Quat& q, const Eigen::Vector3d& w,
                                             double eps) {
-  const auto [q_nom, w_nom] = map(q, w);
+  const std::pair<physics::Quat, Eigen::Vector3d> nominal = map(q, w);  // a lambda may not capture a binding in clang 14
   const auto error_after = [&](const Vector6& dx) {
     const auto [q1, w1] = map(q * physics::exp_map(dx.head<3>()), w + dx.tail<3>());
     Vector6 out;
-    out.head<3>() = physics::log_map(q_nom.conjugate() * q1);
-    out.tail<3>() = w1 - w_nom;
+    out.head<3>() = physics::log_map(nominal.first.conjugate() * q1);
+    out.tail<3>() = w1 - nominal.second;
     return out;
   };
   Matrix6 Phi;

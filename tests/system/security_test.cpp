@@ -176,11 +176,13 @@ class Intruder final {
 
 /// A secure run, retried once if its services did not match at start-up. Seen with Fast DDS 2.9.1
 /// in about 1 of 5 secure runs of this test binary on the loaded 2-core machine, with and without
-/// the intruder (0 of 6 in a row from the shell): one secure writer-reader pair never matched
-/// within the lockstep start-up bound (10 s). The retried run must pass every check.
+/// the intruder (0 of 6 in a row from the shell), and under ASan: one secure writer-reader pair
+/// never matched within the lockstep start-up bound (10 s), which the dynamics ("peers not matched
+/// within") or the controller ("... were not matched within") reports first. The retried run must
+/// pass every check.
 RunResult run_secure(const std::string& label, const std::string& flags, const std::string& prefix = "") {
   RunResult r = run_qvsim(label, flags, prefix);
-  if (r.exit_code != 0 && read_text(r.dir / "log.txt").find("peers not matched") != std::string::npos) {
+  if (r.exit_code != 0 && read_text(r.dir / "log.txt").find("not matched within") != std::string::npos) {
     std::printf("[flake] %s: peers not matched at start-up; retrying once\n", label.c_str());
     r = run_qvsim(label + "_retry", flags, prefix);
   }

@@ -35,6 +35,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// ASan's quarantine keeps freed memory resident, so RSS grows by design in the sanitizer build
+// (gcc says so with __SANITIZE_ADDRESS__, clang with __has_feature).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 struct SoakPlan final {
   const char* label;
   int domain;
@@ -64,9 +78,11 @@ YAML::Node soak_scenario(const SoakPlan& plan) {
   for (int c = 0; c < cycles; ++c) {
     const double t0 = c * plan.period_s;
     const std::string n = std::to_string(c);
-    fault("estimator_crash_" + n, "kill", "estimator", t0 + 0.2 * plan.period_s)["restart_after_s"] = 1;
-    fault("sensors_stall_" + n, "pause", "sensors", t0 + 0.5 * plan.period_s)["duration_s"] = 1;
-    fault("controller_crash_" + n, "kill", "controller", t0 + 0.8 * plan.period_s);  // the policy restarts it
+    // The last kill leaves 40 % of a period before the end: the final pointing check needs the
+    // restarted controller to slew back (under ASan a restart alone took 1.7 s wall, 34 sim s).
+    fault("estimator_crash_" + n, "kill", "estimator", t0 + 0.15 * plan.period_s)["restart_after_s"] = 1;
+    fault("sensors_stall_" + n, "pause", "sensors", t0 + 0.4 * plan.period_s)["duration_s"] = 1;
+    fault("controller_crash_" + n, "kill", "controller", t0 + 0.6 * plan.period_s);  // the policy restarts it
   }
   return s;
 }
@@ -119,18 +135,18 @@ void run_soak(const SoakPlan& plan) {
   ASSERT_TRUE(resources.IsMap()) << "no resources in summary.json";
   // The launcher keeps each matched estimate's error and σ for the summary (RunMonitor, ≤ 64 B
   // each): its allowance is that on top of the 5 %.
-  [[maybe_unused]] const double launcher_series_kb = 64.0 * summary["estimates_matched"].as<double>() / 1024.0;
+  const double launcher_series_kb = 64.0 * summary["estimates_matched"].as<double>() / 1024.0;
   for (const char* name : {"dynamics", "recorder", "launcher"}) {
     const YAML::Node r = resources[name];
     ASSERT_TRUE(r.IsMap()) << name;
     EXPECT_EQ(r["processes"].as<int>(), 1) << name;
     ASSERT_TRUE(r["verdict"].as<bool>()) << name << " sampled too briefly: " << r["life_s"].as<double>() << " s";
-#if !defined(__SANITIZE_ADDRESS__)  // ASan's quarantine holds freed memory: RSS grows by design there
-    const double allowance_pct =
-        std::string_view(name) == "launcher" ? 100.0 * launcher_series_kb / r["rss_kb_warm"].as<double>() : 0.0;
-    EXPECT_LT(number(r["rss_growth_pct"]), 5.0 + allowance_pct)
-        << name << ": " << r["rss_kb_warm"].as<long>() << " kB warm, " << r["rss_kb_final"].as<long>() << " kB at the end";
-#endif
+    if (!kAddressSanitizer) {
+      const double allowance_pct =
+          std::string_view(name) == "launcher" ? 100.0 * launcher_series_kb / r["rss_kb_warm"].as<double>() : 0.0;
+      EXPECT_LT(number(r["rss_growth_pct"]), 5.0 + allowance_pct)
+          << name << ": " << r["rss_kb_warm"].as<long>() << " kB warm, " << r["rss_kb_final"].as<long>() << " kB at the end";
+    }
     EXPECT_LE(r["fds_final"].as<long>(), r["fds_warm"].as<long>() + 2) << name << ": descriptors grew";
     std::printf("%-10s RSS %ld kB warm, %ld kB final (%+.2f %%), peak %ld kB; fds %ld -> %ld; %.0f s\n", name,
                 r["rss_kb_warm"].as<long>(), r["rss_kb_final"].as<long>(), number(r["rss_growth_pct"]),
