@@ -22,6 +22,13 @@ target_compile_options(qvsim_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
                                                 -Wold-style-cast -Woverloaded-virtual)
 if(QVSIM_WERROR)
   target_compile_options(qvsim_warnings INTERFACE -Werror)
+  # GCC 12 at -O3 reports false out-of-bounds accesses inside libstdc++'s std::string when it
+  # inlines `std::string(LITERAL) + "..."` (GCC bugs 105329, 105651): whether it fires depends on
+  # the literal's length, here the checkout's path in QVSIM_SOURCE_DIR, so a clone elsewhere
+  # failed to build. These stay warnings, printed, not errors.
+  target_compile_options(qvsim_warnings INTERFACE
+                         $<$<CXX_COMPILER_ID:GNU>:-Wno-error=array-bounds -Wno-error=restrict
+                                                  -Wno-error=stringop-overflow -Wno-error=stringop-overread>)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -33,24 +33,14 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "support/shell.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-int sh(const std::string& cmd) {
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string output_of(const std::string& cmd) {
-  std::string out;
-  const std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(cmd.c_str(), "r"), ::pclose);
-  std::array<char, 4096> buffer{};
-  while (pipe && std::fgets(buffer.data(), buffer.size(), pipe.get()) != nullptr) {
-    out += buffer.data();
-  }
-  return out;
-}
+using qvsim::testing::output_of;
+using qvsim::testing::sh;
 
 std::string source(const std::string& relative) { return std::string(QVSIM_SOURCE_DIR) + "/" + relative; }
 

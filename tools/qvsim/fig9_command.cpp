@@ -1,16 +1,9 @@
 #include "fig9_command.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -20,9 +13,8 @@
 #include <vector>
 
 #include "cli_args.hpp"
+#include "plot_script.hpp"
 #include "estimation/fig9_experiment.hpp"
-
-extern char** environ;
 
 namespace qvsim::cli {
 namespace {
@@ -353,17 +345,6 @@ bool write_summary(const Settings& s, const std::vector<Fig9Cell>& cells, double
   return static_cast<bool>(f);
 }
 
-std::string last_line(const fs::path& path) {
-  std::ifstream in(path);
-  std::string line, last;
-  while (std::getline(in, line)) {
-    if (!line.empty()) {
-      last = line;
-    }
-  }
-  return last;
-}
-
 struct PlotResult final {
   bool failed = false;  // the script ran and failed (exit 1); a skip is not a failure
   std::string note;
@@ -374,38 +355,16 @@ PlotResult make_plot(const Settings& s) {
   if (!s.plots) {
     return {false, "Plot skipped: --no-plots was given."};
   }
-  if (access(s.python.c_str(), X_OK) != 0) {
-    return {false, "Plot skipped: " + s.python + " is not an executable (" + std::strerror(errno) + ")."};
+  const PlotScriptResult r = run_plot_script(s.python, s.plot_script, s.out_dir);
+  switch (r.outcome) {
+    case PlotScriptResult::Outcome::written:
+      return {false, "Plot: fig9.png."};
+    case PlotScriptResult::Outcome::skipped:
+      return {false, "Plot skipped: " + r.reason};
+    case PlotScriptResult::Outcome::failed:
+      break;
   }
-  if (access(s.plot_script.c_str(), R_OK) != 0) {
-    return {false, "Plot skipped: cannot read " + s.plot_script + " (" + std::strerror(errno) + ")."};
-  }
-  const fs::path log = s.out_dir / "plots.log";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::string python = s.python;
-  std::string script = s.plot_script;
-  std::string dir = s.out_dir.string();
-  std::vector<char*> argv = {python.data(), script.data(), dir.data(), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, s.python.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    return {false, "Plot skipped: cannot start " + s.python + " (" + std::strerror(rc) + ")."};
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (code == 0) {
-    return {false, "Plot: fig9.png."};
-  }
-  if (code == 3) {  // the script's "matplotlib is not importable"
-    return {false, "Plot skipped: " + last_line(log)};
-  }
-  return {true, "The plot script failed (exit status " + std::to_string(code) + "): " + last_line(log)};
+  return {true, "The plot script failed with " + r.reason};
 }
 
 }  // namespace

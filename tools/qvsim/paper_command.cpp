@@ -1,14 +1,7 @@
 #include "paper_command.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -16,10 +9,9 @@
 #include <vector>
 
 #include "cli_args.hpp"
+#include "plot_script.hpp"
 #include "paper_runs.hpp"
 #include "paper_summary.hpp"
-
-extern char** environ;
 
 namespace qvsim::cli {
 namespace {
@@ -57,18 +49,6 @@ constexpr const char* kUsageHead =
     "(Kane damper, C = 0.1, 1, 10, 100, h = 0.3 s) with I = diag(1,2,3): CSVs, PNG plots and\n"
     "DIR/summary.md (per method: energy error, momentum drift, steps, wall time).\n\nflags:\n";
 
-std::string last_line(const fs::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::string last;
-  while (std::getline(in, line)) {
-    if (!line.empty()) {
-      last = line;
-    }
-  }
-  return last;
-}
-
 // Plots of an earlier run in the same DIR would otherwise pass for this run's.
 void remove_old_plots(const fs::path& dir) {
   for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
@@ -84,41 +64,18 @@ PlotResult make_plots(const Settings& s) {
   if (!s.plots) {
     return {false, false, "plots skipped: --no-plots was given"};
   }
-  if (access(s.python.c_str(), X_OK) != 0) {
-    return {false, false, "plots skipped: " + s.python + " is not an executable (" + std::strerror(errno) + ")"};
-  }
-  if (access(s.plot_script.c_str(), R_OK) != 0) {
-    return {false, false, "plots skipped: cannot read the plot script " + s.plot_script + " (" +
-                              std::strerror(errno) + ")"};
-  }
-  const fs::path log = s.out_dir / "plots.log";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::string python = s.python;
-  std::string script = s.plot_script;
-  std::string dir = s.out_dir.string();
-  std::vector<char*> argv = {python.data(), script.data(), dir.data(), nullptr};
-  pid_t pid = 0;
   std::fprintf(stderr, "qvsim paper: plotting with %s %s (log: %s)\n", s.python.c_str(), s.plot_script.c_str(),
-               log.c_str());
-  const int rc = posix_spawn(&pid, s.python.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    return {false, false, "plots skipped: cannot start " + s.python + " (" + std::strerror(rc) + ")"};
+               (s.out_dir / "plots.log").c_str());
+  const PlotScriptResult r = run_plot_script(s.python, s.plot_script, s.out_dir);
+  switch (r.outcome) {
+    case PlotScriptResult::Outcome::written:
+      return {true, false, "plots written (log: plots.log)"};
+    case PlotScriptResult::Outcome::skipped:
+      return {false, false, "plots skipped: " + r.reason};
+    case PlotScriptResult::Outcome::failed:
+      break;
   }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (code == 0) {
-    return {true, false, "plots written (log: plots.log)"};
-  }
-  if (code == 3) {  // the script's "matplotlib is not importable"
-    return {false, false, "plots skipped: " + last_line(log)};
-  }
-  return {false, true, format("the plot script failed (exit status %d): %s", code, last_line(log).c_str())};
+  return {false, true, "the plot script failed with " + r.reason};
 }
 
 Settings parse_settings(std::span<const std::string> args, bool& help) {

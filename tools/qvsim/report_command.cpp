@@ -1,16 +1,9 @@
 #include "report_command.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -23,13 +16,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include "cli_args.hpp"
+#include "plot_script.hpp"
 #include "core/sim_scenario.hpp"
 #include "report_data.hpp"
 #include "report_figures.hpp"
 #include "report_summary.hpp"
 #include "report_tables.hpp"
-
-extern char** environ;
 
 namespace qvsim::cli {
 namespace {
@@ -109,18 +101,6 @@ std::string slurp(const fs::path& path) {
   return ss.str();
 }
 
-std::string last_line(const fs::path& path) {
-  std::stringstream in(slurp(path));
-  std::string line;
-  std::string last;
-  while (std::getline(in, line)) {
-    if (!line.empty()) {
-      last = line;
-    }
-  }
-  return last;
-}
-
 // The recording's scenario (its metadata, else the RUNDIR's scenario.yaml) and its pointing target.
 void find_scenario(const Recording& r, const fs::path& run_dir, ReportContext& context) {
   std::optional<std::string> text = r.scenario_yaml();
@@ -150,38 +130,16 @@ PlotResult make_plots(const Settings& s) {
   if (!s.plots) {
     return {false, "Plots skipped: --no-plots was given."};
   }
-  if (access(s.python.c_str(), X_OK) != 0) {
-    return {false, "Plots skipped: " + s.python + " is not an executable (" + std::strerror(errno) + ")."};
+  const PlotScriptResult r = run_plot_script(s.python, s.plot_script, s.out_dir);
+  switch (r.outcome) {
+    case PlotScriptResult::Outcome::written:
+      return {false, "Plots and index.html by " + s.plot_script + " (log: plots.log)."};
+    case PlotScriptResult::Outcome::skipped:
+      return {false, "Plots skipped: " + r.reason};
+    case PlotScriptResult::Outcome::failed:
+      break;
   }
-  if (access(s.plot_script.c_str(), R_OK) != 0) {
-    return {false, "Plots skipped: cannot read " + s.plot_script + " (" + std::strerror(errno) + ")."};
-  }
-  const fs::path log = s.out_dir / "plots.log";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::string python = s.python;
-  std::string script = s.plot_script;
-  std::string dir = s.out_dir.string();
-  std::vector<char*> argv = {python.data(), script.data(), dir.data(), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, s.python.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    return {false, "Plots skipped: cannot start " + s.python + " (" + std::strerror(rc) + ")."};
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (code == 0) {
-    return {false, "Plots and index.html by " + s.plot_script + " (log: plots.log)."};
-  }
-  if (code == 3) {  // the script's "matplotlib/numpy is not importable"
-    return {false, "Plots skipped: " + last_line(log)};
-  }
-  return {true, "The plot script failed (exit status " + std::to_string(code) + "): " + last_line(log)};
+  return {true, "The plot script failed with " + r.reason};
 }
 
 // Prints the scan's progress at every tenth of the file.
@@ -385,7 +343,7 @@ int make_report(const Settings& s) {
       attitude = buf;
     }
     std::fprintf(stderr,
-                 "qvsim report: %s%s: %zu plots%s, summary.md | %.6g s simulated, %zu ticks, %llu messages, %s, "
+                 "qvsim report: %s%s: %zu plots%s, summary.md | %.6g s simulated, %zu truth ticks, %llu messages, %s, "
                  "%zu events, %llu left out | %.2f s\n",
                  warning.empty() ? "" : "INCOMPLETE RECORDING, ", s.out_dir.c_str(), pngs,
                  fs::exists(s.out_dir / "index.html") ? ", index.html" : "", figures.duration_sim_s, figures.ticks,
