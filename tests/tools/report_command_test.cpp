@@ -150,7 +150,7 @@ TEST_F(QvsimReport, WritesThePlotsAndTheFigures) {
   EXPECT_TRUE(has_substr(md, "## Messages left out (2)"));
   EXPECT_TRUE(has_substr(md, "qvsim.scenario metadata"));
   EXPECT_TRUE(has_substr(stderr_, "qvsim report: read 100 %"));
-  EXPECT_TRUE(has_substr(stderr_, "1001 ticks"));
+  EXPECT_TRUE(has_substr(stderr_, "1001 truth ticks"));
 
   // Event texts with quotes and commas survive the CSV.
   EXPECT_TRUE(has_substr(slurp(out / "events.csv"), "\"run complete, \"\"quoted\"\", with commas\""));
