@@ -10,14 +10,12 @@
   tests/bus/network_rule_test.cpp checks that this file says the same.
 
   multicast="true": Linux's lo lacks the MULTICAST flag, so Cyclone would otherwise turn
-  multicast off and miss Fast DDS participants (docs/dds.md). AllowMulticast spdp: multicast
-  for participant discovery only, samples go by unicast to their readers. For multi-host use,
-  copy it and name the interface addresses.
+  multicast off and miss Fast DDS participants (docs/dds.md). For multi-host use, copy it and
+  name the interface addresses.
 -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
     <General>
-      <AllowMulticast>spdp</AllowMulticast>
       <Interfaces>
         <NetworkInterface address="127.0.0.1" multicast="true"/>
       </Interfaces>

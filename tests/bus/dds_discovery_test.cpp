@@ -95,11 +95,8 @@ TEST(DdsDiscovery, ValidationRefusesWhatCannotWork) {
 }
 
 TEST(DdsDiscovery, CycloneConfigurationTurnsMulticastOffOnlyForPeers) {
-  // Multicast discovery keeps multicast for SPDP only (data by unicast); peers turn it off.
   const BusConfig multicast = testing::dds_config(BackendKind::cyclone, 110, "a");
-  const std::string multicast_xml = cyclone_domain_config(multicast);
-  EXPECT_NE(multicast_xml.find("<AllowMulticast>spdp</AllowMulticast>"), std::string::npos) << multicast_xml;
-  EXPECT_EQ(multicast_xml.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos) << multicast_xml;
+  EXPECT_EQ(cyclone_domain_config(multicast).find("AllowMulticast"), std::string::npos);
   BusConfig peers = with_peers(BackendKind::cyclone, 110, "a");
   peers.interfaces = {"10.77.0.1"};
   peers.discovery.peers = {"10.77.0.2", "10.77.0.3"};

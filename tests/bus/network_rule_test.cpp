@@ -102,7 +102,7 @@ TEST(NetworkRule, FastParticipantHoldsOnlyALoopbackUdpTransport) {
 TEST(NetworkRule, CycloneDomainConfigNamesOnlyLoopback) {
   const std::string xml = cyclone_domain_config(BusConfig{});
   EXPECT_EQ(xml,
-            "<CycloneDDS><Domain Id=\"any\"><General><AllowMulticast>spdp</AllowMulticast><Interfaces>"
+            "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>"
             "<NetworkInterface address=\"127.0.0.1\" multicast=\"true\"/>"
             "</Interfaces></General><Discovery><LeaseDuration>5s</LeaseDuration></Discovery></Domain></CycloneDDS>");
   const Bus bus(testing::dds_config(BackendKind::cyclone, 91, "rule"));

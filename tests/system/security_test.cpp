@@ -174,17 +174,22 @@ class Intruder final {
   std::jthread thread_;
 };
 
-/// A secure run, retried once if its services did not match at start-up. Seen with Fast DDS 2.9.1
-/// in about 1 of 5 secure runs of this test binary on the loaded 2-core machine, with and without
-/// the intruder (0 of 6 in a row from the shell), and under ASan: one secure writer-reader pair
-/// never matched within the lockstep start-up bound (10 s), which the dynamics ("peers not matched
-/// within") or the controller ("... were not matched within") reports first. The retried run must
-/// pass every check.
+/// Whether a run failed before its first step: some writer-reader pair never matched within the
+/// lockstep start-up bound (10 s), whichever service noticed first ("peers not matched within",
+/// "... were not matched within", "no command for tick 0 within").
+bool failed_at_start_up(const RunResult& r) {
+  return r.exit_code != 0 && r.summary.IsMap() && r.summary["sim_time_s"] && r.summary["sim_time_s"].as<double>() == 0.0;
+}
+
+/// A secure run, retried (at most twice) while it fails at start-up. Seen with Fast DDS 2.9.1 in
+/// about 1 of 5 secure runs of this test binary on the loaded 2-core machine, with and without the
+/// intruder, and more often under ASan or next to another test: a secure writer-reader pair of the
+/// run never matched. The run that gets going must pass every check.
 RunResult run_secure(const std::string& label, const std::string& flags, const std::string& prefix = "") {
   RunResult r = run_qvsim(label, flags, prefix);
-  if (r.exit_code != 0 && read_text(r.dir / "log.txt").find("not matched within") != std::string::npos) {
-    std::printf("[flake] %s: peers not matched at start-up; retrying once\n", label.c_str());
-    r = run_qvsim(label + "_retry", flags, prefix);
+  for (int retry = 1; retry <= 2 && failed_at_start_up(r); ++retry) {
+    std::printf("[flake] %s: the run failed at start-up (peers not matched); retry %d\n", label.c_str(), retry);
+    r = run_qvsim(label + "_retry" + std::to_string(retry), flags, prefix);
   }
   return r;
 }
@@ -222,7 +227,14 @@ TEST(SecureRun, CycloneConvergesAndAnIntruderChangesNothing) { check_secure_run(
 TEST(SecureRun, TheIntruderDoesDisturbAnOpenRun) {
   Intruder intruder(BackendKind::fastdds, 106);
   intruder.wait_until_publishing();
-  const RunResult r = run_qvsim("open_intruded", "--dds fastdds --domain 106");
+  // A lockstep run of 20 sim s lasts about 1 s, about as long as a Fast DDS participant created
+  // before the run's writers may take to be matched by them (docs/performance.md, "Late matching"):
+  // a run may end before the intruder is in. Up to 3 runs; the intruder stays up between them.
+  RunResult r = run_qvsim("open_intruded", "--dds fastdds --domain 106");
+  for (int retry = 1; retry <= 2 && intruder.truth_heard() == 0; ++retry) {
+    std::printf("[flake] open_intruded: the intruder was not matched during the run; retry %d\n", retry);
+    r = run_qvsim("open_intruded_retry" + std::to_string(retry), "--dds fastdds --domain 106");
+  }
   intruder.stop();
   EXPECT_GT(intruder.truth_heard(), 0u) << "the intruder heard nothing of an open run";
   EXPECT_TRUE(r.exit_code != 0 || sha(r) != reference_sha()) << "an open run was not disturbed by the intruder";

@@ -431,15 +431,7 @@ class CycloneBackend final : public detail::Backend {
 }  // namespace
 
 std::string cyclone_domain_config(const BusConfig& config) {
-  std::string xml = "<CycloneDDS><Domain Id=\"any\"><General>";
-  if (config.discovery.mode == DiscoveryMode::multicast) {
-    // Multicast for participant discovery only: by default Cyclone also sends every sample of a
-    // topic with two or more readers to the multicast group, which every participant of the domain
-    // then receives and drops if it does not read the topic (measured: 27 % of a lockstep run's
-    // CPU in the receive threads; docs/performance.md). Data goes by unicast to its readers.
-    xml += "<AllowMulticast>spdp</AllowMulticast>";
-  }
-  xml += "<Interfaces>";
+  std::string xml = "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>";
   for (const std::string& address : config.interfaces) {
     // Linux's lo lacks the MULTICAST flag, so Cyclone turns multicast off there and discovers by
     // unicast to the ports of a few participant indices only. Seen here: Cyclone<->Fast discovery
