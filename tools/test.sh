@@ -9,8 +9,8 @@
 #   --skip-default         leaves the default build and tests out (to rerun one stage alone)
 #   CI=true (environment)  adds --asan and --fuzz: CI runs all three stages (.ci/run)
 # The default build stays a plain Release build in build/. One instrumented tree, build-asan/,
-# serves the sanitizer suite and the fuzzers (its libraries carry libFuzzer's coverage hooks,
-# which cost the suite little), so CI compiles the sources twice, not three times. Each stage
+# serves the sanitizer suite and the fuzzers (its libraries carry libFuzzer's coverage hooks
+# too), so CI compiles the sources twice, not three times. Each stage
 # prints its time; measured on this 2-core machine in docs/performance.md ("CI stages").
 set -euo pipefail
 cd "$(dirname "$0")/.."
