@@ -35,6 +35,7 @@
 #include "bus/bus.hpp"
 #include "bus/keystore.hpp"
 #include "bus/security.hpp"
+#include "../support/shell.hpp"
 #include "support/dds_fixture.hpp"
 #include "support/samples.hpp"
 
@@ -84,17 +85,8 @@ BusConfig secure_config(BackendKind backend, std::uint32_t domain, const std::st
   return config;
 }
 
-int run(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using qvsim::testing::read_text;
+using qvsim::testing::sh;
 
 // --- child processes -----------------------------------------------------------------------
 
@@ -235,7 +227,7 @@ TEST(DdsSecurityKeystore, HoldsEveryIdentityWithVerifiableDocumentsAndPrivateKey
   const std::string ca = (dir / "ca" / "cert.pem").string();
   EXPECT_EQ(fs::status(dir / "ca" / "key.pem").permissions() & fs::perms::all,
             fs::perms::owner_read | fs::perms::owner_write);
-  EXPECT_EQ(run("openssl smime -verify -in '" + (dir / "governance.p7s").string() + "' -CAfile '" + ca +
+  EXPECT_EQ(sh("openssl smime -verify -in '" + (dir / "governance.p7s").string() + "' -CAfile '" + ca +
                 "' -text -out /dev/null 2>/dev/null"),
             0);
   for (const char* name : {"dynamics", "sensors", "estimator", "controller", "recorder", "monitor", "operator"}) {
@@ -243,15 +235,15 @@ TEST(DdsSecurityKeystore, HoldsEveryIdentityWithVerifiableDocumentsAndPrivateKey
     const fs::path mine = dir / name;
     EXPECT_EQ(fs::status(mine / "key.pem").permissions() & fs::perms::all,
               fs::perms::owner_read | fs::perms::owner_write);
-    EXPECT_EQ(run("openssl verify -CAfile '" + ca + "' '" + (mine / "cert.pem").string() + "' >/dev/null 2>&1"), 0);
+    EXPECT_EQ(sh("openssl verify -CAfile '" + ca + "' '" + (mine / "cert.pem").string() + "' >/dev/null 2>&1"), 0);
     const fs::path subject = mine.parent_path() / (std::string(name) + ".subject.txt");
-    ASSERT_EQ(run("openssl x509 -in '" + (mine / "cert.pem").string() + "' -noout -subject -nameopt RFC2253 > '" +
+    ASSERT_EQ(sh("openssl x509 -in '" + (mine / "cert.pem").string() + "' -noout -subject -nameopt RFC2253 > '" +
                   subject.string() + "'"),
               0);
     EXPECT_EQ(read_text(subject), "subject=CN=" + std::string(name) + ",O=qvsim,C=XX\n");
     fs::remove(subject);
     const fs::path text = mine.parent_path() / (std::string(name) + ".permissions.xml");
-    ASSERT_EQ(run("openssl smime -verify -in '" + (mine / "permissions.p7s").string() + "' -CAfile '" + ca +
+    ASSERT_EQ(sh("openssl smime -verify -in '" + (mine / "permissions.p7s").string() + "' -CAfile '" + ca +
                   "' -text -out '" + text.string() + "' 2>/dev/null"),
               0);
     const std::string xml = read_text(text);

@@ -33,7 +33,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
-#include "support/shell.hpp"
+#include "../support/shell.hpp"
 
 namespace {
 

@@ -30,7 +30,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
-#include "support/shell.hpp"
+#include "../support/shell.hpp"
 
 namespace {
 

@@ -30,6 +30,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "../support/shell.hpp"
 #include "bus/bus.hpp"
 
 namespace {
@@ -45,17 +46,7 @@ constexpr int kRunTimeoutS = 60;
 
 std::string shell_quote(const std::string& s) { return "'" + s + "'"; }
 
-int run_shell(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using qvsim::testing::read_text;
 
 fs::path test_dir(const std::string& label) {
   const fs::path dir = fs::temp_directory_path() / ("qvsim_security_" + std::to_string(::getpid()) + "_" + label);
@@ -78,7 +69,7 @@ class Keystore final {
 
  private:
   Keystore() : dir_(test_dir("keys") / "keys") {
-    const int code = run_shell(shell_quote(QVSIM_BINARY) + " keystore init " + shell_quote(dir_.string()) + " >" +
+    const int code = qvsim::testing::sh(shell_quote(QVSIM_BINARY) + " keystore init " + shell_quote(dir_.string()) + " >" +
                                shell_quote((dir_.parent_path() / "init.log").string()) + " 2>&1");
     EXPECT_EQ(code, 0) << read_text(dir_.parent_path() / "init.log");
   }
@@ -258,13 +249,13 @@ TEST(SecureRun, MixedVendorsAreRefusedBeforeAnythingStarts) {
 /// tshark's count of frames of `capture` matching `filter`.
 long count_frames(const fs::path& capture, const std::string& filter) {
   const fs::path out = capture.parent_path() / "count.txt";
-  run_shell("tshark -r " + shell_quote(capture.string()) + " -Y " + shell_quote(filter) + " 2>/dev/null | wc -l >" +
+  qvsim::testing::sh("tshark -r " + shell_quote(capture.string()) + " -Y " + shell_quote(filter) + " 2>/dev/null | wc -l >" +
             shell_quote(out.string()));
   return std::stol("0" + read_text(out));
 }
 
 TEST(SlowSecureRun, CaptureShowsOnlyProtectedSubmessages) {
-  if (::geteuid() != 0 || run_shell("command -v tshark >/dev/null 2>&1") != 0) {
+  if (::geteuid() != 0 || qvsim::testing::sh("command -v tshark >/dev/null 2>&1") != 0) {
     GTEST_SKIP() << "needs root and tshark (network namespace, capture)";
   }
   const std::string script = shell_quote(std::string(QVSIM_SOURCE_DIR) + "/deploy/capture/capture.sh");

@@ -1,11 +1,15 @@
 #pragma once
-// Shell helpers of the system tests that drive the host scripts (deploy/hosts) and `ip netns`.
+// Shell and file helpers of the tests that drive the CLI, openssl, the host scripts
+// (deploy/hosts) and `ip netns`.
 #include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 
 namespace qvsim::testing {
@@ -25,6 +29,14 @@ inline std::string output_of(const std::string& cmd) {
     out += buffer.data();
   }
   return out;
+}
+
+/// The whole text of a file ("" when it cannot be read).
+inline std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 }  // namespace qvsim::testing
