@@ -39,6 +39,23 @@ fi
 stage_start=$SECONDS
 stage_done() { echo "test.sh: $1 took $((SECONDS - stage_start)) s" >&2; stage_start=$SECONDS; }
 
+# The suite's DDS ports: domain d uses UDP 7400 + 250 d (+ offsets), so every domain above 101 lies
+# in Linux's ephemeral range (32768-60999). With many participants coming and going in parallel
+# tests, another participant's send socket, bound to a random ephemeral port, can take a domain's
+# discovery multicast port first: Cyclone then cannot create the domain and a Fast DDS participant
+# hears no discovery (a lockstep run fails at start-up, "not matched within 10 s"; docs/dds.md,
+# "Domain ids and ephemeral ports"). As root, the tests therefore run in a network namespace of their
+# own (only lo, up) whose ephemeral range, 1024-7399, lies below every DDS port. Without root they
+# run as they are. QVSIM_TEST_NETNS=0 turns it off.
+in_test_netns() {
+  if [ "$(id -u)" = 0 ] && [ "${QVSIM_TEST_NETNS:-1}" != 0 ]; then
+    unshare --net sh -c 'ip link set lo up && echo "1024 7399" >/proc/sys/net/ipv4/ip_local_port_range && exec "$@"' \
+      sh "$@"
+  else
+    "$@"
+  fi
+}
+
 tools/install-deps.sh
 # Test tooling from npm (pinned in package-lock.json): Foxglove's MCAP reader, an independent check
 # of our recordings. Reinstalled only when the lock file changed.
@@ -48,7 +65,7 @@ if [ ! -f "$node_dir/node_modules/.package-lock.json" ] || [ "$node_dir/package-
 fi
 if $default; then
   tools/build.sh
-  ctest --preset default "${label_filter[@]}"
+  in_test_netns ctest --preset default "${label_filter[@]}"
   stage_done "default build and tests"
 fi
 
@@ -60,7 +77,7 @@ if $asan; then
   # in the asan test preset; the vendor DDS libraries are not instrumented, so only their leaks at
   # exit are suppressed, each entry justified in the suppressions file.
   cmake --build --preset asan
-  ctest --preset asan "${label_filter[@]}"
+  in_test_netns ctest --preset asan "${label_filter[@]}"
   stage_done "ASan + UBSan build and tests"
 fi
 

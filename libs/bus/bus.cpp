@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "bus/cyclone/cyclone_backend.hpp"
+#include "bus/discovery_ports.hpp"
 #include "bus/fastdds/fastdds_backend.hpp"
 #include "bus/inproc/inproc_backend.hpp"
 
@@ -32,6 +33,7 @@ Bus::Bus(BusConfig config) : config_(std::move(config)) {
   validate(config_);
   if (config_.backend != BackendKind::inproc) {
     require_local_interfaces(config_);
+    require_multicast_ports_free(config_);
   }
   qos_ = load_qos(config_);
   backend_ = make_backend(config_);

@@ -83,14 +83,7 @@ void RecorderService::write(const Pending& p) {
       publish_ns = static_cast<std::uint64_t>(h.wall_time_ns);
     }
     sequence = static_cast<std::uint32_t>(h.seq);
-    auto [it, inserted] = summary_.writers.try_emplace(name + " " + h.source);
-    if (inserted) {
-      ++record.writers;
-      log_->debug("new writer on {}: {}", name, h.source);
-    }
-    if (it->second.observe(h.seq) == SequenceTracker::Arrival::restart) {
-      log_->info("{} on {} restarted (seq 1 again)", h.source, name);
-    }
+    track(name, record, h);
   } else {
     ++record.undecodable;
     log_->warn("{}: a {}-byte payload that does not decode as {}; recorded as received", name, p.cdr.size(),
@@ -99,6 +92,27 @@ void RecorderService::write(const Pending& p) {
   writer_.write_message(channels_.at(p.topic), sequence, p.log_time_ns, publish_ns, p.cdr);
   ++record.messages;
   record.bytes += p.cdr.size();
+}
+
+void RecorderService::track(const std::string& topic, TopicRecord& record, const messages::Header& h) {
+  const std::string key = topic + " " + h.source;
+  auto it = summary_.writers.find(key);
+  if (it == summary_.writers.end()) {
+    if (record.writers >= kMaxTrackedWriters) {
+      if (record.untracked++ == 0) {
+        log_->warn("{}: more than {} sources; samples of '{}' and any further ones are recorded but not "
+                   "tracked for loss",
+                   topic, kMaxTrackedWriters, h.source);
+      }
+      return;
+    }
+    it = summary_.writers.emplace(key, SequenceTracker{}).first;
+    ++record.writers;
+    log_->debug("new writer on {}: {}", topic, h.source);
+  }
+  if (it->second.observe(h.seq) == SequenceTracker::Arrival::restart) {
+    log_->info("{} on {} restarted (seq 1 again)", h.source, topic);
+  }
 }
 
 void RecorderService::check_expected_writers(Clock::time_point start) {
@@ -193,9 +207,10 @@ void RecorderService::finish() {
     summary_.lost += r.lost + r.queue_dropped;
     summary_.missing_allowed += r.missing_allowed;
     counts.emplace(name, fmt::format("messages={} lost={} missing_allowed={} late={} duplicates={} "
-                                     "before_start={} undecodable={} queue_dropped={} writers={} restarts={}",
+                                     "before_start={} undecodable={} queue_dropped={} untracked={} writers={} "
+                                     "restarts={}",
                                      r.messages, r.lost, r.missing_allowed, r.late, r.duplicates, r.before_start,
-                                     r.undecodable, r.queue_dropped, r.writers, r.restarts));
+                                     r.undecodable, r.queue_dropped, r.untracked, r.writers, r.restarts));
   }
   writer_.write_metadata("qvsim.recorder", counts);
   writer_.close();
@@ -220,6 +235,7 @@ JsonObject to_json(const RecorderSummary& s) {
         .set("before_start", r.before_start)
         .set("undecodable", r.undecodable)
         .set("queue_dropped", r.queue_dropped)
+        .set("untracked", r.untracked)
         .set("writers", r.writers)
         .set("restarts", r.restarts)
         .set("matched_writers", r.matched_writers);

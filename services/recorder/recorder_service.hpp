@@ -19,6 +19,10 @@
 // promises every sample (reliable keep_all), `missing_allowed` on the others (qvsim/status keeps
 // only its latest sample); samples the recorder itself had to drop (queue full: the disk could
 // not keep up) are counted as queue_dropped.
+// At most kMaxTrackedWriters sources per topic are tracked (a qvsim run has one or two per topic):
+// on an open bus anyone may publish under ever new source names, and the trackers must not grow
+// without bound. Samples of the sources beyond are still recorded, counted as `untracked`, and
+// logged once per topic.
 //
 // Threads: the vendors' threads only copy each payload with its receipt time into a bounded queue;
 // one thread (run()) decodes headers, tracks and writes. On stop it keeps draining until no sample
@@ -75,7 +79,8 @@ struct TopicRecord final {
   std::uint64_t before_start = 0;
   std::uint64_t undecodable = 0;
   std::uint64_t queue_dropped = 0;
-  std::uint32_t writers = 0;      ///< distinct sources seen
+  std::uint64_t untracked = 0;    ///< samples of sources beyond kMaxTrackedWriters (recorded, not tracked)
+  std::uint32_t writers = 0;      ///< distinct sources tracked
   std::uint32_t restarts = 0;     ///< writer incarnations after the first
   std::uint32_t matched_writers = 0;  ///< the vendor's count when recording stopped
 };
@@ -96,6 +101,8 @@ struct RecorderSummary final {
 
 class RecorderService final {
  public:
+  static constexpr std::uint32_t kMaxTrackedWriters = 64;  ///< per topic
+
   /// Opens the file, writes schemas, channels and the start metadata, and subscribes to every
   /// topic: once this returns, every sample that reaches the participant is recorded. Throws
   /// std::system_error (file) or bus::BusError.
@@ -117,6 +124,8 @@ class RecorderService final {
   void enqueue(bus::TopicId topic, std::span<const std::uint8_t> cdr);
   std::deque<Pending> wait_for_samples(std::chrono::milliseconds timeout);
   void write(const Pending& p);
+  /// Loss accounting for one decoded sample (at most kMaxTrackedWriters sources per topic).
+  void track(const std::string& topic, TopicRecord& record, const messages::Header& h);
   void log_progress(std::chrono::steady_clock::time_point start);
   void check_expected_writers(std::chrono::steady_clock::time_point start);
   void finish();

@@ -181,6 +181,34 @@ TEST(RecorderService, GapsThatTheTopicsQosAllowsAreCountedApart) {
   EXPECT_EQ(r.summary.missing_allowed, 6u);
 }
 
+TEST(RecorderService, TracksABoundedNumberOfSourcesPerTopicAndStillRecordsTheRest) {
+  // A participant on an open bus claiming ever new source names must not grow the trackers: 100
+  // sources with 3 samples each (seq 2 missing in every one).
+  constexpr std::uint32_t kSources = 100;
+  const Recorded r = record(5, temp_file("sources.mcap"), [] {
+    const bus::Bus bus(inproc(5, "intruder"));
+    auto writer = bus.writer<messages::TruthState>();
+    for (std::uint32_t i = 0; i < kSources; ++i) {
+      for (const std::uint64_t seq : {1, 3, 4}) {
+        messages::TruthState x = state_at(seq);
+        x.header.seq = seq;
+        x.header.source = "src" + std::to_string(i);
+        ASSERT_TRUE(writer.write_raw(x));
+      }
+    }
+  });
+  ASSERT_TRUE(r.summary.ok);
+  const TopicRecord& t = r.summary.topics.at("qvsim/state");
+  constexpr std::uint32_t kTracked = RecorderService::kMaxTrackedWriters;
+  static_assert(kTracked < kSources);
+  EXPECT_EQ(t.messages, 3u * kSources);  // every sample is in the file
+  EXPECT_EQ(r.file.messages.size(), 3u * kSources);
+  EXPECT_EQ(t.writers, kTracked);
+  EXPECT_EQ(r.summary.writers.size(), kTracked);
+  EXPECT_EQ(t.untracked, 3u * (kSources - kTracked));
+  EXPECT_EQ(t.lost, kTracked);  // seq 2 of each tracked source
+}
+
 TEST(RecorderService, FlushesChunksWhileTrafficStops) {
   const fs::path file = temp_file("idle.mcap");
   const bus::Bus bus(inproc(3, "recorder"));

@@ -11,6 +11,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace qvsim::testing {
 
@@ -37,6 +38,39 @@ inline std::string read_text(const std::filesystem::path& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+/// For a failure message: where a run's log is, and what in it tells why — its error, warning
+/// and exit lines (at most 30) and its last 20 lines. CI keeps no temporary files, so the
+/// message must carry the reason itself.
+inline std::string see(const std::filesystem::path& log) {
+  std::ifstream in(log);
+  std::vector<std::string> lines;
+  std::vector<std::string> telling;
+  for (std::string line; std::getline(in, line);) {
+    for (const char* mark : {"[error]", "[warning]", "[critical]", "warning:", "exited with code", "ERROR", "stopping"}) {
+      if (line.find(mark) != std::string::npos) {
+        if (telling.size() < 30) {
+          telling.push_back(line);
+        }
+        break;
+      }
+    }
+    lines.push_back(std::move(line));
+  }
+  std::string out = "see " + log.string();
+  if (lines.empty()) {
+    return out + " (empty or missing)";
+  }
+  out += "\n--- its error, warning and exit lines:\n";
+  for (const std::string& line : telling) {
+    out += line + "\n";
+  }
+  out += "--- its last lines:\n";
+  for (std::size_t i = lines.size() > 20 ? lines.size() - 20 : 0; i < lines.size(); ++i) {
+    out += lines[i] + "\n";
+  }
+  return out;
 }
 
 }  // namespace qvsim::testing

@@ -110,7 +110,7 @@ constexpr double kDurationS = 300.0;  // detumble, slew and hold: the thresholds
 
 /// The checks of hosts_test.cpp's three-host run, against an in-process run of the same scenario.
 void expect_converges_like_one_host(const RunResult& hosts, const std::string& prefix, const char* what) {
-  ASSERT_EQ(hosts.exit_code, 0) << "see " << hosts.dir / "log.txt";
+  ASSERT_EQ(hosts.exit_code, 0) << qvsim::testing::see(hosts.dir / "log.txt");
   ASSERT_TRUE(hosts.summary.IsMap());
   const YAML::Node& s = hosts.summary;
   EXPECT_TRUE(s["complete"].as<bool>());
@@ -127,7 +127,7 @@ void expect_converges_like_one_host(const RunResult& hosts, const std::string& p
   }
 
   const RunResult one = qvsim_run(std::string(what) + "_inproc", "--no-record --duration 300 --domain 195 --dds inproc", 120);
-  ASSERT_EQ(one.exit_code, 0) << "see " << one.dir / "log.txt";
+  ASSERT_EQ(one.exit_code, 0) << qvsim::testing::see(one.dir / "log.txt");
   EXPECT_EQ(s["truth_sha256"].as<std::string>(), one.summary["truth_sha256"].as<std::string>());
   if (!::testing::Test::HasFailure()) {
     fs::remove_all(hosts.dir);
@@ -149,8 +149,8 @@ TEST(SlowDiscovery, MulticastDeploymentDoesNotDiscoverWithMulticastBlocked) {
                                                  source("deploy/examples/three-hosts.yaml") + "' --hosts-prefix " +
                                                  hosts.prefix,
                                 4, 40);
-  EXPECT_EQ(r.exit_code, 1) << "see " << r.dir / "log.txt";
-  ASSERT_TRUE(r.summary.IsMap()) << "see " << r.dir / "log.txt";
+  EXPECT_EQ(r.exit_code, 1) << qvsim::testing::see(r.dir / "log.txt");
+  ASSERT_TRUE(r.summary.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_FALSE(r.summary["complete"].as<bool>());
   // The dynamics never left its wait for peers: not one step, not one state sample.
   const YAML::Node dynamics = YAML::LoadFile((r.dir / "dynamics.json").string());
@@ -175,7 +175,7 @@ TEST(Discovery, ThreeHostMixedVendorRunWithStaticPeersConverges) {
                                              source("deploy/examples/three-hosts-peers.yaml") + "' --hosts-prefix " +
                                              hosts.prefix,
                                 120);
-  ASSERT_TRUE(r.summary.IsMap()) << "see " << r.dir / "log.txt";
+  ASSERT_TRUE(r.summary.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_EQ(r.summary["services"]["sensors"]["backend"].as<std::string>(), "cyclone");
   EXPECT_EQ(r.summary["services"]["dynamics"]["backend"].as<std::string>(), "fastdds");
   for (int h = 1; h <= 3; ++h) {
@@ -197,7 +197,7 @@ TEST(Discovery, ThreeHostFastDdsRunWithADiscoveryServerConverges) {
                                               source("deploy/examples/three-hosts-discovery-server.yaml") +
                                               "' --hosts-prefix " + hosts.prefix,
                                 120);
-  ASSERT_TRUE(r.summary.IsMap()) << "see " << r.dir / "log.txt";
+  ASSERT_TRUE(r.summary.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
   // The launcher started the server in h1 and stopped it at the end.
   const std::string log = r.log();
   EXPECT_NE(log.find("[discovery-server]"), std::string::npos) << "the server's output is not in the log";

@@ -46,6 +46,7 @@
 #include "bus/cdr_codec.hpp"
 #include "bus/topics.hpp"
 #include "mcap/mcap_reader.hpp"
+#include "../support/shell.hpp"
 
 namespace {
 
@@ -140,7 +141,7 @@ TEST(Faults, KilledEstimatorRestartsByTriadAndReconverges) {
     s["faults"]["estimator_crash"]["at_s"] = 30;
     s["faults"]["estimator_crash"]["restart_after_s"] = 2;
   });
-  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   const YAML::Node f = r.summary["faults"]["estimator_crash"];
   ASSERT_TRUE(f.IsMap());
   EXPECT_TRUE(f["injected"].as<bool>());
@@ -172,7 +173,7 @@ TEST(Faults, KilledDynamicsResumesFromItsCheckpointWithoutAJump) {
     s["faults"]["dynamics_crash"]["at_s"] = 15;
     s["faults"]["dynamics_crash"]["restart_after_s"] = 1;
   });
-  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   ASSERT_TRUE(r.summary["complete"].as<bool>());
   EXPECT_EQ(r.summary["services"]["dynamics"]["restarts"].as<int>(), 1);
   const YAML::Node c = r.summary["truth_continuity"];
@@ -220,7 +221,7 @@ TEST(Faults, KilledDynamicsResumesFromItsCheckpointWithoutAJump) {
 
   // The reference: the same run without the fault (lockstep: the same trajectory).
   const RunResult ref = run_scenario("kill_dynamics_ref", 192, 60, lockstep);
-  ASSERT_EQ(ref.exit_code, 0) << "see " << ref.dir / "log.txt";
+  ASSERT_EQ(ref.exit_code, 0) << qvsim::testing::see(ref.dir / "log.txt");
   const YAML::Node q = r.dynamics["final"]["q_BN_xyzw"];
   const YAML::Node q_ref = ref.dynamics["final"]["q_BN_xyzw"];
   double dot = 0.0;
@@ -242,7 +243,7 @@ TEST(Faults, PausedSensorsLetTheEstimatorCoastAndRecover) {
     s["faults"]["sensors_stall"]["at_s"] = 30;
     s["faults"]["sensors_stall"]["duration_s"] = 5;
   });
-  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   const YAML::Node f = r.summary["faults"]["sensors_stall"];
   ASSERT_TRUE(f.IsMap());
   EXPECT_EQ(r.summary["services"]["sensors"]["restarts"].as<int>(), 0);
@@ -263,7 +264,7 @@ TEST(Faults, LockstepScenarioRefusesAFaultLongerThanItsBounds) {
     s["faults"]["long_stall"]["at_s"] = 1;
     s["faults"]["long_stall"]["duration_s"] = 8;  // lockstep_timeout_s 10 < 2 × 8
   });
-  EXPECT_EQ(r.exit_code, 2) << "see " << r.dir / "log.txt";
+  EXPECT_EQ(r.exit_code, 2) << qvsim::testing::see(r.dir / "log.txt");
   cleanup(r);
 }
 
@@ -307,7 +308,7 @@ TEST(Faults, DelayedMeasurementsAreReplayedLateAndTheEstimateStillConverges) {
     // 0.2 s of wall clock at 4x is 0.8 s of sim time: within estimator.max_lag_s = 2.
     topic_fault(s, "late_vectors", "delay", "sensors", "qvsim/measurement/vector", 10, 20, "delay_s", 0.2);
   });
-  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   const YAML::Node f = r.summary["faults"]["late_vectors"];
   ASSERT_TRUE(f.IsMap());
   EXPECT_TRUE(f["armed"].as<bool>());
@@ -331,7 +332,7 @@ TEST(Faults, DropDuplicateAndReorderShowInTheReceiversCounters) {
     topic_fault(s, "echoed_commands", "duplicate", "controller", "qvsim/command", 5, 10, "probability", 1.0);
     topic_fault(s, "shuffled_estimates", "reorder", "estimator", "qvsim/estimate", 15, 10, "probability", 0.5);
   });
-  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   const YAML::Node faults = r.summary["faults"];
   // Drop: 20 scheduled measurements in the window, about half gone; the recorder sees each as a
   // hole in the writer's sequence (lost or, for a best-effort topic, missing as its QoS allows).
@@ -383,14 +384,14 @@ TEST(Faults, QvsimFaultAtRunTimePausesAServiceAndDropsItsSamples) {
                                        ">/dev/null 2>&1")
                                   .c_str());
   launcher.join();
-  EXPECT_EQ(WEXITSTATUS(drop), 0) << "see " << r.dir / "fault_drop.txt";
-  EXPECT_EQ(WEXITSTATUS(pause), 0) << "see " << r.dir / "fault_pause.txt";
+  EXPECT_EQ(WEXITSTATUS(drop), 0) << qvsim::testing::see(r.dir / "fault_drop.txt");
+  EXPECT_EQ(WEXITSTATUS(pause), 0) << qvsim::testing::see(r.dir / "fault_pause.txt");
   EXPECT_EQ(WEXITSTATUS(bad), 2) << "a probability of 2 is refused before anything is sent";
-  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_FALSE(fs::exists(out / "control.json")) << "removed at the end of the run";
   // The pause: executed by the launcher and seen by it as a fault (watchdog or safe mode).
   const YAML::Node p = r.summary["faults"]["runtime-8-pause"];
-  ASSERT_TRUE(p.IsMap()) << "see " << r.dir / "log.txt";
+  ASSERT_TRUE(p.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_TRUE(p["runtime"].as<bool>());
   EXPECT_NEAR(number(p["back_after_s"]), 3.0, 0.5);
   std::cout << "[ measured ] runtime pause: detected after " << p["detection_latency_s"] << " s by "
@@ -423,7 +424,7 @@ TEST(Faults, LossBetweenHostsLosesNoCommand) {
         f["percent"] = 30;
       },
       hosts.run_flags());
-  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_TRUE(hosts.clean()) << "the nft tables are removed after the fault";
   const YAML::Node f = r.summary["faults"]["wan"];
   ASSERT_TRUE(f.IsMap());
@@ -461,7 +462,7 @@ TEST(Faults, PartitionedHostIsDetectedWithinTheLeaseAndRejoins) {
         f["duration_s"] = 8;  // wall clock: longer than the participant lease
       },
       hosts.run_flags());
-  ASSERT_EQ(r.exit_code, 0) << "see " << r.dir / "log.txt";
+  ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_TRUE(hosts.clean());
   const YAML::Node f = r.summary["faults"]["cut"];
   ASSERT_TRUE(f.IsMap());

@@ -178,7 +178,7 @@ TEST(Hosts, ThreeHostMixedVendorRunConvergesLikeOneHost) {
   const RunResult hosts = qvsim_run("three", "--duration 300 --domain 180 --deployment '" + std::string(QVSIM_SOURCE_DIR) +
                                            "/deploy/examples/three-hosts.yaml' --hosts-prefix " + prefix,
                               120);
-  ASSERT_EQ(hosts.exit_code, 0) << "see " << hosts.dir / "log.txt";
+  ASSERT_EQ(hosts.exit_code, 0) << qvsim::testing::see(hosts.dir / "log.txt");
   ASSERT_TRUE(hosts.summary.IsMap());
   const YAML::Node& s = hosts.summary;
   EXPECT_TRUE(s["complete"].as<bool>());
@@ -196,7 +196,7 @@ TEST(Hosts, ThreeHostMixedVendorRunConvergesLikeOneHost) {
 
   // The single-host reference: every service on the in-process bus. Lockstep: bit-identical.
   const RunResult one = qvsim_run("inproc", "--no-record --duration 300 --domain 181 --dds inproc", 120);
-  ASSERT_EQ(one.exit_code, 0) << "see " << one.dir / "log.txt";
+  ASSERT_EQ(one.exit_code, 0) << qvsim::testing::see(one.dir / "log.txt");
   EXPECT_EQ(s["truth_sha256"].as<std::string>(), one.summary["truth_sha256"].as<std::string>());
   if (!HasFailure()) {
     fs::remove_all(hosts.dir);

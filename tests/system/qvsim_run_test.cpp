@@ -21,6 +21,8 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "../support/shell.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -63,7 +65,7 @@ double number(const YAML::Node& summary, const char* key) {
 
 /// The figures every complete demo run must show.
 void expect_closed_loop_works(const RunResult& r, double duration_s = kDurationS) {
-  ASSERT_EQ(r.exit_code, 0) << "see " << (r.dir / "log.txt");
+  ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   ASSERT_TRUE(r.summary.IsMap()) << "no summary.json in " << r.dir;
   EXPECT_TRUE(r.summary["complete"].as<bool>());
   for (const char* service : {"dynamics", "sensors", "estimator", "controller"}) {
@@ -93,10 +95,10 @@ void check_deployment(const std::string& label, const std::string& dds, int doma
   const RunResult first = run_qvsim(label + "_1", dds, domain);
   expect_closed_loop_works(first);
   const RunResult second = run_qvsim(label + "_2", dds, domain + 1);
-  ASSERT_EQ(second.exit_code, 0) << "see " << (second.dir / "log.txt");
+  ASSERT_EQ(second.exit_code, 0) << qvsim::testing::see(second.dir / "log.txt");
   EXPECT_EQ(sha(first), sha(second)) << "two runs with the same seed differ";
   const RunResult inproc = run_qvsim(label + "_inproc", "inproc", domain + 2);
-  ASSERT_EQ(inproc.exit_code, 0) << "see " << (inproc.dir / "log.txt");
+  ASSERT_EQ(inproc.exit_code, 0) << qvsim::testing::see(inproc.dir / "log.txt");
   EXPECT_EQ(sha(first), sha(inproc)) << dds << " and in-process runs differ";
   if (!::testing::Test::HasFailure()) {
     for (const RunResult* r : {&first, &second, &inproc}) {

@@ -27,6 +27,7 @@
 #include "bus/bus.hpp"
 #include "bus/cdr_codec.hpp"
 #include "mcap/mcap_reader.hpp"
+#include "../support/shell.hpp"
 
 namespace {
 
@@ -132,7 +133,7 @@ TEST(QvsimRecording, ARunsRecordingDecodesInFullWithFoxglovesLibraries) {
     GTEST_SKIP() << why;
   }
   const fs::path dir = fresh_dir("demo");
-  ASSERT_EQ(run_qvsim(dir, "fastdds", 225, 40.0), 0) << "see " << (dir / "log.txt");
+  ASSERT_EQ(run_qvsim(dir, "fastdds", 225, 40.0), 0) << qvsim::testing::see(dir / "log.txt");
   const YAML::Node summary = YAML::LoadFile((dir / "summary.json").string());
   const YAML::Node recorder = YAML::LoadFile((dir / "recorder.json").string());
   EXPECT_EQ(summary["recording"]["lost"].as<std::uint64_t>(), 0u);
@@ -256,7 +257,7 @@ TEST(QvsimRecording, KillNineLeavesAFileReadableUpToTheLastFlush) {
 
 TEST(QvsimRecording, ReplayedMeasurementsReproduceTheRecordedEstimates) {
   const fs::path first = fresh_dir("replay_source");
-  ASSERT_EQ(run_qvsim(first, "inproc", 227, 20.0), 0) << "see " << (first / "log.txt");
+  ASSERT_EQ(run_qvsim(first, "inproc", 227, 20.0), 0) << qvsim::testing::see(first / "log.txt");
   const fs::path again = fresh_dir("replay_again");
   // A fresh estimator and a recorder of its output, then the replay of the measurements only.
   const std::string common = " --scenario '" + (first / "scenario.yaml").string() +

@@ -8,10 +8,12 @@
 //   - the same intruder against an OPEN run does get in (the sha differs or the run breaks): the
 //     control that shows the intruder is able to disturb a run at all;
 //   - a mixed-vendor secure run is refused before anything starts, with the reason;
+//   - `qvsim replay --secure DIR --identity NAME` reaches a secure reader and no open one, and
+//     cannot publish outside the identity's grant;
 //   - a capture of a secure run (deploy/capture/capture.sh, its own network namespace) holds
 //     SRTPS/SEC_* submessages and no clear user DATA and no qvsim topic name in discovery, where
 //     an open run's capture has both.
-// Domains 104-109; every participant on loopback (the services' default) or in the capture's
+// Domains 104-109 and 114; every participant on loopback (the services' default) or in the capture's
 // namespace.
 #include <sys/wait.h>
 #include <unistd.h>
@@ -32,6 +34,7 @@
 
 #include "../support/shell.hpp"
 #include "bus/bus.hpp"
+#include "mcap/mcap_reader.hpp"
 
 namespace {
 
@@ -108,7 +111,7 @@ std::string sha(const RunResult& r) {
 }
 
 void expect_converged(const RunResult& r) {
-  ASSERT_EQ(r.exit_code, 0) << "see " << (r.dir / "log.txt");
+  ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   ASSERT_TRUE(r.summary.IsMap());
   EXPECT_TRUE(r.summary["complete"].as<bool>());
   EXPECT_EQ(r.summary["ticks"].as<long>(), std::lround(kDurationS / 0.01) + 1);
@@ -189,7 +192,7 @@ RunResult run_secure(const std::string& label, const std::string& flags, const s
 const std::string& reference_sha() {
   static const std::string value = [] {
     const RunResult r = run_qvsim("inproc", "--dds inproc");
-    EXPECT_EQ(r.exit_code, 0) << "see " << (r.dir / "log.txt");
+    EXPECT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
     return sha(r);
   }();
   return value;
@@ -246,6 +249,77 @@ TEST(SecureRun, MixedVendorsAreRefusedBeforeAnythingStarts) {
   EXPECT_EQ(recorder.exit_code, 2);
 }
 
+/// `qvsim replay FILE flags` into `log`; its exit code.
+int replay(const fs::path& file, const std::string& flags, const fs::path& log) {
+  return qvsim::testing::sh("timeout 60 " + shell_quote(QVSIM_BINARY) + " replay " + shell_quote(file.string()) + " " +
+                            flags + " >" + shell_quote(log.string()) + " 2>&1");
+}
+
+TEST(SecureRun, ReplayPublishesAsItsIdentityOnlyWhatTheGrantAllowsAndOnlyToAuthenticatedReaders) {
+  // A recording of an open in-process run: its vector measurements are what a secure estimator
+  // must receive from `qvsim replay --secure DIR --identity sensors`.
+  const fs::path dir = test_dir("replay");
+  const fs::path recorded = dir / "source";
+  ASSERT_EQ(qvsim::testing::sh(shell_quote(QVSIM_BINARY) + " run " +
+                               shell_quote(std::string(QVSIM_SOURCE_DIR) + "/scenarios/demo.yaml") +
+                               " --duration 5 --dds inproc --out " + shell_quote(recorded.string()) + " >" +
+                               shell_quote((dir / "run.txt").string()) + " 2>&1"),
+            0)
+      << read_text(dir / "run.txt");
+  const fs::path file = recorded / "run.mcap";
+  const qvsim::mcap::FileContents contents = qvsim::mcap::read_file(file);
+  std::size_t vectors = 0;
+  for (const qvsim::mcap::Message& m : contents.messages) {
+    vectors += contents.channels.at(m.channel_id).topic == "qvsim/measurement/vector" ? 1 : 0;
+  }
+  ASSERT_GT(vectors, 5u);
+
+  // The same domain: a secure reader with the estimator's identity, and an open one.
+  constexpr std::uint32_t kDomain = 114;
+  qvsim::bus::BusConfig secure;
+  secure.backend = BackendKind::fastdds;
+  secure.domain_id = kDomain;
+  secure.service = "estimator";
+  secure.qos_set = qvsim::bus::QosSet::lockstep;  // the recording's set, which the replay uses
+  secure.security = qvsim::bus::SecurityConfig{Keystore::dir().string(), "estimator"};
+  qvsim::bus::BusConfig open = secure;
+  open.service = "intruder";
+  open.security.reset();
+  std::atomic<std::size_t> heard_secure{0};
+  std::atomic<std::size_t> heard_open{0};
+  const qvsim::bus::Bus secure_bus(secure);
+  const qvsim::bus::Bus open_bus(open);
+  auto secure_in = secure_bus.reader<qvsim::messages::VectorMeasurement>(
+      {[&](const qvsim::messages::VectorMeasurement&) { ++heard_secure; }, {}});
+  auto open_in = open_bus.reader<qvsim::messages::VectorMeasurement>(
+      {[&](const qvsim::messages::VectorMeasurement&) { ++heard_open; }, {}});
+
+  const std::string keys = " --secure " + shell_quote(Keystore::dir().string());
+  const std::string common = " --rate 0 --dds fastdds --domain " + std::to_string(kDomain);
+  ASSERT_EQ(replay(file, "--topics measurements --wait-readers 1" + common + keys + " --identity sensors",
+                   dir / "replay.txt"),
+            0)
+      << read_text(dir / "replay.txt");
+  const auto give_up = std::chrono::steady_clock::now() + 5s;  // reliable: the last ones in flight
+  while (heard_secure < vectors && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(heard_secure, vectors);
+  EXPECT_EQ(heard_open, 0u) << "an open participant heard a secure replay";
+
+  // Least privilege holds for a replay too: the sensors may not command.
+  EXPECT_NE(replay(file, "--topics command" + common + keys + " --identity sensors", dir / "command.txt"), 0);
+  EXPECT_NE(read_text(dir / "command.txt").find("cannot create a writer for qvsim/command"), std::string::npos)
+      << read_text(dir / "command.txt");
+  // A replay has no identity of its own.
+  EXPECT_EQ(replay(file, "--topics measurements" + common + keys, dir / "no_identity.txt"), 2);
+  EXPECT_NE(read_text(dir / "no_identity.txt").find("--secure DIR needs --identity NAME"), std::string::npos)
+      << read_text(dir / "no_identity.txt");
+  if (!HasFailure()) {
+    fs::remove_all(dir);
+  }
+}
+
 /// tshark's count of frames of `capture` matching `filter`.
 long count_frames(const fs::path& capture, const std::string& filter) {
   const fs::path out = capture.parent_path() / "count.txt";
@@ -265,10 +339,10 @@ TEST(SlowSecureRun, CaptureShowsOnlyProtectedSubmessages) {
   const RunResult secure = run_secure("capture_secure",
                                      "--dds fastdds --domain 108 --secure " + shell_quote(Keystore::dir().string()),
                                      script + " " + shell_quote(secure_pcap.string()) + " -- ");
-  ASSERT_EQ(secure.exit_code, 0) << "see " << (secure.dir / "log.txt");
+  ASSERT_EQ(secure.exit_code, 0) << qvsim::testing::see(secure.dir / "log.txt");
   const RunResult open = run_qvsim("capture_open", "--dds fastdds --domain 109",
                                    script + " " + shell_quote(open_pcap.string()) + " -- ");
-  ASSERT_EQ(open.exit_code, 0) << "see " << (open.dir / "log.txt");
+  ASSERT_EQ(open.exit_code, 0) << qvsim::testing::see(open.dir / "log.txt");
 
   // DATA submessages (0x15) of user writers (entity kinds below 0xc0; built-in ones are 0xc2/0xc3).
   const std::string user_data = "rtps.sm.id == 0x15 && rtps.sm.wrEntityId.entityKind < 0xc0";

@@ -13,7 +13,7 @@
 // Two sizes of the same run at 20× the wall clock: `Soak` (10 min of sim time, in the default
 // suite and in CI) and `SlowSoak` (3 h of sim time, label slow: tools/test.sh --slow). Faults
 // every `period` of sim time, cycling through: kill the estimator (restart after 1 s), pause the
-// sensors 1 s, kill the controller (restarted by the supervision policy). The dynamics and the
+// sensors 1 s, kill the controller (restarted by the supervision policy); then a quiet tail. The dynamics and the
 // recorder are never killed: they see their peers come and go all run long, which is where leaks
 // would collect. Real time, not lockstep: repeated kills in lockstep do not all recover yet
 // (docs/services.md, "Known problems").
@@ -30,6 +30,8 @@
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
+
+#include "../support/shell.hpp"
 
 namespace {
 
@@ -52,14 +54,20 @@ constexpr bool kAddressSanitizer = false;
 struct SoakPlan final {
   const char* label;
   int domain;
-  double duration_s;  // sim
+  double duration_s;  // sim, the faulted part: duration_s / period_s cycles
   double period_s;    // sim, one kill or pause in each third of it
   int timeout_s;      // wall
 };
 
+/// Sim time after the last cycle with no fault: the final pointing check needs the controller
+/// killed last to come back and slew again. Its restart alone took 1.7 s wall (34 sim s) under
+/// ASan, and in a CI sanitizer stage with two tests at once 80 sim s after the kill were not
+/// enough (2.6° left); 10 s wall of quiet is.
+constexpr double kQuietTailS = 200.0;
+
 YAML::Node soak_scenario(const SoakPlan& plan) {
   YAML::Node s = YAML::LoadFile(std::string(QVSIM_SOURCE_DIR) + "/scenarios/demo.yaml");
-  s["duration_s"] = plan.duration_s;
+  s["duration_s"] = plan.duration_s + kQuietTailS;
   s["dynamics"]["lockstep"] = false;
   s["dynamics"]["real_time_factor"] = 20;
   s["supervision"]["restart"] = "on_failure";
@@ -78,8 +86,6 @@ YAML::Node soak_scenario(const SoakPlan& plan) {
   for (int c = 0; c < cycles; ++c) {
     const double t0 = c * plan.period_s;
     const std::string n = std::to_string(c);
-    // The last kill leaves 40 % of a period before the end: the final pointing check needs the
-    // restarted controller to slew back (under ASan a restart alone took 1.7 s wall, 34 sim s).
     fault("estimator_crash_" + n, "kill", "estimator", t0 + 0.15 * plan.period_s)["restart_after_s"] = 1;
     fault("sensors_stall_" + n, "pause", "sensors", t0 + 0.4 * plan.period_s)["duration_s"] = 1;
     fault("controller_crash_" + n, "kill", "controller", t0 + 0.6 * plan.period_s);  // the policy restarts it
@@ -107,13 +113,13 @@ void run_soak(const SoakPlan& plan) {
                           out_dir.string() + "' --timeout " + std::to_string(plan.timeout_s) + " >'" +
                           (dir / "log.txt").string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "see " << dir / "log.txt";
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << qvsim::testing::see(dir / "log.txt");
   const YAML::Node summary = YAML::LoadFile((out_dir / "summary.json").string());
   const YAML::Node dynamics = YAML::LoadFile((out_dir / "dynamics.json").string());
   const YAML::Node recorder = YAML::LoadFile((out_dir / "recorder.json").string());
 
   // Completed, with every fault injected and every killed service back.
-  ASSERT_TRUE(summary["complete"].as<bool>()) << "see " << dir / "log.txt";
+  ASSERT_TRUE(summary["complete"].as<bool>()) << qvsim::testing::see(dir / "log.txt");
   const int cycles = static_cast<int>(plan.duration_s / plan.period_s);
   int injected = 0;
   for (const auto& f : summary["faults"]) {
@@ -128,7 +134,7 @@ void run_soak(const SoakPlan& plan) {
   }
   // Still flying: the loop closed again after the last fault.
   EXPECT_LT(number(summary["attitude_error_deg_final"]), 1.0);
-  EXPECT_LT(number(summary["pointing_error_deg_final"]), 2.0);
+  EXPECT_LT(number(summary["pointing_error_deg_final"]), 2.0) << qvsim::testing::see(dir / "log.txt");
 
   // Memory and descriptors flat in every process that lived through all the faults.
   const YAML::Node resources = summary["resources"];

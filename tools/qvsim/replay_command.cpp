@@ -24,6 +24,9 @@ constexpr FlagSpec kFlags[] = {
     {"--interfaces", "ADDR,...", "addresses to bind (default 127.0.0.1)"},
     {"--wait-readers", "N", "first wait up to 30 s until each topic has N matched readers"},
     {"--tolerant", "", "replay the readable prefix of a cut file (default: refuse it)"},
+    {"--secure", "DIR", "DDS Security with the keystore DIR (qvsim keystore init); needs --identity"},
+    {"--identity", "NAME", "the keystore identity to publish as: its grant must cover the topics (e.g. sensors "
+                           "with --topics measurements)"},
     {"--help", "", "this text"},
 };
 constexpr const char* kUsageHead = "usage: qvsim replay FILE.mcap [flags]\n\nflags:\n";
@@ -85,6 +88,21 @@ int run_replay_command(std::span<const std::string> args) {
     }
     if (const auto v = flags.value("--interfaces")) {
       config.interfaces = split(*v);
+    }
+    if (const auto v = flags.value("--secure")) {
+      // No identity of its own: a replay stands in for the services whose samples it sends, and
+      // least privilege gives no identity every topic. The grant is checked when the writers are
+      // made (a topic outside it: "cannot create a writer for ...").
+      const auto identity = flags.value("--identity");
+      if (v->empty() || !identity || identity->empty()) {
+        throw UsageError("--secure DIR needs --identity NAME (the identity whose topics are replayed)");
+      }
+      if (config.backend == bus::BackendKind::inproc) {
+        throw UsageError("--secure: the in-process bus has no wire to protect");
+      }
+      config.security = bus::SecurityConfig{*v, *identity};
+    } else if (flags.has("--identity")) {
+      throw UsageError("--identity: only with --secure DIR");
     }
     if (const auto v = flags.value("--wait-readers")) {
       wait_readers = static_cast<std::uint32_t>(parse_integer("--wait-readers", *v, 1));

@@ -682,7 +682,13 @@ bool supervise_processes(const Options& options, const fs::path& scenario_file, 
       continue;
     }
     if (dynamics_done && now - *dynamics_done > kEndGrace) {
-      stop_all("the run is over but services are still running");
+      std::string running;
+      for (const ServiceSlot& slot : slots) {
+        if (!slot.child->poll()) {
+          running += (running.empty() ? "" : ", ") + slot.name;
+        }
+      }
+      stop_all(fmt::format("the run is over {} s ago but {} still running", kEndGrace.count(), running).c_str());
       continue;
     }
     if (now - last_progress >= std::chrono::seconds(1)) {

@@ -2,7 +2,7 @@
 // Shared by the DDS tests: a loopback-only BusConfig for a backend and a domain id, and bounded
 // waits. Each test uses its own domain id, so tests running in parallel never meet:
 //   dds_interop_test 10–41, dds_backend_test 42–47, dds_qos_test 50–65,
-//   dds_rejection_test 70–85, network_rule_test 89–99, dds_security_test 100–109,
+//   dds_rejection_test 70–85, network_rule_test 89–99, dds_security_test 100–109, discovery_ports_test 86–88,
 //   dds_discovery_test 110–114, cdr_codec/raw_reader 210–215 (in-process tests use ids too, with
 //   no network). System tests: tests/system/*.cpp name theirs (140–199, 225–228).
 #include <chrono>
