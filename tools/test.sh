@@ -48,11 +48,14 @@ stage_done() { echo "test.sh: $1 took $((SECONDS - stage_start)) s" >&2; stage_s
 # own (only lo, up) whose ephemeral range, 1024-7399, lies below every DDS port. Without root they
 # run as they are. QVSIM_TEST_NETNS=0 turns it off.
 in_test_netns() {
-  if [ "$(id -u)" = 0 ] && [ "${QVSIM_TEST_NETNS:-1}" != 0 ]; then
+  if [ "$(id -u)" != 0 ] || [ "${QVSIM_TEST_NETNS:-1}" = 0 ]; then
+    "$@"
+  elif ! unshare --net true 2>/dev/null; then
+    echo "test.sh: cannot make a network namespace here (unshare --net failed): the tests run in this one" >&2
+    "$@"
+  else
     unshare --net sh -c 'ip link set lo up && echo "1024 7399" >/proc/sys/net/ipv4/ip_local_port_range && exec "$@"' \
       sh "$@"
-  else
-    "$@"
   fi
 }
 
