@@ -8,6 +8,9 @@
 #include <cerrno>
 #include <fstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace qvsim::bus {
 namespace {

@@ -10,7 +10,6 @@
 // discovery: its lockstep run fails after 10 s with "not matched". This check names the cause.
 #include <cstdint>
 #include <string>
-#include <vector>
 
 #include "bus/bus_config.hpp"
 

@@ -246,11 +246,25 @@ TEST(DynamicsService, StaleCommandsAreZeroedInRealTimeMode) {
   });
   ASSERT_TRUE(out.summary.ok) << out.summary.failure;
   EXPECT_EQ(out.summary.last_tick, 300u);
-  // The torque acted from the first command until 0.5 s after the last one (t < 1.0 s, give or
-  // take the hand-over latency): between 1.4 and 1.9 s of 0.01 N m, not the 3 s it would be held.
+  ASSERT_EQ(out.truth.size(), 301u);
+  // The wheel torque acts from the first command that arrives until the stale timeout (0.5 s)
+  // after the last one (for the truth at 0.9 s, 10 ticks per command): it stops at 1.4 s plus the
+  // hand-over latency, not after the 3 s it would be held. Read off the truth: the last tick whose
+  // wheel momentum still grew. (When the first command arrives depends on the machine's load, so
+  // the start is measured, not assumed.)
+  std::optional<double> t_first;
+  double t_stop = 0.0;
+  for (std::size_t k = 1; k < out.truth.size(); ++k) {
+    if (out.truth[k].h_wheels_B.x() > out.truth[k - 1].h_wheels_B.x() + 1e-12) {
+      t_first = t_first.value_or(out.truth[k - 1].header.sim_time_s);
+      t_stop = out.truth[k].header.sim_time_s;
+    }
+  }
+  ASSERT_TRUE(t_first.has_value()) << "no command acted";
+  EXPECT_GE(t_stop, 1.4 - 1e-9);
+  EXPECT_LE(t_stop, 2.2) << "held long after the stale timeout";
   const double h_x = out.summary.final_wheel_momenta_N_m_s[0];
-  EXPECT_GT(h_x, 0.01 * 1.3);
-  EXPECT_LT(h_x, 0.01 * 1.9);
+  EXPECT_NEAR(h_x, 0.01 * (t_stop - *t_first), 0.01 * 0.02) << "0.01 N m from " << *t_first << " s to " << t_stop << " s";
   EXPECT_GT(out.summary.stale_command_ticks, 100u);
   EXPECT_TRUE(testing::has_event(out.events, messages::EventKind::fault, EventCode::stale_input));
   EXPECT_GT(out.summary.jitter_max_s, 0.0) << "a paced run measures its tick starts";

@@ -10,12 +10,12 @@
 //    tools/qvsim/resource_usage.hpp);
 //  * the recording stays complete: nothing lost on a keep-all topic, and every state the
 //    dynamics published is in the file.
-// Two sizes of the same run at 20× the wall clock: `Soak` (10 min of sim time, in the default
-// suite and in CI) and `SlowSoak` (3 h of sim time, label slow: tools/test.sh --slow). Faults
-// every `period` of sim time, cycling through: kill the estimator (restart after 1 s), pause the
-// sensors 1 s, kill the controller (restarted by the supervision policy); then a quiet tail. The dynamics and the
-// recorder are never killed: they see their peers come and go all run long, which is where leaks
-// would collect. Real time, not lockstep: repeated kills in lockstep do not all recover yet
+// Two sizes of the same run at 20× the wall clock: `Soak` (10 min of faulted sim time, in the
+// default suite and in CI) and `SlowSoak` (3 h, label slow: tools/test.sh --slow), each followed
+// by a quiet tail. Faults every `period` of sim time, cycling through: kill the estimator
+// (restart after 1 s), pause the sensors 1 s, kill the controller (restarted by the supervision
+// policy). The dynamics and the recorder are never killed: they see their peers come and go all
+// run long, which is where leaks would collect. Real time, not lockstep: repeated kills in lockstep do not all recover yet
 // (docs/services.md, "Known problems").
 #include <sys/wait.h>
 #include <unistd.h>
