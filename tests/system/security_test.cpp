@@ -13,7 +13,7 @@
 //   - a capture of a secure run (deploy/capture/capture.sh, its own network namespace) holds
 //     SRTPS/SEC_* submessages and no clear user DATA and no qvsim topic name in discovery, where
 //     an open run's capture has both.
-// Domains 104-109 and 114; every participant on loopback (the services' default) or in the capture's
+// Domains 104-109 and 115; every participant on loopback (the services' default) or in the capture's
 // namespace.
 #include <sys/wait.h>
 #include <unistd.h>
@@ -275,7 +275,7 @@ TEST(SecureRun, ReplayPublishesAsItsIdentityOnlyWhatTheGrantAllowsAndOnlyToAuthe
   ASSERT_GT(vectors, 5u);
 
   // The same domain: a secure reader with the estimator's identity, and an open one.
-  constexpr std::uint32_t kDomain = 114;
+  constexpr std::uint32_t kDomain = 115;
   qvsim::bus::BusConfig secure;
   secure.backend = BackendKind::fastdds;
   secure.domain_id = kDomain;
