@@ -146,8 +146,11 @@ TEST_P(DdsQos, StatusWriterLivelinessIsMonitored) {
     ASSERT_TRUE(writer.wait_for_readers(1, testing::kMatchTimeout));
     ASSERT_TRUE(writer.write(valid_sample<messages::ServiceStatus>(1)));
     ASSERT_EQ(testing::collect(reader, 1, 2000ms).size(), 1u);
+    // Both vendors update the status that writers_alive reads before they call the listener that
+    // counts liveliness_changes: wait for both events, not for the first one seen.
     const auto alive_by = std::chrono::steady_clock::now() + 2s;
-    while (reader.stats().writers_alive < 1 && std::chrono::steady_clock::now() < alive_by) {
+    while ((reader.stats().writers_alive < 1 || reader.stats().liveliness_changes < 1) &&
+           std::chrono::steady_clock::now() < alive_by) {
       std::this_thread::sleep_for(5ms);
     }
     EXPECT_EQ(reader.stats().writers_alive, 1);
@@ -155,7 +158,8 @@ TEST_P(DdsQos, StatusWriterLivelinessIsMonitored) {
     EXPECT_GE(changes_while_alive, 1u);
   }  // the writer and its participant go away
   const auto gone_by = std::chrono::steady_clock::now() + 3s;
-  while (reader.stats().writers_alive > 0 && std::chrono::steady_clock::now() < gone_by) {
+  while ((reader.stats().writers_alive > 0 || reader.stats().liveliness_changes <= changes_while_alive) &&
+         std::chrono::steady_clock::now() < gone_by) {
     std::this_thread::sleep_for(5ms);
   }
   const ReaderStats r = reader.stats();

@@ -18,6 +18,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -88,11 +89,12 @@ struct RunResult final {
 
 /// `qvsim run scenarios/demo.yaml --duration kDurationS` with `flags`; `prefix` runs it under
 /// another command (the capture script).
-RunResult run_qvsim(const std::string& label, const std::string& flags, const std::string& prefix = "") {
+RunResult run_qvsim(const std::string& label, const std::string& flags, const std::string& prefix = "",
+                    const fs::path& scenario = fs::path(QVSIM_SOURCE_DIR) / "scenarios/demo.yaml") {
   RunResult r;
   r.dir = test_dir(label);
   const std::string cmd = prefix + "timeout -k 5 " + std::to_string(kRunTimeoutS + 20) + " " +
-                          shell_quote(QVSIM_BINARY) + " run " + shell_quote(std::string(QVSIM_SOURCE_DIR) + "/scenarios/demo.yaml") +
+                          shell_quote(QVSIM_BINARY) + " run " + shell_quote(scenario.string()) +
                           " --duration " + std::to_string(kDurationS) + " " + flags + " --no-record --out " +
                           shell_quote(r.dir.string()) + " --timeout " + std::to_string(kRunTimeoutS) + " >" +
                           shell_quote((r.dir / "log.txt").string()) + " 2>&1";
@@ -146,6 +148,7 @@ class Intruder final {
         if (out.write(c)) {
           ++written_;
         }
+        matched_readers_ = std::max(matched_readers_.load(), out.stats().matched_readers);
         tick = (tick + 10) % 20000;
         std::this_thread::sleep_for(2ms);
       }
@@ -160,10 +163,13 @@ class Intruder final {
     }
   }
   std::uint64_t truth_heard() const { return truth_heard_; }
+  /// The most readers its command writer was ever matched with: > 0 once a run's dynamics took it in.
+  std::uint32_t matched_readers() const { return matched_readers_; }
   void stop() { thread_ = std::jthread(); }
 
  private:
   std::atomic<std::uint64_t> written_{0};
+  std::atomic<std::uint32_t> matched_readers_{0};
   std::atomic<std::uint64_t> truth_heard_{0};
   std::jthread thread_;
 };
@@ -218,20 +224,39 @@ TEST(SecureRun, FastddsConvergesAndAnIntruderChangesNothing) { check_secure_run(
 
 TEST(SecureRun, CycloneConvergesAndAnIntruderChangesNothing) { check_secure_run(BackendKind::cyclone, 105); }
 
+/// The demo scenario whose dynamics also waits, before tick 0, for one truth reader outside the run
+/// (dynamics.monitor_state_readers counts readers beyond qvsim run's own): the intruder's.
+fs::path demo_waiting_for_one_more_reader(const std::string& label) {
+  std::string text = read_text(fs::path(QVSIM_SOURCE_DIR) / "scenarios/demo.yaml");
+  const std::string anchor = "  lockstep_timeout_s: 10\n";
+  const std::size_t at = text.find(anchor);
+  EXPECT_NE(at, std::string::npos) << "scenarios/demo.yaml has no '" << anchor << "'";
+  text.insert(at + anchor.size(), "  monitor_state_readers: 1\n");
+  const fs::path path = test_dir(label) / "demo_with_a_probe.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
 TEST(SecureRun, TheIntruderDoesDisturbAnOpenRun) {
+  // The control: the same intruder against an OPEN run gets in. A Fast DDS participant created
+  // before the run may be matched by the run's endpoints only 1-2 s after they appear
+  // (docs/performance.md, "Late matching"), longer than a 20 sim s lockstep run lasts. So the run's
+  // dynamics waits for the intruder's truth reader before tick 0 (at most lockstep_timeout_s: then
+  // the run fails at start-up, and so does this test), and the test checks that the intruder's
+  // command writer was matched before it judges the disturbance.
   Intruder intruder(BackendKind::fastdds, 106);
   intruder.wait_until_publishing();
-  // A lockstep run of 20 sim s lasts about 1 s, about as long as a Fast DDS participant created
-  // before the run's writers may take to be matched by them (docs/performance.md, "Late matching"):
-  // a run may end before the intruder is in. Up to 3 runs; the intruder stays up between them.
-  RunResult r = run_qvsim("open_intruded", "--dds fastdds --domain 106");
-  for (int retry = 1; retry <= 2 && intruder.truth_heard() == 0; ++retry) {
-    std::printf("[flake] open_intruded: the intruder was not matched during the run; retry %d\n", retry);
-    r = run_qvsim("open_intruded_retry" + std::to_string(retry), "--dds fastdds --domain 106");
-  }
+  const RunResult r = run_qvsim("open_intruded", "--dds fastdds --domain 106", "",
+                                demo_waiting_for_one_more_reader("open_intruded_scenario"));
   intruder.stop();
+  ASSERT_TRUE(r.summary.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
+  ASSERT_GT(r.summary["sim_time_s"].as<double>(), 0.0) << "the run did not start: " << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_GT(intruder.truth_heard(), 0u) << "the intruder heard nothing of an open run";
-  EXPECT_TRUE(r.exit_code != 0 || sha(r) != reference_sha()) << "an open run was not disturbed by the intruder";
+  ASSERT_GE(intruder.matched_readers(), 1u) << "the run's dynamics never matched the intruder's command writer";
+  EXPECT_NE(sha(r), reference_sha()) << "an open run was not disturbed by the intruder";
+  std::printf("[measured] open intruded run: exit %d, %.2f sim s, %llu truth samples heard by the intruder\n",
+              r.exit_code, r.summary["sim_time_s"].as<double>(),
+              static_cast<unsigned long long>(intruder.truth_heard()));
 }
 
 TEST(SecureRun, MixedVendorsAreRefusedBeforeAnythingStarts) {

@@ -231,11 +231,15 @@ std::string scenario_text(const Options& options) {
   }
   YAML::Node root = YAML::Load(text);
   // The monitor subscribes to qvsim/state: the dynamics must wait for it as well as the sensors.
-  // So must it for the recorder's reader.
-  const int monitors = options.record ? 2 : 1;
-  root["dynamics"]["monitor_state_readers"] = monitors;
-  std::string note = fmt::format("monitor_state_readers = {} (qvsim run's monitor{})", monitors,
-                                 options.record ? " and recorder" : "");
+  // So must it for the recorder's reader. A scenario's own monitor_state_readers counts readers
+  // outside the run (an external monitor, a test's probe) that the dynamics waits for as well.
+  const int own = options.record ? 2 : 1;
+  const std::string origin = options.scenario_path.empty() ? std::string("scenarios/demo.yaml (embedded)") : options.scenario_path;
+  const int external = static_cast<int>(core::parse_sim_scenario(text, origin).dynamics.monitor_state_readers);
+  root["dynamics"]["monitor_state_readers"] = own + external;
+  std::string note = fmt::format("monitor_state_readers = {} (qvsim run's monitor{}{})", own + external,
+                                 options.record ? " and recorder" : "",
+                                 external > 0 ? fmt::format(", and the scenario's {}", external) : "");
   if (options.duration_s) {
     root["duration_s"] = *options.duration_s;
     note += fmt::format(", duration_s = {} (qvsim run --duration)", *options.duration_s);
