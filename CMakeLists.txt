@@ -35,6 +35,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(libs)
 add_subdirectory(services)
+add_subdirectory(launch)
 add_subdirectory(tools)
 
 if(QVSIM_BUILD_TESTS)

@@ -7,7 +7,7 @@
 # runs) in h1's namespace before any participant and stops it at the end; every participant is
 # its client (--discovery-server 10.77.0.1:11811). Cyclone DDS cannot be a client of it: a
 # deployment with a cyclone service and a server is refused (use three-hosts-peers.yaml).
-# Schema: tools/qvsim/deployment.hpp; real machines: docs/real-hosts.md.
+# Schema: launch/deployment.hpp; real machines: docs/real-hosts.md.
 namespace_prefix: qvsim
 hosts:
   h1: {address: 10.77.0.1}

@@ -7,7 +7,7 @@
 # each vendor sends its SPDP announcements by unicast to the discovery ports of participant
 # indices 0..19 on each of them (7410 + 250·domain + 2·index) and never uses multicast.
 # Equivalent explicit form: discovery: {peers: [10.77.0.1, 10.77.0.2, 10.77.0.3]}.
-# Schema: tools/qvsim/deployment.hpp; real machines: docs/real-hosts.md.
+# Schema: launch/deployment.hpp; real machines: docs/real-hosts.md.
 namespace_prefix: qvsim
 hosts:
   h1: {address: 10.77.0.1}

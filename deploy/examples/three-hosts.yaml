@@ -4,7 +4,7 @@
 #   qvsim hosts down
 # Each service runs in its host's network namespace (ip netns exec qvsim-<host> ...) and binds
 # only to that host's address; discovery is SPDP multicast across the namespaces' bridge.
-# Schema: tools/qvsim/deployment.hpp.
+# Schema: launch/deployment.hpp.
 namespace_prefix: qvsim
 hosts:
   h1: {address: 10.77.0.1}

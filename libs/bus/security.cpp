@@ -10,7 +10,7 @@ namespace {
 using enum TopicId;
 
 // What each participant's code creates (keep in step with services/*/, services/common/
-// fault_listener.cpp, tools/qvsim/run_monitor.cpp, fault_supervisor.cpp, fault_command.cpp;
+// fault_listener.cpp, launch/run_monitor.cpp, fault_supervisor.cpp, fault_command.cpp;
 // tests/bus/dds_security_test.cpp creates exactly these endpoints under these permissions):
 //   dynamics   writers state, status, event; readers command, fault
 //   sensors    writers vector, gyro, event; readers state, event, fault

@@ -115,7 +115,7 @@ struct ControllerConfig final {
   double stale_estimate_timeout_s = 2.0;  ///< older input: safe mode, zero wheel torque (controller_service.hpp says why)
 };
 
-/// One fault `qvsim run` injects (tools/qvsim/fault_supervisor.hpp executes them; docs/services.md,
+/// One fault `qvsim run` injects (launch/fault_supervisor.hpp executes them; docs/services.md,
 /// "Faults"). at_s is simulation time.
 ///   kill, pause          the target's process (SIGKILL / SIGSTOP); durations are wall clock: in
 ///                        lockstep, simulation time stands still while a service is down;

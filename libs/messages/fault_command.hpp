@@ -2,7 +2,7 @@
 // qvsim/fault: a fault injection request (idl/qvsim.idl, FaultCommand), from the launcher (the
 // scenario's faults) or an operator (`qvsim fault`). Topic kinds are applied by the target
 // service's publish-path shim (bus/fault_shim.hpp, services/common/fault_listener.hpp); process and
-// network kinds by the launcher (tools/qvsim/fault_supervisor.hpp). docs/services.md, "Faults".
+// network kinds by the launcher (launch/fault_supervisor.hpp). docs/services.md, "Faults".
 #include <cstddef>
 #include <cstdint>
 #include <string>

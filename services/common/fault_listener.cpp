@@ -1,5 +1,7 @@
 #include "common/fault_listener.hpp"
 
+#include "bus/stats_json.hpp"
+
 #include <algorithm>
 
 #include <fmt/format.h>
@@ -40,8 +42,8 @@ std::string window(const bus::TopicFault& f) {
                                : fmt::format("from {} for {} ticks", from, f.duration_ticks);
 }
 
-JsonObject shim_json(const bus::TopicFaultStats& s) {
-  JsonObject j;
+core::JsonObject shim_json(const bus::TopicFaultStats& s) {
+  core::JsonObject j;
   j.set("routed", s.routed)
       .set("dropped", s.dropped)
       .set("delayed", s.delayed)
@@ -184,26 +186,26 @@ void FaultListener::announce() {
   }
 }
 
-JsonObject FaultListener::summary() const {
-  JsonObject topics;
+core::JsonObject FaultListener::summary() const {
+  core::JsonObject topics;
   for (const TopicId t : topics_) {
     const bus::TopicFaultStats s = shim_.stats(t);
     if (s.routed > 0) {
       topics.set(bus::topic_name(t), shim_json(s));
     }
   }
-  JsonObject per_fault;
+  core::JsonObject per_fault;
   {
     const std::lock_guard lock(mutex_);
     for (const std::uint64_t id : fault_ids_) {
       per_fault.set(std::to_string(id), shim_json(shim_.fault_stats(id)));
     }
   }
-  JsonObject j;
-  j.set("fault_in", reader_json(fault_in_.stats()))
+  core::JsonObject j;
+  j.set("fault_in", bus::reader_json(fault_in_.stats()))
       .set("applied", applied_.load())
       .set("refused", refused_.load())
-      .set("events_out", writer_json(event_out_.stats()))
+      .set("events_out", bus::writer_json(event_out_.stats()))
       .set("topics", topics)
       .set("faults", per_fault);
   return j;

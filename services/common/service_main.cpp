@@ -274,7 +274,7 @@ int run_service_main(int argc, const char* const* argv, std::string_view service
       result.summary.set("error", e.what());
     }
   }
-  JsonObject summary;
+  core::JsonObject summary;
   summary.set("service", service).set("ok", result.ok).set("stopped_by_signal", stop.stop_requested());
   summary.append(result.summary);
   if (faults) {
@@ -282,7 +282,7 @@ int run_service_main(int argc, const char* const* argv, std::string_view service
     faults.reset();
   }
   try {
-    write_json_file(options.out_dir, service, summary);
+    core::write_json_file(options.out_dir, service, summary);
   } catch (const std::exception& e) {
     log->error("{}", e.what());
     return 1;

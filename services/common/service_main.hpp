@@ -33,7 +33,7 @@
 
 #include "bus/bus.hpp"
 #include "core/sim_scenario.hpp"
-#include "common/json_writer.hpp"
+#include "core/json_writer.hpp"
 
 namespace qvsim::services {
 
@@ -85,7 +85,7 @@ struct ServiceContext final {
 
 struct ServiceResult final {
   bool ok = true;      ///< false: exit code 1
-  JsonObject summary;  ///< counters etc.; written to OUT/<service>.json
+  core::JsonObject summary;  ///< counters etc.; written to OUT/<service>.json
 };
 
 int run_service_main(int argc, const char* const* argv, std::string_view service,

@@ -1,5 +1,7 @@
 #include "controller/controller_service.hpp"
 
+#include "bus/stats_json.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -391,8 +393,8 @@ class ControllerService::Run final {
   ControllerSummary summary_;
 };
 
-JsonObject to_json(const ControllerSummary& s) {
-  JsonObject out;
+core::JsonObject to_json(const ControllerSummary& s) {
+  core::JsonObject out;
   out.set("failure", s.failure).set("stopped", s.stopped).set("run_complete_seen", s.run_complete_seen);
   out.set("commands_published", s.commands_published)
       .set("inputs_used", s.inputs_used)
@@ -404,8 +406,8 @@ JsonObject to_json(const ControllerSummary& s) {
       .set("pointing_start_s", s.pointing_start_s)
       .set("last_error_angle_rad", s.last_error_angle_rad)
       .set("final_mode", control_mode_name(s.final_mode));
-  JsonObject topics;
-  topics.set("input", reader_json(s.input_stats)).set("qvsim/command", writer_json(s.command_stats));
+  core::JsonObject topics;
+  topics.set("input", bus::reader_json(s.input_stats)).set("qvsim/command", bus::writer_json(s.command_stats));
   return out.set("topics", topics);
 }
 

@@ -1,5 +1,7 @@
 #include "dynamics/dynamics_service.hpp"
 
+#include "bus/stats_json.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -478,14 +480,14 @@ class DynamicsRun final {
   DynamicsSummary summary_;
 };
 
-void vector_json(JsonObject& out, std::string_view key, const Eigen::VectorXd& v) {
+void vector_json(core::JsonObject& out, std::string_view key, const Eigen::VectorXd& v) {
   out.set(key, std::span<const double>(v.data(), static_cast<std::size_t>(v.size())));
 }
 
 }  // namespace
 
-JsonObject to_json(const DynamicsSummary& s) {
-  JsonObject out;
+core::JsonObject to_json(const DynamicsSummary& s) {
+  core::JsonObject out;
   out.set("failure", s.failure).set("stopped", s.stopped);
   out.set("last_tick", s.last_tick).set("steps", s.steps);
   out.set("commands_accepted", s.commands_accepted)
@@ -503,7 +505,7 @@ JsonObject to_json(const DynamicsSummary& s) {
       .set("tick_jitter_p99_s", s.jitter_p99_s)
       .set("tick_jitter_max_s", s.jitter_max_s);
   if (s.pacing) {
-    JsonObject pacing;
+    core::JsonObject pacing;
     pacing.set("timer_slack_ns", s.pacing->timer_slack_ns)
         .set("fifo", s.pacing->fifo)
         .set("memory_locked", s.pacing->memory_locked)
@@ -513,15 +515,15 @@ JsonObject to_json(const DynamicsSummary& s) {
   out.set("wall_time_s", s.wall_time_s).set("truth_sha256", s.truth_sha256);
   out.set("resumed_from_tick", s.resumed_from_tick ? static_cast<std::int64_t>(*s.resumed_from_tick) : std::int64_t{-1})
       .set("checkpoints_written", s.checkpoints_written);
-  JsonObject final_state;
+  core::JsonObject final_state;
   final_state.set("t_s", s.final_state.t_s);
   vector_json(final_state, "q_BN_xyzw", s.final_state.q_BN.coeffs());
   vector_json(final_state, "omega_BN_B_rad_s", s.final_state.omega_BN_B);
   vector_json(final_state, "wheel_momenta_N_m_s", s.final_wheel_momenta_N_m_s);
   vector_json(final_state, "H_N_N_m_s", s.final_H_N);
   out.set("final", final_state);
-  JsonObject topics;
-  topics.set("qvsim/command", reader_json(s.command_stats)).set("qvsim/state", writer_json(s.state_stats));
+  core::JsonObject topics;
+  topics.set("qvsim/command", bus::reader_json(s.command_stats)).set("qvsim/state", bus::writer_json(s.state_stats));
   return out.set("topics", topics);
 }
 

@@ -1,5 +1,7 @@
 #include "estimator/estimator_service.hpp"
 
+#include "bus/stats_json.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <condition_variable>
@@ -864,9 +866,9 @@ void EstimatorService::prune_seen(std::uint64_t k) {
   seen_gyro_.erase(seen_gyro_.begin(), seen_gyro_.lower_bound(keep_from));
 }
 
-JsonObject to_json(const EstimatorSummary& s) {
+core::JsonObject to_json(const EstimatorSummary& s) {
   const EstimatorCounters& c = s.counters;
-  JsonObject counters;
+  core::JsonObject counters;
   counters.set("updates", c.updates)
       .set("measurements_used", c.measurements_used)
       .set("late_replayed", c.late_replayed)
@@ -877,7 +879,7 @@ JsonObject to_json(const EstimatorSummary& s) {
       .set("rejected_by_filter", c.rejected_by_filter)
       .set("filter_failures", c.filter_failures)
       .set("before_start", c.before_start);
-  JsonObject j;
+  core::JsonObject j;
   j.set("filter", s.filter);
   if (s.start_time_s) {
     j.set("start_time_s", *s.start_time_s);
@@ -902,11 +904,11 @@ JsonObject to_json(const EstimatorSummary& s) {
   if (s.last_output_tick) {
     j.set("last_output_tick", *s.last_output_tick);
   }
-  j.set("vector_in", reader_json(s.vector_in))
-      .set("gyro_in", reader_json(s.gyro_in))
-      .set("event_in", reader_json(s.event_in))
-      .set("estimate_out", writer_json(s.estimate_out))
-      .set("event_out", writer_json(s.event_out));
+  j.set("vector_in", bus::reader_json(s.vector_in))
+      .set("gyro_in", bus::reader_json(s.gyro_in))
+      .set("event_in", bus::reader_json(s.event_in))
+      .set("estimate_out", bus::writer_json(s.estimate_out))
+      .set("event_out", bus::writer_json(s.event_out));
   return j;
 }
 

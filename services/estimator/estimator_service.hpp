@@ -66,7 +66,7 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
-#include "common/json_writer.hpp"
+#include "core/json_writer.hpp"
 #include "common/tick_schedule.hpp"
 #include "core/sim_scenario.hpp"
 #include "estimation/vector_sensor.hpp"
@@ -129,7 +129,7 @@ struct EstimatorSummary final {
   bus::WriterStats event_out;
 };
 
-JsonObject to_json(const EstimatorSummary& summary);
+core::JsonObject to_json(const EstimatorSummary& summary);
 
 class EstimatorService final {
  public:

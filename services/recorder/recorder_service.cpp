@@ -222,10 +222,10 @@ void RecorderService::finish() {
              summary_.lost, summary_.missing_allowed);
 }
 
-JsonObject to_json(const RecorderSummary& s) {
-  JsonObject topics;
+core::JsonObject to_json(const RecorderSummary& s) {
+  core::JsonObject topics;
   for (const auto& [name, r] : s.topics) {
-    JsonObject t;
+    core::JsonObject t;
     t.set("messages", r.messages)
         .set("bytes", r.bytes)
         .set("lost", r.lost)
@@ -248,13 +248,13 @@ JsonObject to_json(const RecorderSummary& s) {
     }
     files += f.string();
   }
-  JsonObject writers;
+  core::JsonObject writers;
   for (const auto& [key, tracker] : s.writers) {
-    JsonObject w;
+    core::JsonObject w;
     w.set("received", tracker.received()).set("lost", tracker.lost()).set("restarts", tracker.restarts());
     writers.set(key, w);
   }
-  JsonObject out;
+  core::JsonObject out;
   out.set("files", files)
       .set("messages", s.messages)
       .set("bytes", s.bytes)

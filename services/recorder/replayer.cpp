@@ -147,12 +147,12 @@ ReplaySummary Replayer::run(double rate, std::stop_token stop) {
   return summary;
 }
 
-JsonObject to_json(const ReplaySummary& s) {
-  JsonObject published;
+core::JsonObject to_json(const ReplaySummary& s) {
+  core::JsonObject published;
   for (const auto& [topic, n] : s.published) {
     published.set(topic, n);
   }
-  JsonObject out;
+  core::JsonObject out;
   out.set("published", published)
       .set("undecodable", s.undecodable)
       .set("refused", s.refused)

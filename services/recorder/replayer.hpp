@@ -22,7 +22,7 @@
 
 #include "bus/bus.hpp"
 #include "bus/cdr_codec.hpp"
-#include "common/json_writer.hpp"
+#include "core/json_writer.hpp"
 #include "mcap/mcap_reader.hpp"
 
 namespace qvsim::services {
@@ -76,6 +76,6 @@ class Replayer final {
   std::map<bus::TopicId, std::shared_ptr<AnyWriter>> writers_;
 };
 
-JsonObject to_json(const ReplaySummary& summary);
+core::JsonObject to_json(const ReplaySummary& summary);
 
 }  // namespace qvsim::services

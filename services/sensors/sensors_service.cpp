@@ -1,5 +1,7 @@
 #include "sensors/sensors_service.hpp"
 
+#include "bus/stats_json.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -224,8 +226,8 @@ void SensorsService::sample_gyro(const messages::TruthState& truth, SensorsSumma
   g.next_due = next_due_after(k, g.period_ticks);
 }
 
-JsonObject to_json(const SensorsSummary& s) {
-  JsonObject j;
+core::JsonObject to_json(const SensorsSummary& s) {
+  core::JsonObject j;
   j.set("truth_taken", s.truth_taken)
       .set("truth_rejected", reasons_json(s.truth_rejected))
       .set("vector_published", s.vector_published)
@@ -233,10 +235,10 @@ JsonObject to_json(const SensorsSummary& s) {
       .set("publish_failures", s.publish_failures)
       .set("gyro_rate_fallbacks", s.gyro_rate_fallbacks)
       .set("run_complete", s.run_complete)
-      .set("truth_in", reader_json(s.truth_in))
-      .set("event_in", reader_json(s.event_in))
-      .set("vector_out", writer_json(s.vector_out))
-      .set("gyro_out", writer_json(s.gyro_out));
+      .set("truth_in", bus::reader_json(s.truth_in))
+      .set("event_in", bus::reader_json(s.event_in))
+      .set("vector_out", bus::writer_json(s.vector_out))
+      .set("gyro_out", bus::writer_json(s.gyro_out));
   if (s.last_tick) {
     j.set("last_tick", *s.last_tick);
   }

@@ -41,7 +41,7 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
-#include "common/json_writer.hpp"
+#include "core/json_writer.hpp"
 #include "common/tick_schedule.hpp"
 #include "core/sim_scenario.hpp"
 #include "estimation/rate_gyro.hpp"
@@ -75,7 +75,7 @@ struct SensorsSummary final {
   bus::WriterStats gyro_out;
 };
 
-JsonObject to_json(const SensorsSummary& summary);
+core::JsonObject to_json(const SensorsSummary& summary);
 
 class SensorsService final {
  public:

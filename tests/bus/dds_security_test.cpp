@@ -340,7 +340,7 @@ TEST_P(DdsSecurity, SecurePairExchangesCommandsAndAnIntruderGetsNothingIn) {
 // --- least privilege --------------------------------------------------------------------------
 
 /// The endpoints each participant's code creates (services/*/, services/common/fault_listener.cpp,
-/// tools/qvsim/run_monitor.cpp, fault_supervisor.cpp, fault_command.cpp), written out here rather
+/// launch/run_monitor.cpp, fault_supervisor.cpp, fault_command.cpp), written out here rather
 /// than taken from the grant table. Controller: state or estimate, by scenario; both are listed.
 /// The recorder reads raw.
 struct ServiceEndpoints final {

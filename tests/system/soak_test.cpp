@@ -7,7 +7,7 @@
 //    grows less than 5 % from its warm state to its end, and the
 //    open descriptors do not grow (a leaked socket or file per restart of a peer would show);
 //    the figures are the launcher's own /proc sampling (summary.json "resources",
-//    tools/qvsim/resource_usage.hpp);
+//    launch/resource_usage.hpp);
 //  * the recording stays complete: nothing lost on a keep-all topic, and every state the
 //    dynamics published is in the file.
 // Two sizes of the same run at 20× the wall clock: `Soak` (10 min of faulted sim time, in the

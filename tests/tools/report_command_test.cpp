@@ -18,7 +18,7 @@
 
 #include <gtest/gtest.h>
 
-#include "report_test_support.hpp"
+#include "../support/report_recordings.hpp"
 
 namespace {
 

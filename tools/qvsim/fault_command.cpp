@@ -12,7 +12,7 @@
 
 #include "bus/bus.hpp"
 #include "cli_args.hpp"
-#include "run_control.hpp"
+#include "launch/run_control.hpp"
 
 namespace qvsim::cli {
 namespace {
@@ -199,9 +199,9 @@ int run_fault_command(std::span<const std::string> args) {
     return 2;
   }
   try {
-    const RunControl control = read_run_control(r.run_dir);
+    const launch::RunControl control = launch::read_run_control(r.run_dir);
     if (!control.netns.empty()) {
-      enter_netns(control.netns);  // before any thread: the bus's participant lives on the launcher's host
+      launch::enter_netns(control.netns);  // before any thread: the bus's participant lives on the launcher's host
     }
     messages::FaultCommand& c = r.command;
     if (r.duration_s) {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "cli_args.hpp"
-#include "deployment.hpp"
+#include "launch/deployment.hpp"
 
 namespace qvsim::cli {
 namespace {
@@ -79,7 +79,7 @@ int run_hosts_command(std::span<const std::string> args) {
       return 0;
     }
     const std::string prefix = flags.value("--prefix").value_or("qvsim");
-    if (!is_plain_name(prefix, 8)) {
+    if (!launch::is_plain_name(prefix, 8)) {
       throw UsageError("--prefix: 1..8 letters, digits or '-', got '" + prefix + "'");
     }
     script_args.push_back(prefix);

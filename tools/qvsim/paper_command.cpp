@@ -10,8 +10,8 @@
 
 #include "cli_args.hpp"
 #include "plot_script.hpp"
-#include "paper_runs.hpp"
-#include "paper_summary.hpp"
+#include "experiments/paper_runs.hpp"
+#include "experiments/paper_summary.hpp"
 
 namespace qvsim::cli {
 namespace {
@@ -20,16 +20,16 @@ namespace fs = std::filesystem;
 using core::IntegratorKind;
 using physics::Vector3d;
 using Clock = std::chrono::steady_clock;
-using paper::DamperCase;
-using paper::DamperRun;
-using paper::FreeBodyRun;
-using paper::ManifestRow;
-using paper::PlotResult;
-using paper::Settings;
-using paper::damping_label;
-using paper::format;
-using paper::kCheckpointSteps;
-using paper::kDampings;
+using experiments::paper::DamperCase;
+using experiments::paper::DamperRun;
+using experiments::paper::FreeBodyRun;
+using experiments::paper::ManifestRow;
+using experiments::paper::PlotResult;
+using experiments::paper::Settings;
+using experiments::paper::damping_label;
+using experiments::paper::format;
+using experiments::paper::kCheckpointSteps;
+using experiments::paper::kDampings;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
@@ -133,7 +133,7 @@ int run_paper_command(std::span<const std::string> args) {
     std::vector<FreeBodyRun> a;
     for (const IntegratorKind kind :
          {IntegratorKind::vi, IntegratorKind::rk4, IntegratorKind::midpoint, IntegratorKind::rk45}) {
-      a.push_back(paper::run_free_body(s, kind, free_body, x0, manifest));
+      a.push_back(experiments::paper::run_free_body(s, kind, free_body, x0, manifest));
       std::fprintf(stderr, "qvsim paper: (A) %-8s %ld steps, %.2f s wall, max rel. energy error %.2e%s%s\n",
                    a.back().method.c_str(), a.back().outcome.steps_done, a.back().outcome.wall_s,
                    a.back().full.energy, a.back().stop_reason.empty() ? "" : "; stopped: ",
@@ -141,17 +141,17 @@ int run_paper_command(std::span<const std::string> args) {
     }
     std::vector<DamperCase> b;
     for (const double c : kDampings) {
-      b.push_back(paper::run_damper_case(s, c, manifest));
+      b.push_back(experiments::paper::run_damper_case(s, c, manifest));
       for (const DamperRun& r : b.back().runs) {
         std::fprintf(stderr, "qvsim paper: (B) C = %-4s %-8s E(end) = %.10f, max abs(E - E_ref) = %.2e%s%s\n",
                      damping_label(c).c_str(), r.method.c_str(), r.energy_end, r.max_abs_energy_error,
                      r.stop_reason.empty() ? "" : (r.unstable ? "; unstable: " : "; failed: "), r.stop_reason.c_str());
       }
     }
-    paper::write_manifest(s, manifest);
+    experiments::paper::write_manifest(s, manifest);
     const PlotResult plots = make_plots(s);
     std::fprintf(stderr, "qvsim paper: %s\n", plots.note.c_str());
-    paper::write_summary(s, a, b, plots, seconds_since(start));
+    experiments::paper::write_summary(s, a, b, plots, seconds_since(start));
     std::fprintf(stderr, "qvsim paper: wrote %s in %.1f s\n", (s.out_dir / "summary.md").c_str(),
                  seconds_since(start));
     return plots.script_crashed ? 1 : 0;

@@ -11,9 +11,15 @@
 #include "cli_args.hpp"
 #include "core/physics_scenario.hpp"
 #include "core/yaml_config.hpp"
-#include "trajectory_run.hpp"
+#include "experiments/trajectory_run.hpp"
 
 namespace qvsim::cli {
+
+using experiments::CsvSink;
+using experiments::RunOutcome;
+using experiments::RunPlan;
+using experiments::run_trajectory;
+
 namespace {
 
 constexpr int kExitOk = 0;

@@ -18,10 +18,10 @@
 #include "cli_args.hpp"
 #include "plot_script.hpp"
 #include "core/sim_scenario.hpp"
-#include "report_data.hpp"
-#include "report_figures.hpp"
-#include "report_summary.hpp"
-#include "report_tables.hpp"
+#include "report/data.hpp"
+#include "report/figures.hpp"
+#include "report/summary.hpp"
+#include "report/tables.hpp"
 
 namespace qvsim::cli {
 namespace {

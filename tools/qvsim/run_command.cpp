@@ -1,69 +1,31 @@
 #include "run_command.hpp"
 
-#include <fcntl.h>
-#include <pthread.h>
-#include <sched.h>
-#include <signal.h>
-#include <unistd.h>
-
 #include <array>
-#include <atomic>
-#include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <ctime>
 #include <exception>
 #include <filesystem>
-#include <fstream>
-#include <map>
-#include <set>
-#include <memory>
 #include <optional>
+#include <set>
 #include <sstream>
-#include <stop_token>
-#include <thread>
+#include <string>
 
-#include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
-
-#include "bus/bus.hpp"
+#include "bus/bus_config.hpp"
 #include "cli_args.hpp"
-#include "common/json_writer.hpp"
-#include "common/service_main.hpp"
-#include "controller/controller_service.hpp"
-#include "core/sim_scenario.hpp"
-#include "demo_scenario.hpp"
-#include "deployment.hpp"
-#include "dynamics/dynamics_service.hpp"
-#include "estimator/estimator_service.hpp"
-#include "fault_supervisor.hpp"
-#include "process_supervisor.hpp"
-#include "resource_usage.hpp"
-#include "run_control.hpp"
-#include "run_monitor.hpp"
-#include "run_recording.hpp"
-#include "sensors/sensors_service.hpp"
+#include "launch/deployment.hpp"
+#include "launch/launcher.hpp"
 
 namespace qvsim::cli {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
+using launch::kServices;
+using launch::LaunchOptions;
+using launch::LaunchStatus;
 
 constexpr int kExitOk = 0;
 constexpr int kExitFailed = 1;
 constexpr int kExitBadInput = 2;
-
-/// Estimate error below which the estimate counts as converged (the requirement's 1°).
-constexpr double kConvergedDeg = 1.0;
-/// After dynamics has ended, how long the other services get to finish on their own.
-constexpr auto kEndGrace = std::chrono::seconds(15);
-/// After SIGINT, how long a service gets before SIGKILL.
-constexpr auto kStopGrace = std::chrono::seconds(10);
-
-// The order the services start in: consumers first, the clock (dynamics) last.
-constexpr std::array<const char*, 4> kServices = {"estimator", "controller", "sensors", "dynamics"};
 
 constexpr FlagSpec kFlags[] = {
     {"--duration", "SECONDS", "override the scenario's duration_s"},
@@ -86,22 +48,6 @@ constexpr const char* kUsageHead =
     "Runs dynamics, sensors, estimator and controller (each a process, or threads with --dds inproc),\n"
     "streams their logs, shows progress, writes DIR/summary.json and DIR/<service>.json.\n"
     "Exit codes: 0 ok, 1 a service failed or the run did not complete, 2 bad input.\n\nflags:\n";
-
-struct Options final {
-  std::string scenario_path;  // empty: embedded demo
-  std::optional<double> duration_s;
-  bool inproc = false;
-  std::map<std::string, bus::BackendKind> backends;  // per service (processes)
-  std::uint32_t domain_id = 0;
-  std::string out_dir;
-  std::string log_level = "info";
-  std::optional<double> timeout_s;
-  std::optional<Deployment> deployment;
-  bool record = true;
-  std::optional<bus::BackendKind> recorder_backend;  // --dds recorder=VENDOR
-  std::string secure_dir;  // --secure, made absolute; empty: open participants
-};
-
 bus::BackendKind parse_vendor(std::string_view flag, std::string_view text) {
   const std::optional<bus::BackendKind> kind = bus::backend_from_name(text);
   if (!kind || *kind == bus::BackendKind::inproc) {
@@ -110,7 +56,7 @@ bus::BackendKind parse_vendor(std::string_view flag, std::string_view text) {
   return *kind;
 }
 
-void parse_dds(const std::string& text, Options& out) {
+void parse_dds(const std::string& text, LaunchOptions& out) {
   for (const char* s : kServices) {
     out.backends[s] = bus::BackendKind::fastdds;
   }
@@ -153,8 +99,8 @@ std::string default_out_dir() {
   return "out/run-" + std::string(stamp.data());
 }
 
-std::optional<Options> parse_options(std::span<const std::string> args) {
-  Options out;
+std::optional<LaunchOptions> parse_options(std::span<const std::string> args) {
+  LaunchOptions out;
   if (!args.empty() && !args.front().starts_with("-")) {
     out.scenario_path = args.front();
     args = args.subspan(1);
@@ -186,7 +132,7 @@ std::optional<Options> parse_options(std::span<const std::string> args) {
     if (flags.has("--dds")) {
       throw UsageError("--dds: not with --deployment (the deployment file names each service's vendor)");
     }
-    out.deployment = load_deployment(*v, flags.value("--hosts-prefix"));
+    out.deployment = launch::load_deployment(*v, flags.value("--hosts-prefix"));
     for (auto& [name, backend] : out.backends) {
       backend = out.deployment->services.at(name).dds;
     }
@@ -214,664 +160,12 @@ std::optional<Options> parse_options(std::span<const std::string> args) {
   }
   return out;
 }
-
-/// The scenario text as run: the file (or the embedded demo) with --duration and the monitor applied.
-std::string scenario_text(const Options& options) {
-  std::string text;
-  if (options.scenario_path.empty()) {
-    text = std::string(demo_scenario_text());
-  } else {
-    std::ifstream in(options.scenario_path);
-    if (!in) {
-      throw core::ConfigError(options.scenario_path + ": cannot read the file");
-    }
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    text = buffer.str();
-  }
-  YAML::Node root = YAML::Load(text);
-  // The monitor subscribes to qvsim/state: the dynamics must wait for it as well as the sensors.
-  // So must it for the recorder's reader. A scenario's own monitor_state_readers counts readers
-  // outside the run (an external monitor, a test's probe) that the dynamics waits for as well.
-  const int own = options.record ? 2 : 1;
-  const std::string origin = options.scenario_path.empty() ? std::string("scenarios/demo.yaml (embedded)") : options.scenario_path;
-  const int external = static_cast<int>(core::parse_sim_scenario(text, origin).dynamics.monitor_state_readers);
-  root["dynamics"]["monitor_state_readers"] = own + external;
-  std::string note = fmt::format("monitor_state_readers = {} (qvsim run's monitor{}{})", own + external,
-                                 options.record ? " and recorder" : "",
-                                 external > 0 ? fmt::format(", and the scenario's {}", external) : "");
-  if (options.duration_s) {
-    root["duration_s"] = *options.duration_s;
-    note += fmt::format(", duration_s = {} (qvsim run --duration)", *options.duration_s);
-  }
-  YAML::Emitter emitter;
-  emitter.SetDoublePrecision(17);
-  emitter << root;
-  return "# " + (options.scenario_path.empty() ? std::string("scenarios/demo.yaml (embedded)") : options.scenario_path) +
-         " with " + note + "\n" + emitter.c_str() + "\n";
-}
-
-/// Blocks SIGINT/SIGTERM in this thread (and every thread it creates later); they are then read
-/// with sigtimedwait by the supervision loop.
-sigset_t block_stop_signals() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  return set;
-}
-
-/// Waits up to `timeout` for SIGINT/SIGTERM; the signal number or 0.
-int wait_signal(const sigset_t& set, std::chrono::milliseconds timeout) {
-  const timespec ts{static_cast<time_t>(timeout.count() / 1000), static_cast<long>(timeout.count() % 1000) * 1'000'000};
-  const int sig = sigtimedwait(&set, nullptr, &ts);
-  return sig > 0 ? sig : 0;
-}
-
-fs::path binary_dir() {
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path(".") : self.parent_path();
-}
-
-std::string fmt_opt(const std::optional<double>& v, const char* unit) {
-  return v ? fmt::format("{:.3f}{}", *v, unit) : std::string("-");
-}
-
-void print_progress(const RunMonitor& monitor, double duration_s, Clock::time_point start) {
-  const MonitorProgress p = monitor.progress();
-  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-  print_line(fmt::format("[qvsim run] sim {:.2f}/{:.2f} s  RTF {:.1f}  pointing error {}  estimate error {}",
-                         p.sim_time_s, duration_s, wall > 0 ? p.sim_time_s / wall : 0.0,
-                         fmt_opt(p.pointing_error_deg, " deg"), fmt_opt(p.attitude_error_deg, " deg")));
-}
-
-// --- collecting the services' summaries -----------------------------------------------------
-
-std::optional<YAML::Node> load_json(const fs::path& path) {
-  try {
-    return YAML::LoadFile(path.string());  // JSON is YAML (flow style)
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
-
-/// The value at node[k1][k2]..., if every member exists and converts to T.
-template <class T>
-std::optional<T> get(const std::optional<YAML::Node>& node, std::initializer_list<const char*> keys) {
-  if (!node) {
-    return std::nullopt;
-  }
-  // Each level in a fresh Node: assigning to a yaml-cpp Node would rewrite the tree it refers to.
-  std::vector<YAML::Node> path{*node};
-  for (const char* k : keys) {
-    const YAML::Node& parent = path.back();
-    if (!parent.IsMap() || !parent[k]) {
-      return std::nullopt;
-    }
-    path.push_back(parent[k]);
-  }
-  try {
-    return path.back().as<T>();
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
-
-/// Every rejection a service counted: the bus's ("rejected_total" of each reader) and its own
-/// input checks (the per-reason objects "*_rejected").
-std::uint64_t count_rejections(const YAML::Node& node) {
-  std::uint64_t total = 0;
-  if (!node.IsMap()) {
-    return 0;
-  }
-  for (const auto& member : node) {
-    const std::string key = member.first.as<std::string>();
-    const YAML::Node& value = member.second;
-    if (key == "rejected_total" && value.IsScalar()) {
-      total += value.as<std::uint64_t>();
-    } else if (key.ends_with("_rejected") && value.IsMap()) {
-      for (const auto& reason : value) {
-        total += reason.second.as<std::uint64_t>();
-      }
-    } else if (value.IsMap()) {
-      total += count_rejections(value);
-    }
-  }
-  return total;
-}
-
-struct ServiceOutcome final {
-  std::string name;
-  bus::BackendKind backend = bus::BackendKind::fastdds;
-  int exit_code = -1;
-  std::uint32_t restarts = 0;
-};
-
-double opt_or_nan(const std::optional<double>& v) { return v.value_or(std::nan("")); }
-
-/// Writes DIR/summary.json; returns whether the run completed.
-bool write_summary(const Options& options, const core::SimScenario& scenario, const RunMonitor& monitor,
-                   const std::vector<ServiceOutcome>& outcomes, double wall_s, bool stopped,
-                   const services::JsonObject& faults, const services::JsonObject& resources) {
-  std::map<std::string, std::optional<YAML::Node>> json;
-  for (const char* s : kServices) {
-    json[s] = load_json(fs::path(options.out_dir) / (std::string(s) + ".json"));
-  }
-  json["recorder"] = load_json(fs::path(options.out_dir) / "recorder.json");
-  const MonitorFigures f = monitor.figures(kConvergedDeg);
-  const double tick_s = scenario.dynamics.tick_s;
-  const std::uint64_t expected_last = static_cast<std::uint64_t>(std::llround(scenario.duration_s / tick_s));
-  const std::optional<std::uint64_t> last_tick = get<std::uint64_t>(json["dynamics"], {"last_tick"});
-  const std::uint64_t ticks = last_tick ? *last_tick + 1 : f.truth_samples;
-  const double sim_time_s = last_tick ? static_cast<double>(*last_tick) * tick_s : monitor.progress().sim_time_s;
-
-  std::uint64_t rejected = 0;
-  for (const auto& [name, node] : json) {
-    if (node) {
-      rejected += count_rejections(*node);
-    }
-  }
-  rejected += get<std::uint64_t>(json["controller"], {"inputs_out_of_order"}).value_or(0) +
-              get<std::uint64_t>(json["controller"], {"inputs_bad_time"}).value_or(0) +
-              get<std::uint64_t>(json["dynamics"], {"commands_bad_wheel_count"}).value_or(0);
-
-  bool all_ok = !stopped;
-  services::JsonObject per_service;
-  for (const ServiceOutcome& o : outcomes) {
-    all_ok = all_ok && o.exit_code == 0;
-    services::JsonObject s;
-    s.set("exit_code", o.exit_code)
-        .set("restarts", o.restarts)
-        .set("backend", options.inproc ? std::string_view("inproc") : bus::backend_name(o.backend))
-        .set("ok", get<bool>(json[o.name], {"ok"}).value_or(false));
-    per_service.set(o.name, s);
-  }
-  const bool complete = all_ok && last_tick && *last_tick == expected_last;
-
-  services::JsonObject out;
-  out.set("scenario", options.scenario_path.empty() ? std::string("scenarios/demo.yaml (embedded)") : options.scenario_path)
-      .set("seed", scenario.seed)
-      .set("duration_s", scenario.duration_s)
-      .set("lockstep", scenario.dynamics.lockstep)
-      .set("domain", options.domain_id)
-      .set("complete", complete)
-      .set("stopped", stopped)
-      .set("sim_time_s", sim_time_s)
-      .set("wall_time_s", wall_s)
-      .set("real_time_factor", wall_s > 0 ? sim_time_s / wall_s : std::nan(""))
-      .set("ticks", ticks)
-      .set("attitude_error_deg_final", opt_or_nan(f.attitude_error_deg_final))
-      .set("attitude_error_deg_rms", opt_or_nan(f.attitude_error_deg_rms))
-      .set("attitude_error_deg_max", opt_or_nan(f.attitude_error_deg_max))
-      .set("attitude_converged_threshold_deg", kConvergedDeg)
-      .set("attitude_converged_s", opt_or_nan(f.attitude_converged_s))
-      .set("estimates_matched", f.estimates_matched)
-      .set("pointing_error_deg_final", opt_or_nan(f.pointing_error_deg_final))
-      .set("pointing_error_deg_rms", opt_or_nan(f.pointing_error_deg_rms))
-      .set("pointing_start_s", get<double>(json["controller"], {"pointing_start_s"}).value_or(std::nan("")))
-      .set("estimator_updates", get<std::uint64_t>(json["estimator"], {"counters", "updates"}).value_or(0))
-      .set("commands_applied", get<std::uint64_t>(json["dynamics"], {"commands_applied"}).value_or(0))
-      .set("stale_commands", get<std::uint64_t>(json["dynamics"], {"stale_command_ticks"}).value_or(0))
-      .set("tick_jitter_p50_s", get<double>(json["dynamics"], {"tick_jitter_p50_s"}).value_or(std::nan("")))
-      .set("tick_jitter_p99_s", get<double>(json["dynamics"], {"tick_jitter_p99_s"}).value_or(std::nan("")))
-      .set("stale_estimates", get<std::uint64_t>(json["controller"], {"stale_inputs"}).value_or(0))
-      .set("rejected_samples", rejected)
-      .set("truth_sha256", get<std::string>(json["dynamics"], {"truth_sha256"}).value_or(""))
-      .set("services", per_service);
-  if (!resources.empty()) {
-    out.set("resources", resources);
-  }
-  if (!scenario.faults.empty() || !faults.empty()) {  // scenario faults, or qvsim fault at run time
-    const TruthContinuity c = monitor.continuity();
-    services::JsonObject continuity;
-    continuity.set("replayed_ticks", c.replayed_ticks)
-        .set("replay_max_angle_rad", c.replay_max_angle_rad)
-        .set("max_forward_gap_ticks", c.max_forward_gap_ticks)
-        .set("resumed_from_tick", get<std::int64_t>(json["dynamics"], {"resumed_from_tick"}).value_or(-1));
-    out.set("faults", faults).set("truth_continuity", continuity);
-  }
-  if (options.record) {
-    services::JsonObject recording;
-    recording.set("file", (fs::path(options.out_dir) / kRecordingFile).string())
-        .set("messages", get<std::uint64_t>(json["recorder"], {"messages"}).value_or(0))
-        .set("bytes", get<std::uint64_t>(json["recorder"], {"bytes"}).value_or(0))
-        .set("lost", get<std::uint64_t>(json["recorder"], {"lost"}).value_or(0))
-        .set("missing_allowed", get<std::uint64_t>(json["recorder"], {"missing_allowed"}).value_or(0))
-        .set("chunks", get<std::uint64_t>(json["recorder"], {"chunks"}).value_or(0));
-    out.set("recording", recording);
-  }
-  if (options.deployment) {
-    services::JsonObject hosts;
-    for (const auto& [name, d] : options.deployment->services) {
-      hosts.set(name, options.deployment->netns_of(d.host));
-    }
-    out.set("deployment", options.deployment->source).set("namespaces", hosts);
-  }
-  services::write_json_file(options.out_dir, "summary", out);
-  return complete;
-}
-
-// --- the two ways to run the services -----------------------------------------------------
-
-/// iproute2's `ip`, for `ip netns exec` (ChildProcess execs a path, it does not search PATH).
-std::string ip_binary() {
-  for (const char* p : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"}) {
-    if (::access(p, X_OK) == 0) {
-      return p;
-    }
-  }
-  throw std::runtime_error("--deployment: iproute2's ip not found (tools/install-deps.sh installs it)");
-}
-
-/// The service binaries' flags for a deployment's discovery setting (none for multicast).
-std::vector<std::string> discovery_flags(const Deployment& deployment) {
-  const bus::Discovery d = deployment.bus_discovery();
-  switch (d.mode) {
-    case bus::DiscoveryMode::peers: {
-      std::string list;
-      for (const std::string& a : d.peers) {
-        list += (list.empty() ? "" : ",") + a;
-      }
-      return {"--peers", list};
-    }
-    case bus::DiscoveryMode::server:
-      return {"--discovery-server", d.server_address + ":" + std::to_string(d.server_port)};
-    case bus::DiscoveryMode::multicast:
-      break;
-  }
-  return {};
-}
-
-/// An executable found on PATH (ChildProcess execs a path).
-std::string program_on_path(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::istringstream dirs(path != nullptr ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    const fs::path candidate = fs::path(dir.empty() ? "." : dir) / name;
-    if (::access(candidate.c_str(), X_OK) == 0) {
-      return candidate.string();
-    }
-  }
-  throw std::runtime_error(name + " not found on PATH (fastdds-tools; tools/install-deps.sh installs it)");
-}
-
-/// The Fast DDS discovery server of a `discovery: {server: ...}` deployment, in its host's
-/// namespace: `fast-discovery-server -i 0 -l ADDR -p PORT` (the program `fastdds discovery` runs;
-/// exec'd directly so that our SIGTERM reaches it), with a profile that keeps it to UDPv4 on that
-/// address (its default is every interface plus shared memory).
-std::unique_ptr<ChildProcess> start_discovery_server(const Deployment& deployment, const fs::path& out_dir) {
-  const bus::Discovery d = deployment.bus_discovery();
-  const fs::path profile = out_dir / "discovery_server.xml";
-  std::ofstream xml(profile);
-  xml << "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
-         "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\"><profiles>\n"
-         "<transport_descriptors><transport_descriptor><transport_id>udp</transport_id><type>UDPv4</type>"
-         "<interfaceWhiteList><address>"
-      << d.server_address
-      << "</address></interfaceWhiteList></transport_descriptor></transport_descriptors>\n"
-         "<participant profile_name=\"qvsim_discovery_server\" is_default_profile=\"true\"><rtps>"
-         "<userTransports><transport_id>udp</transport_id></userTransports>"
-         "<useBuiltinTransports>false</useBuiltinTransports>"
-         // The tool takes the protocol from the profile once one is given.
-         "<builtin><discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config></builtin>"
-         "</rtps></participant></profiles></dds>\n";
-  if (!xml.flush()) {
-    throw std::runtime_error("cannot write " + profile.string());
-  }
-  return std::make_unique<ChildProcess>(
-      "discovery-server", ip_binary(),
-      std::vector<std::string>{"netns", "exec", deployment.netns_of(deployment.discovery.server_host),
-                               program_on_path("fast-discovery-server"), "-i", "0", "-l", d.server_address, "-p",
-                               std::to_string(d.server_port), "-x", profile.string()});
-}
-
-/// One service process: the binary, or in a deployment `ip netns exec <ns> binary ...` (ip execs
-/// the binary in place, so the child's pid is the service's and signals reach it) bound to the
-/// host's interfaces.
-std::unique_ptr<ChildProcess> spawn_service(const Options& options, const fs::path& scenario_file, const char* name,
-                                            bool resume) {
-  const fs::path binary = binary_dir() / (std::string("qvsim-") + name);
-  std::vector<std::string> args{"--scenario", scenario_file.string(), "--dds",
-                                std::string(bus::backend_name(options.backends.at(name))), "--domain",
-                                std::to_string(options.domain_id), "--out", options.out_dir, "--log-level",
-                                options.log_level};
-  if (resume) {
-    args.emplace_back("--resume");
-  }
-  if (!options.secure_dir.empty()) {
-    args.insert(args.end(), {"--secure", options.secure_dir});  // identity: the service's name
-  }
-  if (!options.deployment) {
-    return std::make_unique<ChildProcess>(name, binary.string(), args);
-  }
-  const DeploymentService& d = options.deployment->services.at(name);
-  std::string interfaces;
-  for (const std::string& a : d.interfaces) {
-    interfaces += (interfaces.empty() ? "" : ",") + a;
-  }
-  std::vector<std::string> wrapped{"netns", "exec", options.deployment->netns_of(d.host), binary.string()};
-  wrapped.insert(wrapped.end(), args.begin(), args.end());
-  wrapped.insert(wrapped.end(), {"--interfaces", interfaces});
-  const std::vector<std::string> discovery = discovery_flags(*options.deployment);
-  wrapped.insert(wrapped.end(), discovery.begin(), discovery.end());
-  return std::make_unique<ChildProcess>(name, ip_binary(), wrapped);
-}
-
-/// qvsim-recorder for DIR/run.mcap, started and waited for (run_recording.hpp); in a deployment
-/// on the launcher's host.
-std::unique_ptr<ChildProcess> spawn_recorder(const Options& options, const fs::path& scenario_file,
-                                             const core::SimScenario& scenario, bus::BackendKind backend) {
-  const fs::path binary = binary_dir() / "qvsim-recorder";
-  std::vector<std::string> args{"--scenario", scenario_file.string(), "--dds", std::string(bus::backend_name(backend)),
-                                "--domain", std::to_string(options.domain_id), "--out", options.out_dir,
-                                "--log-level", options.log_level, "--file", kRecordingFile, "--expect-writers",
-                                expected_writers(scenario)};
-  if (!options.secure_dir.empty()) {
-    args.insert(args.end(), {"--secure", options.secure_dir});  // identity "recorder"
-  }
-  if (!options.deployment) {
-    return start_recorder_process(binary.string(), args, options.out_dir);
-  }
-  const std::string& host = options.deployment->launcher_host;
-  std::vector<std::string> wrapped{"netns", "exec", options.deployment->netns_of(host), binary.string()};
-  wrapped.insert(wrapped.end(), args.begin(), args.end());
-  wrapped.insert(wrapped.end(), {"--interfaces", options.deployment->host(host).address});
-  const std::vector<std::string> discovery = discovery_flags(*options.deployment);
-  wrapped.insert(wrapped.end(), discovery.begin(), discovery.end());
-  return start_recorder_process(ip_binary(), wrapped, options.out_dir);
-}
-
-/// Returns whether the run was stopped (signal or timeout).
-bool supervise_processes(const Options& options, const fs::path& scenario_file, const core::SimScenario& scenario,
-                         const RunMonitor& monitor, const bus::Bus& bus, const sigset_t& signals,
-                         std::vector<ServiceOutcome>& outcomes, services::JsonObject& faults_json,
-                         services::JsonObject& resources_json) {
-  const bus::BackendKind recorder_backend = options.recorder_backend.value_or(bus.config().backend);
-  std::unique_ptr<ChildProcess> recorder;
-  if (options.record) {
-    recorder = spawn_recorder(options, scenario_file, scenario, recorder_backend);  // before any writer exists
-  }
-  std::vector<ServiceSlot> slots;
-  for (const char* name : kServices) {
-    if (std::string_view(name) == "dynamics") {  // the clock starts last, once everyone listens
-      if (recorder) {
-        wait_for_recorder_match(fs::path(options.out_dir));
-      }
-      if (!monitor.wait_for_estimate_writers(1, std::chrono::seconds(10))) {
-        print_line("[qvsim run] warning: the estimator's estimate writer not matched within 10 s; the "
-                   "summary's accuracy figures may miss the start");
-      }
-    }
-    outcomes.push_back(ServiceOutcome{name, options.backends.at(name), -1});
-    ServiceSlot slot;
-    slot.name = name;
-    slot.spawn = [&options, scenario_file, name](bool resume) {
-      return spawn_service(options, scenario_file, name, resume);
-    };
-    slot.child = slot.spawn(false);
-    slots.push_back(std::move(slot));
-  }
-  FaultSupervisor faults(scenario, bus, monitor, options.deployment ? &*options.deployment : nullptr, options.out_dir);
-  ResourceMonitor resources;  // RSS and descriptors of every process, once a second
-  // Which process of each slot has had its exit dealt with: restarts + 1 (0: none yet).
-  std::vector<std::uint32_t> handled(slots.size(), 0);
-  const Clock::time_point start = Clock::now();
-  Clock::time_point last_progress = start;
-  std::optional<Clock::time_point> dynamics_done;
-  bool stopped = false;
-  bool stopping = false;
-  const auto stop_all = [&](const char* why) {
-    print_line(std::string("[qvsim run] ") + why + ": stopping the services");
-    faults.heal_all();  // a partitioned service could not hear its peers say goodbye
-    for (auto& slot : slots) {
-      slot.child->signal(SIGCONT);  // a paused service could not act on SIGINT
-      slot.child->signal(SIGINT);
-    }
-    stopping = true;
-  };
-  while (true) {
-    bool all_done = true;
-    for (std::size_t i = 0; i < slots.size(); ++i) {
-      ServiceSlot& slot = slots[i];
-      if (handled[i] == slot.restarts + 1) {
-        all_done = all_done && !faults.pending(slot);
-        continue;
-      }
-      const std::optional<int> code = slot.child->poll();
-      if (!code) {
-        all_done = false;
-        continue;
-      }
-      handled[i] = slot.restarts + 1;
-      outcomes[i].exit_code = *code;
-      print_line(fmt::format("[qvsim run] {} exited with code {}", slot.name, *code));
-      const bool dealt_with = !stopping && faults.on_exit(slot, *code, dynamics_done.has_value());
-      if (faults.pending(slot)) {
-        all_done = false;
-        continue;
-      }
-      if (slot.name == "dynamics") {
-        dynamics_done = Clock::now();
-      }
-      if (*code != 0 && !stopping && !dealt_with) {
-        stop_all("a service failed");
-      }
-    }
-    if (all_done) {
-      break;
-    }
-    if (stopping) {
-      // Bounded: SIGKILL whatever is left after the grace period.
-      for (std::size_t i = 0; i < slots.size(); ++i) {
-        if (!slots[i].child->poll()) {
-          outcomes[i].exit_code = slots[i].child->wait_for(kStopGrace);
-          print_line(fmt::format("[qvsim run] {} exited with code {}", slots[i].name, outcomes[i].exit_code));
-        }
-      }
-      break;
-    }
-    faults.step(slots, dynamics_done.has_value());
-    if (const int sig = wait_signal(signals, std::chrono::milliseconds(100)); sig != 0) {
-      stopped = true;
-      stop_all(sig == SIGINT ? "SIGINT" : "SIGTERM");
-      continue;
-    }
-    const Clock::time_point now = Clock::now();
-    if (options.timeout_s && now - start > std::chrono::duration<double>(*options.timeout_s)) {
-      stopped = true;
-      stop_all("--timeout passed");
-      continue;
-    }
-    if (dynamics_done && now - *dynamics_done > kEndGrace) {
-      std::string running;
-      for (const ServiceSlot& slot : slots) {
-        if (!slot.child->poll()) {
-          running += (running.empty() ? "" : ", ") + slot.name;
-        }
-      }
-      stop_all(fmt::format("the run is over {} s ago but {} still running", kEndGrace.count(), running).c_str());
-      continue;
-    }
-    if (now - last_progress >= std::chrono::seconds(1)) {
-      print_progress(monitor, scenario.duration_s, start);
-      last_progress = now;
-      for (const ServiceSlot& slot : slots) {
-        resources.sample(slot.name, slot.child->pid(), now);
-      }
-      if (recorder) {
-        resources.sample("recorder", recorder->pid(), now);
-      }
-      resources.sample("launcher", ::getpid(), now);
-    }
-  }
-  faults.heal_all();  // network faults never outlive the run (a throw unwinds through NetFaults too)
-  for (std::size_t i = 0; i < slots.size(); ++i) {
-    outcomes[i].restarts = slots[i].restarts;
-  }
-  if (recorder) {
-    outcomes.push_back(ServiceOutcome{"recorder", recorder_backend, stop_recorder_process(*recorder)});
-  }
-  faults_json = faults.to_json();  // reads the summaries the services and the recorder wrote
-  resources_json = resources.to_json();
-  return stopped;
-}
-
-spdlog::level::level_enum parse_level(const std::string& text) {
-  if (text == "error") {
-    return spdlog::level::err;
-  }
-  const spdlog::level::level_enum level = spdlog::level::from_str(text);
-  if (level == spdlog::level::off || text == "warning" || text == "err") {
-    throw UsageError("--log-level: expected trace, debug, info, warn or error, got '" + text + "'");
-  }
-  return level;
-}
-
-/// One service on its own thread: constructs nothing (the service exists already), runs, writes
-/// DIR/<name>.json as the binary would.
-template <class Service>
-std::jthread run_service_thread(Service& service, std::string name, std::string out_dir, std::atomic<int>& exit_code,
-                                std::shared_ptr<spdlog::logger> log) {
-  return std::jthread([&service, name = std::move(name), out_dir = std::move(out_dir), &exit_code,
-                       log = std::move(log)](std::stop_token stop) {
-    services::JsonObject summary;
-    bool ok = false;
-    try {
-      const auto result = service.run(stop);
-      ok = result.ok;
-      summary.set("service", name).set("ok", ok).set("stopped_by_signal", stop.stop_requested());
-      summary.append(services::to_json(result));
-    } catch (const std::exception& e) {
-      log->error("failed: {}", e.what());
-      summary.set("service", name).set("ok", false).set("error", e.what());
-    }
-    try {
-      services::write_json_file(out_dir, name, summary);
-    } catch (const std::exception& e) {
-      log->error("{}", e.what());
-      ok = false;
-    }
-    exit_code = ok ? 0 : 1;
-  });
-}
-
-bool supervise_inproc(const Options& options, const core::SimScenario& scenario, const std::string& scenario_yaml,
-                      const RunMonitor& monitor, const sigset_t& signals, std::vector<ServiceOutcome>& outcomes) {
-  const spdlog::level::level_enum level = parse_level(options.log_level);
-  services::ServiceOptions service_options;
-  service_options.backend = bus::BackendKind::inproc;
-  service_options.domain_id = options.domain_id;
-  const auto bus_for = [&](const char* name) { return bus::Bus(services::service_bus_config(service_options, name, scenario)); };
-  const auto log_for = [&](const char* name) { return services::make_service_logger(name, level); };
-
-  // The recorder subscribes first, then every service exists (endpoints created) before any runs,
-  // so no sample is lost.
-  std::optional<InprocRecording> recording;
-  if (options.record) {
-    recording.emplace(services::service_bus_config(service_options, "recorder", scenario), options.out_dir,
-                      options.scenario_path, scenario_yaml, level);
-  }
-  const bus::Bus estimator_bus = bus_for("estimator");
-  const bus::Bus controller_bus = bus_for("controller");
-  const bus::Bus sensors_bus = bus_for("sensors");
-  const bus::Bus dynamics_bus = bus_for("dynamics");
-  services::EstimatorService estimator(scenario, estimator_bus, log_for("estimator"));
-  services::ControllerService controller(scenario, controller_bus, log_for("controller"));
-  services::SensorsService sensors(scenario, sensors_bus, log_for("sensors"));
-  services::DynamicsService dynamics(scenario, dynamics_bus, log_for("dynamics"));
-
-  std::array<std::atomic<int>, 4> codes;
-  for (auto& c : codes) {
-    c = -1;
-  }
-  std::vector<std::jthread> threads;
-  threads.push_back(run_service_thread(estimator, "estimator", options.out_dir, codes[0], log_for("estimator")));
-  threads.push_back(run_service_thread(controller, "controller", options.out_dir, codes[1], log_for("controller")));
-  threads.push_back(run_service_thread(sensors, "sensors", options.out_dir, codes[2], log_for("sensors")));
-  threads.push_back(run_service_thread(dynamics, "dynamics", options.out_dir, codes[3], log_for("dynamics")));
-
-  const Clock::time_point start = Clock::now();
-  Clock::time_point last_progress = start;
-  std::optional<Clock::time_point> dynamics_done;
-  bool stopped = false;
-  bool stopping = false;
-  while (true) {
-    bool all_done = true;
-    for (std::size_t i = 0; i < codes.size(); ++i) {
-      const int code = codes[i];
-      all_done = all_done && code >= 0;
-      if (code > 0 && !stopping) {
-        print_line(fmt::format("[qvsim run] {} failed: stopping the services", kServices[i]));
-        stopping = true;
-      }
-    }
-    if (codes[3] >= 0 && !dynamics_done) {
-      dynamics_done = Clock::now();
-    }
-    if (all_done) {
-      break;
-    }
-    if (const int sig = wait_signal(signals, std::chrono::milliseconds(100)); sig != 0) {
-      print_line(std::string("[qvsim run] ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") + ": stopping the services");
-      stopped = stopping = true;
-    }
-    const Clock::time_point now = Clock::now();
-    if (options.timeout_s && now - start > std::chrono::duration<double>(*options.timeout_s) && !stopping) {
-      print_line("[qvsim run] --timeout passed: stopping the services");
-      stopped = stopping = true;
-    }
-    if (dynamics_done && now - *dynamics_done > kEndGrace && !stopping) {
-      print_line("[qvsim run] the run is over but services are still running: stopping them");
-      stopping = true;
-    }
-    if (stopping) {
-      for (auto& t : threads) {
-        t.request_stop();
-      }
-    }
-    if (now - last_progress >= std::chrono::seconds(1)) {
-      print_progress(monitor, scenario.duration_s, start);
-      last_progress = now;
-    }
-  }
-  threads.clear();  // joins
-  for (std::size_t i = 0; i < codes.size(); ++i) {
-    outcomes.push_back(ServiceOutcome{kServices[i], bus::BackendKind::inproc, codes[i]});
-  }
-  if (recording) {
-    outcomes.push_back(ServiceOutcome{"recorder", bus::BackendKind::inproc, recording->finish()});
-  }
-  return stopped;
-}
-
 }  // namespace
 
 int run_run_command(std::span<const std::string> args) {
-  // First, before any thread exists (the monitor's bus makes some): they all inherit the mask.
-  const sigset_t signals = block_stop_signals();
-  Options options;
-  core::SimScenario scenario;
-  std::string text;
+  std::optional<LaunchOptions> options;
   try {
-    const std::optional<Options> parsed = parse_options(args);
-    if (!parsed) {
-      std::fputs(kUsageHead, stdout);
-      std::fputs(flags_help(kFlags).c_str(), stdout);
-      return kExitOk;
-    }
-    options = *parsed;
-    if (options.inproc) {
-      parse_level(options.log_level);
-    }
-    text = scenario_text(options);
-    scenario = core::parse_sim_scenario(
-        text, options.scenario_path.empty() ? std::string("scenarios/demo.yaml (embedded)") : options.scenario_path);
-    if (options.inproc && !scenario.faults.empty()) {
-      throw UsageError("--dds inproc: the scenario's faults need service processes");
-    }
+    options = parse_options(args);
   } catch (const UsageError& e) {
     std::fprintf(stderr, "qvsim run: %s\n%s%s", e.what(), kUsageHead, flags_help(kFlags).c_str());
     return kExitBadInput;
@@ -879,133 +173,21 @@ int run_run_command(std::span<const std::string> args) {
     std::fprintf(stderr, "qvsim run: %s\n", e.what());
     return kExitBadInput;
   }
-
-  const fs::path scenario_file = fs::path(options.out_dir) / "scenario.yaml";
-  try {
-    fs::create_directories(options.out_dir);
-    for (const char* s : kServices) {  // a reused folder must not lend us an old run's figures
-      fs::remove(fs::path(options.out_dir) / (std::string(s) + ".json"));
-    }
-    fs::remove(fs::path(options.out_dir) / "dynamics.checkpoint");  // nor its state to resume from
-    fs::remove(fs::path(options.out_dir) / "summary.json");
-    for (const char* stale : {"recorder.json", kRecorderReadyFile, kRecorderMatchedFile, kRecordingFile}) {
-      fs::remove(fs::path(options.out_dir) / stale);
-    }
-    std::ofstream out(scenario_file);
-    out << text;
-    if (!out.flush()) {
-      throw std::runtime_error("cannot write " + scenario_file.string());
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "qvsim run: %s\n", e.what());
-    return kExitFailed;
+  if (!options) {
+    std::fputs(kUsageHead, stdout);
+    std::fputs(flags_help(kFlags).c_str(), stdout);
+    return kExitOk;
   }
-
-  if (options.deployment) {
-    try {
-      enter_netns(options.deployment->netns_of(options.deployment->launcher_host));
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "qvsim run: %s\n", e.what());
-      return kExitFailed;
-    }
+  switch (launch::run_scenario(*options)) {
+    case LaunchStatus::complete:
+      return kExitOk;
+    case LaunchStatus::bad_input:
+      return kExitBadInput;
+    case LaunchStatus::not_complete:
+    case LaunchStatus::failed:
+      break;
   }
-  // Before any participant, so that the first client finds it (clients retry every 450 ms anyway).
-  std::unique_ptr<ChildProcess> discovery_server;
-  if (options.deployment && options.deployment->discovery.mode == bus::DiscoveryMode::server) {
-    try {
-      discovery_server = start_discovery_server(*options.deployment, options.out_dir);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "qvsim run: cannot start the discovery server: %s\n", e.what());
-      return kExitFailed;
-    }
-  }
-  // The launcher's participant: the backend most services use (the vendors interoperate).
-  bus::BusConfig bus_config;
-  bus_config.service = "launcher";
-  bus_config.domain_id = options.domain_id;
-  bus_config.qos_set = scenario.dynamics.lockstep ? bus::QosSet::lockstep : bus::QosSet::realtime;
-  if (options.deployment) {
-    bus_config.interfaces = {options.deployment->host(options.deployment->launcher_host).address};
-    bus_config.discovery = options.deployment->bus_discovery();
-  }
-  if (options.inproc) {
-    bus_config.backend = bus::BackendKind::inproc;
-  } else {
-    int cyclone = 0;
-    for (const auto& [name, kind] : options.backends) {
-      cyclone += kind == bus::BackendKind::cyclone ? 1 : 0;
-    }
-    bus_config.backend = cyclone > 2 ? bus::BackendKind::cyclone : bus::BackendKind::fastdds;
-  }
-  if (!options.secure_dir.empty()) {
-    bus_config.security = bus::SecurityConfig{options.secure_dir, "monitor"};  // both launcher buses
-  }
-  bus::BusConfig state_bus_config = bus_config;
-  state_bus_config.service = "launcher-state";
-  state_bus_config.qos_set = bus::QosSet::realtime;
-  std::optional<bus::Bus> bus;
-  std::optional<bus::Bus> state_bus;
-  std::optional<RunMonitor> monitor;
-  try {
-    bus.emplace(bus_config);
-    state_bus.emplace(state_bus_config);
-    if (!options.inproc) {  // for `qvsim fault --run DIR` (run_control.hpp)
-      RunControl control;
-      control.pid = ::getpid();
-      control.out_dir = options.out_dir;
-      control.bus = bus_config;
-      control.netns =
-          options.deployment ? options.deployment->netns_of(options.deployment->launcher_host) : std::string();
-      control.tick_s = scenario.dynamics.tick_s;
-      control.lockstep = scenario.dynamics.lockstep;
-      write_run_control(control);
-    }
-    monitor.emplace(scenario, *state_bus, *bus);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "qvsim run: cannot make the launcher's bus: %s\n", e.what());
-    return kExitFailed;
-  }
-  print_line(fmt::format("[qvsim run] {} s of {} on {} (domain {}), output in {}", scenario.duration_s,
-                         options.scenario_path.empty() ? "scenarios/demo.yaml (embedded)" : options.scenario_path,
-                         options.inproc        ? std::string("inproc")
-                         : options.deployment ? "processes in namespaces of " + options.deployment->source
-                                              : std::string("processes"),
-                         options.domain_id, options.out_dir));
-
-  const Clock::time_point start = Clock::now();
-  std::vector<ServiceOutcome> outcomes;
-  services::JsonObject faults;
-  services::JsonObject resources;
-  bool stopped = false;
-  try {
-    stopped = options.inproc
-                  ? supervise_inproc(options, scenario, text, *monitor, signals, outcomes)
-                  : supervise_processes(options, scenario_file, scenario, *monitor, *bus, signals, outcomes, faults,
-                                        resources);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "qvsim run: %s\n", e.what());
-    std::error_code ignored;
-    fs::remove(fs::path(options.out_dir) / kControlFile, ignored);
-    return kExitFailed;
-  }
-  std::error_code ignored;
-  fs::remove(fs::path(options.out_dir) / kControlFile, ignored);  // the run's bus is going away
-  const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-  if (discovery_server) {  // the services have exited: nothing needs it any more
-    discovery_server->signal(SIGTERM);
-    discovery_server->wait_for(std::chrono::seconds(5));
-  }
-  bool complete = false;
-  try {
-    complete = write_summary(options, scenario, *monitor, outcomes, wall_s, stopped, faults, resources);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "qvsim run: %s\n", e.what());
-    return kExitFailed;
-  }
-  print_progress(*monitor, scenario.duration_s, start);
-  print_line(fmt::format("[qvsim run] {} in {:.2f} s wall; summary in {}/summary.json",
-                         complete ? "complete" : "NOT complete", wall_s, options.out_dir));
-  return complete ? kExitOk : kExitFailed;
+  return kExitFailed;
 }
 
 }  // namespace qvsim::cli

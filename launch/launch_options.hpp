@@ -1,0 +1,37 @@
+#pragma once
+// What a run asks of the launcher (launcher.hpp): the scenario, each service's DDS vendor, where
+// the output goes, and the optional deployment, bound and security. `qvsim run` fills it from its
+// flags (tools/qvsim/run_command.cpp); tests and benches may fill it directly.
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "bus/bus_config.hpp"
+#include "launch/deployment.hpp"
+
+namespace qvsim::launch {
+
+/// The services of a run, in the order they start: consumers first, the clock (dynamics) last.
+inline constexpr std::array<const char*, 4> kServices = {"estimator", "controller", "sensors", "dynamics"};
+
+/// How messages name the scenario when a run uses the embedded scenarios/demo.yaml.
+inline constexpr const char* kEmbeddedDemoName = "scenarios/demo.yaml (embedded)";
+
+struct LaunchOptions final {
+  std::string scenario_path;  // empty: embedded demo
+  std::optional<double> duration_s;
+  bool inproc = false;
+  std::map<std::string, bus::BackendKind> backends;  // per service (processes)
+  std::uint32_t domain_id = 0;
+  std::string out_dir;
+  std::string log_level = "info";
+  std::optional<double> timeout_s;
+  std::optional<Deployment> deployment;
+  bool record = true;
+  std::optional<bus::BackendKind> recorder_backend;  // --dds recorder=VENDOR
+  std::string secure_dir;  // --secure, made absolute; empty: open participants
+};
+
+}  // namespace qvsim::launch

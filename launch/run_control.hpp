@@ -1,0 +1,38 @@
+#pragma once
+// DIR/control.json: how to reach a running `qvsim run` (its bus), so that `qvsim fault --run DIR`
+// can join the run's bus and publish a FaultCommand. The launcher writes it once its buses exist
+// (write to a temporary file, then rename: never torn) and removes it when the run ends.
+//
+//   {"pid", "out_dir", "backend", "domain", "qos_set", "interfaces": "A,B", "discovery",
+//    "peers": "A,B", "server_address", "server_port", "keystore", "netns", "tick_s", "lockstep"}
+//
+// control_bus_config() rebuilds the launcher's BusConfig from it with another service name, and
+// with a keystore the security identity of that name ("operator" for qvsim fault): a joining
+// tool goes through the same BusConfig as every participant of the run.
+#include <string>
+
+#include "bus/bus_config.hpp"
+
+namespace qvsim::launch {
+
+inline constexpr const char* kControlFile = "control.json";
+
+struct RunControl final {
+  long pid = 0;
+  std::string out_dir;
+  bus::BusConfig bus;   ///< the launcher's (service "launcher")
+  std::string netns;    ///< the launcher's network namespace (a deployment), or empty
+  double tick_s = 0.01;
+  bool lockstep = true;
+};
+
+void write_run_control(const RunControl& control);
+/// Throws std::runtime_error naming the file and the reason (missing, unreadable, a bad member).
+RunControl read_run_control(const std::string& run_dir);
+bus::BusConfig control_bus_config(const RunControl& control, const std::string& service);
+
+/// Moves this (still single-threaded) process into network namespace `netns`
+/// (/var/run/netns/NETNS); threads made later inherit it. Throws std::runtime_error.
+void enter_netns(const std::string& netns);
+
+}  // namespace qvsim::launch

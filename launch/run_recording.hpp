@@ -1,0 +1,74 @@
+#pragma once
+// The recorder of `qvsim run` (docs/recording.md): every topic into DIR/run.mcap unless
+// --no-record. It starts before any service and stops after the last one has exited, so the file
+// holds the whole run, and it runs out of the services' processes, so recording cannot slow the
+// simulation's threads.
+//  * processes: qvsim-recorder as a child; the launcher waits until it has subscribed (it writes
+//    DIR/recorder.ready) before it starts the services, then stops it with SIGINT at the end (it
+//    drains what is still in flight, closes the file and writes DIR/recorder.json);
+//  * --dds inproc: RecorderService on a thread of the launcher, on the in-process bus.
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stop_token>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <spdlog/common.h>
+
+#include "bus/bus.hpp"
+#include "core/sim_scenario.hpp"
+#include "process/child_process.hpp"
+
+namespace qvsim::services {
+class RecorderService;
+}
+
+namespace qvsim::launch {
+
+/// The file the recorder of a run writes, and the marker it leaves once subscribed.
+inline constexpr const char* kRecordingFile = "run.mcap";
+inline constexpr const char* kRecorderReadyFile = "recorder.ready";
+inline constexpr const char* kRecorderMatchedFile = "recorder.matched";
+
+/// Spawns `command` (qvsim-recorder and its arguments, possibly under `ip netns exec`) and waits
+/// up to 20 s for out_dir/recorder.ready. Throws std::runtime_error if the recorder exits or
+/// does not get ready in time.
+std::unique_ptr<process::ChildProcess> start_recorder_process(const std::string& path, const std::vector<std::string>& args,
+                                                     const std::filesystem::path& out_dir);
+
+/// The topics whose writers the recorder must have matched before the dynamics starts (all but
+/// the dynamics' own: the dynamics waits for the recorder's state reader itself), as a
+/// --expect-writers list.
+std::string expected_writers(const core::SimScenario& scenario);
+
+/// Waits up to 20 s for out_dir/recorder.matched; prints a warning if it does not come (the
+/// recording may then miss the first samples of a topic, which its loss report shows).
+void wait_for_recorder_match(const std::filesystem::path& out_dir);
+
+/// SIGINT, then waits for the recorder to close its file (SIGKILL after 20 s). The exit code.
+int stop_recorder_process(process::ChildProcess& recorder);
+
+/// The in-process recorder: subscribes in the constructor, records on its own thread.
+class InprocRecording final {
+ public:
+  InprocRecording(const bus::BusConfig& config, const std::filesystem::path& out_dir, const std::string& scenario_path,
+                  const std::string& scenario_yaml, spdlog::level::level_enum level);
+  ~InprocRecording();
+  InprocRecording(const InprocRecording&) = delete;
+  InprocRecording& operator=(const InprocRecording&) = delete;
+
+  /// Stops, drains, closes the file and writes out_dir/recorder.json. 0 if the recording is complete.
+  int finish();
+
+ private:
+  std::filesystem::path out_dir_;
+  bus::Bus bus_;
+  std::unique_ptr<services::RecorderService> service_;
+  std::optional<int> exit_code_;
+  int code_ = -1;
+  std::jthread thread_;
+};
+
+}  // namespace qvsim::launch

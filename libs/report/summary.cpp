@@ -1,0 +1,306 @@
+#include "report/summary.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "core/json_writer.hpp"
+#include "report/tables.hpp"
+
+namespace qvsim::report {
+namespace {
+
+namespace fs = std::filesystem;
+using core::JsonObject;
+constexpr double kDeg = 180.0 / std::numbers::pi;
+constexpr std::size_t kMaxListedEvents = 50;
+
+std::array<double, 3> array_of(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// A number for a person: `spec` digits, "n/a" when it does not exist.
+std::string num(double x, const char* spec = "{:.4g}") { return std::isfinite(x) ? fmt::format(fmt::runtime(spec), x) : "n/a"; }
+std::string num(const std::optional<double>& x, const char* spec = "{:.4g}") { return x ? num(*x, spec) : "n/a"; }
+
+// Markdown table cells may not hold '|' or line breaks.
+std::string cell(std::string_view text) {
+  std::string out;
+  for (const char c : text) {
+    out += c == '|' ? std::string("\\|") : (c == '\n' || c == '\r') ? std::string(" ") : std::string(1, c);
+  }
+  return out;
+}
+
+std::string quat_text(const physics::Quat& q) {
+  return fmt::format("[{:.6g}, {:.6g}, {:.6g}, {:.6g}]", q.x(), q.y(), q.z(), q.w());
+}
+
+core::JsonObject topic_json(const TopicFigures& t) {
+  core::JsonObject j;
+  j.set("schema", t.schema_name)
+      .set("messages", t.messages)
+      .set("kept", t.kept)
+      .set("decode_failures", t.decode_failures)
+      .set("invalid", t.invalid)
+      .set("rate_sim_hz", t.rate_sim_hz)
+      .set("rate_wall_hz", t.rate_wall_hz)
+      .set("sequence_gaps", t.sequence_gaps)
+      .set("latency_count", t.latency.count)
+      .set("latency_p50_ms", t.latency.p50_ms)
+      .set("latency_p99_ms", t.latency.p99_ms)
+      .set("latency_max_ms", t.latency.max_ms)
+      .set("latency_mean_ms", t.latency.mean_ms);
+  return j;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  out.close();
+  if (!out) {
+    throw std::runtime_error("cannot write " + path.string());
+  }
+}
+
+}  // namespace
+
+std::string incomplete_warning(const Recording& r) {
+  if (r.status.complete || !r.status.stop) {
+    return "";
+  }
+  return fmt::format(
+      "the recording is INCOMPLETE: read in tolerant mode, this report covers only the valid prefix, bytes 0..{} "
+      "of {} ({} unreadable bytes after it); the scan stopped at byte {}: {}",
+      r.status.valid_bytes, r.status.file_size, r.status.unreadable_bytes(), r.status.stop->offset(),
+      r.status.stop->reason());
+}
+
+void write_report_json(const fs::path& dir, const Recording& r, const Series& s, const Figures& f,
+                       const ReportContext& context) {
+  core::JsonObject j;
+  j.set("input", context.input.string())
+      .set("file", r.file.string())
+      .set("complete", r.status.complete)
+      .set("tolerant", context.tolerant)
+      .set("incomplete_warning", incomplete_warning(r))
+      .set("file_bytes", r.status.file_size)
+      .set("valid_bytes", r.status.valid_bytes)
+      .set("chunks", r.chunks)
+      .set("has_summary_section", r.statistics.has_value())
+      .set("messages", r.messages)
+      .set("rejected", r.rejected_count)
+      .set("duration_sim_s", f.duration_sim_s)
+      .set("duration_wall_s", f.duration_wall_s)
+      .set("ticks", f.ticks)
+      .set("first_tick", f.first_tick)
+      .set("last_tick", f.last_tick)
+      .set("scenario_source", context.scenario_source)
+      .set("scenario_note", context.scenario_note);
+  core::JsonObject topics;
+  for (const TopicFigures& t : f.topics) {
+    topics.set(t.topic, topic_json(t));
+  }
+  j.set("topics", topics);
+  if (f.attitude) {
+    const AttitudeFigures& a = *f.attitude;
+    core::JsonObject att;
+    att.set("matched", a.matched)
+        .set("final_tick", a.final_tick)
+        .set("final_deg", a.final_rad * kDeg)
+        .set("rms_deg", a.rms_rad * kDeg)
+        .set("rms_second_half_deg", a.rms_second_half_rad * kDeg)
+        .set("max_deg", a.max_rad * kDeg)
+        .set("rms_axis_deg", array_of(a.rms_axis_rad * kDeg))
+        .set("within_3sigma", array_of(a.within_3sigma));
+    j.set("attitude_error", att);
+  }
+  j.set("estimates_without_truth", s.estimates_without_truth)
+      .set("measurements_without_estimate", s.measurements_without_estimate);
+  if (context.target_q_RN) {
+    core::JsonObject p;
+    const physics::Quat& q = *context.target_q_RN;
+    p.set("target_q_RN", std::array{q.x(), q.y(), q.z(), q.w()});
+    p.set("final_deg", f.final_pointing_rad ? *f.final_pointing_rad * kDeg : std::nan(""));
+    j.set("pointing", p);
+  }
+  core::JsonObject energy;
+  energy.set("final_energy_drift", f.final_energy_drift.value_or(std::nan("")))
+      .set("max_abs_energy_drift", f.max_abs_energy_drift.value_or(std::nan("")))
+      .set("max_momentum_drift", f.max_momentum_drift.value_or(std::nan("")));
+  j.set("energy_momentum", energy);
+  core::JsonObject residuals;
+  for (const ResidualFigures& rf : f.residuals) {
+    core::JsonObject one;
+    one.set("count", rf.count)
+        .set("rms_B", array_of(rf.rms_B))
+        .set("rms_norm", rf.rms_norm)
+        .set("mean_sigma", rf.mean_sigma);
+    residuals.set(std::to_string(rf.sensor_id), one);
+  }
+  j.set("residuals", residuals);
+  j.set("events", r.events.size()).set("faults", r.faults.size());
+  write_text(dir / "report.json", j.dump() + "\n");
+}
+
+void write_summary_md(const fs::path& dir, const Recording& r, const Series& s, const Figures& f,
+                      const ReportContext& context) {
+  std::string md = fmt::format("# qvsim report: {}\n\n", context.input.string());
+  if (const std::string warning = incomplete_warning(r); !warning.empty()) {
+    md += "> **WARNING: " + warning + ".** Run `qvsim mcap recover` on it for a complete file.\n\n";
+  }
+  md += "## Recording\n\n";
+  md += fmt::format("- file: `{}`, {} bytes, {} chunks, {}\n", r.file.string(), r.status.file_size, r.chunks,
+                    r.statistics ? "summary section present" : "no summary section");
+  md += fmt::format("- duration: {} s simulated (ticks {}..{}, {} truth ticks), {} s recorder time\n",
+                    num(f.duration_sim_s, "{:.6g}"), f.first_tick, f.last_tick, f.ticks,
+                    num(f.duration_wall_s, "{:.4g}"));
+  md += fmt::format("- messages: {} ({} left out: did not decode or were invalid)\n", r.messages, r.rejected_count);
+  md += "- scenario: " + (context.scenario_source.empty() ? std::string("none found") : context.scenario_source);
+  md += context.scenario_note.empty() ? "\n" : " (" + context.scenario_note + ")\n";
+  if (const auto versions = r.metadata_named("qvsim.versions")) {
+    md += "- versions:";
+    for (const auto& [k, v] : *versions) {
+      md += fmt::format(" {}={}", k, v);
+    }
+    md += "\n";
+  }
+  if (!context.run_files.empty()) {
+    md += "- run directory files:";
+    for (const std::string& name : context.run_files) {
+      md += " `" + name + "`";
+    }
+    md += "\n";
+  }
+
+  md += "\n## Topics\n\n"
+        "Rate = (n − 1) / span of the topic's samples; latency = MCAP log time − publish time (recorder receipt − "
+        "the sample's wall-clock stamp), percentiles by nearest rank; gaps = header.seq values missing per "
+        "writer.\n\n"
+        "| topic | type | messages | kept | decode failures | invalid | rate sim [Hz] | rate wall [Hz] | seq gaps | "
+        "latency p50 [ms] | p99 [ms] | max [ms] |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const TopicFigures& t : f.topics) {
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", cell(t.topic),
+                      cell(t.schema_name), t.messages, t.kept, t.decode_failures, t.invalid, num(t.rate_sim_hz),
+                      num(t.rate_wall_hz), t.sequence_gaps, num(t.latency.p50_ms), num(t.latency.p99_ms),
+                      num(t.latency.max_ms));
+  }
+
+  md += "\n## Attitude error (estimate vs truth, matched by tick)\n\n"
+        "δθ_B = log(q̂⁻¹ ⊗ q) in body axes (q = q̂ ⊗ exp(δθ), the estimator's right error; scalar-last Hamilton "
+        "quaternions, q_BN body → inertial, physics/quaternion.hpp); bounds ±3√P_ii of the estimate's "
+        "covariance.\n\n";
+  if (f.attitude) {
+    const AttitudeFigures& a = *f.attitude;
+    md += fmt::format("- matched estimates: {} ({} without a truth sample of their tick)\n", a.matched,
+                      s.estimates_without_truth);
+    md += fmt::format("- final |δθ| (tick {}): {} deg\n", a.final_tick, num(a.final_rad * kDeg));
+    md += fmt::format("- RMS |δθ|: {} deg over all matched ticks, {} deg over the second half of the run; max {} "
+                      "deg\n",
+                      num(a.rms_rad * kDeg), num(a.rms_second_half_rad * kDeg), num(a.max_rad * kDeg));
+    md += fmt::format("- per-axis RMS: x {} deg, y {} deg, z {} deg\n", num(a.rms_axis_rad.x() * kDeg),
+                      num(a.rms_axis_rad.y() * kDeg), num(a.rms_axis_rad.z() * kDeg));
+    md += fmt::format("- within ±3σ: x {:.1f} %, y {:.1f} %, z {:.1f} %\n", 100 * a.within_3sigma.x(),
+                      100 * a.within_3sigma.y(), 100 * a.within_3sigma.z());
+  } else {
+    md += fmt::format("No estimate has a truth sample of its tick ({} estimates, {} truth samples).\n",
+                      r.estimates.size(), r.truth.size());
+  }
+
+  md += "\n## Pointing\n\n";
+  if (context.target_q_RN) {
+    md += fmt::format("Target q_RN = {} (the scenario's controller.target_q_RN); final pointing error (truth) {} "
+                      "deg.\n",
+                      quat_text(*context.target_q_RN),
+                      num(f.final_pointing_rad ? *f.final_pointing_rad * kDeg : std::nan(""), "{:.4g}"));
+  } else {
+    md += "No target: " + (context.scenario_note.empty() ? std::string("no scenario") : context.scenario_note) +
+          ".\n";
+  }
+
+  md += "\n## Energy and momentum (truth, relative to the first sample)\n\n";
+  md += fmt::format("- energy drift (E − E₀)/E₀: final {}, largest magnitude {}\n", num(f.final_energy_drift, "{:.3e}"),
+                    num(f.max_abs_energy_drift, "{:.3e}"));
+  md += fmt::format("- inertial momentum drift |H_N − H_N₀|/|H_N₀|: largest {} (wheel torques are internal: only "
+                    "external torque changes H_N)\n",
+                    num(f.max_momentum_drift, "{:.3e}"));
+
+  md += "\n## Measurement residuals (b_B − R(q̂)ᵀ r_N, estimate of the same tick)\n\n";
+  if (f.residuals.empty()) {
+    md += fmt::format("None ({} vector measurements, {} without an estimate of their tick).\n", r.vectors.size(),
+                      s.measurements_without_estimate);
+  } else {
+    md += "| sensor | count | RMS x | RMS y | RMS z | RMS norm | mean σ |\n|---|---|---|---|---|---|---|\n";
+    for (const ResidualFigures& rf : f.residuals) {
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", rf.sensor_id, rf.count, num(rf.rms_B.x()),
+                        num(rf.rms_B.y()), num(rf.rms_B.z()), num(rf.rms_norm), num(rf.mean_sigma));
+    }
+    md += fmt::format("\n{} measurements had no estimate of their tick.\n", s.measurements_without_estimate);
+  }
+
+  if (const auto recorder = r.metadata_named("qvsim.recorder")) {
+    md += "\n## Recorder (qvsim.recorder metadata)\n\n| key | value |\n|---|---|\n";
+    for (const auto& [k, v] : *recorder) {
+      md += fmt::format("| {} | {} |\n", cell(k), cell(v));
+    }
+  }
+
+  md += fmt::format("\n## Events ({})\n\n", r.events.size());
+  if (!r.events.empty()) {
+    md += "In the order the recorder received them.\n\n| t [s] | tick | source | kind | severity | code | text |\n|---|---|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < std::min(r.events.size(), kMaxListedEvents); ++i) {
+      const messages::Event& e = r.events[i].sample;
+      std::string text = e.text;
+      if (e.kind == messages::EventKind::mode_change) {
+        text = mode_name(e.old_mode) + " → " + mode_name(e.new_mode) + ": " + text;
+      }
+      md += fmt::format("| {:.3f} | {} | {} | {} | {} | {} | {} |\n", e.header.sim_time_s, e.header.tick,
+                        cell(e.header.source), event_kind_name(e.kind), severity_name(e.severity), e.code, cell(text));
+    }
+    if (r.events.size() > kMaxListedEvents) {
+      md += fmt::format("\n… and {} more in events.csv.\n", r.events.size() - kMaxListedEvents);
+    }
+  }
+  if (!context.faults.empty()) {
+    md += fmt::format("\n## Faults ({}, from summary.json)\n\n"
+                      "Times in wall-clock seconds after the injection unless marked sim (docs/services.md, "
+                      "\"Faults\").\n\n"
+                      "| fault | what | injected | detected | recovered | effect |\n|---|---|---|---|---|---|\n",
+                      context.faults.size());
+    for (const FaultRow& x : context.faults) {
+      md += fmt::format("| {} | {} | {} | {} | {} | {} |\n", cell(x.name), cell(x.what), cell(x.at),
+                        cell(x.detection), cell(x.recovery), cell(x.effect));
+    }
+  }
+  md += fmt::format("\n## Fault commands ({})\n\n", r.faults.size());
+  if (!r.faults.empty()) {
+    md += "| t [s] | tick | fault id | target | topic | kind | magnitude | start tick | ticks |\n"
+          "|---|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < std::min(r.faults.size(), kMaxListedEvents); ++i) {
+      const messages::FaultCommand& x = r.faults[i].sample;
+      md += fmt::format("| {:.3f} | {} | {} | {} | {} | {} | {} | {} | {} |\n", x.header.sim_time_s, x.header.tick,
+                        x.fault_id, cell(x.target), cell(x.topic), report::fault_kind_name(x.kind), num(x.magnitude),
+                        x.start_tick, x.duration_ticks);
+    }
+  }
+
+  md += fmt::format("\n## Messages left out ({})\n\n", r.rejected_count);
+  if (!r.rejected.empty()) {
+    md += "| topic | file offset | sequence | log time [ns] | reason |\n|---|---|---|---|---|\n";
+    for (const Rejected& x : r.rejected) {
+      md += fmt::format("| {} | {} | {} | {} | {} |\n", cell(x.topic), x.file_offset, x.sequence, x.log_time_ns,
+                        cell(x.reason));
+    }
+    if (r.rejected_count > r.rejected.size()) {
+      md += fmt::format("\n… and {} more.\n", r.rejected_count - r.rejected.size());
+    }
+  }
+  md += "\n## Plots\n\n" + context.plot_note + "\n";
+  write_text(dir / "summary.md", md);
+}
+
+}  // namespace qvsim::report

@@ -1,0 +1,200 @@
+#include "report/tables.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace qvsim::report {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+template <std::size_t N, class E>
+std::string name_of(E value, const std::array<const char*, N>& names) {
+  const auto i = static_cast<std::size_t>(value);
+  return i < N ? names[i] : std::to_string(i);
+}
+
+// A CSV file being written: cells separated by commas, rows by newlines.
+class Csv final {
+ public:
+  Csv(const fs::path& path, std::string_view header) : path_(path), out_(path) {
+    out_ << header << '\n';
+  }
+  Csv& operator<<(double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.12g", x);
+    return cell(std::isfinite(x) ? buf : (std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf")));
+  }
+  Csv& operator<<(std::uint64_t n) { return cell(std::to_string(n)); }
+  Csv& operator<<(std::uint32_t n) { return cell(std::to_string(n)); }
+  Csv& operator<<(const Eigen::Vector3d& v) { return *this << v.x() << v.y() << v.z(); }
+  /// A text cell, quoted when it holds a comma, quote or line break.
+  Csv& text(std::string_view s) {
+    if (s.find_first_of(",\"\r\n") == std::string_view::npos) {
+      return cell(s);
+    }
+    std::string q = "\"";
+    for (const char c : s) {
+      q += c == '"' ? "\"\"" : std::string(1, c);
+    }
+    return cell(q + "\"");
+  }
+  void end_row() {
+    out_ << '\n';
+    first_ = true;
+  }
+  void close() {
+    out_.close();
+    if (!out_) {
+      throw std::runtime_error("cannot write " + path_.string());
+    }
+  }
+
+ private:
+  Csv& cell(std::string_view s) {
+    out_ << (first_ ? "" : ",") << s;
+    first_ = false;
+    return *this;
+  }
+  fs::path path_;
+  std::ofstream out_;
+  bool first_ = true;
+};
+
+Eigen::Vector3d xyz(const physics::Quat& q) { return q.vec(); }
+
+void write_truth(const fs::path& dir, const Series& s) {
+  Csv csv(dir / "truth.csv",
+          "tick,t_s,qx,qy,qz,qw,wx,wy,wz,hx,hy,hz,energy_J,HNx,HNy,HNz,H_norm,energy_drift,momentum_drift,pointing_deg");
+  for (const TruthRow& row : s.truth) {
+    const messages::TruthState& x = row.state->sample;
+    csv << x.header.tick << x.header.sim_time_s << xyz(x.q_BN) << x.q_BN.w() << x.omega_BN_B << x.h_wheels_B
+        << x.energy_J << x.H_N << x.H_N.norm() << row.energy_drift << row.momentum_drift
+        << row.pointing_error_rad * kDeg;
+    csv.end_row();
+  }
+  csv.close();
+}
+
+void write_estimates(const fs::path& dir, const Series& s) {
+  Csv csv(dir / "estimate.csv", "tick,t_s,qx,qy,qz,qw,wx,wy,wz,bx,by,bz,is_prediction,last_nis,nis_dof");
+  for (const auto* e : s.estimates) {
+    const messages::AttitudeEstimate& x = e->sample;
+    csv << x.header.tick << x.header.sim_time_s << xyz(x.q_BN) << x.q_BN.w() << x.omega_BN_B << x.gyro_bias_B
+        << std::uint32_t{x.is_prediction} << x.last_nis << x.nis_dof;
+    csv.end_row();
+  }
+  csv.close();
+}
+
+void write_attitude_error(const fs::path& dir, const Series& s) {
+  Csv csv(dir / "attitude_error.csv", "tick,t_s,ex_deg,ey_deg,ez_deg,s3x_deg,s3y_deg,s3z_deg,angle_deg");
+  for (const AttitudeErrorRow& row : s.attitude_error) {
+    csv << row.tick << row.t_s << Eigen::Vector3d(row.dtheta_B * kDeg) << Eigen::Vector3d(row.sigma3_B * kDeg)
+        << row.angle_rad * kDeg;
+    csv.end_row();
+  }
+  csv.close();
+}
+
+void write_commands(const fs::path& dir, const Series& s) {
+  Eigen::Index wheels = 0;
+  for (const auto* c : s.commands) {
+    wheels = std::max(wheels, c->sample.wheel_torques.size());
+  }
+  std::string header = "tick,apply_tick,t_s,tau_x,tau_y,tau_z";
+  for (Eigen::Index i = 1; i <= wheels; ++i) {
+    header += ",wheel_" + std::to_string(i);
+  }
+  Csv csv(dir / "commands.csv", header);
+  for (const auto* c : s.commands) {
+    const messages::ActuatorCommand& x = c->sample;
+    csv << x.header.tick << x.apply_tick << x.header.sim_time_s << x.torque_B;
+    for (Eigen::Index i = 0; i < wheels; ++i) {
+      csv << (i < x.wheel_torques.size() ? x.wheel_torques[i] : std::nan(""));
+    }
+    csv.end_row();
+  }
+  csv.close();
+}
+
+void write_residuals(const fs::path& dir, const Series& s) {
+  Csv csv(dir / "residuals.csv", "tick,t_s,sensor_id,rx,ry,rz,norm,sigma");
+  for (const ResidualRow& row : s.residuals) {
+    csv << row.tick << row.t_s << row.sensor_id << row.r_B << row.r_B.norm() << row.sigma;
+    csv.end_row();
+  }
+  csv.close();
+}
+
+void write_latency(const fs::path& dir, const Recording& r) {
+  Csv csv(dir / "latency.csv", "topic,latency_ms");
+  for (const auto& [id, c] : r.channels) {
+    for (const double ms : c.latency_ms) {
+      csv.text(c.topic) << ms;
+      csv.end_row();
+    }
+  }
+  csv.close();
+}
+
+void write_events(const fs::path& dir, const Recording& r) {
+  Csv csv(dir / "events.csv", "t_s,tick,source,kind,severity,code,old_mode,new_mode,text");
+  for (const auto& e : r.events) {
+    const messages::Event& x = e.sample;
+    const bool mode_change = x.kind == messages::EventKind::mode_change;
+    csv << x.header.sim_time_s << x.header.tick;
+    csv.text(x.header.source).text(event_kind_name(x.kind)).text(severity_name(x.severity)) << x.code;
+    csv.text(mode_change ? mode_name(x.old_mode) : "").text(mode_change ? mode_name(x.new_mode) : "").text(x.text);
+    csv.end_row();
+  }
+  csv.close();
+}
+
+void write_faults(const fs::path& dir, const Recording& r) {
+  Csv csv(dir / "faults.csv", "t_s,tick,source,fault_id,target,topic,kind,magnitude,start_tick,duration_ticks");
+  for (const auto& f : r.faults) {
+    const messages::FaultCommand& x = f.sample;
+    csv << x.header.sim_time_s << x.header.tick;
+    csv.text(x.header.source) << x.fault_id;
+    csv.text(x.target).text(x.topic).text(report::fault_kind_name(x.kind)) << x.magnitude << x.start_tick
+                                                                      << x.duration_ticks;
+    csv.end_row();
+  }
+  csv.close();
+}
+
+}  // namespace
+
+std::string event_kind_name(messages::EventKind kind) {
+  return name_of(kind, std::array{"info", "mode_change", "fault", "error", "resumed"});
+}
+std::string severity_name(messages::Severity severity) {
+  return name_of(severity, std::array{"info", "warning", "error", "fatal"});
+}
+std::string mode_name(messages::ServiceMode mode) {
+  return name_of(mode, std::array{"starting", "running", "degraded", "safe", "stopping", "failed"});
+}
+std::string fault_kind_name(messages::FaultKind kind) {
+  return name_of(kind, std::array{"clear", "drop", "delay", "duplicate", "reorder", "kill", "pause", "loss", "partition"});
+}
+
+void write_tables(const fs::path& dir, const Recording& recording, const Series& series) {
+  write_truth(dir, series);
+  write_estimates(dir, series);
+  write_attitude_error(dir, series);
+  write_commands(dir, series);
+  write_residuals(dir, series);
+  write_latency(dir, recording);
+  write_events(dir, recording);
+  write_faults(dir, recording);
+}
+
+}  // namespace qvsim::report

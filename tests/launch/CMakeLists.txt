@@ -1,0 +1,2 @@
+# The launcher's parts, without starting a run.
+qvsim_add_tests(LIBS qvsim_launch)

@@ -1,9 +1,0 @@
-#pragma once
-// scenarios/demo.yaml as compiled into qvsim (the default scenario of `qvsim run`).
-#include <string_view>
-
-namespace qvsim::cli {
-
-std::string_view demo_scenario_text();
-
-}  // namespace qvsim::cli
