@@ -28,10 +28,14 @@ function(qvsim_add_tests)
     # Suites named Slow* (long soaks, full Monte Carlo campaigns) get the label "slow"; the README's
     # test command runs everything else, and each slow test has a bounded sibling that CI runs.
     # (One label only: gtest_discover_tests flattens a list value into separate properties.)
-    gtest_discover_tests(${target} TEST_FILTER "-Slow*" TEST_LIST ${target}_fast
-                         PROPERTIES LABELS "${area}" DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-    gtest_discover_tests(${target} TEST_FILTER "Slow*" TEST_LIST ${target}_slow
-                         PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+    # Suites named *Child are helpers that a parent test re-executes in a child process (and checks
+    # how many of them ran and passed): not tests of their own, so ctest does not list them.
+    # Every test has a bound: a hang fails that test instead of stalling the stage. The longest
+    # default-suite test (the bounded soak) takes about 45 s under ASan; SlowSoak about 10 min.
+    gtest_discover_tests(${target} TEST_FILTER "-Slow*:*Child.*" TEST_LIST ${target}_fast DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS "${area}" TIMEOUT 300 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+    gtest_discover_tests(${target} TEST_FILTER "Slow*" TEST_LIST ${target}_slow DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS slow TIMEOUT 3600 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   endforeach()
 endfunction()
 

@@ -1,7 +1,8 @@
 // The multicast-port check of a DDS Bus (bus/discovery_ports.hpp): a port taken by a socket that
 // did not ask for address reuse is refused with its reason, on both vendors; the sockets of DDS
-// participants themselves never are. Domains 86–88, whose ports (28900–29401) lie below Linux's
-// ephemeral range, so no other test's socket takes them by chance.
+// participants themselves never are. Domains 85–88, whose ports (28650–29401) lie below Linux's
+// ephemeral range, so no other test's socket takes them by chance; each test squats its own
+// domains (ctest runs tests in parallel).
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -84,9 +85,9 @@ TEST(DiscoveryPorts, ParticipantsOfBothVendorsShareThePortsAndAFreedPortIsUsable
 }
 
 TEST(DiscoveryPorts, OnlyMulticastDiscoveryIsChecked) {
-  const Squatter squatter("127.0.0.1", discovery_multicast_port(86));
+  const Squatter squatter("127.0.0.1", discovery_multicast_port(85));
   ASSERT_TRUE(squatter.bound());
-  BusConfig peers = testing::dds_config(BackendKind::fastdds, 86, "peers");
+  BusConfig peers = testing::dds_config(BackendKind::fastdds, 85, "peers");
   peers.discovery.mode = DiscoveryMode::peers;
   peers.discovery.peers = {"127.0.0.1"};
   EXPECT_EQ(error_of(peers), "");

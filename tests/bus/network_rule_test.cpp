@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <set>
@@ -29,6 +30,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <gtest/gtest.h>
 
+#include "../support/shell.hpp"
 #include "bus/bus.hpp"
 #include "bus/cyclone/cyclone_backend.hpp"
 #include "support/dds_fixture.hpp"
@@ -214,9 +216,12 @@ TEST(NetworkRuleNamespace, ChecksHoldBesideANonLoopbackInterface) {
   const std::string script = std::string("ip link set lo up && ip link add v0 type veth peer name v1 && ip addr add ") +
                              kNamespaceAddress + "/24 dev v0 && ip link set v0 up && ip link set v1 up && " +
                              kChildFlag + "=1 exec '" + self + "' --gtest_filter='NetworkRuleNamespaceChild.*'";
-  const int status = std::system(("unshare --net sh -c \"" + script + "\"").c_str());
-  ASSERT_NE(status, -1);
-  EXPECT_EQ(WEXITSTATUS(status), 0) << "the checks inside the namespace failed (output above)";
+  // gtest exits 0 for a filter that matches nothing and for tests that all skip: count the passes.
+  const std::string output = qvsim::testing::output_of("unshare --net sh -c \"" + script + "\" 2>&1");
+  std::printf("%s", output.c_str());
+  EXPECT_NE(output.find("[  PASSED  ] 3 tests."), std::string::npos)
+      << "the 3 checks inside the namespace did not all run and pass (output above)";
+  EXPECT_EQ(output.find("[  SKIPPED ]"), std::string::npos) << "a check inside the namespace skipped";
 }
 
 class NetworkRuleNamespaceChild : public ::testing::Test {

@@ -272,9 +272,20 @@ TEST(Faults, LockstepScenarioRefusesAFaultLongerThanItsBounds) {
 class Hosts final {
  public:
   explicit Hosts(std::string prefix) : prefix_(std::move(prefix)) {
-    ok_ = ::geteuid() == 0 && std::system("command -v nft >/dev/null") == 0 &&
-          std::system(("bash '" + script("up.sh") + "' 3 " + prefix_ + " >/dev/null").c_str()) == 0;
+    if (::geteuid() != 0) {
+      return;  // root() is false: the test skips
+    }
+    // As root the feature is promised: a missing nft or a failing up.sh is the test's failure.
+    const std::string log = ::testing::TempDir() + "qvsim_hosts_up_" + prefix_ + ".txt";
+    setup_error_ = std::system("command -v nft >/dev/null") != 0 ? "nft not found (tools/install-deps.sh installs nftables)"
+                   : std::system(("bash '" + script("up.sh") + "' 3 " + prefix_ + " >'" + log + "' 2>&1").c_str()) != 0
+                       ? "deploy/hosts/up.sh 3 " + prefix_ + " failed: " + qvsim::testing::read_text(log)
+                       : "";
+    ok_ = setup_error_.empty();
   }
+  /// Whether this process may make namespaces at all; when it may, ok() must hold.
+  static bool root() { return ::geteuid() == 0; }
+  const std::string& setup_error() const { return setup_error_; }
   ~Hosts() { std::system(("bash '" + script("down.sh") + "' " + prefix_ + " >/dev/null 2>&1").c_str()); }
   Hosts(const Hosts&) = delete;
   Hosts& operator=(const Hosts&) = delete;
@@ -298,6 +309,7 @@ class Hosts final {
  private:
   static std::string script(const char* name) { return std::string(QVSIM_SOURCE_DIR) + "/deploy/hosts/" + name; }
   std::string prefix_;
+  std::string setup_error_;
   bool ok_ = false;
 };
 
@@ -408,9 +420,10 @@ TEST(Faults, QvsimFaultAtRunTimePausesAServiceAndDropsItsSamples) {
 
 TEST(Faults, LossBetweenHostsLosesNoCommand) {
   const Hosts hosts("qvf6a");
-  if (!hosts.ok()) {
-    GTEST_SKIP() << "needs root, iproute2 and nft (network namespaces)";
+  if (!Hosts::root()) {
+    GTEST_SKIP() << "needs root (network namespaces)";
   }
+  ASSERT_TRUE(hosts.ok()) << hosts.setup_error();
   const RunResult r = run_scenario(
       "loss", 185, 40,
       [](YAML::Node& s) {
@@ -448,9 +461,10 @@ TEST(Faults, LossBetweenHostsLosesNoCommand) {
 
 TEST(Faults, PartitionedHostIsDetectedWithinTheLeaseAndRejoins) {
   const Hosts hosts("qvf6b");
-  if (!hosts.ok()) {
-    GTEST_SKIP() << "needs root, iproute2 and nft (network namespaces)";
+  if (!Hosts::root()) {
+    GTEST_SKIP() << "needs root (network namespaces)";
   }
+  ASSERT_TRUE(hosts.ok()) << hosts.setup_error();
   const RunResult r = run_scenario(
       "partition", 186, 45,
       [](YAML::Node& s) {
