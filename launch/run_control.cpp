@@ -5,6 +5,8 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
+
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
@@ -59,6 +61,12 @@ void write_run_control(const RunControl& c) {
       .set("lockstep", c.lockstep);
   core::write_json_file(c.out_dir, "control.json.tmp", j);
   fs::rename(fs::path(c.out_dir) / "control.json.tmp.json", fs::path(c.out_dir) / kControlFile);
+}
+
+bool run_is_live(const RunControl& control) {
+  const bool process_exists = ::kill(static_cast<pid_t>(control.pid), 0) == 0 || errno == EPERM;
+  std::error_code ec;
+  return process_exists && fs::exists(fs::path(control.out_dir) / kControlFile, ec);
 }
 
 RunControl read_run_control(const std::string& run_dir) {

@@ -30,6 +30,9 @@ void write_run_control(const RunControl& control);
 /// Throws std::runtime_error naming the file and the reason (missing, unreadable, a bad member).
 RunControl read_run_control(const std::string& run_dir);
 bus::BusConfig control_bus_config(const RunControl& control, const std::string& service);
+/// Whether the run that wrote `control` still runs: its launcher process exists and its control
+/// file is still there (the launcher removes it when the run ends; a killed launcher leaves it).
+bool run_is_live(const RunControl& control);
 
 /// Moves this (still single-threaded) process into network namespace `netns`
 /// (/var/run/netns/NETNS); threads made later inherit it. Throws std::runtime_error.

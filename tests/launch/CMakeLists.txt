@@ -1,2 +1,5 @@
 # The launcher's parts, without starting a run.
 qvsim_add_tests(LIBS qvsim_launch)
+# run_control_test also runs the real build/bin/qvsim (qvsim fault against an ended run).
+target_compile_definitions(launch_run_control_test PRIVATE QVSIM_BINARY="$<TARGET_FILE:qvsim>")
+add_dependencies(launch_run_control_test qvsim)

@@ -237,6 +237,11 @@ int run_fault_command(std::span<const std::string> args) {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
+    // The run may have ended while this process joined its bus: then no one is left to fault.
+    if (!launch::run_is_live(control) || out.stats().matched_readers == 0) {
+      std::fprintf(stderr, "qvsim fault: the run in %s ended before the fault was published\n", r.run_dir.c_str());
+      return 1;
+    }
     if (!out.write(c)) {
       std::fprintf(stderr, "qvsim fault: the FaultCommand was not published\n");
       return 1;
