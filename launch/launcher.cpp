@@ -72,13 +72,14 @@ std::string scenario_text(const LaunchOptions& options) {
     buffer << in.rdbuf();
     text = buffer.str();
   }
-  YAML::Node root = YAML::Load(text);
   // The monitor subscribes to qvsim/state: the dynamics must wait for it as well as the sensors.
   // So must it for the recorder's reader. A scenario's own monitor_state_readers counts readers
   // outside the run (an external monitor, a test's probe) that the dynamics waits for as well.
+  // The typed parse comes first: a bad file is refused with its file:line reason.
   const int own = options.record ? 2 : 1;
   const std::string origin = options.scenario_path.empty() ? std::string(kEmbeddedDemoName) : options.scenario_path;
   const int external = static_cast<int>(core::parse_sim_scenario(text, origin).dynamics.monitor_state_readers);
+  YAML::Node root = YAML::Load(text);
   root["dynamics"]["monitor_state_readers"] = own + external;
   std::string note = fmt::format("monitor_state_readers = {} (qvsim run's monitor{}{})", own + external,
                                  options.record ? " and recorder" : "",
@@ -90,8 +91,7 @@ std::string scenario_text(const LaunchOptions& options) {
   YAML::Emitter emitter;
   emitter.SetDoublePrecision(17);
   emitter << root;
-  return "# " + (options.scenario_path.empty() ? std::string(kEmbeddedDemoName) : options.scenario_path) +
-         " with " + note + "\n" + emitter.c_str() + "\n";
+  return "# " + origin + " with " + note + "\n" + emitter.c_str() + "\n";
 }
 
 /// Blocks SIGINT/SIGTERM in this thread (and every thread it creates later); they are then read
