@@ -72,18 +72,31 @@ std::string scenario_text(const LaunchOptions& options) {
     buffer << in.rdbuf();
     text = buffer.str();
   }
-  // The monitor subscribes to qvsim/state: the dynamics must wait for it as well as the sensors.
-  // So must it for the recorder's reader. A scenario's own monitor_state_readers counts readers
-  // outside the run (an external monitor, a test's probe) that the dynamics waits for as well.
-  // The typed parse comes first: a bad file is refused with its file:line reason.
-  const int own = options.record ? 2 : 1;
+  // The lockstep writers wait, before their first sample, for the readers outside the services:
+  // the monitor's (state, estimate) and the recorder's (every topic), on top of any the scenario
+  // itself counts (an external monitor, a test's probe). The typed parse comes first: a bad file
+  // is refused with its file:line reason.
   const std::string origin = options.scenario_path.empty() ? std::string(kEmbeddedDemoName) : options.scenario_path;
-  const int external = static_cast<int>(core::parse_sim_scenario(text, origin).dynamics.monitor_state_readers);
+  const core::DynamicsConfig given = core::parse_sim_scenario(text, origin).dynamics;
+  const std::uint32_t recorder = options.record ? 1 : 0;
+  const std::pair<const char*, std::uint32_t> readers[] = {
+      {"monitor_state_readers", given.monitor_state_readers + 1 + recorder},
+      {"monitor_estimate_readers", given.monitor_estimate_readers + 1 + recorder},
+      {"monitor_measurement_readers", given.monitor_measurement_readers + recorder},
+      {"monitor_command_readers", given.monitor_command_readers + recorder},
+  };
   YAML::Node root = YAML::Load(text);
-  root["dynamics"]["monitor_state_readers"] = own + external;
-  std::string note = fmt::format("monitor_state_readers = {} (qvsim run's monitor{}{})", own + external,
-                                 options.record ? " and recorder" : "",
-                                 external > 0 ? fmt::format(", and the scenario's {}", external) : "");
+  std::string note;
+  for (const auto& [key, count] : readers) {
+    root["dynamics"][key] = count;
+    note += fmt::format("{}{} = {}", note.empty() ? "" : ", ", key, count);
+  }
+  note += options.record ? " (qvsim run's monitor and recorder" : " (qvsim run's monitor";
+  note += given.monitor_state_readers + given.monitor_estimate_readers + given.monitor_measurement_readers +
+                      given.monitor_command_readers >
+                  0
+              ? ", and the scenario's own)"
+              : ")";
   if (options.duration_s) {
     root["duration_s"] = *options.duration_s;
     note += fmt::format(", duration_s = {} (qvsim run --duration)", *options.duration_s);
@@ -194,6 +207,19 @@ struct ServiceOutcome final {
 
 double opt_or_nan(const std::optional<double>& v) { return v.value_or(std::nan("")); }
 
+/// The vendor of the launcher's own participants (its monitor): the one most services use (the
+/// vendors interoperate); Fast DDS on a tie.
+bus::BackendKind monitor_backend(const LaunchOptions& options) {
+  if (options.inproc) {
+    return bus::BackendKind::inproc;
+  }
+  int cyclone = 0;
+  for (const auto& [name, kind] : options.backends) {
+    cyclone += kind == bus::BackendKind::cyclone ? 1 : 0;
+  }
+  return cyclone > 2 ? bus::BackendKind::cyclone : bus::BackendKind::fastdds;
+}
+
 /// Writes DIR/summary.json; returns whether the run completed.
 bool write_summary(const LaunchOptions& options, const core::SimScenario& scenario, const RunMonitor& monitor,
                    const std::vector<ServiceOutcome>& outcomes, double wall_s, bool stopped,
@@ -239,6 +265,7 @@ bool write_summary(const LaunchOptions& options, const core::SimScenario& scenar
       .set("duration_s", scenario.duration_s)
       .set("lockstep", scenario.dynamics.lockstep)
       .set("domain", options.domain_id)
+      .set("monitor_backend", bus::backend_name(monitor_backend(options)))
       .set("complete", complete)
       .set("stopped", stopped)
       .set("sim_time_s", sim_time_s)
@@ -760,15 +787,7 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
     bus_config.interfaces = {options.deployment->host(options.deployment->launcher_host).address};
     bus_config.discovery = options.deployment->bus_discovery();
   }
-  if (options.inproc) {
-    bus_config.backend = bus::BackendKind::inproc;
-  } else {
-    int cyclone = 0;
-    for (const auto& [name, kind] : options.backends) {
-      cyclone += kind == bus::BackendKind::cyclone ? 1 : 0;
-    }
-    bus_config.backend = cyclone > 2 ? bus::BackendKind::cyclone : bus::BackendKind::fastdds;
-  }
+  bus_config.backend = monitor_backend(options);
   if (!options.secure_dir.empty()) {
     bus_config.security = bus::SecurityConfig{options.secure_dir, "monitor"};  // both launcher buses
   }

@@ -219,7 +219,8 @@ void read_initial(const ConfigMap& init, const SpacecraftConfig& sc, double tick
 void read_dynamics(const ConfigMap& dyn, DynamicsConfig& out) {
   dyn.allow_only(
       {"tick_s", "real_time_factor", "lockstep", "stale_command_timeout_s", "status_period_s", "lockstep_timeout_s",
-       "monitor_state_readers", "checkpoint_every_ticks", "state_publish_every_ticks", "spin_margin_s",
+       "monitor_state_readers", "monitor_estimate_readers", "monitor_measurement_readers", "monitor_command_readers",
+       "checkpoint_every_ticks", "state_publish_every_ticks", "spin_margin_s",
        "fifo_priority"});
   out.tick_s = seconds_or(dyn, "tick_s", out.tick_s);
   out.real_time_factor = non_negative_or(dyn, "real_time_factor", out.real_time_factor);
@@ -227,12 +228,18 @@ void read_dynamics(const ConfigMap& dyn, DynamicsConfig& out) {
   out.stale_command_timeout_s = seconds_or(dyn, "stale_command_timeout_s", out.stale_command_timeout_s);
   out.status_period_s = period_or(dyn, "status_period_s", out.status_period_s, out.tick_s);
   out.lockstep_timeout_s = seconds_or(dyn, "lockstep_timeout_s", out.lockstep_timeout_s);
-  const long monitors = dyn.optional_integer("monitor_state_readers", 0).value_or(out.monitor_state_readers);
-  if (monitors > kMaxMonitorStateReaders) {
-    dyn.fail("monitor_state_readers", "must be at most " + std::to_string(kMaxMonitorStateReaders) + ", got " +
-                                          std::to_string(monitors) + " (the start would wait for readers that never come)");
-  }
-  out.monitor_state_readers = static_cast<std::uint32_t>(monitors);
+  const auto monitor_readers = [&dyn](const char* key, std::uint32_t fallback) {
+    const long monitors = dyn.optional_integer(key, 0).value_or(fallback);
+    if (monitors > kMaxMonitorStateReaders) {
+      dyn.fail(key, "must be at most " + std::to_string(kMaxMonitorStateReaders) + ", got " + std::to_string(monitors) +
+                        " (the start would wait for readers that never come)");
+    }
+    return static_cast<std::uint32_t>(monitors);
+  };
+  out.monitor_state_readers = monitor_readers("monitor_state_readers", out.monitor_state_readers);
+  out.monitor_estimate_readers = monitor_readers("monitor_estimate_readers", out.monitor_estimate_readers);
+  out.monitor_measurement_readers = monitor_readers("monitor_measurement_readers", out.monitor_measurement_readers);
+  out.monitor_command_readers = monitor_readers("monitor_command_readers", out.monitor_command_readers);
   out.checkpoint_every_ticks = static_cast<std::uint64_t>(
       dyn.optional_integer("checkpoint_every_ticks", 0).value_or(static_cast<long>(out.checkpoint_every_ticks)));
   out.state_publish_every_ticks = static_cast<std::uint64_t>(

@@ -53,6 +53,15 @@ struct DynamicsConfig final {
   /// sets 1 for its monitor, which would otherwise count as the sensors and let tick 0 go out
   /// before the sensors are matched.
   std::uint32_t monitor_state_readers = 0;
+  /// The same for the other lockstep topics, each beyond its service consumer: estimate readers
+  /// besides the controller, measurement readers besides the estimator, command readers besides
+  /// the dynamics (`qvsim run`: its monitor and its recorder). Each writer waits, before its first
+  /// sample, until it has matched them all: "matched" is one-sided, and a reader the writer has
+  /// not discovered yet gets nothing (a Fast DDS reader created before a Cyclone writer's
+  /// participant was discovered by that writer only after a short run had ended).
+  std::uint32_t monitor_estimate_readers = 0;
+  std::uint32_t monitor_measurement_readers = 0;
+  std::uint32_t monitor_command_readers = 0;
   /// Write a checkpoint (DIR/dynamics.checkpoint, atomic write + rename) every this many ticks,
   /// for a restarted dynamics to resume from; 0 = never.
   std::uint64_t checkpoint_every_ticks = 0;

@@ -147,7 +147,11 @@ class ControllerService::Run final {
   bool wait_for_peers(const std::stop_token& stop) {
     const Clock::time_point deadline = Clock::now() + seconds(s_.dynamics.lockstep_timeout_s);
     const auto input_pending = [this] { return s_.dynamics.lockstep && io_.input_stats().matched_writers < 1; };
-    while (io_.command_out.stats().matched_readers < 1 || input_pending()) {
+    // The dynamics, and in lockstep the readers outside the services that the launcher counts
+    // (the recorder; dynamics.monitor_command_readers): a writer sends nothing to a reader it has
+    // not discovered yet.
+    const std::uint32_t wanted = 1 + (s_.dynamics.lockstep ? s_.dynamics.monitor_command_readers : 0);
+    while (io_.command_out.stats().matched_readers < wanted || input_pending()) {
       if (stop.stop_requested()) {
         summary_.stopped = true;
         return false;
@@ -156,9 +160,9 @@ class ControllerService::Run final {
         if (s_.dynamics.lockstep) {
           ++summary_.lockstep_timeouts;
           fail(
-              fmt::format("the dynamics and the input's publisher were not matched within {} s: "
-                          "cannot run in lockstep",
-                          s_.dynamics.lockstep_timeout_s));
+              fmt::format("the dynamics (and {} other command readers) and the input's publisher were not matched "
+                          "within {} s: cannot run in lockstep",
+                          wanted - 1, s_.dynamics.lockstep_timeout_s));
           return false;
         }
         log_.warn("peers not matched yet; starting anyway (real-time mode)");

@@ -12,6 +12,7 @@
 #include <numbers>
 #include <span>
 #include <stdexcept>
+#include <thread>
 #include <tuple>
 
 #include <Eigen/Cholesky>
@@ -455,6 +456,24 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
 
 EstimatorService::~EstimatorService() = default;
 
+void EstimatorService::wait_for_estimate_readers(const std::stop_token& stop) {
+  // The controller, and the readers outside the services that the launcher counts (its monitor,
+  // the recorder): a writer sends nothing to a reader it has not discovered yet, even when that
+  // reader has discovered the writer (scenario: dynamics.monitor_estimate_readers). Measurements
+  // queue meanwhile (reliable, keep-all).
+  const std::uint32_t wanted = 1 + scenario_.dynamics.monitor_estimate_readers;
+  const Clock::time_point deadline =
+      Clock::now() + std::chrono::milliseconds(static_cast<std::int64_t>(1000.0 * scenario_.dynamics.lockstep_timeout_s));
+  while (estimate_out_.stats().matched_readers < wanted && !stop.stop_requested()) {
+    if (Clock::now() >= deadline) {
+      log_->warn("only {} of {} estimate readers matched within {} s; estimating anyway (the others may miss estimates)",
+                 estimate_out_.stats().matched_readers, wanted, scenario_.dynamics.lockstep_timeout_s);
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
 EstimatorSummary EstimatorService::run(std::stop_token stop) {
   EstimatorSummary summary;
   summary.filter = scenario_.sensors.gyro ? "gyro" : scenario_.estimator.filter;
@@ -465,6 +484,9 @@ EstimatorSummary EstimatorService::run(std::stop_token stop) {
     log_->info("no gyro: the dynamics-driven filter is torque-free; commanded torques are covered by process "
                "noise q_w = {} only",
                scenario_.estimator.process_noise_q_w);
+  }
+  if (lockstep_) {
+    wait_for_estimate_readers(stop);
   }
   bool any_input = false;
   // A barrier gives up once neither input nor a new barrier has started for barrier_timeout.

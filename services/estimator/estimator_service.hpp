@@ -171,6 +171,8 @@ class EstimatorService final {
   bool check_time(std::uint64_t tick, double t_s, std::uint64_t every, std::uint64_t first_due) const;
   void reject(messages::ReasonCounts& counts, messages::Reason reason, const char* topic, std::uint64_t tick,
               const char* why);
+  /// Lockstep: until the estimate writer has matched every reader it should (bounded; warns).
+  void wait_for_estimate_readers(const std::stop_token& stop);
   bool barrier_met(std::uint64_t k) const;
   void give_up(std::uint64_t k, EstimatorSummary& summary);
   void process_output(std::uint64_t k, EstimatorSummary& summary);

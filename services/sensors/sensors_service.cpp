@@ -52,6 +52,7 @@ SensorsService::SensorsService(const core::SimScenario& scenario, const bus::Bus
     : schedule_(scenario),
       lockstep_(scenario.dynamics.lockstep),
       peer_timeout_(static_cast<std::int64_t>(1000.0 * scenario.dynamics.lockstep_timeout_s)),
+      measurement_readers_(1 + scenario.dynamics.monitor_measurement_readers),
       options_(options),
       log_(std::move(log)),
       truth_in_(bus.reader<messages::TruthState>(
@@ -123,13 +124,17 @@ SensorsSummary SensorsService::run(std::stop_token stop) {
 }
 
 void SensorsService::wait_for_consumers(const std::stop_token& stop) {
-  const auto matched = [this] {
-    return vector_out_.stats().matched_readers >= 1 && (!gyro_out_ || gyro_out_->stats().matched_readers >= 1);
+  // The estimator, and the readers outside the services that the launcher counts (the recorder):
+  // a writer sends nothing to a reader it has not discovered yet.
+  const std::uint32_t wanted = measurement_readers_;
+  const auto matched = [this, wanted] {
+    return vector_out_.stats().matched_readers >= wanted &&
+           (!gyro_out_ || gyro_out_->stats().matched_readers >= wanted);
   };
   const Clock::time_point deadline = Clock::now() + peer_timeout_;
   while (!matched() && !stop.stop_requested()) {
     if (Clock::now() >= deadline) {
-      log_->warn("no measurement reader matched within {} ms; sampling anyway", peer_timeout_.count());
+      log_->warn("not all {} measurement readers matched within {} ms; sampling anyway", wanted, peer_timeout_.count());
       return;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));  // truth queues meanwhile (keep-all)

@@ -101,8 +101,9 @@ class SensorsService final {
     std::optional<messages::TruthState> previous;  // the truth at the last gyro sample (or the first)
   };
 
-  /// Lockstep: until the measurement topics have a reader (a sample sent before would be lost to
-  /// a consumer that has not matched yet), at most dynamics.lockstep_timeout_s.
+  /// Lockstep: until the measurement topics have matched their readers (the estimator and those of
+  /// dynamics.monitor_measurement_readers; a sample sent before would be lost to a consumer that
+  /// has not matched yet), at most dynamics.lockstep_timeout_s.
   void wait_for_consumers(const std::stop_token& stop);
   void process(const messages::TruthState& truth, SensorsSummary& summary);
   bool accept(const messages::TruthState& truth, SensorsSummary& summary);
@@ -111,6 +112,7 @@ class SensorsService final {
   TickSchedule schedule_;
   bool lockstep_;
   std::chrono::milliseconds peer_timeout_;  // dynamics.lockstep_timeout_s
+  std::uint32_t measurement_readers_;       // 1 + dynamics.monitor_measurement_readers
   SensorsOptions options_;
   std::shared_ptr<spdlog::logger> log_;
   std::vector<VectorChannel> vectors_;
