@@ -339,6 +339,23 @@ TEST(SimScenario, RefusesNumbersADoubleCannotHold) {
   expect_refused(with("seed: 7", "seed: 99999999999999999999"), "seed", "seed", "integer out of range");
   expect_refused(with("  status_period_s: 1\n", "  status_period_s: 1\n  monitor_state_readers: 65\n"),
                  "monitor_state_readers", "dynamics.monitor_state_readers", "must be at most 64");
+  expect_refused(with("  status_period_s: 1\n", "  status_period_s: 1\n  monitor_estimate_readers: 65\n"),
+                 "monitor_estimate_readers", "dynamics.monitor_estimate_readers", "must be at most 64");
+}
+
+TEST(SimScenario, ReadsTheReadersOutsideTheServicesEachWriterWaitsFor) {
+  const SimScenario s = parse_sim_scenario(
+      with("  status_period_s: 1\n", "  status_period_s: 1\n  monitor_state_readers: 1\n  monitor_estimate_readers: 2\n"
+                                     "  monitor_measurement_readers: 3\n  monitor_command_readers: 4\n"),
+      "test.yaml");
+  EXPECT_EQ(s.dynamics.monitor_state_readers, 1u);
+  EXPECT_EQ(s.dynamics.monitor_estimate_readers, 2u);
+  EXPECT_EQ(s.dynamics.monitor_measurement_readers, 3u);
+  EXPECT_EQ(s.dynamics.monitor_command_readers, 4u);
+  const SimScenario defaults = parse_sim_scenario(kGood, "test.yaml");
+  EXPECT_EQ(defaults.dynamics.monitor_estimate_readers + defaults.dynamics.monitor_measurement_readers +
+                defaults.dynamics.monitor_command_readers,
+            0u);
 }
 
 TEST(SimScenario, StatePublishingMustDivideEveryConsumersPeriod) {

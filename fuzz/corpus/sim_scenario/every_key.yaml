@@ -22,6 +22,9 @@ dynamics:
   status_period_s: 1
   lockstep_timeout_s: 30
   monitor_state_readers: 1
+  monitor_estimate_readers: 1
+  monitor_measurement_readers: 1
+  monitor_command_readers: 1
   checkpoint_every_ticks: 1000
 sensors:
   vectors:
