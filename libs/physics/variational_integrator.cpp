@@ -99,6 +99,21 @@ void VariationalIntegrator::reset(const AttitudeState& state) {
   stm_.setIdentity();
 }
 
+void VariationalIntegrator::resume(const AttitudeState& state, const Carry& carry) {
+  if (!std::isfinite(state.t_s) || !state.omega_BN_B.allFinite() || !state.omega_DN_B.allFinite() ||
+      !state.q_BN.coeffs().allFinite() || !carry.p_B.allFinite() || !carry.pi_B.allFinite() ||
+      !carry.phi.allFinite() || !carry.gamma.allFinite() || !std::isfinite(carry.h_last_s) || carry.h_last_s < 0.0) {
+    throw std::invalid_argument("resumed state or carry has non-finite values");
+  }
+  state_ = state;  // as saved: no renormalisation, no re-forming of p
+  p_B_ = carry.p_B;
+  pi_B_ = carry.pi_B;
+  phi_ = carry.phi;
+  gamma_ = carry.gamma;
+  h_last_s_ = carry.h_last_s;
+  stm_.setIdentity();
+}
+
 void VariationalIntegrator::set_inputs(const Signal3& rotor_momentum_B, const Signal3& torque_ext_B) {
   if (!rotor_momentum_B.is_finite() || !torque_ext_B.is_finite()) {
     throw std::invalid_argument("input signals must be finite");

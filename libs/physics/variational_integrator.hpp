@@ -71,6 +71,21 @@ class VariationalIntegrator final : public Propagator {
   const Vector3d& last_gamma() const { return gamma_; }
   double last_step_s() const { return h_last_s_; }
 
+  /// What a step carries to the next besides state(): the momenta p and π themselves (reset()
+  /// re-forms them from ω, which need not give back the same bits) and Newton's warm start.
+  struct Carry final {
+    Vector3d p_B = Vector3d::Zero();
+    Vector3d pi_B = Vector3d::Zero();
+    Vector3d phi = Vector3d::Zero();
+    Vector3d gamma = Vector3d::Zero();
+    double h_last_s = 0.0;
+  };
+  Carry carry() const { return {p_B_, pi_B_, phi_, gamma_, h_last_s_}; }
+  /// Continues from `state` and `carry` as saved by state() and carry() (a checkpoint): the steps
+  /// that follow are bit for bit those the saved integrator would have taken, given the same
+  /// inputs (set_inputs before or after). Throws std::invalid_argument for non-finite values.
+  void resume(const AttitudeState& state, const Carry& carry);
+
   /// Increment energy E_d = (2/h²)(φ·I_G φ + I_D γ·γ) of the last (sub)step: decreases every
   /// step with a damper; constant for the free body (vi_spec §6).
   double increment_energy() const;

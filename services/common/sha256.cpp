@@ -1,5 +1,10 @@
 #include "common/sha256.hpp"
 
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
 namespace qvsim::services {
 namespace {
 
@@ -90,6 +95,59 @@ std::string Sha256::hex_digest() const {
     }
   }
   return out;
+}
+
+void Sha256::restore(const State& state) {
+  if (state.buffered >= state.buffer.size() || state.total_bytes % state.buffer.size() != state.buffered) {
+    throw std::invalid_argument("sha256 state: " + std::to_string(state.buffered) + " buffered bytes of " +
+                                std::to_string(state.total_bytes) + " in all cannot be");
+  }
+  h_ = state.h;
+  buffer_ = state.buffer;
+  buffered_ = state.buffered;
+  total_bytes_ = state.total_bytes;
+}
+
+std::string Sha256::to_text(const State& state) {
+  std::string out;
+  char word[24];
+  for (const std::uint32_t h : state.h) {
+    std::snprintf(word, sizeof word, "%08x ", h);
+    out += word;
+  }
+  std::snprintf(word, sizeof word, "%llx %zx ", static_cast<unsigned long long>(state.total_bytes), state.buffered);
+  out += word;
+  for (std::size_t i = 0; i < state.buffered; ++i) {
+    std::snprintf(word, sizeof word, "%02x", state.buffer[i]);
+    out += word;
+  }
+  return out;
+}
+
+Sha256::State Sha256::from_text(const std::string& text) {
+  std::istringstream in(text);
+  State state;
+  in >> std::hex;
+  for (std::uint32_t& h : state.h) {
+    if (!(in >> h)) {
+      throw std::invalid_argument("sha256 state: cannot read '" + text + "'");
+    }
+  }
+  if (!(in >> state.total_bytes >> state.buffered)) {
+    throw std::invalid_argument("sha256 state: cannot read '" + text + "'");
+  }
+  std::string bytes;
+  in >> bytes;  // absent when nothing is buffered
+  if (state.buffered >= state.buffer.size() || bytes.size() != 2 * state.buffered) {
+    throw std::invalid_argument("sha256 state: " + std::to_string(bytes.size() / 2) + " buffered bytes given, " +
+                                std::to_string(state.buffered) + " declared");
+  }
+  for (std::size_t i = 0; i < state.buffered; ++i) {
+    state.buffer[i] = static_cast<std::uint8_t>(std::stoul(bytes.substr(2 * i, 2), nullptr, 16));
+  }
+  Sha256 check;
+  check.restore(state);  // the same consistency rules
+  return state;
 }
 
 }  // namespace qvsim::services

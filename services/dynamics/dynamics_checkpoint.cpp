@@ -83,8 +83,19 @@ void write_checkpoint(const std::string& dir, const DynamicsCheckpoint& c) {
         << "held_wheel_torques " << hex_list(c.held_wheel_torques_N_m.data(), c.held_wheel_torques_N_m.size()) << "\n"
         << "held_torque_B " << hex_list(c.held_torque_B_N_m.data(), 3) << "\n"
         << "last_fresh_tick " << c.last_fresh_tick << "\n"
-        << "stale " << (c.stale ? 1 : 0) << "\n"
-        << "end\n";
+        << "stale " << (c.stale ? 1 : 0) << "\n";
+    if (c.integrator) {
+      const physics::VariationalIntegrator::Carry& v = *c.integrator;
+      out << "vi_p_B " << hex_list(v.p_B.data(), 3) << "\n"
+          << "vi_pi_B " << hex_list(v.pi_B.data(), 3) << "\n"
+          << "vi_phi " << hex_list(v.phi.data(), 3) << "\n"
+          << "vi_gamma " << hex_list(v.gamma.data(), 3) << "\n"
+          << "vi_h_last_s " << hex(v.h_last_s) << "\n";
+    }
+    if (c.truth_digest) {
+      out << "truth_digest " << Sha256::to_text(*c.truth_digest) << "\n";
+    }
+    out << "end\n";
     if (!out.flush()) {
       throw std::runtime_error("cannot write " + tmp);
     }
@@ -137,6 +148,22 @@ std::optional<DynamicsCheckpoint> read_checkpoint(const std::string& dir) {
   c.held_torque_B_N_m = fixed<3>("held_torque_B", parse_list("held_torque_B", field("held_torque_B")));
   c.last_fresh_tick = std::stoull(field("last_fresh_tick"));
   c.stale = field("stale") == "1";
+  if (fields.contains("vi_p_B")) {
+    physics::VariationalIntegrator::Carry v;
+    v.p_B = fixed<3>("vi_p_B", parse_list("vi_p_B", field("vi_p_B")));
+    v.pi_B = fixed<3>("vi_pi_B", parse_list("vi_pi_B", field("vi_pi_B")));
+    v.phi = fixed<3>("vi_phi", parse_list("vi_phi", field("vi_phi")));
+    v.gamma = fixed<3>("vi_gamma", parse_list("vi_gamma", field("vi_gamma")));
+    v.h_last_s = std::strtod(field("vi_h_last_s").c_str(), nullptr);
+    c.integrator = v;
+  }
+  if (const auto it = fields.find("truth_digest"); it != fields.end()) {
+    try {
+      c.truth_digest = Sha256::from_text(it->second);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(path + ": truth_digest: " + e.what());
+    }
+  }
   return c;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // The dynamics service's checkpoint: everything a restarted dynamics needs to continue the run at
 // tick k as if it had never stopped — the attitude state at t_k, the wheel momenta and the command
-// held over the step into tick k (zero-order hold) with its staleness bookkeeping.
+// held over the step into tick k (zero-order hold) with its staleness bookkeeping, and the truth
+// digest of ticks 0..k-1.
 //
 // File: DIR/dynamics.checkpoint, text, one "key value..." line each, every double in hexadecimal
 // floating point (%a), so a round trip is exact. Written atomically: the text goes to
@@ -16,7 +17,9 @@
 
 #include <Eigen/Core>
 
+#include "common/sha256.hpp"
 #include "physics/spacecraft_model.hpp"
+#include "physics/variational_integrator.hpp"
 
 namespace qvsim::services {
 
@@ -29,6 +32,12 @@ struct DynamicsCheckpoint final {
   Eigen::Vector3d held_torque_B_N_m = Eigen::Vector3d::Zero();
   std::uint64_t last_fresh_tick = 0;  ///< newest tick a command was taken at (real-time staleness)
   bool stale = false;                 ///< torques zeroed for staleness
+  /// The integrator's momenta and warm start (VariationalIntegrator::carry()), so that the resumed
+  /// steps are bit for bit those of an uninterrupted run (absent in an older file: reset() then).
+  std::optional<physics::VariationalIntegrator::Carry> integrator;
+  /// truth_sha256's running state over ticks 0..tick-1, so that a resumed run's digest covers the
+  /// whole run (absent in a file that predates it: the resumed digest then starts afresh).
+  std::optional<Sha256::State> truth_digest;
 };
 
 /// DIR/dynamics.checkpoint

@@ -111,13 +111,24 @@ class DynamicsRun final {
     wheels_ = WheelBank(s_.spacecraft.wheels, c->wheel_momenta_N_m_s);
     // ρ first: reset() forms the body momentum p = I ω + ρ(t) from the inputs in force.
     vi_.set_inputs(physics::Signal3::constant(wheels_.momentum_B()), s_.spacecraft.torque_disturbance_B);
-    vi_.reset(c->state);
+    if (c->integrator) {
+      vi_.resume(c->state, *c->integrator);  // bit for bit the uninterrupted run's next steps
+    } else {
+      vi_.reset(c->state);
+    }
     held_.wheel_torques = c->held_wheel_torques_N_m;
     held_.torque_B = c->held_torque_B_N_m;
     last_fresh_tick_ = c->last_fresh_tick;
     stale_ = c->stale;
     first_tick_ = c->tick;
     summary_.resumed_from_tick = c->tick;
+    // The digest goes on from where the checkpoint left it, and until this incarnation publishes,
+    // the last tick the run is known to have reached is the one before the checkpoint's: a resumed
+    // run that fails before its first step still says how far the run got.
+    if (c->truth_digest) {
+      sha_.restore(*c->truth_digest);
+    }
+    summary_.last_tick = c->tick > 0 ? c->tick - 1 : 0;
     log_.info("resuming from the checkpoint of tick {} (t = {} s)", c->tick, c->state.t_s);
   }
 
@@ -131,6 +142,8 @@ class DynamicsRun final {
     c.held_torque_B_N_m = held_.torque_B;
     c.last_fresh_tick = last_fresh_tick_;
     c.stale = stale_;
+    c.integrator = vi_.carry();
+    c.truth_digest = sha_.state();  // ticks 0..k-1: tick k is hashed after this
     write_checkpoint(options_.checkpoint_dir, c);
     ++summary_.checkpoints_written;
   }

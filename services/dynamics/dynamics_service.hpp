@@ -35,15 +35,19 @@
 // truth_sha256: SHA-256 over the raw bytes, in order, of every tick's tick number (published or
 // not, so the digest does not depend on state_publish_every_ticks),
 // t_k, q_BN (x, y, z, w), ω, ρ, the per-wheel momenta, ω_D (with a damper), H_N and the energy:
-// equal digests mean bit-identical runs. (A resumed process hashes the ticks it published only.)
+// equal digests mean bit-identical runs. The checkpoint carries the digest's running state, so a
+// resumed process continues the digest of the whole run (the ticks replayed after a restart are
+// hashed as they came out the second time, once).
 //
 // Checkpoints and resumption (dynamics_checkpoint.hpp): with dynamics.checkpoint_every_ticks = n
 // > 0 and a checkpoint_dir, the state at every n-th tick is saved before its TruthState goes out.
 // With resume, a checkpoint of the same scenario in checkpoint_dir makes the run start at its tick
 // instead of 0: the same state, wheel momenta and held command, so simulation time and attitude go
 // on without a jump. The ticks between the checkpoint and the last one published before the
-// restart are published again (the same states up to the integrator's warm start: the VI is reset
-// from ω, so momenta round-trip through I⁻¹), and consumers drop them as already seen. In real
+// restart are published again, and consumers drop them as already seen. The checkpoint also holds
+// the integrator's momenta and warm start (VariationalIntegrator::carry()) and the digest's
+// running state, so in lockstep, given the same commands, the resumed steps are bit for bit the
+// uninterrupted run's and the final truth_sha256 is that of a run that was never killed. In real
 // time the pacing clock restarts so that the resumed tick is due at once.
 #include <cstdint>
 #include <memory>

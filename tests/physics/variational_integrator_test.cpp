@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <numbers>
@@ -676,6 +677,49 @@ TEST(VariationalIntegrator, RotorRampThroughSetInputsIsSecondOrderAgainstTheRefe
     }
   }
   EXPECT_NEAR(fitted_order(err[0], err[1]), 2.0, 0.15);
+}
+
+// ---------------------------------------------------------------- checkpoint and resume
+
+TEST(VariationalIntegrator, ResumingFromStateAndCarryContinuesBitForBit) {
+  // A forced gyrostat and a damped body, 400 steps of 0.1 s, cut after 150; the copy resumed
+  // from state() and carry() must take the very same steps (a checkpoint-restart of the truth).
+  for (const SpacecraftModel& model : {forced_gyrostat(), kane_damped(0.5)}) {
+    const AttitudeState x0 = initial(kOmega0, Quat::Identity(), model.damper ? Vector3d(0.1, 0, -0.1) : Vector3d::Zero());
+    VariationalIntegrator whole(model);
+    whole.reset(x0);
+    VariationalIntegrator first(model);
+    first.reset(x0);
+    for (int k = 0; k < 150; ++k) {
+      whole.advance(0.1);
+      first.advance(0.1);
+    }
+    VariationalIntegrator resumed(model);
+    resumed.resume(first.state(), first.carry());
+    VariationalIntegrator reset_only(model);  // the old restart: p re-formed from ω, cold start
+    reset_only.reset(first.state());
+    double reset_gap = 0.0;
+    for (int k = 150; k < 400; ++k) {
+      whole.advance(0.1);
+      resumed.advance(0.1);
+      reset_only.advance(0.1);
+      reset_gap = std::max(reset_gap, (reset_only.state().omega_BN_B - whole.state().omega_BN_B).norm());
+    }
+    EXPECT_EQ(std::memcmp(resumed.state().q_BN.coeffs().data(), whole.state().q_BN.coeffs().data(), 4 * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(resumed.state().omega_BN_B.data(), whole.state().omega_BN_B.data(), 3 * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(resumed.body_momentum_B().data(), whole.body_momentum_B().data(), 3 * sizeof(double)), 0);
+    EXPECT_EQ(resumed.state().t_s, whole.state().t_s);
+    std::printf("[measured] %s: a reset() restart drifts by |dω| = %.3g rad/s over 250 steps; resume(): 0\n",
+                model.damper ? "damped body" : "forced gyrostat", reset_gap);
+  }
+}
+
+TEST(VariationalIntegrator, ResumeRefusesNonFiniteValues) {
+  VariationalIntegrator vi(rigid_body());
+  VariationalIntegrator::Carry carry;
+  carry.p_B = Vector3d(std::nan(""), 0, 0);
+  EXPECT_THROW(vi.resume(initial(kOmega0), carry), std::invalid_argument);
+  EXPECT_THROW(vi.resume(initial(Vector3d(INFINITY, 0, 0)), VariationalIntegrator::Carry{}), std::invalid_argument);
 }
 
 }  // namespace

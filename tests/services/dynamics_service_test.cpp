@@ -6,7 +6,10 @@
 // (the digest and the published states as when every state is published).
 #include "dynamics/dynamics_service.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <random>
@@ -93,6 +96,23 @@ Outcome run_dynamics(
   commander.reset();
   out.truth = truth.samples();
   out.events = events.samples();
+  return out;
+}
+
+/// The same with DynamicsOptions (checkpoints, resumption); no commander when `reply` is empty.
+Outcome run_dynamics_with(const core::SimScenario& s, std::uint32_t domain, const ScriptedCommander::Reply& reply,
+                          const DynamicsOptions& options) {
+  const bus::Bus bus = testing::make_bus(domain, "dynamics", s.dynamics.lockstep);
+  Recorder<TruthState> truth(bus);
+  DynamicsService service(s, bus, testing::quiet_logger("dynamics"), options);
+  std::optional<ScriptedCommander> commander;
+  if (reply) {
+    commander.emplace(bus, core::ticks_per(s.controller.period_s, s.dynamics.tick_s), reply);
+  }
+  Outcome out;
+  out.summary = service.run(std::stop_token{});
+  commander.reset();
+  out.truth = truth.samples();
   return out;
 }
 
@@ -207,6 +227,50 @@ TEST(DynamicsService, ALockstepWaitThatTimesOutEndsTheRunWithAnError) {
   EXPECT_EQ(out.truth.size(), 1u) << "tick 0 only";
   EXPECT_TRUE(testing::has_event(out.events, messages::EventKind::error, EventCode::lockstep_timeout));
   EXPECT_TRUE(testing::has_event(out.events, messages::EventKind::info, EventCode::run_complete));
+}
+
+TEST(DynamicsService, AResumedRunContinuesTheDigestAndSaysHowFarTheRunGot) {
+  core::SimScenario s = testing::small_scenario(1.0);  // ticks 0..100, a command every 10
+  s.dynamics.checkpoint_every_ticks = 20;
+  s.dynamics.lockstep_timeout_s = 0.3;
+  const auto reply = [](const TruthState& x) {
+    return std::vector<ActuatorCommand>{command(x.header.tick, -0.5 * x.omega_BN_B)};
+  };
+  const auto silent_from_60 = [&reply](const TruthState& x) {
+    return x.header.tick >= 60 ? std::vector<ActuatorCommand>{} : reply(x);
+  };
+  const std::string dir = ::testing::TempDir() + "qvsim_resume_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const Outcome whole = run_dynamics_with(s, 17, reply, {});
+  ASSERT_TRUE(whole.summary.ok) << whole.summary.failure;
+
+  // The controller goes silent at tick 60: the run fails there, after the checkpoint of tick 60.
+  const Outcome cut = run_dynamics_with(s, 18, silent_from_60, {.checkpoint_dir = dir, .resume = false});
+  EXPECT_FALSE(cut.summary.ok);
+  EXPECT_EQ(cut.summary.last_tick, 60u);
+
+  // A restart that cannot even start (no controller: the lockstep start times out) still says
+  // the run got to tick 59, with the digest of ticks 0..59: that of a run that ends at tick 59.
+  const Outcome stuck = run_dynamics_with(s, 19, {}, {.checkpoint_dir = dir, .resume = true});
+  EXPECT_FALSE(stuck.summary.ok);
+  EXPECT_EQ(stuck.summary.resumed_from_tick, std::optional<std::uint64_t>(60));
+  EXPECT_EQ(stuck.summary.last_tick, 59u);
+  core::SimScenario first_59 = s;
+  first_59.duration_s = 0.59;
+  const Outcome short_run = run_dynamics_with(first_59, 20, reply, {});
+  ASSERT_TRUE(short_run.summary.ok) << short_run.summary.failure;
+  EXPECT_EQ(stuck.summary.truth_sha256, short_run.summary.truth_sha256);
+
+  // A restart with the controller back resumes at tick 60, and its digest is the whole run's.
+  const Outcome resumed = run_dynamics_with(s, 21, reply, {.checkpoint_dir = dir, .resume = true});
+  ASSERT_TRUE(resumed.summary.ok) << resumed.summary.failure;
+  EXPECT_EQ(resumed.summary.resumed_from_tick, std::optional<std::uint64_t>(60));
+  ASSERT_FALSE(resumed.truth.empty());
+  EXPECT_EQ(resumed.truth.front().header.tick, 60u);
+  EXPECT_EQ(resumed.summary.last_tick, 100u);
+  EXPECT_EQ(resumed.summary.truth_sha256, whole.summary.truth_sha256);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(DynamicsService, BadCommandsAreRejectedCountedAndNeverUsed) {

@@ -35,6 +35,31 @@ TEST(Sha256, IncrementalUpdatesEqualOneShotAndDigestDoesNotReset) {
   }
 }
 
+TEST(Sha256, ARestoredStateContinuesTheSameDigest) {
+  // Every split point of a 3-block message, through the text form a checkpoint stores.
+  const std::string text = "abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq" + std::string(140, 'z');
+  for (std::size_t split = 0; split <= text.size(); split += 13) {
+    Sha256 first;
+    first.update(std::as_bytes(std::span<const char>(text.data(), split)));
+    Sha256 second;
+    second.restore(Sha256::from_text(Sha256::to_text(first.state())));
+    second.update(std::as_bytes(std::span<const char>(text.data() + split, text.size() - split)));
+    EXPECT_EQ(second.hex_digest(), digest_of(text)) << "split at " << split;
+  }
+}
+
+TEST(Sha256, AStateNoHashCanBeInIsRefused) {
+  Sha256 sha;
+  sha.update(std::as_bytes(std::span<const char>("abc", 3)));
+  const std::string good = Sha256::to_text(sha.state());
+  EXPECT_NO_THROW(Sha256::from_text(good));
+  EXPECT_THROW(Sha256::from_text(good.substr(0, good.size() - 2)), std::invalid_argument);  // a byte short
+  EXPECT_THROW(Sha256::from_text("6a09e667 bb67ae85"), std::invalid_argument);                // words missing
+  Sha256::State bad = sha.state();
+  bad.total_bytes = 4;  // 3 buffered bytes cannot be 4 in all
+  EXPECT_THROW(sha.restore(bad), std::invalid_argument);
+}
+
 TEST(Sha256, HashesTheRawBytesOfValues) {
   const double x = 0.1;
   Sha256 by_value;
