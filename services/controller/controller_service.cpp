@@ -220,6 +220,20 @@ class ControllerService::Run final {
     return std::nullopt;
   }
 
+  /// The first input a controller hears comes first (one writer, reliable, in order). A restarted
+  /// controller whose estimator was restarted too gets that estimator's durable history from its
+  /// restart on, so control ticks before it will never have an input: the control tick the first
+  /// input serves, when that lies after k.
+  std::optional<std::uint64_t> joined_at(std::uint64_t k) {
+    if (heard_input_ || pending_.empty()) {
+      return std::nullopt;
+    }
+    heard_input_ = true;
+    const std::uint64_t first = pending_.front().tick;
+    const std::uint64_t c = (first + control_every_ - 1) / control_every_ * control_every_;
+    return c > k ? std::optional<std::uint64_t>(c) : std::nullopt;
+  }
+
   void run_lockstep(const std::stop_token& stop) {
     const auto limit = seconds(s_.dynamics.lockstep_timeout_s);
     for (std::uint64_t k = 0; k < schedule_.last_tick(); k += control_every_) {
@@ -231,6 +245,12 @@ class ControllerService::Run final {
       const Clock::time_point deadline = Clock::now() + limit;
       std::optional<Input> in;
       for (take_inputs(); !(in = input_for(k)); take_inputs()) {
+        if (const std::optional<std::uint64_t> joined = joined_at(k); joined && *joined < schedule_.last_tick()) {
+          log_.info("inputs begin at tick {}: control starts at tick {}", pending_.front().tick, *joined);
+          k = *joined;
+          last_tick_ = k;
+          continue;
+        }
         if (stop.stop_requested()) {
           summary_.stopped = true;
           return;
@@ -389,6 +409,7 @@ class ControllerService::Run final {
   ControlMode resume_mode_ = ControlMode::detumble;
   std::deque<Input> pending_;       // received, not yet due
   std::optional<Input> last_used_;  // the input of the last control tick
+  bool heard_input_ = false;        // the first input has come (joined_at)
   bool received_any_ = false;
   std::uint64_t last_received_tick_ = 0;
   std::uint64_t last_tick_ = 0;

@@ -657,6 +657,13 @@ bool EstimatorService::check_gyro(const messages::GyroMeasurement& m, EstimatorS
 
 void EstimatorService::Expectation::received(std::uint64_t tick) {
   absent = false;
+  if (!heard && tick > next) {
+    // The first sample of a source comes first (one writer, reliable, in order): a restarted
+    // estimator whose source was restarted too gets that source's durable history from its
+    // restart on, and the ticks before it will never come. Expect the source from there.
+    next = tick;
+  }
+  heard = true;
   if (tick == next) {
     next += every;
     while (ahead.erase(next) > 0) {

@@ -151,6 +151,7 @@ class EstimatorService final {
     std::set<std::uint64_t> ahead;  // held ticks after `next` (out-of-order arrival)
     bool absent = false;            // a barrier gave up on it and it has sent nothing later: not
                                     // waited for until it sends again
+    bool heard = false;             // a sample has come (the first one sets where the source begins)
 
     void received(std::uint64_t tick);
     bool holds(std::uint64_t k) const { return absent || next > k; }

@@ -171,7 +171,10 @@ void SensorsService::process(const messages::TruthState& truth, SensorsSummary& 
   const std::uint64_t k = truth.header.tick;
   log_->debug("truth tick {}", k);
   for (VectorChannel& v : vectors_) {
-    if (k < v.next_due) {
+    // Lockstep: only on the sensor's schedule (multiples of its period), which the estimator's
+    // barrier expects: a restarted sensors process whose first truth is off it waits for the next
+    // due tick. (Real time samples the first truth after a missed due tick.)
+    if (k < v.next_due || (lockstep_ && k % v.period_ticks != 0)) {
       continue;
     }
     const estimation::VectorMeasurement m = v.model.measure(truth.header.sim_time_s, truth.q_BN);
