@@ -1,5 +1,7 @@
 #include "launch/fault_supervisor.hpp"
 
+#include "common/run_events.hpp"
+
 #include <signal.h>
 
 #include <algorithm>
@@ -111,7 +113,15 @@ FaultSupervisor::FaultSupervisor(const core::SimScenario& scenario, const bus::B
                                                       const std::lock_guard lock(inbox_mutex_);
                                                       inbox_.push_back(c);
                                                     },
-                                                    nullptr})) {
+                                                    nullptr})),
+      hold_in_(bus.reader<messages::Event>({[this](const messages::Event& e) {
+                                              if (e.header.source == "dynamics" &&
+                                                  e.code == static_cast<std::uint32_t>(services::EventCode::fault_hold)) {
+                                                const std::lock_guard lock(inbox_mutex_);
+                                                holds_.insert(e.header.tick);
+                                              }
+                                            },
+                                            nullptr})) {
   for (std::size_t i = 0; i < scenario.faults.size(); ++i) {
     Tracked f;
     f.spec = scenario.faults[i];
@@ -190,10 +200,11 @@ bool FaultSupervisor::on_exit(ServiceSlot& slot, int code, bool run_over) {
   return true;
 }
 
-void FaultSupervisor::inject(Tracked& f, std::size_t index, std::vector<ServiceSlot>& slots) {
+void FaultSupervisor::inject(Tracked& f, std::size_t index, std::vector<ServiceSlot>& slots,
+                             std::optional<double> at_sim_s) {
   f.injected = true;
   f.injected_at = Clock::now();
-  f.injected_sim_s = monitor_.progress().sim_time_s;
+  f.injected_sim_s = at_sim_s.value_or(monitor_.progress().sim_time_s);
   const auto sigmas = monitor_.attitude_sigmas();
   for (const auto& [t, sigma] : sigmas) {
     if (t <= f.injected_sim_s) {
@@ -252,7 +263,11 @@ void FaultSupervisor::inject(Tracked& f, std::size_t index, std::vector<ServiceS
 
 void FaultSupervisor::restart(ServiceSlot& slot, std::optional<std::size_t> fault) {
   slot.child.reset();  // reaped already; joins its log pump
-  slot.child = slot.spawn(slot.name == "dynamics");
+  // A lockstep kill held the loop at its tick: the new process joins there (the dynamics resumes
+  // from its checkpoint of that tick instead).
+  const std::optional<std::uint64_t> rejoin =
+      fault && slot.name != "dynamics" ? core::lockstep_fault_tick(scenario_, faults_[*fault].spec) : std::nullopt;
+  slot.child = slot.spawn(slot.name == "dynamics", rejoin);
   ++slot.restarts;
   if (fault) {
     faults_[*fault].back_at = Clock::now();
@@ -338,14 +353,40 @@ void FaultSupervisor::track(Tracked& f, std::size_t index) {
   (void)index;
 }
 
+void FaultSupervisor::serve_holds(std::vector<ServiceSlot>& slots) {
+  std::set<std::uint64_t> holds;
+  {
+    const std::lock_guard lock(inbox_mutex_);
+    holds.swap(holds_);
+  }
+  for (const std::uint64_t k : holds) {
+    for (std::size_t i = 0; i < faults_.size(); ++i) {
+      if (!faults_[i].injected && core::lockstep_fault_tick(scenario_, faults_[i].spec) == k) {
+        inject(faults_[i], i, slots, static_cast<double>(k) * scenario_.dynamics.tick_s);
+      }
+    }
+    messages::Event release;
+    release.header.tick = k;
+    release.header.sim_time_s = static_cast<double>(k) * scenario_.dynamics.tick_s;
+    release.kind = messages::EventKind::info;
+    release.severity = messages::Severity::info;
+    release.code = static_cast<std::uint32_t>(services::EventCode::fault_release);
+    release.text = "fault hold at tick " + std::to_string(k) + " released";
+    event_out_.write(release);
+  }
+}
+
 void FaultSupervisor::step(std::vector<ServiceSlot>& slots, bool run_over) {
   const Clock::time_point now = Clock::now();
   const double sim_s = monitor_.progress().sim_time_s;
   if (!run_over) {
     take_commands(slots);
     arm_topic_faults();
+    serve_holds(slots);
     for (std::size_t i = 0; i < faults_.size(); ++i) {
-      if (!faults_[i].injected && sim_s >= faults_[i].spec.at_s) {
+      // Lockstep kills and pauses wait for the dynamics' hold at their tick (serve_holds).
+      if (!faults_[i].injected && !core::lockstep_fault_tick(scenario_, faults_[i].spec) &&
+          sim_s >= faults_[i].spec.at_s) {
         inject(faults_[i], i, slots);
       }
     }

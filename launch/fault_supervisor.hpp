@@ -60,6 +60,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <optional>
 #include <string>
 #include <vector>
@@ -89,7 +90,9 @@ enum class FaultEventCode : std::uint32_t {
 /// One service process slot: the current process and how to start another.
 struct ServiceSlot final {
   std::string name;
-  std::function<std::unique_ptr<process::ChildProcess>(bool resume)> spawn;
+  /// resume: the dynamics continues from its checkpoint; rejoin_tick: a lockstep restart joins
+  /// the run where the loop stands (--rejoin-tick).
+  std::function<std::unique_ptr<process::ChildProcess>(bool resume, std::optional<std::uint64_t> rejoin_tick)> spawn;
   std::unique_ptr<process::ChildProcess> child;
   std::uint32_t restarts = 0;
   std::optional<int> last_exit_code;
@@ -153,7 +156,8 @@ class FaultSupervisor final {
     std::optional<std::size_t> fault;
   };
 
-  void inject(Tracked& f, std::size_t index, std::vector<ServiceSlot>& slots);
+  /// `at_sim_s`: the tick a lockstep hold injects it at (else the monitor's sim time now).
+  void inject(Tracked& f, std::size_t index, std::vector<ServiceSlot>& slots, std::optional<double> at_sim_s = {});
   void inject_network(Tracked& f, std::size_t index);
   void heal(Tracked& f, std::size_t index);
   void arm_topic_faults();
@@ -163,6 +167,9 @@ class FaultSupervisor final {
   void restart(ServiceSlot& slot, std::optional<std::size_t> fault);
   void track(Tracked& f, std::size_t index);
   void publish(messages::EventKind kind, FaultEventCode code, const std::string& text);
+  /// Lockstep: injects the kills and pauses scheduled at each tick the dynamics holds at, then
+  /// releases the hold (also a hold whose faults are done: a restarted dynamics asks again).
+  void serve_holds(std::vector<ServiceSlot>& slots);
   double watchdog_bound_s(const std::deque<Clock::time_point>& arrivals, Clock::time_point before) const;
   std::optional<double> reconverged_sim_s(const Tracked& f) const;
   double sigma_max_during(const Tracked& f) const;
@@ -180,7 +187,9 @@ class FaultSupervisor final {
   std::vector<Pending> pending_;
   std::vector<std::string> killed_by_fault_;  // services whose next exit is a fault's doing
   std::vector<std::pair<std::string, std::size_t>> kill_fault_of_;  // service → fault index
-  bus::Reader<messages::FaultCommand> fault_in_;  // last: its callback uses the inbox
+  std::set<std::uint64_t> holds_;  // ticks the dynamics stands at for lockstep faults (fault_hold)
+  bus::Reader<messages::FaultCommand> fault_in_;  // last: their callbacks use the inboxes
+  bus::Reader<messages::Event> hold_in_;
 };
 
 }  // namespace qvsim::launch

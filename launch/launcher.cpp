@@ -402,7 +402,7 @@ std::unique_ptr<process::ChildProcess> start_discovery_server(const Deployment& 
 /// the binary in place, so the child's pid is the service's and signals reach it) bound to the
 /// host's interfaces.
 std::unique_ptr<process::ChildProcess> spawn_service(const LaunchOptions& options, const fs::path& scenario_file, const char* name,
-                                            bool resume) {
+                                            bool resume, std::optional<std::uint64_t> rejoin_tick) {
   const fs::path binary = binary_dir() / (std::string("qvsim-") + name);
   std::vector<std::string> args{"--scenario", scenario_file.string(), "--dds",
                                 std::string(bus::backend_name(options.backends.at(name))), "--domain",
@@ -410,6 +410,9 @@ std::unique_ptr<process::ChildProcess> spawn_service(const LaunchOptions& option
                                 options.log_level};
   if (resume) {
     args.emplace_back("--resume");
+  }
+  if (rejoin_tick) {
+    args.insert(args.end(), {"--rejoin-tick", std::to_string(*rejoin_tick)});
   }
   if (!options.secure_dir.empty()) {
     args.insert(args.end(), {"--secure", options.secure_dir});  // identity: the service's name
@@ -478,10 +481,10 @@ bool supervise_processes(const LaunchOptions& options, const fs::path& scenario_
     outcomes.push_back(ServiceOutcome{name, options.backends.at(name), -1});
     ServiceSlot slot;
     slot.name = name;
-    slot.spawn = [&options, scenario_file, name](bool resume) {
-      return spawn_service(options, scenario_file, name, resume);
+    slot.spawn = [&options, scenario_file, name](bool resume, std::optional<std::uint64_t> rejoin_tick) {
+      return spawn_service(options, scenario_file, name, resume, rejoin_tick);
     };
-    slot.child = slot.spawn(false);
+    slot.child = slot.spawn(false, std::nullopt);
     slots.push_back(std::move(slot));
   }
   FaultSupervisor faults(scenario, bus, monitor, options.deployment ? &*options.deployment : nullptr, options.out_dir);

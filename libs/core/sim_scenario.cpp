@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -653,6 +654,22 @@ SimScenario parse_sim_scenario(const std::string& yaml_text, const std::string& 
 
 std::uint64_t ticks_per(double period_s, double tick_s) {
   return static_cast<std::uint64_t>(std::llround(period_s / tick_s));
+}
+
+std::optional<std::uint64_t> lockstep_fault_tick(const SimScenario& scenario, const FaultSpec& fault) {
+  if (!scenario.dynamics.lockstep || (fault.type != FaultSpec::Type::kill && fault.type != FaultSpec::Type::pause)) {
+    return std::nullopt;
+  }
+  const double h = scenario.dynamics.tick_s;
+  std::uint64_t every = 1;  // the least common multiple of the sensors' periods, in ticks
+  for (const VectorSensorConfig& v : scenario.sensors.vectors) {
+    every = std::lcm(every, std::max<std::uint64_t>(1, ticks_per(v.period_s, h)));
+  }
+  if (scenario.sensors.gyro) {
+    every = std::lcm(every, std::max<std::uint64_t>(1, ticks_per(scenario.sensors.gyro->period_s, h)));
+  }
+  const std::uint64_t at = static_cast<std::uint64_t>(std::ceil(fault.at_s / h - 1e-9));
+  return (at + every - 1) / every * every;
 }
 
 }  // namespace qvsim::core

@@ -16,6 +16,12 @@ enum class EventCode : std::uint32_t {
   lockstep_timeout = 3,   ///< kind error: a lockstep wait passed its wall-clock bound; the run stops
   stale_input = 4,        ///< kind fault: an input went stale (command, estimate)
   mode_change = 5,        ///< kind mode_change: old_mode/new_mode say which
+  /// kind info, from dynamics (lockstep): it stands at header.tick, before that tick's TruthState,
+  /// until the launcher has injected the kills and pauses scheduled there (core::lockstep_fault_tick);
+  /// repeated while it waits.
+  fault_hold = 6,
+  /// kind info, from the launcher: the dynamics may go on past the hold at header.tick.
+  fault_release = 7,
 };
 
 /// An event stamped with tick k and sim time t (the Writer stamps seq, source and wall clock).

@@ -5,6 +5,7 @@
 
 #include <charconv>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <exception>
 #include <optional>
@@ -168,6 +169,14 @@ ServiceOptions parse_service_options(int argc, const char* const* argv) {
       } else {
         out.discovery = parse_server(*value);
       }
+    } else if (key == "--rejoin-tick") {
+      char* end = nullptr;
+      const std::string text(*value);
+      const unsigned long long k = std::strtoull(text.c_str(), &end, 10);
+      if (text.empty() || *end != '\0' || text.front() == '-') {
+        throw UsageError("--rejoin-tick: expected a tick number, got '" + text + "'");
+      }
+      out.rejoin_tick = k;
     } else if (key == "--secure") {
       out.secure_dir = *value;  // checked by the bus, which names a missing file
       if (out.secure_dir.empty()) {
@@ -191,7 +200,7 @@ ServiceOptions parse_service_options(int argc, const char* const* argv) {
 std::string usage_text(std::string_view service) {
   return "usage: qvsim-" + std::string(service) +
          " --scenario FILE.yaml [--dds fastdds|cyclone] [--domain N] [--out DIR]\n"
-         "       [--log-level trace|debug|info|warn|error] [--interfaces ADDR,...] [--resume]\n"
+         "       [--log-level trace|debug|info|warn|error] [--interfaces ADDR,...] [--resume] [--rejoin-tick K]\n"
          "       [--peers ADDR,... | --discovery-server ADDR:PORT]\n"
          "       [--secure KEYSTORE_DIR [--identity NAME]]   DDS Security (default identity: the service)\n";
 }

@@ -25,6 +25,7 @@
 #include <memory>
 #include <stdexcept>
 #include <stop_token>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -58,6 +59,11 @@ struct ServiceOptions final {
   std::string secure_dir;
   std::string identity;  ///< --identity NAME (only with --secure)
   bool resume = false;  ///< --resume (no value): a restarted service continues from its saved state (dynamics)
+  /// --rejoin-tick K: a service restarted in lockstep joins the run at tick K, where the loop stands
+  /// (the launcher's fault hold, core::lockstep_fault_tick): it takes no input of an earlier tick,
+  /// whatever durable history its inputs' writers still hold, so the rejoin does not depend on
+  /// the vendor's history depth.
+  std::optional<std::uint64_t> rejoin_tick;
   bool help = false;                                          ///< --help / -h: print usage_text, run nothing
 };
 

@@ -100,7 +100,7 @@ struct ControllerService::Endpoints final {
 /// One run: the mode machine, the wheel copy and the counters.
 class ControllerService::Run final {
  public:
-  Run(const core::SimScenario& s, spdlog::logger& log, Endpoints& io)
+  Run(const core::SimScenario& s, spdlog::logger& log, Endpoints& io, const ControllerOptions& options)
       : s_(s),
         log_(log),
         io_(io),
@@ -109,7 +109,9 @@ class ControllerService::Run final {
         estimate_every_(schedule_.every(s.estimator.output_period_s)),
         status_every_(std::max<std::uint64_t>(1, schedule_.every(s.dynamics.status_period_s) / control_every_)),
         law_(s.controller, s.spacecraft.inertia_B, s.spacecraft.wheels),
-        wheels_(s.spacecraft.wheels, s.initial.wheel_momenta_N_m_s) {}
+        wheels_(s.spacecraft.wheels, s.initial.wheel_momenta_N_m_s),
+        rejoin_tick_(options.rejoin_tick),
+        heard_input_(options.rejoin_tick.has_value()) {}
 
   ControllerSummary run(const std::stop_token& stop) {
     if (wait_for_peers(stop)) {
@@ -236,7 +238,8 @@ class ControllerService::Run final {
 
   void run_lockstep(const std::stop_token& stop) {
     const auto limit = seconds(s_.dynamics.lockstep_timeout_s);
-    for (std::uint64_t k = 0; k < schedule_.last_tick(); k += control_every_) {
+    const std::uint64_t first = rejoin_tick_ ? (*rejoin_tick_ + control_every_ - 1) / control_every_ * control_every_ : 0;
+    for (std::uint64_t k = first; k < schedule_.last_tick(); k += control_every_) {
       last_tick_ = k;
       if (take_run_complete()) {  // also keeps the keep-all event queue drained
         log_.info("run complete before tick {}", k);
@@ -409,7 +412,8 @@ class ControllerService::Run final {
   ControlMode resume_mode_ = ControlMode::detumble;
   std::deque<Input> pending_;       // received, not yet due
   std::optional<Input> last_used_;  // the input of the last control tick
-  bool heard_input_ = false;        // the first input has come (joined_at)
+  std::optional<std::uint64_t> rejoin_tick_;  // ControllerOptions::rejoin_tick
+  bool heard_input_ = false;        // the first input has come (joined_at), or a rejoin tick says where to start
   bool received_any_ = false;
   std::uint64_t last_received_tick_ = 0;
   std::uint64_t last_tick_ = 0;
@@ -437,8 +441,8 @@ core::JsonObject to_json(const ControllerSummary& s) {
 }
 
 ControllerService::ControllerService(const core::SimScenario& scenario, const bus::Bus& bus,
-                                     std::shared_ptr<spdlog::logger> log)
-    : scenario_(scenario), log_(std::move(log)) {
+                                     std::shared_ptr<spdlog::logger> log, ControllerOptions options)
+    : scenario_(scenario), log_(std::move(log)), options_(options) {
   // Fails early (std::invalid_argument) if the wheels cannot control three axes.
   const AttitudeControlLaw probe(scenario_.controller, scenario_.spacecraft.inertia_B, scenario_.spacecraft.wheels);
   endpoints_ = std::make_unique<Endpoints>(Endpoints{
@@ -456,7 +460,7 @@ ControllerService::ControllerService(const core::SimScenario& scenario, const bu
 ControllerService::~ControllerService() = default;
 
 ControllerSummary ControllerService::run(std::stop_token stop) {
-  Run run(scenario_, *log_, *endpoints_);
+  Run run(scenario_, *log_, *endpoints_, options_);
   return run.run(stop);
 }
 

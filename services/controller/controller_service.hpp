@@ -72,11 +72,18 @@ struct ControllerSummary final {
 /// The summary as written to controller.json ("ok" is added by run_service_main).
 core::JsonObject to_json(const ControllerSummary& summary);
 
+struct ControllerOptions final {
+  /// A restart in lockstep (--rejoin-tick K): control starts at the first control tick ≥ K;
+  /// inputs of earlier ticks are not used.
+  std::optional<std::uint64_t> rejoin_tick;
+};
+
 class ControllerService final {
  public:
   /// Creates the endpoints at once (see DynamicsService). Throws std::invalid_argument if the
   /// wheels cannot control three axes.
-  ControllerService(const core::SimScenario& scenario, const bus::Bus& bus, std::shared_ptr<spdlog::logger> log);
+  ControllerService(const core::SimScenario& scenario, const bus::Bus& bus, std::shared_ptr<spdlog::logger> log,
+                    ControllerOptions options = {});
   ~ControllerService();
   ControllerService(const ControllerService&) = delete;
   ControllerService& operator=(const ControllerService&) = delete;
@@ -89,6 +96,7 @@ class ControllerService final {
   struct Endpoints;
   core::SimScenario scenario_;
   std::shared_ptr<spdlog::logger> log_;
+  ControllerOptions options_;
   std::unique_ptr<Endpoints> endpoints_;
 };
 

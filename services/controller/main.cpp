@@ -5,7 +5,9 @@
 int main(int argc, char** argv) {
   using namespace qvsim::services;
   return run_service_main(argc, argv, "controller", [](const ServiceContext& ctx) {
-    ControllerService service(ctx.scenario, ctx.bus, ctx.log);
+    ControllerOptions options;
+    options.rejoin_tick = ctx.options.rejoin_tick;
+    ControllerService service(ctx.scenario, ctx.bus, ctx.log, options);
     const ControllerSummary summary = service.run(ctx.stop);
     return ServiceResult{summary.ok, to_json(summary)};
   });

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <deque>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <thread>
 #include <utility>
@@ -55,7 +56,8 @@ class DynamicsRun final {
  public:
   DynamicsRun(const core::SimScenario& scenario, spdlog::logger& log, const DynamicsOptions& options,
               bus::Writer<messages::TruthState>& state_out, bus::Writer<messages::ServiceStatus>& status_out,
-              bus::Writer<messages::Event>& event_out, bus::Reader<ActuatorCommand>& command_in)
+              bus::Writer<messages::Event>& event_out, bus::Reader<ActuatorCommand>& command_in,
+              const std::atomic<std::int64_t>& released_tick)
       : s_(scenario),
         log_(log),
         options_(options),
@@ -63,6 +65,7 @@ class DynamicsRun final {
         status_out_(status_out),
         event_out_(event_out),
         command_in_(command_in),
+        released_tick_(released_tick),
         schedule_(scenario),
         control_every_(schedule_.every(scenario.controller.period_s)),
         status_every_(schedule_.every(scenario.dynamics.status_period_s)),
@@ -75,6 +78,11 @@ class DynamicsRun final {
     x0.omega_DN_B = scenario.initial.omega_DN_B;
     vi_.reset(x0);
     held_.wheel_torques = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(wheels_.size()));
+    for (const core::FaultSpec& f : scenario.faults) {
+      if (const std::optional<std::uint64_t> k = core::lockstep_fault_tick(scenario, f)) {
+        hold_ticks_.insert(*k);
+      }
+    }
     Sha256 text_sha;
     text_sha.update(std::as_bytes(std::span(scenario.text.data(), scenario.text.size())));
     scenario_sha256_ = text_sha.hex_digest();
@@ -209,6 +217,9 @@ class DynamicsRun final {
       if (checkpoint_every > 0 && k % checkpoint_every == 0 && k != first_tick_) {
         save_checkpoint(k);
       }
+      if (hold_ticks_.contains(k) && !hold_for_faults(k, stop)) {
+        return;
+      }
       if (!publish_truth(k)) {
         return;
       }
@@ -227,6 +238,39 @@ class DynamicsRun final {
         return;
       }
     }
+  }
+
+  /// Lockstep: stands at tick k, before TruthState(k), until the launcher has injected the kills
+  /// and pauses scheduled there and released the hold (core::lockstep_fault_tick). Every service
+  /// has then done all it can before tick k, so the fault hits the same state in every run. The
+  /// hold event is repeated while waiting: matching is one-sided, and a restarted dynamics may be
+  /// heard before it hears the launcher.
+  bool hold_for_faults(std::uint64_t k, const std::stop_token& stop) {
+    const Clock::time_point deadline = Clock::now() + seconds(s_.dynamics.lockstep_timeout_s);
+    Clock::time_point next_announce = Clock::now();
+    while (released_tick_.load() < static_cast<std::int64_t>(k)) {
+      if (stop.stop_requested()) {
+        summary_.stopped = true;
+        return false;
+      }
+      const Clock::time_point now = Clock::now();
+      if (now >= deadline) {
+        ++summary_.lockstep_timeouts;
+        fail(fmt::format("lockstep: the launcher did not release the fault hold at tick {} within {} s", k,
+                         s_.dynamics.lockstep_timeout_s),
+             EventCode::lockstep_timeout, k);
+        return false;
+      }
+      if (now >= next_announce) {
+        event_out_.write(make_event(EventKind::info, Severity::info, EventCode::fault_hold,
+                                    "holding at tick " + std::to_string(k) + " for the faults scheduled there", k,
+                                    schedule_.time_of(k)));
+        next_announce = now + std::chrono::milliseconds(200);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ++summary_.fault_holds;
+    return true;
   }
 
   void record_jitter(double late_s) {
@@ -470,6 +514,8 @@ class DynamicsRun final {
   bus::Writer<messages::ServiceStatus>& status_out_;
   bus::Writer<messages::Event>& event_out_;
   bus::Reader<ActuatorCommand>& command_in_;
+  const std::atomic<std::int64_t>& released_tick_;
+  std::set<std::uint64_t> hold_ticks_;  // lockstep kill/pause ticks (core::lockstep_fault_tick)
   const TickSchedule schedule_;
   const std::uint64_t control_every_;
   const std::uint64_t status_every_;
@@ -509,6 +555,7 @@ core::JsonObject to_json(const DynamicsSummary& s) {
       .set("commands_late", s.commands_late)
       .set("lockstep_waits", s.lockstep_waits)
       .set("lockstep_timeouts", s.lockstep_timeouts)
+      .set("fault_holds", s.fault_holds)
       .set("stale_command_ticks", s.stale_command_ticks)
       .set("torque_limited_ticks", s.torque_limited_ticks)
       .set("momentum_limited_ticks", s.momentum_limited_ticks)
@@ -551,10 +598,26 @@ DynamicsService::DynamicsService(const core::SimScenario& scenario, const bus::B
       command_in_(bus.reader<ActuatorCommand>(bus::ReaderOptions<ActuatorCommand>{
           {}, [logger = log_](const messages::Verdict& v) {
             logger->warn("rejected a command: {} ({})", messages::reason_name(v.reason), v.field);
-          }})) {}
+          }})) {
+  const bool holds = std::any_of(scenario_.faults.begin(), scenario_.faults.end(), [this](const core::FaultSpec& f) {
+    return core::lockstep_fault_tick(scenario_, f).has_value();
+  });
+  if (holds) {
+    release_in_.emplace(bus.reader<messages::Event>({[this](const messages::Event& e) {
+                                                       if (e.header.source == "launcher" &&
+                                                           e.code == static_cast<std::uint32_t>(EventCode::fault_release)) {
+                                                         const auto k = static_cast<std::int64_t>(e.header.tick);
+                                                         std::int64_t seen = released_tick_.load();
+                                                         while (k > seen && !released_tick_.compare_exchange_weak(seen, k)) {
+                                                         }
+                                                       }
+                                                     },
+                                                     {}}));
+  }
+}
 
 DynamicsSummary DynamicsService::run(std::stop_token stop) {
-  DynamicsRun run(scenario_, *log_, options_, state_out_, status_out_, event_out_, command_in_);
+  DynamicsRun run(scenario_, *log_, options_, state_out_, status_out_, event_out_, command_in_, released_tick_);
   return run.run(stop);
 }
 

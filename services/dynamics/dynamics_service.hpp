@@ -49,6 +49,7 @@
 // running state, so in lockstep, given the same commands, the resumed steps are bit for bit the
 // uninterrupted run's and the final truth_sha256 is that of a run that was never killed. In real
 // time the pacing clock restarts so that the resumed tick is due at once.
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -78,6 +79,7 @@ struct DynamicsSummary final {
   std::uint64_t commands_late = 0;             ///< dropped: apply_tick already passed (or superseded)
   std::uint64_t lockstep_waits = 0;            ///< control ticks whose command had not yet arrived
   std::uint64_t lockstep_timeouts = 0;
+  std::uint64_t fault_holds = 0;  ///< lockstep holds for scheduled kills and pauses, released
   std::uint64_t stale_command_ticks = 0;   ///< real-time ticks stepped with torques zeroed
   std::uint64_t torque_limited_ticks = 0;  ///< ticks with a wheel at max_torque
   std::uint64_t momentum_limited_ticks = 0;
@@ -124,6 +126,10 @@ class DynamicsService final {
   bus::Writer<messages::ServiceStatus> status_out_;
   bus::Writer<messages::Event> event_out_;
   bus::Reader<messages::ActuatorCommand> command_in_;
+  /// Lockstep runs with kills or pauses: the newest tick the launcher released a hold at (-1: none),
+  /// set from the launcher's fault_release events (declared before the reader that sets it).
+  std::atomic<std::int64_t> released_tick_{-1};
+  std::optional<bus::Reader<messages::Event>> release_in_;
 };
 
 }  // namespace qvsim::services

@@ -438,14 +438,20 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
   if (!scenario.sensors.gyro && !estimation::parse_fig9_filter(scenario.estimator.filter)) {
     throw std::invalid_argument("estimator: unknown filter '" + scenario.estimator.filter + "'");
   }
+  rejoin_tick_ = options.rejoin_tick;
+  const std::uint64_t rejoin = options.rejoin_tick.value_or(0);
+  const auto first_due = [rejoin](std::uint64_t every) { return (rejoin + every - 1) / every * every; };
   for (const core::VectorSensorConfig& c : scenario.sensors.vectors) {
-    sources_.push_back({c.sensor_id, c.r_N, c.sigma, Expectation{schedule_.every(c.period_s), 0, {}, false}});
+    const std::uint64_t every = schedule_.every(c.period_s);
+    sources_.push_back({c.sensor_id, c.r_N, c.sigma, Expectation{every, first_due(every), {}, false, rejoin > 0}});
   }
+  next_output_ = first_due(output_every_);
   std::sort(sources_.begin(), sources_.end(),
             [](const VectorSource& a, const VectorSource& b) { return a.sensor_id < b.sensor_id; });
   if (scenario.sensors.gyro) {
     const std::uint64_t every = schedule_.every(scenario.sensors.gyro->period_s);
-    gyro_expected_ = Expectation{every, every, {}, false};  // the first sample is one period in
+    // The first sample is one period in (a rejoin: one period after the rejoin tick's).
+    gyro_expected_ = Expectation{every, std::max(every, first_due(every) + (rejoin > 0 ? every : 0)), {}, false, rejoin > 0};
     gyro_in_.emplace(bus.reader<messages::GyroMeasurement>(
         {[in = inbox_.get()](const messages::GyroMeasurement& m) { in->push(in->gyros, m); },
          [l = log_](const messages::Verdict& v) {
@@ -574,6 +580,9 @@ void EstimatorService::take_inputs(EstimatorSummary& summary) {
     events.swap(inbox_->events);
   }
   for (const messages::VectorMeasurement& m : vectors) {
+    if (rejoin_tick_ && m.header.tick < *rejoin_tick_) {
+      continue;  // durable history from before the rejoin
+    }
     if (!check_vector(m, summary)) {
       continue;
     }
@@ -589,6 +598,9 @@ void EstimatorService::take_inputs(EstimatorSummary& summary) {
     })->expected.received(m.header.tick);
   }
   for (const messages::GyroMeasurement& m : gyros) {
+    if (rejoin_tick_ && m.header.tick < *rejoin_tick_) {
+      continue;
+    }
     if (!check_gyro(m, summary)) {
       continue;
     }

@@ -84,6 +84,10 @@ struct EstimatorOptions final {
   /// estimate, gets a prediction before its own bound ends the run.
   std::optional<std::chrono::milliseconds> barrier_timeout;
   std::chrono::milliseconds poll{20};  ///< wake-up period for the stop token
+  /// A restart (--rejoin-tick K): measurements of earlier ticks are not taken, the sources are
+  /// expected from their first due tick ≥ K, the first output is the first output tick ≥ K, and
+  /// TRIAD starts the filter from the measurements of K on.
+  std::optional<std::uint64_t> rejoin_tick;
 };
 
 /// What happened to the measurements (vector and gyro unless named).
@@ -205,6 +209,7 @@ class EstimatorService final {
   std::set<std::pair<std::uint64_t, std::uint32_t>> seen_;  // (tick, sensor id) taken, for duplicates
   std::set<std::uint64_t> seen_gyro_;
   std::uint64_t next_output_ = 0;
+  std::optional<std::uint64_t> rejoin_tick_;  // EstimatorOptions::rejoin_tick
   std::optional<std::uint64_t> clock_tick_;     // newest measurement tick taken
   std::uint64_t end_tick_;                      // last output tick (lowered by run_complete)
 };

@@ -5,7 +5,9 @@
 int main(int argc, char** argv) {
   using namespace qvsim::services;
   return run_service_main(argc, argv, "sensors", [](const ServiceContext& ctx) {
-    SensorsService service(ctx.scenario, ctx.bus, ctx.log);
+    SensorsOptions options;
+    options.rejoin_tick = ctx.options.rejoin_tick;
+    SensorsService service(ctx.scenario, ctx.bus, ctx.log, options);
     const SensorsSummary summary = service.run(ctx.stop);
     return ServiceResult{summary.ok, to_json(summary)};
   });

@@ -163,6 +163,9 @@ bool SensorsService::accept(const messages::TruthState& truth, SensorsSummary& s
 }
 
 void SensorsService::process(const messages::TruthState& truth, SensorsSummary& summary) {
+  if (options_.rejoin_tick && truth.header.tick < *options_.rejoin_tick) {
+    return;  // durable history from before the rejoin: the run has been there already
+  }
   if (!accept(truth, summary)) {
     return;
   }

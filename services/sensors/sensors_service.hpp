@@ -57,6 +57,7 @@ struct SensorsOptions final {
   /// may overtake the last truth samples on another topic).
   std::chrono::milliseconds end_grace{5000};
   std::chrono::milliseconds poll{50};  ///< wake-up period for the stop token
+  std::optional<std::uint64_t> rejoin_tick;  ///< a restart: truth of earlier ticks is not sampled (--rejoin-tick)
 };
 
 struct SensorsSummary final {
