@@ -1,0 +1,137 @@
+// A lockstep fault campaign is reproducible bit for bit (issue 13): scenarios/faults_lockstep.yaml
+// cut to 60 sim s with one kill each of the estimator, the controller, the dynamics and the
+// sensors and a pause of the sensors, run through the real `qvsim run` twice on Fast DDS and once
+// on Cyclone DDS. Every run must complete with every fault injected at its tick and recovered, and
+// all three must end with the same truth_sha256: kills and pauses take effect while the loop holds
+// at a tick (core::lockstep_fault_tick) and a restarted service joins there, so neither timing nor
+// the vendor's history depth can move the trajectory. The accuracy is judged from the recording
+// (libs/report's figures of run.mcap), which must agree with what the launcher's monitor said.
+// (The full 280 s, 11-fault campaign is the shipped scenario; docs/services.md has its figures.)
+// Network rule: every participant on loopback; domains 132-134.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include "../support/shell.hpp"
+#include "report/data.hpp"
+#include "report/figures.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kRunTimeoutS = 150;
+constexpr double kRadToDeg = 57.29577951308232;
+
+/// The shipped campaign's spacecraft and settings, 60 sim s and five faults.
+fs::path bounded_campaign(const fs::path& dir) {
+  std::string text = qvsim::testing::read_text(fs::path(QVSIM_SOURCE_DIR) / "scenarios/faults_lockstep.yaml");
+  const std::size_t faults = text.find("\nfaults:");
+  EXPECT_NE(faults, std::string::npos);
+  text = text.substr(0, faults + 1) +
+         "faults:\n"
+         "  estimator_crash:  {type: kill, target: estimator, at_s: 10, restart_after_s: 1}\n"
+         "  controller_crash: {type: kill, target: controller, at_s: 20, restart_after_s: 1}\n"
+         "  dynamics_crash:   {type: kill, target: dynamics, at_s: 30, restart_after_s: 1}\n"
+         "  sensors_crash:    {type: kill, target: sensors, at_s: 40, restart_after_s: 1}\n"
+         "  sensors_stall:    {type: pause, target: sensors, at_s: 50, duration_s: 1}\n";
+  const std::size_t duration = text.find("duration_s: 280");
+  EXPECT_NE(duration, std::string::npos);
+  text.replace(duration, std::string("duration_s: 280").size(), "duration_s: 60");
+  const fs::path path = dir / "campaign.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+struct CampaignRun final {
+  int exit_code = -1;
+  YAML::Node summary;
+  fs::path dir;
+};
+
+CampaignRun run_campaign(const std::string& label, const std::string& dds, int domain) {
+  CampaignRun r;
+  r.dir = fs::temp_directory_path() / ("qvsim_campaign_" + std::to_string(::getpid()) + "_" + label);
+  fs::remove_all(r.dir);
+  fs::create_directories(r.dir);
+  const fs::path scenario = bounded_campaign(r.dir);
+  const fs::path out = r.dir / "run";
+  const std::string cmd = "timeout -k 5 " + std::to_string(kRunTimeoutS + 20) + " '" + QVSIM_BINARY + "' run '" +
+                          scenario.string() + "' --dds " + dds + " --domain " + std::to_string(domain) + " --out '" +
+                          out.string() + "' --timeout " + std::to_string(kRunTimeoutS) + " >'" +
+                          (r.dir / "log.txt").string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (fs::exists(out / "summary.json")) {
+    r.summary = YAML::LoadFile((out / "summary.json").string());
+  }
+  return r;
+}
+
+void expect_every_fault_recovered(const CampaignRun& r) {
+  ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
+  ASSERT_TRUE(r.summary.IsMap());
+  EXPECT_TRUE(r.summary["complete"].as<bool>());
+  const YAML::Node faults = r.summary["faults"];
+  ASSERT_EQ(faults.size(), 5u);
+  for (const auto& entry : faults) {
+    const std::string name = entry.first.as<std::string>();
+    const YAML::Node f = entry.second;
+    EXPECT_TRUE(f["injected"].as<bool>()) << name;
+    EXPECT_DOUBLE_EQ(f["time_s"].as<double>(), f["at_s"].as<double>()) << name << ": not at its tick";
+    EXPECT_FALSE(f["recovery_s"].IsNull()) << name << " did not recover";
+    EXPECT_FALSE(f["service_lost"].as<bool>()) << name;
+  }
+  for (const char* service : {"dynamics", "sensors", "estimator", "controller"}) {
+    EXPECT_EQ(r.summary["services"][service]["exit_code"].as<int>(), 0) << service;
+  }
+}
+
+/// The final attitude and pointing errors computed from run.mcap, against the monitor's.
+void expect_the_recording_agrees(const CampaignRun& r) {
+  const qvsim::report::Recording recording =
+      qvsim::report::load_recording(r.dir / "run" / "run.mcap", qvsim::mcap::ReadMode::strict);
+  const qvsim::physics::Quat target(0.8426149773176358, 0.2, -0.3, 0.4);  // w, x, y, z: the scenario's target_q_RN
+  const qvsim::report::Figures f =
+      qvsim::report::compute_figures(recording, qvsim::report::build_series(recording, target));
+  ASSERT_TRUE(f.attitude.has_value());
+  ASSERT_TRUE(f.final_pointing_rad.has_value());
+  EXPECT_EQ(f.last_tick, 6000u);
+  EXPECT_EQ(f.ticks, 6001u) << "every truth tick once";  // the campaign publishes every tick of 0.01 s
+  const double attitude_deg = f.attitude->final_rad * kRadToDeg;
+  const double pointing_deg = *f.final_pointing_rad * kRadToDeg;
+  EXPECT_LT(attitude_deg, 1.0);
+  EXPECT_NEAR(attitude_deg, r.summary["attitude_error_deg_final"].as<double>(), 1e-6);
+  EXPECT_NEAR(pointing_deg, r.summary["pointing_error_deg_final"].as<double>(), 1e-6);
+  EXPECT_EQ(r.summary["recording"]["lost"].as<long>(), 0);
+}
+
+TEST(LockstepCampaign, KillsAndAPauseRecoverAndTheTruthIsTheSameOnEveryRunAndVendor) {
+  const CampaignRun first = run_campaign("fastdds_1", "fastdds", 132);
+  expect_every_fault_recovered(first);
+  expect_the_recording_agrees(first);
+  const CampaignRun second = run_campaign("fastdds_2", "fastdds", 133);
+  expect_every_fault_recovered(second);
+  const CampaignRun cyclone = run_campaign("cyclone", "cyclone", 134);
+  expect_every_fault_recovered(cyclone);
+  expect_the_recording_agrees(cyclone);
+  const std::string sha = first.summary["truth_sha256"].as<std::string>();
+  EXPECT_EQ(sha.size(), 64u);
+  EXPECT_EQ(second.summary["truth_sha256"].as<std::string>(), sha) << "the same campaign twice";
+  EXPECT_EQ(cyclone.summary["truth_sha256"].as<std::string>(), sha) << "Cyclone and Fast DDS";
+  if (!HasFailure()) {
+    for (const CampaignRun* r : {&first, &second, &cyclone}) {
+      fs::remove_all(r->dir);
+    }
+  }
+}
+
+}  // namespace
