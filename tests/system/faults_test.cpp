@@ -225,11 +225,19 @@ TEST(Faults, KilledDynamicsResumesFromItsCheckpointWithoutAJump) {
   const YAML::Node q = r.dynamics["final"]["q_BN_xyzw"];
   const YAML::Node q_ref = ref.dynamics["final"]["q_BN_xyzw"];
   double dot = 0.0;
+  double norm = 0.0;
+  double norm_ref = 0.0;
   for (std::size_t i = 0; i < 4; ++i) {
     dot += q[i].as<double>() * q_ref[i].as<double>();
+    norm += q[i].as<double>() * q[i].as<double>();
+    norm_ref += q_ref[i].as<double>() * q_ref[i].as<double>();
   }
-  const double angle = 2.0 * std::acos(std::min(1.0, std::abs(dot)));
-  EXPECT_LT(angle, 1e-6) << "the resumed run ended elsewhere than the run without the fault";
+  // Normalised: a quaternion's norm drifts from 1 at round-off, and acos near 1 magnifies it.
+  const double angle = 2.0 * std::acos(std::min(1.0, std::abs(dot) / std::sqrt(norm * norm_ref)));
+  EXPECT_LT(angle, 1e-7) << "the resumed run ended elsewhere than the run without the fault";
+  // The checkpoint carries the integrator's momenta and warm start and the digest's state: the
+  // resumed run is the run without the fault, bit for bit.
+  EXPECT_EQ(r.summary["truth_sha256"].as<std::string>(), ref.summary["truth_sha256"].as<std::string>());
   EXPECT_NEAR(r.dynamics["final"]["t_s"].as<double>(), 40.0, 1e-9);
   cleanup(r);
   cleanup(ref);
