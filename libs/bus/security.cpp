@@ -12,7 +12,8 @@ using enum TopicId;
 // What each participant's code creates (keep in step with services/*/, services/common/
 // fault_listener.cpp, launch/run_monitor.cpp, fault_supervisor.cpp, fault_command.cpp;
 // tests/bus/dds_security_test.cpp creates exactly these endpoints under these permissions):
-//   dynamics   writers state, status, event; readers command, fault
+//   dynamics   writers state, status, event; readers command, fault, event (the launcher's
+//              fault_release of a lockstep fault hold)
 //   sensors    writers vector, gyro, event; readers state, event, fault
 //   estimator  writers estimate, event; readers vector, gyro, event, fault
 //   controller writers command, status, event; readers event, state (use_truth) or estimate, fault
@@ -24,7 +25,7 @@ using enum TopicId;
 //   operator   `qvsim fault`: writer fault; reader event (and status, to watch the services)
 const std::array<Grant, 7>& grants() {
   static const std::array<Grant, 7> table = {
-      Grant{"dynamics", {state, status, event}, {command, fault}},
+      Grant{"dynamics", {state, status, event}, {command, event, fault}},
       Grant{"sensors", {vector_measurement, gyro_measurement, event}, {state, event, fault}},
       Grant{"estimator", {estimate, event}, {vector_measurement, gyro_measurement, event, fault}},
       Grant{"controller", {command, status, event}, {state, estimate, event, fault}},

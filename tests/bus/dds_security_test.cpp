@@ -353,7 +353,7 @@ struct ServiceEndpoints final {
 std::vector<ServiceEndpoints> service_endpoints() {
   using enum TopicId;
   return {
-      {"dynamics", {state, status, event}, {command, fault}},
+      {"dynamics", {state, status, event}, {command, event, fault}},  // event: lockstep fault holds
       {"sensors", {vector_measurement, gyro_measurement, event}, {state, event, fault}},
       {"estimator", {estimate, event}, {vector_measurement, gyro_measurement, event, fault}},
       {"controller", {command, status, event}, {event, state, estimate, fault}},
