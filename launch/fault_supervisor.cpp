@@ -125,6 +125,7 @@ FaultSupervisor::FaultSupervisor(const core::SimScenario& scenario, const bus::B
   for (std::size_t i = 0; i < scenario.faults.size(); ++i) {
     Tracked f;
     f.spec = scenario.faults[i];
+    f.hold_tick = core::lockstep_fault_tick(scenario, f.spec);
     f.fault_id = i + 1;
     faults_.push_back(f);
   }
@@ -266,7 +267,7 @@ void FaultSupervisor::restart(ServiceSlot& slot, std::optional<std::size_t> faul
   // A lockstep kill held the loop at its tick: the new process joins there (the dynamics resumes
   // from its checkpoint of that tick instead).
   const std::optional<std::uint64_t> rejoin =
-      fault && slot.name != "dynamics" ? core::lockstep_fault_tick(scenario_, faults_[*fault].spec) : std::nullopt;
+      fault && slot.name != "dynamics" ? faults_[*fault].hold_tick : std::nullopt;
   slot.child = slot.spawn(slot.name == "dynamics", rejoin);
   ++slot.restarts;
   if (fault) {
@@ -361,7 +362,7 @@ void FaultSupervisor::serve_holds(std::vector<ServiceSlot>& slots) {
   }
   for (const std::uint64_t k : holds) {
     for (std::size_t i = 0; i < faults_.size(); ++i) {
-      if (!faults_[i].injected && core::lockstep_fault_tick(scenario_, faults_[i].spec) == k) {
+      if (!faults_[i].injected && faults_[i].hold_tick == k) {
         inject(faults_[i], i, slots, static_cast<double>(k) * scenario_.dynamics.tick_s);
       }
     }
@@ -385,7 +386,7 @@ void FaultSupervisor::step(std::vector<ServiceSlot>& slots, bool run_over) {
     serve_holds(slots);
     for (std::size_t i = 0; i < faults_.size(); ++i) {
       // Lockstep kills and pauses wait for the dynamics' hold at their tick (serve_holds).
-      if (!faults_[i].injected && !core::lockstep_fault_tick(scenario_, faults_[i].spec) &&
+      if (!faults_[i].injected && !faults_[i].hold_tick &&
           sim_s >= faults_[i].spec.at_s) {
         inject(faults_[i], i, slots);
       }

@@ -122,6 +122,7 @@ class FaultSupervisor final {
  private:
   struct Tracked {
     core::FaultSpec spec;
+    std::optional<std::uint64_t> hold_tick;  // lockstep kill/pause: core::lockstep_fault_tick, once
     bool injected = false;
     Clock::time_point injected_at;
     double injected_sim_s = 0.0;

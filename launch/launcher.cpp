@@ -797,8 +797,8 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
   bus::BusConfig state_bus_config = bus_config;
   state_bus_config.service = "launcher-state";
   // The truth on its own participant, with the run's QoS: in lockstep reliable, so that the monitor
-  // pairs every estimate with its truth (a best-effort reader lost ~40 % of a short mixed run's
-  // truth samples on the loaded 2-core machine, and with them the accuracy figures).
+  // pairs every estimate with its truth (with a best-effort reader, a 20 s mixed run on the loaded
+  // 2-core machine left 82 of 201 estimates unpaired, and the accuracy figures with them).
   state_bus_config.qos_set = bus_config.qos_set;
   std::optional<bus::Bus> bus;
   std::optional<bus::Bus> state_bus;
