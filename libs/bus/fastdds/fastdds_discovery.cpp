@@ -28,17 +28,37 @@ void unicast_metatraffic(const BusConfig& config, rtps::BuiltinAttributes& built
   }
 }
 
+/// The discovery a participant actually uses. A secure Fast DDS 2.9.1 participant that takes SPDP
+/// both by multicast and by unicast (two receive threads) loses a peer's authentication handshake
+/// now and then: the pair's handshake stalls for good (the requester resends its request every
+/// second, the replier never answers or answers to the other participants' ports only; captured
+/// in docs/dds.md "Secure start-up"), and that writer-reader pair never matches. Measured on the
+/// loaded 2-core machine: 8 of 60 secure lockstep starts failed so, 0 of 120 with discovery by
+/// unicast only. On loopback the same participants are all found as peers of the loopback
+/// addresses, so a secure loopback bus discovers that way; a multi-host secure deployment names
+/// its peers (or a server) itself.
+Discovery effective_discovery(const BusConfig& config) {
+  if (config.discovery.mode != DiscoveryMode::multicast || !config.security || !loopback_only(config)) {
+    return config.discovery;
+  }
+  Discovery unicast;
+  unicast.mode = DiscoveryMode::peers;
+  unicast.peers = config.interfaces;
+  return unicast;
+}
+
 }  // namespace
 
 void apply_discovery(const BusConfig& config, eprosima::fastdds::dds::DomainParticipantQos& qos) {
   rtps::BuiltinAttributes& builtin = qos.wire_protocol().builtin;
-  switch (config.discovery.mode) {
+  const Discovery discovery = effective_discovery(config);
+  switch (discovery.mode) {
     case DiscoveryMode::multicast:
       return;
     case DiscoveryMode::peers:
       unicast_metatraffic(config, builtin);
       builtin.initialPeersList.clear();
-      for (const std::string& peer : config.discovery.peers) {
+      for (const std::string& peer : discovery.peers) {
         builtin.initialPeersList.push_back(udpv4(peer, 0));
       }
       for (const auto& transport : qos.transport().user_transports) {
@@ -52,7 +72,7 @@ void apply_discovery(const BusConfig& config, eprosima::fastdds::dds::DomainPart
       eprosima::fastdds::rtps::RemoteServerAttributes server;
       eprosima::fastdds::rtps::get_server_client_default_guidPrefix(0, server.guidPrefix);
       server.metatrafficUnicastLocatorList.push_back(
-          udpv4(config.discovery.server_address, config.discovery.server_port));
+          udpv4(discovery.server_address, discovery.server_port));
       builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
       builtin.discovery_config.m_DiscoveryServers.clear();
       builtin.discovery_config.m_DiscoveryServers.push_back(server);

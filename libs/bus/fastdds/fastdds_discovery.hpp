@@ -1,7 +1,9 @@
 #pragma once
 // How a Fast DDS participant discovers the others (BusConfig.discovery, docs/dds.md "Discovery").
 //
-//   multicast: left as it is: SPDP to 239.255.0.1 on the whitelisted interfaces.
+//   multicast: left as it is: SPDP to 239.255.0.1 on the whitelisted interfaces — except for a
+//              secure participant on loopback only, which discovers as peers of 127.0.0.1 instead
+//              (below, and docs/dds.md "Secure start-up").
 //   peers:     metatraffic unicast locators = the bus's interfaces (Fast DDS makes its default
 //              multicast locators only when no metatraffic locator is given, so none exist) and
 //              initial peers = the peer addresses with port 0, which the UDPv4 transport expands to
