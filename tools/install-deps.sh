@@ -13,6 +13,7 @@ packages=(
   iproute2  # ip netns: deploy/hosts, qvsim run --deployment
   nftables  # packet loss and partitions between emulated hosts, multicast-free discovery tests
   openssl   # qvsim keystore: the DDS Security CA, identities and signed documents
+  tshark    # deploy/capture and the secure-run wire test: RTPS dissected (no setuid dumpcap: root only)
 )
 
 missing=()

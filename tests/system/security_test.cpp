@@ -12,8 +12,10 @@
 //     cannot publish outside the identity's grant;
 //   - a capture of a secure run (deploy/capture/capture.sh, its own network namespace) holds
 //     SRTPS/SEC_* submessages and no clear user DATA and no qvsim topic name in discovery, where
-//     an open run's capture has both.
-// Domains 104-109 and 115; every participant on loopback (the services' default) or in the capture's
+//     an open run's capture has both;
+//   - secure lockstep starts in a row all complete (5 per vendor here, 30 in SlowSecureStartUp):
+//     no run of this file is retried.
+// Domains 104-109, 115, 136 and 137; every participant on loopback (the services' default) or in the capture's
 // namespace.
 #include <sys/wait.h>
 #include <unistd.h>
@@ -87,15 +89,16 @@ struct RunResult final {
   double wall_s = 0;
 };
 
-/// `qvsim run scenarios/demo.yaml --duration kDurationS` with `flags`; `prefix` runs it under
-/// another command (the capture script).
+/// `qvsim run SCENARIO --duration duration_s` with `flags`; `prefix` runs it under another command
+/// (the capture script).
 RunResult run_qvsim(const std::string& label, const std::string& flags, const std::string& prefix = "",
-                    const fs::path& scenario = fs::path(QVSIM_SOURCE_DIR) / "scenarios/demo.yaml") {
+                    const fs::path& scenario = fs::path(QVSIM_SOURCE_DIR) / "scenarios/demo.yaml",
+                    double duration_s = kDurationS) {
   RunResult r;
   r.dir = test_dir(label);
   const std::string cmd = prefix + "timeout -k 5 " + std::to_string(kRunTimeoutS + 20) + " " +
                           shell_quote(QVSIM_BINARY) + " run " + shell_quote(scenario.string()) +
-                          " --duration " + std::to_string(kDurationS) + " " + flags + " --no-record --out " +
+                          " --duration " + std::to_string(duration_s) + " " + flags + " --no-record --out " +
                           shell_quote(r.dir.string()) + " --timeout " + std::to_string(kRunTimeoutS) + " >" +
                           shell_quote((r.dir / "log.txt").string()) + " 2>&1";
   const auto start = std::chrono::steady_clock::now();
@@ -174,26 +177,6 @@ class Intruder final {
   std::jthread thread_;
 };
 
-/// Whether a run failed before its first step: some writer-reader pair never matched within the
-/// lockstep start-up bound (10 s), whichever service noticed first ("peers not matched within",
-/// "... were not matched within", "no command for tick 0 within").
-bool failed_at_start_up(const RunResult& r) {
-  return r.exit_code != 0 && r.summary.IsMap() && r.summary["sim_time_s"] && r.summary["sim_time_s"].as<double>() == 0.0;
-}
-
-/// A secure run, retried (at most twice) while it fails at start-up. Seen with Fast DDS 2.9.1 in
-/// about 1 of 5 secure runs of this test binary on the loaded 2-core machine, with and without the
-/// intruder, and more often under ASan or next to another test: a secure writer-reader pair of the
-/// run never matched. The run that gets going must pass every check.
-RunResult run_secure(const std::string& label, const std::string& flags, const std::string& prefix = "") {
-  RunResult r = run_qvsim(label, flags, prefix);
-  for (int retry = 1; retry <= 2 && failed_at_start_up(r); ++retry) {
-    std::printf("[flake] %s: the run failed at start-up (peers not matched); retry %d\n", label.c_str(), retry);
-    r = run_qvsim(label + "_retry" + std::to_string(retry), flags, prefix);
-  }
-  return r;
-}
-
 /// The open in-process run of the same scenario and duration: the reference truth.
 const std::string& reference_sha() {
   static const std::string value = [] {
@@ -210,7 +193,7 @@ void check_secure_run(BackendKind backend, std::uint32_t domain) {
   intruder.wait_until_publishing();
   const std::string flags =
       "--dds " + vendor + " --domain " + std::to_string(domain) + " --secure " + shell_quote(Keystore::dir().string());
-  const RunResult r = run_secure("secure_" + vendor, flags);
+  const RunResult r = run_qvsim("secure_" + vendor, flags);
   intruder.stop();
   expect_converged(r);
   EXPECT_GE(intruder.written(), 20u) << "the intruder did not publish";
@@ -258,6 +241,42 @@ TEST(SecureRun, TheIntruderDoesDisturbAnOpenRun) {
               r.exit_code, r.summary["sim_time_s"].as<double>(),
               static_cast<unsigned long long>(intruder.truth_heard()));
 }
+
+/// `starts` secure lockstep starts in a row (a 2 sim s demo each, four service processes, the
+/// launcher's monitor): every one must complete. Judged from each run's summary.json: complete, and
+/// every tick stepped. A start that fails is not retried; the failures are counted and listed.
+void check_secure_starts(BackendKind backend, std::uint32_t domain, int starts) {
+  constexpr double kStartDurationS = 2.0;
+  const std::string vendor(qvsim::bus::backend_name(backend));
+  const std::string flags =
+      "--dds " + vendor + " --domain " + std::to_string(domain) + " --secure " + shell_quote(Keystore::dir().string());
+  int failed = 0;
+  std::string failures;
+  double wall_s = 0;
+  for (int i = 0; i < starts; ++i) {
+    const RunResult r = run_qvsim("start_" + vendor + "_" + std::to_string(i), flags, "",
+                                  fs::path(QVSIM_SOURCE_DIR) / "scenarios/demo.yaml", kStartDurationS);
+    wall_s += r.wall_s;
+    const bool ok = r.exit_code == 0 && r.summary.IsMap() && r.summary["complete"].as<bool>() &&
+                    r.summary["ticks"].as<long>() == std::lround(kStartDurationS / 0.01) + 1;
+    if (ok) {
+      fs::remove_all(r.dir);
+    } else {
+      ++failed;
+      failures += "\nstart " + std::to_string(i + 1) + ": exit " + std::to_string(r.exit_code) + ", " +
+                  qvsim::testing::see(r.dir / "log.txt");
+    }
+  }
+  EXPECT_EQ(failed, 0) << failed << " of " << starts << " secure " << vendor << " starts failed" << failures;
+  std::printf("[measured] %d secure lockstep starts on %s in a row: %d failed, %.1f s wall each on average\n", starts,
+              vendor.c_str(), failed, wall_s / starts);
+}
+
+// The CI-bounded form of SlowSecureStartUp: 5 starts per vendor.
+TEST(SecureStartUp, FiveFastddsStartsInARowAllComplete) { check_secure_starts(BackendKind::fastdds, 136, 5); }
+TEST(SecureStartUp, FiveCycloneStartsInARowAllComplete) { check_secure_starts(BackendKind::cyclone, 137, 5); }
+TEST(SlowSecureStartUp, ThirtyFastddsStartsInARowAllComplete) { check_secure_starts(BackendKind::fastdds, 136, 30); }
+TEST(SlowSecureStartUp, ThirtyCycloneStartsInARowAllComplete) { check_secure_starts(BackendKind::cyclone, 137, 30); }
 
 TEST(SecureRun, MixedVendorsAreRefusedBeforeAnythingStarts) {
   const RunResult r =
@@ -353,15 +372,19 @@ long count_frames(const fs::path& capture, const std::string& filter) {
   return std::stol("0" + read_text(out));
 }
 
-TEST(SlowSecureRun, CaptureShowsOnlyProtectedSubmessages) {
-  if (::geteuid() != 0 || qvsim::testing::sh("command -v tshark >/dev/null 2>&1") != 0) {
-    GTEST_SKIP() << "needs root and tshark (network namespace, capture)";
+TEST(SecureRun, CaptureShowsOnlyProtectedSubmessages) {
+  // A packet capture needs root (a network namespace, a raw socket): without it the proof cannot
+  // be made here. As root it is promised: tshark is one of tools/install-deps.sh's packages, and
+  // its absence fails the test.
+  if (::geteuid() != 0) {
+    GTEST_SKIP() << "needs root (network namespace, capture)";
   }
+  ASSERT_EQ(qvsim::testing::sh("command -v tshark >/dev/null 2>&1"), 0) << "tshark is missing (tools/install-deps.sh)";
   const std::string script = shell_quote(std::string(QVSIM_SOURCE_DIR) + "/deploy/capture/capture.sh");
   const fs::path dir = test_dir("capture");
   const fs::path secure_pcap = dir / "secure.pcapng";
   const fs::path open_pcap = dir / "open.pcapng";
-  const RunResult secure = run_secure("capture_secure",
+  const RunResult secure = run_qvsim("capture_secure",
                                      "--dds fastdds --domain 108 --secure " + shell_quote(Keystore::dir().string()),
                                      script + " " + shell_quote(secure_pcap.string()) + " -- ");
   ASSERT_EQ(secure.exit_code, 0) << qvsim::testing::see(secure.dir / "log.txt");
