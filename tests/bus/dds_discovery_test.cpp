@@ -30,6 +30,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/shell.hpp"
 #include "bus/bus.hpp"
 #include "bus/cyclone/cyclone_backend.hpp"
 #include "support/dds_fixture.hpp"
@@ -260,6 +261,9 @@ bool have_discovery_server() { return std::system("command -v fast-discovery-ser
 
 TEST(DdsDiscovery, FastDdsClientsFindEachOtherThroughADiscoveryServer) {
   if (!have_discovery_server()) {
+    if (qvsim::testing::tooling_promised()) {
+      FAIL() << "fast-discovery-server is missing (CI=true: tools/install-deps.sh installs fastdds-tools)";
+    }
     GTEST_SKIP() << "fast-discovery-server (fastdds-tools) is not installed";
   }
   constexpr std::uint32_t kDomain = 114;

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "../support/shell.hpp"
 #include "mcap/mcap_reader.hpp"
 #include "mcap/mcap_recover.hpp"
 #include "mcap_test_support.hpp"
@@ -96,6 +97,9 @@ std::map<std::string, PerTopic> per_topic(const test::Sample& s, std::size_t n_m
 
 TEST(NodeMcapCore, FoxgloveReaderDecodesOurFile) {
   if (const std::string why = skip_reason(); !why.empty()) {
+    if (qvsim::testing::tooling_promised()) {
+      FAIL() << why << " (CI=true: tools/test.sh installs it)";
+    }
     GTEST_SKIP() << why;
   }
   TempDir dir;
@@ -148,6 +152,9 @@ TEST(NodeMcapCore, FoxgloveReaderDecodesOurFile) {
 // messages our tolerant reader keeps, and the recovered file opens in its indexed reader.
 TEST(NodeMcapCore, FoxgloveReaderAgreesOnACutFileAndItsRecovery) {
   if (const std::string why = skip_reason(); !why.empty()) {
+    if (qvsim::testing::tooling_promised()) {
+      FAIL() << why << " (CI=true: tools/test.sh installs it)";
+    }
     GTEST_SKIP() << why;
   }
   TempDir dir;

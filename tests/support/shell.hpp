@@ -15,6 +15,14 @@
 
 namespace qvsim::testing {
 
+/// Whether the test tooling is promised: CI=true (CI and `.ci/run`), where tools/install-deps.sh
+/// and tools/test.sh have installed every package and npm module. A test whose tool is missing
+/// then fails instead of skipping.
+inline bool tooling_promised() {
+  const char* ci = std::getenv("CI");
+  return ci != nullptr && std::string(ci) == "true";
+}
+
 /// Runs a shell command; its exit code (-1 if it did not exit normally).
 inline int sh(const std::string& cmd) {
   const int status = std::system(cmd.c_str());

@@ -189,6 +189,9 @@ TEST(Discovery, ThreeHostFastDdsRunWithADiscoveryServerConverges) {
     GTEST_SKIP() << "needs root (network namespaces)";
   }
   if (sh("command -v fast-discovery-server >/dev/null 2>&1") != 0) {
+    if (qvsim::testing::tooling_promised()) {
+      FAIL() << "fast-discovery-server is missing (CI=true: tools/install-deps.sh installs fastdds-tools)";
+    }
     GTEST_SKIP() << "fast-discovery-server (fastdds-tools) is not installed";
   }
   const BlockedHosts hosts('c');

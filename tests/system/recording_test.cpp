@@ -130,6 +130,9 @@ std::string node_skip_reason() {
 
 TEST(QvsimRecording, ARunsRecordingDecodesInFullWithFoxglovesLibraries) {
   if (const std::string why = node_skip_reason(); !why.empty()) {
+    if (qvsim::testing::tooling_promised()) {
+      FAIL() << why << " (CI=true: tools/test.sh installs it)";
+    }
     GTEST_SKIP() << why;
   }
   const fs::path dir = fresh_dir("demo");
