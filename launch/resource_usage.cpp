@@ -126,8 +126,12 @@ core::JsonObject ResourceMonitor::to_json() const {
   for (const auto& [name, e] : entries_) {
     const TrackFigures f = e.track.figures();
     core::JsonObject j;
-    j.set("processes", e.processes)
-        .set("life_s", f.life_s)
+    j.set("processes", e.processes).set("sampled", f.samples > 0);
+    if (f.samples == 0) {  // ended before its first sample: no figure to give, not zeros
+      out.set(name, j);
+      continue;
+    }
+    j.set("life_s", f.life_s)
         .set("samples", f.samples)
         .set("verdict", f.verdict)
         .set("rss_kb_warm", f.rss_kb_warm)

@@ -142,5 +142,21 @@ TEST(ResourceMonitor, ANewPidIsANewProcessOfTheService) {
   EXPECT_NE(json.find("\"dynamics\":{\"processes\":2"), std::string::npos) << json;
 }
 
+TEST(ResourceMonitor, AProcessNeverSampledIsSaidSoNotReportedAsZeros) {
+  // A child that has exited and been reaped before the monitor's first look at it.
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::_exit(0);
+  }
+  ::waitpid(child, nullptr, 0);
+  ResourceMonitor monitor;
+  monitor.sample("controller", child, ResourceMonitor::Clock::now());
+  monitor.sample("dynamics", ::getpid(), ResourceMonitor::Clock::now());
+  const std::string json = monitor.to_json().dump();
+  EXPECT_NE(json.find("\"controller\":{\"processes\":1,\"sampled\":false}"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"dynamics\":{\"processes\":1,\"sampled\":true,\"life_s\""), std::string::npos) << json;
+}
+
 }  // namespace
 }  // namespace qvsim::launch
