@@ -17,10 +17,10 @@
 //           Lockstep is the mode where the chain is event-driven; in real time the controller
 //           acts on its own 0.1 s clock, so the estimate → command leg would measure the phase
 //           of that clock, not the pipeline. inproc runs in this process (its hub is per
-//           process); the others through `qvsim run`, which does not wait for the bench's
-//           participant, so the chains of the first second or two can be missed (the coverage is
-//           reported); a run whose monitor heard under half of the chains is repeated (at most
-//           twice, counted and reported).
+//           process); the others through `qvsim run` of a demo whose lockstep writers wait for the
+//           monitor's readers before their first sample (write_latency_scenario). The coverage is
+//           reported; a run whose monitor heard under half of the chains fails the bench (the
+//           monitor's state reader is best effort). No run is repeated.
 //  jitter   a demo variant with dynamics.tick_s = 1 ms, real-time factor 1, lockstep off, 8 s,
 //           through `qvsim run`: the dynamics' own tick-lateness figures (dynamics.json
 //           tick_jitter_p50_s / _p99_s / _max_s: nearest-rank quantiles of the lateness of
@@ -535,6 +535,25 @@ LatencyRun latency_inproc(const core::SimScenario& base, std::uint32_t domain) {
   return out;
 }
 
+/// scenarios/demo.yaml whose lockstep writers also wait, before their first sample, for the
+/// bench's LatencyMonitor: one reader each of state, vector measurement, estimate and command
+/// (dynamics.monitor_*_readers add to qvsim run's own). Without it a monitor that matched late
+/// missed the first chains, and the bench used to repeat such runs.
+fs::path write_latency_scenario(const Options& o) {
+  YAML::Node root = YAML::LoadFile(demo_path());
+  for (const char* key : {"monitor_state_readers", "monitor_measurement_readers", "monitor_estimate_readers",
+                          "monitor_command_readers"}) {
+    root["dynamics"][key] = 1;
+  }
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << root;
+  fs::create_directories(o.work);
+  const fs::path p = o.work / "latency_demo.yaml";
+  std::ofstream(p) << "# scenarios/demo.yaml, waiting for pipeline_bench's latency monitor\n" << e.c_str() << "\n";
+  return p;
+}
+
 LatencyRun latency_processes(const Options& o, const Backend& b, const core::SimScenario& s, const std::string& tag,
                              std::uint32_t domain) {
   bus::BusConfig monitor_config;
@@ -542,7 +561,7 @@ LatencyRun latency_processes(const Options& o, const Backend& b, const core::Sim
   monitor_config.domain_id = domain;
   LatencyRun out;
   const bench::LatencyMonitor monitor(monitor_config);
-  const LaunchResult r = launch(o, tag, b, demo_path(), s.duration_s, domain);
+  const LaunchResult r = launch(o, tag, b, write_latency_scenario(o), s.duration_s, domain);
   out.ok = r.ok;
   out.why = r.why;
   out.report = monitor.report(s);
@@ -561,27 +580,12 @@ void latency_part(const Options& o, Domains& domains) {
               s.duration_s);
   std::map<std::string, std::vector<bench::LatencyReport>> reports;
   std::map<std::string, std::vector<double>> speed_with_monitor, steady_with_monitor;
-  std::map<std::string, int> repeated;
   for (int rep = 0; rep < o.reps; ++rep) {
     for (const Backend* b : order(rep)) {
       const std::string tag = std::string(b->label) + "_latency_" + std::to_string(rep);
-      LatencyRun run;
-      for (int attempt = 0; attempt < 3; ++attempt) {
-        const std::uint32_t domain = domains.next();
-        run = std::string(b->label) == "inproc"
-                  ? latency_inproc(s, domain)
-                  : latency_processes(o, *b, s, tag + "_" + std::to_string(attempt), domain);
-        const bench::LatencyReport& r = run.report;
-        if (!run.ok || 2 * r.chains_complete >= r.chains_expected) {
-          break;
-        }
-        ++repeated[b->label];
-        std::printf(
-            "  rep %d %-8s attempt %d: the monitor heard %zu/%zu chains (%zu states, %zu vectors, %zu "
-            "estimates, %zu commands): repeated\n",
-            rep + 1, b->label, attempt + 1, r.chains_complete, r.chains_expected, r.heard_state, r.heard_vector,
-            r.heard_estimate, r.heard_command);
-      }
+      const std::uint32_t domain = domains.next();
+      const LatencyRun run = std::string(b->label) == "inproc" ? latency_inproc(s, domain)
+                                                               : latency_processes(o, *b, s, tag, domain);
       if (!run.ok) {
         fail(std::string(b->label) + " latency rep " + std::to_string(rep + 1) + ": " + run.why);
         continue;
@@ -598,8 +602,8 @@ void latency_part(const Options& o, Domains& domains) {
       std::printf("    heard: %zu states, %zu vector measurements, %zu estimates, %zu commands\n", r.heard_state,
                   r.heard_vector, r.heard_estimate, r.heard_command);
       if (2 * r.chains_complete < r.chains_expected) {
-        fail(std::string(b->label) + " latency rep " + std::to_string(rep + 1) +
-             ": the monitor missed over half of the chains");
+        fail(std::string(b->label) + " latency rep " + std::to_string(rep + 1) + ": the monitor heard " +
+             std::to_string(r.chains_complete) + " of " + std::to_string(r.chains_expected) + " chains");
       }
       speed_with_monitor[b->label].push_back(run.end_to_end_speed);
       if (r.steady_speed) {
@@ -627,9 +631,9 @@ void latency_part(const Options& o, Domains& domains) {
       complete += r.chains_complete;
     }
     std::printf(
-        "  %s (%zu runs, %zu/%zu chains heard, %d runs repeated for a late monitor; with the monitor: %.1f sim "
-        "s/wall s end-to-end, steady %.1f from the state stamps, medians)\n",
-        b.label, rs.size(), complete, expected, repeated[b.label], median(speed_with_monitor[b.label]),
+        "  %s (%zu runs, %zu/%zu chains heard; with the monitor: %.1f sim s/wall s end-to-end, steady %.1f "
+        "from the state stamps, medians)\n",
+        b.label, rs.size(), complete, expected, median(speed_with_monitor[b.label]),
         median(steady_with_monitor[b.label]));
     print_percentiles("state -> vector", pool(&bench::LatencyReport::state_to_vector_s));
     print_percentiles("vector -> estimate", pool(&bench::LatencyReport::vector_to_estimate_s));
