@@ -11,6 +11,12 @@ target_link_libraries(qvsim_test_pch PRIVATE GTest::gtest Eigen3::Eigen qvsim_wa
 target_precompile_headers(qvsim_test_pch PRIVATE <gtest/gtest.h> <Eigen/Dense> <chrono> <cmath> <filesystem>
                           <fstream> <map> <sstream> <string> <thread> <vector>)
 
+# Repetition matrices: one run many times over (the 16 vendor assignments, secure starts in a
+# row). They get the label "repeats": the default stage runs them; the sanitizer stage, which runs
+# each code path once already (QvsimRun.*, SecureRun.*), leaves them out for CI's time budget
+# (tools/test.sh).
+set(qvsim_repeat_filter "All16/VendorAssignment.*:SecureStartUp.*")
+
 # qvsim_add_tests(LIBS lib...): every *_test.cpp in the calling folder becomes one GoogleTest
 # executable linked against LIBS, registered with ctest test by test. Tests carry the folder name
 # as a label; suites named Slow* get the label "slow" instead.
@@ -32,8 +38,12 @@ function(qvsim_add_tests)
     # how many of them ran and passed): not tests of their own, so ctest does not list them.
     # Every test has a bound: a hang fails that test instead of stalling the stage. The longest
     # default-suite test (the bounded soak) takes about 45 s under ASan; SlowSoak about 10 min.
-    gtest_discover_tests(${target} TEST_FILTER "-Slow*:*Child.*" TEST_LIST ${target}_fast DISCOVERY_TIMEOUT 60
+    gtest_discover_tests(${target} TEST_FILTER "-Slow*:*Child.*:${qvsim_repeat_filter}" TEST_LIST ${target}_fast
+                         DISCOVERY_TIMEOUT 60
                          PROPERTIES LABELS "${area}" TIMEOUT 300 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+    gtest_discover_tests(${target} TEST_FILTER "${qvsim_repeat_filter}" TEST_LIST ${target}_repeats
+                         DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS repeats TIMEOUT 300 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
     gtest_discover_tests(${target} TEST_FILTER "Slow*" TEST_LIST ${target}_slow DISCOVERY_TIMEOUT 60
                          PROPERTIES LABELS slow TIMEOUT 3600 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   endforeach()

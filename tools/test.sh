@@ -3,7 +3,8 @@
 #   tools/test.sh          every test except the long ones labelled "slow"
 #   tools/test.sh --slow   the slow ones too (1e6-step drifts, full Monte Carlo campaigns)
 #   tools/test.sh --asan   then the same tests again under AddressSanitizer + UBSan (preset asan:
-#                          clang-14, build-asan/; suppressions: tools/sanitizers/lsan.supp)
+#                          clang-14, build-asan/; suppressions: tools/sanitizers/lsan.supp), but
+#                          for the repetition matrices (label "repeats", tests/CMakeLists.txt)
 #   tools/test.sh --fuzz   then every libFuzzer target for QVSIM_FUZZ_SECONDS (default 15, in CI 10) each
 #                          (built in build-asan/ too; seeds fuzz/corpus/<target>/)
 #   --skip-default         leaves the default build and tests out (to rerun one stage alone)
@@ -36,8 +37,26 @@ label_filter=()
 if ! $slow; then
   label_filter=(-LE slow)
 fi
+# Each stage's time, and at the end the total, with a loud warning past CI's budget of 30 min (a
+# warning, not a failure: CI's own limit is 90 min). docs/performance.md, "CI stages".
 stage_start=$SECONDS
-stage_done() { echo "test.sh: $1 took $((SECONDS - stage_start)) s" >&2; stage_start=$SECONDS; }
+stage_times=()
+stage_done() {
+  stage_times+=("$1: $((SECONDS - stage_start)) s")
+  echo "test.sh: $1 took $((SECONDS - stage_start)) s" >&2
+  stage_start=$SECONDS
+}
+report_times() {
+  local status=$?
+  echo "test.sh: stage times: ${stage_times[*]:-none}; total $SECONDS s ($((SECONDS / 60)) min $((SECONDS % 60)) s)" >&2
+  if [ "$SECONDS" -gt 1800 ]; then
+    echo "test.sh: ########################################################################" >&2
+    echo "test.sh: WARNING: the tests took $((SECONDS / 60)) min, over the 30 min budget of CI" >&2
+    echo "test.sh: ########################################################################" >&2
+  fi
+  return $status
+}
+trap report_times EXIT
 
 # The suite's DDS ports: domain d uses UDP 7400 + 250 d (+ offsets), so every domain above 101 lies
 # in Linux's ephemeral range (32768-60999). With many participants coming and going in parallel
@@ -66,6 +85,7 @@ node_dir=tests/mcap/node
 if [ ! -f "$node_dir/node_modules/.package-lock.json" ] || [ "$node_dir/package-lock.json" -nt "$node_dir/node_modules/.package-lock.json" ]; then
   npm ci --prefix "$node_dir" --no-audit --no-fund --loglevel=error
 fi
+stage_done "packages and npm modules"
 if $default; then
   tools/build.sh
   in_test_netns ctest --preset default "${label_filter[@]}"
@@ -80,7 +100,9 @@ if $asan; then
   # in the asan test preset; the vendor DDS libraries are not instrumented, so only their leaks at
   # exit are suppressed, each entry justified in the suppressions file.
   cmake --build --preset asan
-  in_test_netns ctest --preset asan "${label_filter[@]}"
+  # Not the repetition matrices (label "repeats": the 16 vendor assignments, secure starts in a
+  # row): the default stage ran them, and each of their code paths runs here once already.
+  in_test_netns ctest --preset asan -LE "$($slow && echo repeats || echo 'slow|repeats')"
   stage_done "ASan + UBSan build and tests"
 fi
 
