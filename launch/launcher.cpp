@@ -207,6 +207,50 @@ struct ServiceOutcome final {
 
 double opt_or_nan(const std::optional<double>& v) { return v.value_or(std::nan("")); }
 
+/// Why a run did not complete (summary.json "incomplete"): the first cause found, in this order —
+/// the run was stopped (signal or --timeout); a service failed and said why (its JSON's
+/// "failure", which names the barrier and the tick, e.g. "lockstep: no command for tick 1234
+/// within 10 s"); a service exited with an error code without saying why; the dynamics ended
+/// short of the last tick. With the last tick the dynamics completed and the one it should have.
+core::JsonObject incomplete_reason(bool stopped, const std::vector<ServiceOutcome>& outcomes,
+                                   const std::map<std::string, std::optional<YAML::Node>>& json,
+                                   std::optional<std::uint64_t> last_tick, std::uint64_t expected_last) {
+  std::string reason;
+  std::string service;
+  if (stopped) {
+    reason = "stopped (a signal or --timeout) before the last tick";
+  }
+  for (const ServiceOutcome& o : outcomes) {
+    if (!reason.empty()) {
+      break;
+    }
+    const std::string failure = get<std::string>(json.at(o.name), {"failure"}).value_or("");
+    if (!failure.empty()) {
+      reason = failure;
+      service = o.name;
+    }
+  }
+  for (const ServiceOutcome& o : outcomes) {
+    if (!reason.empty()) {
+      break;
+    }
+    if (o.exit_code != 0) {
+      reason = "exited with code " + std::to_string(o.exit_code);
+      service = o.name;
+    }
+  }
+  if (reason.empty()) {
+    reason = "the dynamics ended before the last tick";
+    service = "dynamics";
+  }
+  core::JsonObject out;
+  out.set("reason", reason)
+      .set("service", service)
+      .set("last_tick", last_tick ? static_cast<std::int64_t>(*last_tick) : std::int64_t{-1})
+      .set("expected_last_tick", expected_last);
+  return out;
+}
+
 /// The vendor of the launcher's own participants (its monitor): the one most services use (the
 /// vendors interoperate); Fast DDS on a tie.
 bus::BackendKind monitor_backend(const LaunchOptions& options) {
@@ -290,6 +334,9 @@ bool write_summary(const LaunchOptions& options, const core::SimScenario& scenar
       .set("rejected_samples", rejected)
       .set("truth_sha256", get<std::string>(json["dynamics"], {"truth_sha256"}).value_or(""))
       .set("services", per_service);
+  if (!complete) {
+    out.set("incomplete", incomplete_reason(stopped, outcomes, json, last_tick, expected_last));
+  }
   if (!resources.empty()) {
     out.set("resources", resources);
   }

@@ -9,7 +9,8 @@
 // estimator output tick; truth vs the scenario's target); the test holds them to the requirement
 // thresholds, not to any earlier run's numbers. Every run is bounded twice: `qvsim run --timeout`
 // and timeout(1) around it (whose SIGKILL of the launcher also ends the services: PDEATHSIG).
-// Network rule: the services bind to loopback (their default); each run has its own domain id.
+// Network rule: the services bind to loopback (their default); each run has its own domain id
+// (150, 160, 170, 138).
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -125,6 +127,60 @@ TEST(QvsimRun, CycloneProcessesCloseTheLoopAndMatchInproc) { check_deployment("c
 
 TEST(QvsimRun, MixedVendorsCloseTheLoopAndMatchInproc) {
   check_deployment("mixed", "dynamics=fastdds,sensors=cyclone,estimator=fastdds,controller=cyclone", 170);
+}
+
+TEST(QvsimRun, AnIncompleteRunSaysWhyAndWhereItStopped) {
+  // A long lockstep run whose controller is killed from outside (no restart policy): the launcher
+  // stops the run. Its summary must say that it is incomplete, which service ended it and why,
+  // and give the sim time and digest of the ticks that did run, agreeing with dynamics.json.
+  const fs::path dir = fs::temp_directory_path() / ("qvsim_system_" + std::to_string(::getpid()) + "_incomplete");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path log = dir / "log.txt";
+  const std::string cmd = "timeout -k 5 80 '" + std::string(QVSIM_BINARY) + "' run '" + QVSIM_SOURCE_DIR +
+                          "/scenarios/demo.yaml' --duration 100000 --dds fastdds --domain 138 --no-record --out '" +
+                          dir.string() + "' --timeout 60 >'" + log.string() + "' 2>&1";
+  int status = -1;
+  std::thread run([&] { status = std::system(cmd.c_str()); });
+  // Until the run has stepped: the launcher's progress line shows sim time > 0 (at most 30 s).
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  bool stepping = false;
+  while (!stepping && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const std::string text = qvsim::testing::read_text(log);
+    const std::size_t at = text.rfind("[qvsim run] sim ");
+    stepping = at != std::string::npos && std::atof(text.c_str() + at + 16) > 0.0;
+  }
+  // "[q]": the pattern must not match the shell that runs pkill.
+  const int killed = qvsim::testing::sh("pkill -KILL -f '[q]vsim-controller.*" + dir.string() + "'");
+  run.join();
+  ASSERT_TRUE(stepping) << "the run never stepped: " << qvsim::testing::see(log);
+  ASSERT_EQ(killed, 0) << "no controller process to kill";
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0) << qvsim::testing::see(log);
+  ASSERT_TRUE(fs::exists(dir / "summary.json")) << qvsim::testing::see(log);
+  const YAML::Node summary = YAML::LoadFile((dir / "summary.json").string());
+  EXPECT_FALSE(summary["complete"].as<bool>());
+  const YAML::Node why = summary["incomplete"];
+  ASSERT_TRUE(why.IsMap()) << "summary.json has no \"incomplete\"";
+  EXPECT_EQ(why["service"].as<std::string>(), "controller");
+  EXPECT_FALSE(why["reason"].as<std::string>().empty());
+  EXPECT_EQ(why["expected_last_tick"].as<long>(), 10000000);
+  // The ticks that ran, as the dynamics itself recorded them.
+  const YAML::Node dynamics = YAML::LoadFile((dir / "dynamics.json").string());
+  const long last_tick = dynamics["last_tick"].as<long>();
+  EXPECT_GT(last_tick, 0);
+  EXPECT_EQ(why["last_tick"].as<long>(), last_tick);
+  EXPECT_EQ(summary["ticks"].as<long>(), last_tick + 1);
+  EXPECT_NEAR(summary["sim_time_s"].as<double>(), 0.01 * static_cast<double>(last_tick), 1e-9);
+  EXPECT_EQ(summary["truth_sha256"].as<std::string>(), dynamics["truth_sha256"].as<std::string>());
+  EXPECT_NE(summary["truth_sha256"].as<std::string>(),
+            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855")  // SHA-256 of nothing
+      << "the digest covers no tick";
+  std::printf("[measured] incomplete run: stopped at tick %ld by the %s (%s)\n", last_tick,
+              why["service"].as<std::string>().c_str(), why["reason"].as<std::string>().c_str());
+  if (!HasFailure()) {
+    fs::remove_all(dir);
+  }
 }
 
 TEST(QvsimRun, RejectsBadFlagsWithExitCode2) {
