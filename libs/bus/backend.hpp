@@ -2,6 +2,7 @@
 // The seam between the typed API (Writer<T>, Reader<T>) and the three backends. Vendor-free:
 // samples cross it as `const void*` to the domain type of the endpoint's topic, and each backend
 // turns the TopicId back into its typed templates with visit_topic(). Not for services.
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -50,6 +51,9 @@ class WriterEndpoint {
   virtual bool write(const void* sample) = 0;
   /// Adds the vendor's counters (deadline, liveliness, matches).
   virtual void fill(WriterStats& stats) const = 0;
+  /// Until every matched reader has acknowledged every sample written so far (true) or `bound`
+  /// has passed (false). A best-effort writer's samples need no acknowledgment.
+  virtual bool wait_acknowledged(std::chrono::milliseconds bound) = 0;
 };
 
 class ReaderEndpoint {

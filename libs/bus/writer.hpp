@@ -75,6 +75,11 @@ class Writer final {
     return s;
   }
 
+  /// Until every matched reader has acknowledged every sample written so far (true) or `bound`
+  /// passes (false). Matching is one-sided: a reader this writer has matched may not have matched
+  /// it yet and so not have its samples; an acknowledgment says it has them.
+  bool wait_acknowledged(std::chrono::milliseconds bound) const { return endpoint_->wait_acknowledged(bound); }
+
   /// Polls until at least n readers are matched (true) or the timeout passes (false).
   bool wait_for_readers(std::uint32_t n, std::chrono::nanoseconds timeout) const {
     const auto deadline = std::chrono::steady_clock::now() + timeout;

@@ -246,6 +246,15 @@ class DynamicsRun final {
   /// hold event is repeated while waiting: matching is one-sided, and a restarted dynamics may be
   /// heard before it hears the launcher.
   bool hold_for_faults(std::uint64_t k, const std::stop_token& stop) {
+    // Every truth sample before tick k reaches every reader before a fault can hit. The recorder
+    // is no barrier partner and may lag: a killed dynamics would take the samples it had not yet
+    // delivered along, and the resumed one starts at its checkpoint, so the recording would miss
+    // them unnoticed (seen: 7 ticks in 1 of 4 test runs).
+    const auto bound = std::chrono::duration_cast<std::chrono::milliseconds>(seconds(s_.dynamics.lockstep_timeout_s));
+    if (!state_out_.wait_acknowledged(bound)) {
+      log_.warn("fault hold at tick {}: not every state reader acknowledged the truth within {} s", k,
+                s_.dynamics.lockstep_timeout_s);
+    }
     const Clock::time_point deadline = Clock::now() + seconds(s_.dynamics.lockstep_timeout_s);
     Clock::time_point next_announce = Clock::now();
     while (released_tick_.load() < static_cast<std::int64_t>(k)) {

@@ -1,16 +1,15 @@
 // A lockstep fault campaign is reproducible bit for bit (issue 13): scenarios/faults_lockstep.yaml
-// cut to 60 sim s with one kill each of the estimator, the controller and the sensors and a pause
-// of the sensors, run through the real `qvsim run` twice on Fast DDS and once
-// on Cyclone DDS. Every run must complete with every fault injected at its tick and recovered, and
+// cut to 60 sim s with one kill each of the estimator, the controller, the dynamics and the
+// sensors and a pause of the sensors, run through the real `qvsim run` twice on Fast DDS, once on
+// Cyclone DDS and once on a mixed deployment. Every run must complete with every fault injected at its tick and recovered, and
 // all three must end with the same truth_sha256: kills and pauses take effect while the loop holds
 // at a tick (core::lockstep_fault_tick) and a restarted service joins there, so neither timing nor
 // the vendor's history depth can move the trajectory. The accuracy is judged from the recording
 // (libs/report's figures of run.mcap), which must agree with what the launcher's monitor said.
-// (The full 280 s, 11-fault campaign is the shipped scenario; docs/services.md has its figures. A
-// killed dynamics' bit-exact resumption is Faults.KilledDynamicsResumesFromItsCheckpointWithoutAJump:
-// here, 1 of 4 runs with a dynamics kill lost 7 truth ticks of the recording after the restart,
-// with the recorder counting none lost, a problem of its own, docs/services.md "Known problems".)
-// Network rule: every participant on loopback; domains 132-134.
+// The recording must hold every truth tick once: the dynamics flushes its truth to every reader at
+// a fault hold (before that, 1 of 4 runs with a dynamics kill lost 7 truth ticks of the recording,
+// unnoticed). (The full 280 s, 11-fault campaign is the shipped scenario; docs/services.md has its
+// figures.) Network rule: every participant on loopback; domains 132-134 and 142.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -43,6 +42,7 @@ fs::path bounded_campaign(const fs::path& dir) {
          "faults:\n"
          "  estimator_crash:  {type: kill, target: estimator, at_s: 10, restart_after_s: 1}\n"
          "  controller_crash: {type: kill, target: controller, at_s: 20, restart_after_s: 1}\n"
+         "  dynamics_crash:   {type: kill, target: dynamics, at_s: 30, restart_after_s: 1}\n"
          "  sensors_crash:    {type: kill, target: sensors, at_s: 40, restart_after_s: 1}\n"
          "  sensors_stall:    {type: pause, target: sensors, at_s: 50, duration_s: 1}\n";
   const std::size_t duration = text.find("duration_s: 280");
@@ -83,7 +83,7 @@ void expect_every_fault_recovered(const CampaignRun& r) {
   ASSERT_TRUE(r.summary.IsMap());
   EXPECT_TRUE(r.summary["complete"].as<bool>());
   const YAML::Node faults = r.summary["faults"];
-  ASSERT_EQ(faults.size(), 4u);
+  ASSERT_EQ(faults.size(), 5u);
   for (const auto& entry : faults) {
     const std::string name = entry.first.as<std::string>();
     const YAML::Node f = entry.second;
@@ -125,12 +125,17 @@ TEST(LockstepCampaign, KillsAndAPauseRecoverAndTheTruthIsTheSameOnEveryRunAndVen
   const CampaignRun cyclone = run_campaign("cyclone", "cyclone", 134);
   expect_every_fault_recovered(cyclone);
   expect_the_recording_agrees(cyclone);
+  const CampaignRun mixed =
+      run_campaign("mixed", "dynamics=fastdds,sensors=cyclone,estimator=cyclone,controller=fastdds", 142);
+  expect_every_fault_recovered(mixed);
+  expect_the_recording_agrees(mixed);
   const std::string sha = first.summary["truth_sha256"].as<std::string>();
   EXPECT_EQ(sha.size(), 64u);
   EXPECT_EQ(second.summary["truth_sha256"].as<std::string>(), sha) << "the same campaign twice";
   EXPECT_EQ(cyclone.summary["truth_sha256"].as<std::string>(), sha) << "Cyclone and Fast DDS";
+  EXPECT_EQ(mixed.summary["truth_sha256"].as<std::string>(), sha) << "a mixed deployment and Fast DDS";
   if (!HasFailure()) {
-    for (const CampaignRun* r : {&first, &second, &cyclone}) {
+    for (const CampaignRun* r : {&first, &second, &cyclone, &mixed}) {
       fs::remove_all(r->dir);
     }
   }

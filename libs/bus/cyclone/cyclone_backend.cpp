@@ -226,6 +226,10 @@ class CycloneWriter final : public detail::WriterEndpoint {
     return dds_write(writer_, &wire) == DDS_RETCODE_OK;
   }
 
+  bool wait_acknowledged(std::chrono::milliseconds bound) override {
+    return dds_wait_for_acks(writer_, DDS_MSECS(bound.count())) == DDS_RETCODE_OK;
+  }
+
   void fill(WriterStats& stats) const override {
     dds_publication_matched_status_t matched{};
     dds_get_publication_matched_status(writer_, &matched);

@@ -296,6 +296,10 @@ class FastWriter final : public detail::WriterEndpoint {
   FastWriter(const FastWriter&) = delete;
   FastWriter& operator=(const FastWriter&) = delete;
 
+  bool wait_acknowledged(std::chrono::milliseconds bound) override {
+    return !reliable_ || writer_->wait_for_acknowledgments(duration(bound)) == ReturnCode_t::RETCODE_OK;
+  }
+
   bool write(const void* sample) override {
     typename FastWire<T>::Type wire;
     fastdds::to_wire(*static_cast<const T*>(sample), wire);

@@ -142,6 +142,7 @@ class InprocWriter final : public detail::WriterEndpoint {
   }
 
   void fill(WriterStats& stats) const override { stats.matched_readers = hub_->reader_count(TopicOf<T>::id); }
+  bool wait_acknowledged(std::chrono::milliseconds /*bound*/) override { return true; }  // delivered in write()
 
  private:
   std::shared_ptr<Hub> hub_;
