@@ -115,20 +115,49 @@ TEST_P(DdsQos, MissedEstimateDeadlinesAreCountedOnBothEnds) {
   auto writer = out.writer<messages::AttitudeEstimate>();
   ASSERT_TRUE(writer.wait_for_readers(1, testing::kMatchTimeout));
   ASSERT_TRUE(reader.wait_for_writers(1, testing::kMatchTimeout));
+  // A deadline monitor counts a miss per period without a sample, so every count is bounded by
+  // the periods that fit into the gaps the test measures around its writes (a loaded machine
+  // stretches them), plus one for a period already running. The bound counts periods of 40 ms,
+  // a quarter short: Fast DDS re-arms its timer with the rest of the period truncated to whole
+  // ms and read a moment after the miss, so its misses come every 49 ms or less (4 within
+  // 200 ms, measured). On an idle machine writes every ~10 ms leave no room for a miss; the
+  // silence must then bring misses on both ends, and the test waits for them instead of
+  // assuming how many a fixed sleep brings.
+  using Clock = std::chrono::steady_clock;
+  const auto periods = [](Clock::duration gap) { return static_cast<std::uint64_t>(gap / 40ms); };
+  std::uint64_t gap_periods = 0;  // from each write to the next sample's arrival
+  Clock::time_point last_write;
   for (int i = 0; i < 5; ++i) {  // on time: every 10 ms (keep_last 1, so take each one)
+    const Clock::time_point write_from = Clock::now();
     ASSERT_TRUE(writer.write(valid_sample<messages::AttitudeEstimate>(1)));
     ASSERT_EQ(testing::collect(reader, 1, 2000ms).size(), 1u);
+    if (i > 0) {
+      gap_periods += periods(Clock::now() - last_write);
+    }
+    last_write = write_from;
     std::this_thread::sleep_for(10ms);
   }
+  const auto misses_bound = [&](Clock::time_point by) { return 1 + gap_periods + periods(by - last_write); };
   const std::uint64_t reader_misses_on_time = reader.stats().deadline_missed;
-  std::this_thread::sleep_for(400ms);  // silence: about 8 periods of 50 ms
+  const std::uint64_t writer_misses_on_time = writer.stats().deadline_missed;
+  EXPECT_LE(reader_misses_on_time, misses_bound(Clock::now()));
+  EXPECT_LE(writer_misses_on_time, misses_bound(Clock::now()));
+
+  // Silence: at least 400 ms of it (about 8 periods, long enough for the upper bound to catch a
+  // monitor that counts too often) and at least 4 more misses on each end, within a generous bound.
+  const Clock::time_point give_up = Clock::now() + 10s;
+  while ((Clock::now() - last_write < 400ms || reader.stats().deadline_missed < reader_misses_on_time + 4 ||
+          writer.stats().deadline_missed < writer_misses_on_time + 4) &&
+         Clock::now() < give_up) {
+    std::this_thread::sleep_for(5ms);
+  }
   const ReaderStats r = reader.stats();
   const WriterStats w = writer.stats();
-  EXPECT_LE(reader_misses_on_time, 1u);
+  const Clock::time_point silent_by = Clock::now();
   EXPECT_GE(r.deadline_missed, reader_misses_on_time + 4);
-  EXPECT_LE(r.deadline_missed, 12u);
-  EXPECT_GE(w.deadline_missed, 4u);
-  EXPECT_LE(w.deadline_missed, 12u);
+  EXPECT_GE(w.deadline_missed, writer_misses_on_time + 4);
+  EXPECT_LE(r.deadline_missed, misses_bound(silent_by));
+  EXPECT_LE(w.deadline_missed, misses_bound(silent_by));
 }
 
 TEST_P(DdsQos, StatusWriterLivelinessIsMonitored) {

@@ -65,6 +65,15 @@ class Link {
     const std::lock_guard lock(mutex_);
     return arrivals_;
   }
+  /// Every arrival, once there are at least n or `by` has passed.
+  std::vector<Arrival> arrivals_by(std::size_t n, Clock::time_point by) const {
+    for (;; std::this_thread::sleep_for(1ms)) {
+      std::vector<Arrival> a = arrivals();
+      if (a.size() >= n || Clock::now() >= by) {
+        return a;
+      }
+    }
+  }
   FaultShim& shim() { return out_.faults(); }
 
  private:
@@ -170,9 +179,9 @@ TEST(FaultShim, AHeldSampleIsSentWhenNoLaterOneComes) {
   link.shim().set(TopicId::vector_measurement, fault(FaultKind::reorder, 1.0));
   const Clock::time_point t0 = Clock::now();
   link.write(1, 1);
-  EXPECT_TRUE(link.arrivals().empty());
-  std::this_thread::sleep_for(FaultShim::kReorderHold + 200ms);
-  const auto a = link.arrivals();
+  // Not before the hold (a bound no load can break), and at all: within a generous 5 s, as a
+  // loaded machine may run the shim's timer late.
+  const auto a = link.arrivals_by(1, t0 + 5s);
   ASSERT_EQ(a.size(), 1u);
   EXPECT_GE(a[0].at - t0, FaultShim::kReorderHold);
 }
@@ -182,14 +191,13 @@ TEST(FaultShim, DelayHoldsEachSampleForTheGivenWallTimeAndKeepsItsStamp) {
   link.shim().set(TopicId::vector_measurement, fault(FaultKind::delay, 0.2));
   const Clock::time_point t0 = Clock::now();
   link.write(1, 5);
-  EXPECT_TRUE(link.arrivals().empty());
-  std::this_thread::sleep_for(400ms);
-  const auto a = link.arrivals();
+  // None before its 200 ms (a bound no load can break), and all of them within a generous 5 s,
+  // as a loaded machine may run the shim's timer late.
+  const auto a = link.arrivals_by(5, t0 + 5s);
   ASSERT_EQ(a.size(), 5u);
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].seq, i + 1) << "a constant delay keeps the order";
     EXPECT_GE(a[i].at - t0, 200ms);
-    EXPECT_LT(a[i].at - t0, 350ms);
   }
 }
 

@@ -191,15 +191,33 @@ TEST(McapWriter, AgeTriggerFlushesAnIdleChunkAndThePrefixIsReadable) {
   TempDir dir;
   const auto path = dir / "run.mcap";
   WriterOptions o = fast_options(1 << 20);
-  o.flush_period = std::chrono::milliseconds(50);
+  o.flush_period = std::chrono::milliseconds(200);
   McapWriter w(path, o);
   const Sample s = test::register_sample(w);
   const Message m = test::sample_message(0);
+  // The chunk's age counts from its first message, which lies between written_from and
+  // written_by. So a flush_if_due() that leaves the chunk open must have started less than
+  // flush_period after written_by, and the one that closes it must have ended at least
+  // flush_period after written_from, however late a loaded machine runs each call. Poll until
+  // the chunk is closed (it must be, well within the bound).
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point written_from = Clock::now();
   w.write_message(m.channel_id, m.sequence, m.log_time_ns, m.publish_time_ns, m.data);
-  w.flush_if_due();
-  EXPECT_EQ(w.progress().messages_flushed, 0u);  // too young
-  std::this_thread::sleep_for(std::chrono::milliseconds(70));
-  w.flush_if_due();
+  const Clock::time_point written_by = Clock::now();
+  const Clock::time_point give_up = written_by + std::chrono::seconds(5);
+  int calls = 0;
+  for (;; std::this_thread::sleep_for(std::chrono::milliseconds(5))) {
+    const Clock::time_point call_from = Clock::now();
+    w.flush_if_due();
+    const Clock::time_point call_by = Clock::now();
+    ++calls;
+    if (w.progress().messages_flushed > 0) {
+      EXPECT_GE(call_by - written_from, o.flush_period) << "flushed too young, call " << calls;
+      break;
+    }
+    EXPECT_LT(call_from - written_by, o.flush_period) << "old enough but not flushed, call " << calls;
+    ASSERT_LT(call_from, give_up) << "never flushed";
+  }
   EXPECT_EQ(w.progress().messages_flushed, 1u);
 
   // While the writer is still open the file is already a self-describing prefix.

@@ -170,48 +170,103 @@ TEST(ControllerService, EntersSafeModeOnAStaleEstimateAndLeavesItWhenFresh) {
   auto event_out = bus.writer<messages::Event>();
   ControllerService controller(s, bus, testing::quiet_logger("controller"));
 
+  // Staleness is wall-clock here: the controller stamps an estimate when it takes it, so a safe
+  // entry needs a control tick more than the timeout after the tick that took the newest one, with
+  // nothing written in between: every entry lies in a gap between writes (estimates, and last
+  // run_complete) longer than the timeout. The silence is one such gap; a loaded machine that
+  // stalls this publisher may add more, each of which may add an entry. So the test counts those
+  // gaps instead of assuming there are none, and waits for the events instead of sleeping.
+  using Clock = std::chrono::steady_clock;
+  const auto timeout = std::chrono::duration<double>(s.controller.stale_estimate_timeout_s);
   const Eigen::Vector3d omega(0.02, 0.0, 0.0);
   std::uint64_t tick = 0;
-  const auto publish_for = [&](std::chrono::milliseconds span) {
-    const auto end = std::chrono::steady_clock::now() + span;
-    while (std::chrono::steady_clock::now() < end) {
-      estimates.write(estimate(tick, 0.01, physics::Quat::Identity(), omega));
-      tick += 5;
+  std::size_t long_gaps = 0;
+  Clock::time_point last_write_from = Clock::now();
+  const auto write = [&](const auto& write_one) {  // true after a long gap
+    const Clock::time_point from = Clock::now();
+    write_one();
+    const bool long_gap = Clock::now() - last_write_from > timeout;
+    long_gaps += long_gap ? 1 : 0;
+    last_write_from = from;
+    return long_gap;
+  };
+  const auto write_estimate = [&] {
+    write([&] { estimates.write(estimate(tick, 0.01, physics::Quat::Identity(), omega)); });
+    tick += 5;
+  };
+  // Commands after the first `from` ones: with zero wheel torque (safe mode) or rate damping.
+  const auto count_commands = [&](std::size_t from, bool zero) {
+    const std::vector<ActuatorCommand> sent = commands.samples();
+    std::size_t n = 0;
+    for (std::size_t i = from; i < sent.size(); ++i) {
+      n += sent[i].wheel_torques.isZero(0.0) == zero ? 1 : 0;
+    }
+    return n;
+  };
+  const auto mode_changes = [&] {
+    std::vector<messages::ServiceMode> changes;
+    for (const messages::Event& e : events.samples()) {
+      if (e.kind == messages::EventKind::mode_change) {
+        changes.push_back(e.new_mode);
+      }
+    }
+    return changes;
+  };
+  // Publishes an estimate every 50 ms until `done` holds; false if it does not within 10 s.
+  const auto publish_until = [&](const auto& done) {
+    const Clock::time_point give_up = Clock::now() + std::chrono::seconds(10);
+    while (!done()) {
+      if (Clock::now() > give_up) {
+        return false;
+      }
+      write_estimate();
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
+    return true;
   };
-  estimates.write(estimate(tick, 0.01, physics::Quat::Identity(), omega));  // fresh from the start
+
+  write_estimate();  // fresh from the start
   auto result = std::async(std::launch::async, [&] { return controller.run(std::stop_token{}); });
-  publish_for(std::chrono::milliseconds(500));
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // the estimator falls silent
-  publish_for(std::chrono::milliseconds(500));
-  event_out.write(run_complete(tick));
+  // (EXPECT, not ASSERT, until run_complete is written: the run only ends on it.)
+  EXPECT_TRUE(publish_until([&] { return count_commands(0, false) >= 6; })) << "no rate damping";
+  // The estimator falls silent: safe mode, zero wheel torque.
+  const std::size_t silent_from = commands.samples().size();
+  const Clock::time_point give_up = Clock::now() + std::chrono::seconds(10);
+  while (count_commands(silent_from, true) < 6 && Clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_GE(count_commands(silent_from, true), 6u) << "no safe mode while the estimator is silent";
+  // It speaks again: back to rate damping.
+  const std::size_t resumed_from = commands.samples().size();
+  EXPECT_TRUE(publish_until([&] { return count_commands(resumed_from, false) >= 6; })) << "no fresh damping";
+  const bool long_last_gap = write([&] { event_out.write(run_complete(tick)); });
   const ControllerSummary summary = result.get();
 
   ASSERT_TRUE(summary.ok) << summary.failure;
-  EXPECT_EQ(summary.safe_entries, 1u);
-  EXPECT_GT(summary.stale_inputs, 5u);
-  EXPECT_EQ(summary.final_mode, ControlMode::detumble) << "back to the mode it left";
-  std::vector<messages::ServiceMode> changes;
-  for (const messages::Event& e : events.samples()) {
-    if (e.kind == messages::EventKind::mode_change) {
-      changes.push_back(e.new_mode);
-    }
+  EXPECT_GE(summary.safe_entries, 1u);
+  EXPECT_LE(summary.safe_entries, long_gaps) << "a safe entry without a gap in the estimates";
+  EXPECT_GE(summary.stale_inputs, 6u);
+  // Each entry is left again when estimates come, back to the mode it left; only a long gap
+  // before run_complete may end the run in safe mode.
+  const bool ends_safe = summary.final_mode == ControlMode::safe;
+  EXPECT_TRUE(!ends_safe || long_last_gap) << "safe at the end without a gap in the estimates";
+  if (!ends_safe) {
+    EXPECT_EQ(summary.final_mode, ControlMode::detumble) << "back to the mode it left";
   }
-  EXPECT_EQ(changes, (std::vector<messages::ServiceMode>{messages::ServiceMode::safe, messages::ServiceMode::running}));
-  // Zero wheel torque in safe mode, rate damping before and after.
-  std::size_t zero = 0;
-  std::size_t damping = 0;
+  std::vector<messages::ServiceMode> expected;
+  for (std::size_t i = 0; i < summary.safe_entries; ++i) {
+    expected.insert(expected.end(), {messages::ServiceMode::safe, messages::ServiceMode::running});
+  }
+  if (ends_safe) {
+    expected.pop_back();
+  }
+  EXPECT_EQ(mode_changes(), expected);
+  // Zero wheel torque in safe mode (the waits above saw enough of each kind), rate damping else.
   for (const ActuatorCommand& c : commands.samples()) {
-    if (c.wheel_torques.isZero(0.0)) {
-      ++zero;
-    } else {
+    if (!c.wheel_torques.isZero(0.0)) {
       EXPECT_GT(c.wheel_torques.x(), 0.0) << "wheels take +K_d ω";
-      ++damping;
     }
   }
-  EXPECT_GT(zero, 5u);
-  EXPECT_GT(damping, 10u);
 }
 
 }  // namespace

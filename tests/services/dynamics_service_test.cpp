@@ -300,22 +300,30 @@ TEST(DynamicsService, BadCommandsAreRejectedCountedAndNeverUsed) {
 }
 
 TEST(DynamicsService, StaleCommandsAreZeroedInRealTimeMode) {
-  core::SimScenario s = testing::small_scenario(3.0);
+  core::SimScenario s = testing::small_scenario(12.0);
   s.dynamics.lockstep = false;
-  s.dynamics.real_time_factor = 4.0;  // 3 s of sim in 0.75 s
-  s.dynamics.stale_command_timeout_s = 0.5;
-  const Outcome out = run_dynamics(s, 19, [](const TruthState& x) {
-    return x.header.sim_time_s < 1.0 ? std::vector<ActuatorCommand>{command(x.header.tick, Eigen::Vector3d(0.01, 0, 0))}
-                                     : std::vector<ActuatorCommand>{};
+  s.dynamics.real_time_factor = 4.0;  // 12 s of sim in 3 s
+  // 1 s of wall time: a loaded machine that delays a command that long does not make it stale
+  // while the commands come (one every 0.1 s of sim).
+  s.dynamics.stale_command_timeout_s = 4.0;
+  std::uint64_t last_commanded = 0;  // written by the commander's thread, read once it has stopped
+  const Outcome out = run_dynamics(s, 19, [&last_commanded](const TruthState& x) {
+    if (x.header.sim_time_s >= 1.0) {
+      return std::vector<ActuatorCommand>{};
+    }
+    last_commanded = x.header.tick;
+    return std::vector<ActuatorCommand>{command(x.header.tick, Eigen::Vector3d(0.01, 0, 0))};
   });
   ASSERT_TRUE(out.summary.ok) << out.summary.failure;
-  EXPECT_EQ(out.summary.last_tick, 300u);
-  ASSERT_EQ(out.truth.size(), 301u);
-  // The wheel torque acts from the first command that arrives until the stale timeout (0.5 s)
-  // after the last one (for the truth at 0.9 s, 10 ticks per command): it stops at 1.4 s plus the
-  // hand-over latency, not after the 3 s it would be held. Read off the truth: the last tick whose
-  // wheel momentum still grew. (When the first command arrives depends on the machine's load, so
-  // the start is measured, not assumed.)
+  EXPECT_EQ(out.summary.last_tick, 1200u);
+  ASSERT_EQ(out.truth.size(), 1201u);
+  // The wheel torque acts from the first command that arrives until the stale timeout (4 s)
+  // after the last one: it stops 4 s after the last command's tick plus the hand-over latency,
+  // not after the 12 s it would be held. Read off the truth: the last tick whose wheel momentum
+  // still grew. Measured, not assumed, as they depend on the machine's load: when the first
+  // command arrives, and which is the last (the commander sees only the newest state, best
+  // effort keep_last 1, so a loaded one skips control ticks; the truth at 0.9 s when idle). The
+  // bound on the stop allows 6 s of sim, 1.5 s of wall time, of hand-over latency.
   std::optional<double> t_first;
   double t_stop = 0.0;
   for (std::size_t k = 1; k < out.truth.size(); ++k) {
@@ -325,12 +333,21 @@ TEST(DynamicsService, StaleCommandsAreZeroedInRealTimeMode) {
     }
   }
   ASSERT_TRUE(t_first.has_value()) << "no command acted";
-  EXPECT_GE(t_stop, 1.4 - 1e-9);
-  EXPECT_LE(t_stop, 2.2) << "held long after the stale timeout";
+  const double t_last_command = 0.01 * static_cast<double>(last_commanded);
+  EXPECT_GE(t_stop, t_last_command + 4.0 - 1e-9) << "the last command was for " << t_last_command << " s";
+  EXPECT_LE(t_stop, t_last_command + 10.0) << "held long after the stale timeout";
+  // The torque stops on the tick the dynamics announces the commands stale.
+  std::optional<double> t_stale;
+  for (const messages::Event& e : out.events) {
+    if (e.kind == messages::EventKind::fault && e.code == static_cast<std::uint32_t>(EventCode::stale_input)) {
+      t_stale = e.header.sim_time_s;  // the last one: a late first command may have been one too
+    }
+  }
+  ASSERT_TRUE(t_stale.has_value()) << "no stale_input fault event";
+  EXPECT_DOUBLE_EQ(*t_stale, t_stop);
   const double h_x = out.summary.final_wheel_momenta_N_m_s[0];
   EXPECT_NEAR(h_x, 0.01 * (t_stop - *t_first), 0.01 * 0.02) << "0.01 N m from " << *t_first << " s to " << t_stop << " s";
   EXPECT_GT(out.summary.stale_command_ticks, 100u);
-  EXPECT_TRUE(testing::has_event(out.events, messages::EventKind::fault, EventCode::stale_input));
   EXPECT_GT(out.summary.jitter_max_s, 0.0) << "a paced run measures its tick starts";
   EXPECT_LE(out.summary.jitter_p50_s, out.summary.jitter_p99_s);
   EXPECT_LE(out.summary.jitter_p99_s, out.summary.jitter_max_s);

@@ -223,9 +223,14 @@ TEST(RecorderService, FlushesChunksWhileTrafficStops) {
     auto writer = pub.writer<messages::TruthState>();
     ASSERT_TRUE(writer.write(state_at(0)));
   }
-  // No more traffic: the chunk must still reach the file within flush_period + the wake period.
-  std::this_thread::sleep_for(std::chrono::milliseconds(600));
-  const mcap::FileContents prefix = mcap::read_file(file, mcap::ReadMode::tolerant);
+  // No more traffic: the chunk must still reach the file, after flush_period and the wake period;
+  // wait for it with a generous bound, as a loaded machine may run the recorder's timer late.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  mcap::FileContents prefix = mcap::read_file(file, mcap::ReadMode::tolerant);
+  while (prefix.messages.empty() && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    prefix = mcap::read_file(file, mcap::ReadMode::tolerant);
+  }
   EXPECT_EQ(prefix.messages.size(), 1u);
   stop.request_stop();
 }

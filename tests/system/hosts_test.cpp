@@ -100,17 +100,25 @@ TEST(Hosts, UpMakesPrivateHostsIdempotentlyAndDownRemovesThem) {
     EXPECT_NE(output_of("ip -n " + ns + " -o link show lo").find("UP"), std::string::npos) << ns;
   }
   // The hosts reach each other through the bridge: a UDP datagram from h1 arrives in h3 (no ping
-  // on this image: a python socket on each side, the listener bounded by its own timeout).
+  // on this image: a python socket on each side, the listener bounded by its own timeout). The
+  // listener touches a ready file once bound, and the sender waits for it (up to 10 s) instead of
+  // guessing how long a loaded machine takes to start python; the exit code is the listener's.
   const fs::path udp = fs::temp_directory_path() / (prefix + "_udp.txt");
+  const fs::path ready = fs::temp_directory_path() / (prefix + "_udp.ready");
+  fs::remove(ready);
   const std::string listen = "ip netns exec " + prefix +
-                             "-h3 python3 -u -c \"import socket;s=socket.socket(socket.AF_INET,socket.SOCK_DGRAM);"
-                             "s.bind(('10.77.0.3',47999));s.settimeout(4);print(s.recvfrom(64)[0].decode())\" >'" +
-                             udp.string() + "' 2>&1 & sleep 0.5; ip netns exec " + prefix +
+                             "-h3 python3 -u -c \"import pathlib,socket;s=socket.socket(socket.AF_INET,socket.SOCK_DGRAM);"
+                             "s.bind(('10.77.0.3',47999));pathlib.Path('" + ready.string() +
+                             "').touch();s.settimeout(10);print(s.recvfrom(64)[0].decode())\" >'" + udp.string() +
+                             "' 2>&1 & listener=$!; i=0; while [ ! -e '" + ready.string() +
+                             "' ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i+1)); done; ip netns exec " + prefix +
                              "-h1 python3 -c \"import socket;socket.socket(socket.AF_INET,socket.SOCK_DGRAM)"
-                             ".sendto(b'across',('10.77.0.3',47999))\"; wait";
+                             ".sendto(b'across',('10.77.0.3',47999))\"; wait $listener";
   EXPECT_EQ(sh(listen), 0);
+  EXPECT_TRUE(fs::exists(ready)) << "the listener never bound";
   EXPECT_NE(output_of("cat '" + udp.string() + "'").find("across"), std::string::npos);
   fs::remove(udp);
+  fs::remove(ready);
 
   // Idempotent: a second up changes nothing and succeeds.
   const std::string h2_before = output_of("ip -n " + prefix + "-h2 -o link show veth0");
