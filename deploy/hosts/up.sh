@@ -46,6 +46,11 @@ for i in $(seq 1 "$n"); do
   ip -n "$br" link del "p$i" 2>/dev/null || true
   ip netns add "$host"
   ip -n "$host" link set lo up
+  # Ephemeral ports below every DDS port (7400 + 250 * domain + ...): a process's send socket on
+  # a random ephemeral port could otherwise take a domain's discovery port first, and Cyclone
+  # could not create that domain ("cannot create domain 186", seen in a test). docs/dds.md,
+  # "Domain ids and ephemeral ports".
+  ip netns exec "$host" sh -c 'echo "1024 7399" >/proc/sys/net/ipv4/ip_local_port_range'
   ip link add veth0 netns "$host" type veth peer name "p$i" netns "$br"
   ip -n "$host" addr add "$addr/24" dev veth0
   ip -n "$host" link set veth0 up

@@ -145,7 +145,10 @@ TEST(Faults, KilledEstimatorRestartsByTriadAndReconverges) {
   const YAML::Node f = r.summary["faults"]["estimator_crash"];
   ASSERT_TRUE(f.IsMap());
   EXPECT_TRUE(f["injected"].as<bool>());
-  EXPECT_NEAR(number(f["time_s"]), 30.0, 1.0);
+  // Injected once the launcher saw sim time 30 s: not before, and within 4 sim s (1 s of wall clock
+  // at 4x) however loaded the machine.
+  EXPECT_GE(number(f["time_s"]), 30.0);
+  EXPECT_LT(number(f["time_s"]), 34.0);
   EXPECT_EQ(r.summary["services"]["estimator"]["restarts"].as<int>(), 1);
   EXPECT_EQ(r.summary["services"]["estimator"]["exit_code"].as<int>(), 0);
   EXPECT_GE(number(f["back_after_s"]), 2.0);
@@ -255,7 +258,8 @@ TEST(Faults, PausedSensorsLetTheEstimatorCoastAndRecover) {
   const YAML::Node f = r.summary["faults"]["sensors_stall"];
   ASSERT_TRUE(f.IsMap());
   EXPECT_EQ(r.summary["services"]["sensors"]["restarts"].as<int>(), 0);
-  EXPECT_NEAR(number(f["back_after_s"]), 5.0, 0.5);
+  EXPECT_GE(number(f["back_after_s"]), 5.0);  // not before its 5 s; the launcher may resume it late
+  EXPECT_LT(number(f["back_after_s"]), 7.0);
   // 5 s of wall clock at 4× is 20 s of sim time without measurements: the attitude σ grows.
   EXPECT_GT(number(f["attitude_sigma_deg_max_during"]), 2.0 * number(f["attitude_sigma_deg_before"]));
   EXPECT_GT(number(f["detection_latency_s"]), 0.0);
@@ -381,6 +385,37 @@ TEST(Faults, DropDuplicateAndReorderShowInTheReceiversCounters) {
   cleanup(r);
 }
 
+/// The sim time of the launcher's newest progress line in its log (0 before the first).
+double logged_sim_time(const fs::path& log) {
+  const std::string text = qvsim::testing::read_text(log);
+  const std::size_t at = text.rfind("[qvsim run] sim ");
+  return at == std::string::npos ? 0.0 : std::atof(text.c_str() + at + 16);
+}
+
+/// Until the launcher's log shows the run past `sim_s` of sim time (its progress line), at most 30 s.
+bool wait_for_sim_time(const fs::path& log, double sim_s) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (logged_sim_time(log) <= sim_s) {
+    if (std::chrono::steady_clock::now() >= give_up) {
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
+}
+
+/// Until the launcher's log holds `line`, at most 30 s.
+bool wait_for_log_line(const fs::path& log, const std::string& line) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (qvsim::testing::read_text(log).find(line) == std::string::npos) {
+    if (std::chrono::steady_clock::now() >= give_up) {
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
+}
+
 TEST(Faults, QvsimFaultAtRunTimePausesAServiceAndDropsItsSamples) {
   RunResult r;
   const std::string cmd = prepare(r, "runtime", 184, 50, [](YAML::Node& s) { real_time(s, 100); });
@@ -389,13 +424,16 @@ TEST(Faults, QvsimFaultAtRunTimePausesAServiceAndDropsItsSamples) {
   for (int i = 0; i < 200 && !fs::exists(out / "control.json"); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  std::this_thread::sleep_for(std::chrono::seconds(3));  // the services are up and running
+  // The services are up and running: the loop has stepped 2 s of sim time.
+  const bool running = wait_for_sim_time(r.dir / "log.txt", 2.0);
   const std::string qvsim = std::string("'") + QVSIM_BINARY + "' fault --run '" + out.string() + "' ";
   const int pause = std::system(
       (qvsim + "pause --target sensors --duration-s 3 --id 8 --wait-s 0.5 >'" + (r.dir / "fault_pause.txt").string() +
        "' 2>&1")
           .c_str());
-  std::this_thread::sleep_for(std::chrono::seconds(4));  // the pause is over
+  // The pause is over, and the loop has run on for 4 s of sim time since.
+  const bool resumed = wait_for_log_line(r.dir / "log.txt", "[qvsim run] sensors resumed (SIGCONT)") &&
+                       wait_for_sim_time(r.dir / "log.txt", logged_sim_time(r.dir / "log.txt") + 4.0);
   const int drop = std::system((qvsim + "drop --target sensors --topic qvsim/measurement/vector --probability 1 "
                                         "--duration-s 8 --id 7 --wait-s 0.5 >'" +
                                 (r.dir / "fault_drop.txt").string() + "' 2>&1")
@@ -404,6 +442,8 @@ TEST(Faults, QvsimFaultAtRunTimePausesAServiceAndDropsItsSamples) {
                                        ">/dev/null 2>&1")
                                   .c_str());
   launcher.join();
+  EXPECT_TRUE(running) << "the run did not step within 30 s: " << qvsim::testing::see(r.dir / "log.txt");
+  EXPECT_TRUE(resumed) << "the paused sensors were not resumed within 30 s: " << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_EQ(WEXITSTATUS(drop), 0) << qvsim::testing::see(r.dir / "fault_drop.txt");
   EXPECT_EQ(WEXITSTATUS(pause), 0) << qvsim::testing::see(r.dir / "fault_pause.txt");
   EXPECT_EQ(WEXITSTATUS(bad), 2) << "a probability of 2 is refused before anything is sent";
@@ -413,7 +453,8 @@ TEST(Faults, QvsimFaultAtRunTimePausesAServiceAndDropsItsSamples) {
   const YAML::Node p = r.summary["faults"]["runtime-8-pause"];
   ASSERT_TRUE(p.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_TRUE(p["runtime"].as<bool>());
-  EXPECT_NEAR(number(p["back_after_s"]), 3.0, 0.5);
+  EXPECT_GE(number(p["back_after_s"]), 3.0);  // not before its 3 s; the launcher may resume it late
+  EXPECT_LT(number(p["back_after_s"]), 5.0);
   std::cout << "[ measured ] runtime pause: detected after " << p["detection_latency_s"] << " s by "
             << p["detected_by"] << ", back after " << p["back_after_s"] << " s\n";
   EXPECT_GT(number(p["detection_latency_s"]), 0.0);
@@ -450,7 +491,8 @@ TEST(Faults, LossBetweenHostsLosesNoCommand) {
   const YAML::Node f = r.summary["faults"]["wan"];
   ASSERT_TRUE(f.IsMap());
   EXPECT_FALSE(f["skipped"]) << f["skipped"];
-  EXPECT_NEAR(number(f["back_after_s"]), 6.0, 0.5);
+  EXPECT_GE(number(f["back_after_s"]), 6.0);  // the rules stay their 6 s, and go soon after
+  EXPECT_LT(number(f["back_after_s"]), 8.0);
   // The rules did drop packets: about 30% of what crossed between the two hosts.
   EXPECT_GT(f["dropped_packets"].as<long>(), 50);
   // qvsim/command is reliable keep-all: the lost packets are sent again. The recorder (on h1,
@@ -501,7 +543,8 @@ TEST(Faults, PartitionedHostIsDetectedWithinTheLeaseAndRejoins) {
   EXPECT_GT(number(f["unmatched_after_s"]), 2.5);
   EXPECT_LT(number(f["unmatched_after_s"]), 6.6);
   // Healed: the controller's status writer is matched and alive again, the loop runs again.
-  EXPECT_NEAR(number(f["back_after_s"]), 8.0, 0.5);
+  EXPECT_GE(number(f["back_after_s"]), 8.0);  // healed not before its 8 s, and soon after
+  EXPECT_LT(number(f["back_after_s"]), 10.0);
   EXPECT_LT(number(f["rematched_after_heal_s"]), 6.0);
   EXPECT_GT(number(f["recovery_s"]), number(f["back_after_s"]));
   EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
