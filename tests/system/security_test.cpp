@@ -15,7 +15,8 @@
 //     an open run's capture has both;
 //   - secure lockstep starts in a row all complete (5 per vendor here, 30 in SlowSecureStartUp):
 //     no run of this file is retried.
-// Domains 104-109, 115, 136 and 137; every participant on loopback (the services' default) or in the capture's
+// Domains 104-109, 115, 136-137 and 144-145 (the slow sequences: ctest may run them beside the
+// bounded ones); every participant on loopback (the services' default) or in the capture's
 // namespace.
 #include <sys/wait.h>
 #include <unistd.h>
@@ -275,8 +276,8 @@ void check_secure_starts(BackendKind backend, std::uint32_t domain, int starts) 
 // The CI-bounded form of SlowSecureStartUp: 5 starts per vendor.
 TEST(SecureStartUp, FiveFastddsStartsInARowAllComplete) { check_secure_starts(BackendKind::fastdds, 136, 5); }
 TEST(SecureStartUp, FiveCycloneStartsInARowAllComplete) { check_secure_starts(BackendKind::cyclone, 137, 5); }
-TEST(SlowSecureStartUp, ThirtyFastddsStartsInARowAllComplete) { check_secure_starts(BackendKind::fastdds, 136, 30); }
-TEST(SlowSecureStartUp, ThirtyCycloneStartsInARowAllComplete) { check_secure_starts(BackendKind::cyclone, 137, 30); }
+TEST(SlowSecureStartUp, ThirtyFastddsStartsInARowAllComplete) { check_secure_starts(BackendKind::fastdds, 144, 30); }
+TEST(SlowSecureStartUp, ThirtyCycloneStartsInARowAllComplete) { check_secure_starts(BackendKind::cyclone, 145, 30); }
 
 TEST(SecureRun, MixedVendorsAreRefusedBeforeAnythingStarts) {
   const RunResult r =
