@@ -1,7 +1,7 @@
 // The QoS table in action across both vendors: a reliable keep-all command stream arrives
 // complete and in order, lockstep makes the state stream lossless too, deadlines and liveliness
-// are monitored where the vendor offers it, and an acknowledged stream is wholly with the reader.
-// Every participant is loopback-bound; each test has its own domain ids (50-69).
+// are monitored where the vendor offers it. Every participant is loopback-bound; each test has
+// its own domain id.
 #include <chrono>
 #include <fstream>
 #include <memory>
@@ -34,8 +34,8 @@ const Direction kAllDirections[] = {{BackendKind::fastdds, BackendKind::cyclone,
                                     {BackendKind::fastdds, BackendKind::fastdds, 2},
                                     {BackendKind::cyclone, BackendKind::cyclone, 3}};
 
-/// Writes n samples through write() (stamped seq 1..n, tick i) and checks the reader got exactly
-/// those, in order.
+/// Writes n samples through write() (stamped seq 1..n, tick i), waits until the reader has
+/// acknowledged them, and checks the reader got exactly those, in order.
 template <class T>
 void expect_complete_stream(const BusConfig& writer_config, const BusConfig& reader_config, std::size_t n) {
   const Bus out(writer_config);
@@ -52,6 +52,9 @@ void expect_complete_stream(const BusConfig& writer_config, const BusConfig& rea
     }
     ASSERT_TRUE(writer.write(sample)) << "write " << i;
   }
+  // Writer::wait_acknowledged (the dynamics' flush at a fault hold): true once the reader has
+  // acknowledged every sample, which it then holds.
+  EXPECT_TRUE(writer.wait_acknowledged(10000ms));
   const std::vector<T> got = testing::collect(reader, n, 10000ms);
   ASSERT_EQ(got.size(), n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -84,32 +87,6 @@ TEST_P(DdsQos, LockstepStateStreamArrivesComplete) {
   BusConfig reader = testing::dds_config(d.to, domain, "sensors");
   writer.qos_set = reader.qos_set = QosSet::lockstep;
   expect_complete_stream<messages::TruthState>(writer, reader, 500);
-}
-
-TEST_P(DdsQos, AnAcknowledgedLockstepStreamIsWhollyWithTheReader) {
-  // Writer::wait_acknowledged (the dynamics' flush at a fault hold): true once the reader has
-  // acknowledged every sample; the reader then holds all of them, in order.
-  const Direction d = GetParam();
-  const std::uint32_t domain = 66 + d.index;
-  BusConfig writer_config = testing::dds_config(d.from, domain, "dynamics");
-  BusConfig reader_config = testing::dds_config(d.to, domain, "recorder");
-  writer_config.qos_set = reader_config.qos_set = QosSet::lockstep;
-  const Bus out(writer_config);
-  const Bus in(reader_config);
-  auto reader = in.reader<messages::TruthState>();
-  auto writer = out.writer<messages::TruthState>();
-  ASSERT_TRUE(writer.wait_for_readers(1, testing::kMatchTimeout));
-  ASSERT_TRUE(reader.wait_for_writers(1, testing::kMatchTimeout));
-  constexpr std::size_t kN = 300;
-  for (std::size_t i = 0; i < kN; ++i) {
-    messages::TruthState sample = valid_sample<messages::TruthState>(i);
-    sample.header.tick = i;
-    ASSERT_TRUE(writer.write(sample));
-  }
-  EXPECT_TRUE(writer.wait_acknowledged(10000ms));
-  const std::vector<messages::TruthState> got = testing::collect(reader, kN, 10000ms);
-  ASSERT_EQ(got.size(), kN);
-  EXPECT_EQ(got.back().header.tick, kN - 1);
 }
 
 /// The shipped table with short deadlines and leases, so the monitors fire within a test.
