@@ -554,14 +554,14 @@ fs::path write_latency_scenario(const Options& o) {
   return p;
 }
 
-LatencyRun latency_processes(const Options& o, const Backend& b, const core::SimScenario& s, const std::string& tag,
-                             std::uint32_t domain) {
+LatencyRun latency_processes(const Options& o, const Backend& b, const core::SimScenario& s, const fs::path& scenario,
+                             const std::string& tag, std::uint32_t domain) {
   bus::BusConfig monitor_config;
   monitor_config.backend = b.monitor;
   monitor_config.domain_id = domain;
   LatencyRun out;
   const bench::LatencyMonitor monitor(monitor_config);
-  const LaunchResult r = launch(o, tag, b, write_latency_scenario(o), s.duration_s, domain);
+  const LaunchResult r = launch(o, tag, b, scenario, s.duration_s, domain);
   out.ok = r.ok;
   out.why = r.why;
   out.report = monitor.report(s);
@@ -576,6 +576,7 @@ void print_percentiles(const char* name, const Percentiles& p) {
 
 void latency_part(const Options& o, Domains& domains) {
   const core::SimScenario s = demo_scenario(o.full_s);
+  const fs::path scenario = write_latency_scenario(o);  // once, for every process run
   std::printf("\n== Lockstep pipeline latency (writer wall-clock stamps), demo %g s, measurement ticks k > 0 ==\n",
               s.duration_s);
   std::map<std::string, std::vector<bench::LatencyReport>> reports;
@@ -585,7 +586,7 @@ void latency_part(const Options& o, Domains& domains) {
       const std::string tag = std::string(b->label) + "_latency_" + std::to_string(rep);
       const std::uint32_t domain = domains.next();
       const LatencyRun run = std::string(b->label) == "inproc" ? latency_inproc(s, domain)
-                                                               : latency_processes(o, *b, s, tag, domain);
+                                                               : latency_processes(o, *b, s, scenario, tag, domain);
       if (!run.ok) {
         fail(std::string(b->label) + " latency rep " + std::to_string(rep + 1) + ": " + run.why);
         continue;

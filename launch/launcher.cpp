@@ -215,33 +215,22 @@ double opt_or_nan(const std::optional<double>& v) { return v.value_or(std::nan("
 core::JsonObject incomplete_reason(bool stopped, const std::vector<ServiceOutcome>& outcomes,
                                    const std::map<std::string, std::optional<YAML::Node>>& json,
                                    std::optional<std::uint64_t> last_tick, std::uint64_t expected_last) {
-  std::string reason;
-  std::string service;
+  const auto failure_of = [&json](const ServiceOutcome& o) {
+    return get<std::string>(json.at(o.name), {"failure"}).value_or("");
+  };
+  const auto told = std::find_if(outcomes.begin(), outcomes.end(), [&](const auto& o) { return !failure_of(o).empty(); });
+  const auto failed = std::find_if(outcomes.begin(), outcomes.end(), [](const auto& o) { return o.exit_code != 0; });
+  std::string reason = "the dynamics ended before the last tick";
+  std::string service = "dynamics";
   if (stopped) {
     reason = "stopped (a signal or --timeout) before the last tick";
-  }
-  for (const ServiceOutcome& o : outcomes) {
-    if (!reason.empty()) {
-      break;
-    }
-    const std::string failure = get<std::string>(json.at(o.name), {"failure"}).value_or("");
-    if (!failure.empty()) {
-      reason = failure;
-      service = o.name;
-    }
-  }
-  for (const ServiceOutcome& o : outcomes) {
-    if (!reason.empty()) {
-      break;
-    }
-    if (o.exit_code != 0) {
-      reason = "exited with code " + std::to_string(o.exit_code);
-      service = o.name;
-    }
-  }
-  if (reason.empty()) {
-    reason = "the dynamics ended before the last tick";
-    service = "dynamics";
+    service.clear();
+  } else if (told != outcomes.end()) {
+    reason = failure_of(*told);
+    service = told->name;
+  } else if (failed != outcomes.end()) {
+    reason = "exited with code " + std::to_string(failed->exit_code);
+    service = failed->name;
   }
   core::JsonObject out;
   out.set("reason", reason)

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace qvsim::testing {
@@ -46,6 +48,28 @@ inline std::string read_text(const std::filesystem::path& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+/// The sim time of the newest progress line ("[qvsim run] sim 12.34/300.00 s ...") in a
+/// `qvsim run` log; 0 before the first.
+inline double launcher_sim_time(const std::filesystem::path& log) {
+  const std::string text = read_text(log);
+  const std::string mark = "[qvsim run] sim ";
+  const std::size_t at = text.rfind(mark);
+  return at == std::string::npos ? 0.0 : std::atof(text.c_str() + at + mark.size());
+}
+
+/// Until `done()` holds (true) or `bound` has passed (false), looking every 50 ms.
+template <class Done>
+bool wait_until(Done done, std::chrono::milliseconds bound) {
+  const auto give_up = std::chrono::steady_clock::now() + bound;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() >= give_up) {
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
 }
 
 /// For a failure message: where a run's log is, and what in it tells why — its error, warning

@@ -385,37 +385,6 @@ TEST(Faults, DropDuplicateAndReorderShowInTheReceiversCounters) {
   cleanup(r);
 }
 
-/// The sim time of the launcher's newest progress line in its log (0 before the first).
-double logged_sim_time(const fs::path& log) {
-  const std::string text = qvsim::testing::read_text(log);
-  const std::size_t at = text.rfind("[qvsim run] sim ");
-  return at == std::string::npos ? 0.0 : std::atof(text.c_str() + at + 16);
-}
-
-/// Until the launcher's log shows the run past `sim_s` of sim time (its progress line), at most 30 s.
-bool wait_for_sim_time(const fs::path& log, double sim_s) {
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (logged_sim_time(log) <= sim_s) {
-    if (std::chrono::steady_clock::now() >= give_up) {
-      return false;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return true;
-}
-
-/// Until the launcher's log holds `line`, at most 30 s.
-bool wait_for_log_line(const fs::path& log, const std::string& line) {
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (qvsim::testing::read_text(log).find(line) == std::string::npos) {
-    if (std::chrono::steady_clock::now() >= give_up) {
-      return false;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return true;
-}
-
 TEST(Faults, QvsimFaultAtRunTimePausesAServiceAndDropsItsSamples) {
   RunResult r;
   const std::string cmd = prepare(r, "runtime", 184, 50, [](YAML::Node& s) { real_time(s, 100); });
@@ -425,15 +394,22 @@ TEST(Faults, QvsimFaultAtRunTimePausesAServiceAndDropsItsSamples) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   // The services are up and running: the loop has stepped 2 s of sim time.
-  const bool running = wait_for_sim_time(r.dir / "log.txt", 2.0);
+  const fs::path log = r.dir / "log.txt";
+  using qvsim::testing::launcher_sim_time;
+  using qvsim::testing::wait_until;
+  const bool running = wait_until([&] { return launcher_sim_time(log) > 2.0; }, std::chrono::seconds(30));
   const std::string qvsim = std::string("'") + QVSIM_BINARY + "' fault --run '" + out.string() + "' ";
   const int pause = std::system(
       (qvsim + "pause --target sensors --duration-s 3 --id 8 --wait-s 0.5 >'" + (r.dir / "fault_pause.txt").string() +
        "' 2>&1")
           .c_str());
   // The pause is over, and the loop has run on for 4 s of sim time since.
-  const bool resumed = wait_for_log_line(r.dir / "log.txt", "[qvsim run] sensors resumed (SIGCONT)") &&
-                       wait_for_sim_time(r.dir / "log.txt", logged_sim_time(r.dir / "log.txt") + 4.0);
+  const bool resumed =
+      wait_until([&] { return qvsim::testing::read_text(log).find("[qvsim run] sensors resumed (SIGCONT)") !=
+                              std::string::npos; },
+                 std::chrono::seconds(30)) &&
+      wait_until([&, from = launcher_sim_time(log)] { return launcher_sim_time(log) > from + 4.0; },
+                 std::chrono::seconds(30));
   const int drop = std::system((qvsim + "drop --target sensors --topic qvsim/measurement/vector --probability 1 "
                                         "--duration-s 8 --id 7 --wait-s 0.5 >'" +
                                 (r.dir / "fault_drop.txt").string() + "' 2>&1")

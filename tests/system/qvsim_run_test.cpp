@@ -143,14 +143,8 @@ TEST(QvsimRun, AnIncompleteRunSaysWhyAndWhereItStopped) {
   int status = -1;
   std::thread run([&] { status = std::system(cmd.c_str()); });
   // Until the run has stepped: the launcher's progress line shows sim time > 0 (at most 30 s).
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  bool stepping = false;
-  while (!stepping && std::chrono::steady_clock::now() < give_up) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    const std::string text = qvsim::testing::read_text(log);
-    const std::size_t at = text.rfind("[qvsim run] sim ");
-    stepping = at != std::string::npos && std::atof(text.c_str() + at + 16) > 0.0;
-  }
+  const bool stepping =
+      qvsim::testing::wait_until([&] { return qvsim::testing::launcher_sim_time(log) > 0.0; }, std::chrono::seconds(30));
   // "[q]": the pattern must not match the shell that runs pkill.
   const int killed = qvsim::testing::sh("pkill -KILL -f '[q]vsim-controller.*" + dir.string() + "'");
   run.join();
