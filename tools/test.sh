@@ -11,8 +11,11 @@
 #   CI=true (environment)  adds --asan and --fuzz: CI runs all three stages (.ci/run)
 # The default build stays a plain Release build in build/. One instrumented tree, build-asan/,
 # serves the sanitizer suite and the fuzzers (its libraries carry libFuzzer's coverage hooks
-# too), so CI compiles the sources twice, not three times. Each stage
-# prints its time; measured on this 2-core machine in docs/performance.md ("CI stages").
+# too), so CI compiles the sources twice, not three times. The default tests leave more than half
+# of the machine idle (they wait on lockstep barriers and sockets), so the instrumented build runs
+# beside them at the lowest CPU priority (nice 19: it takes only what the tests leave); the fuzzers
+# run one per core. Each stage prints its time; measured on this 2-core machine in
+# docs/performance.md ("CI stages").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -56,7 +59,16 @@ report_times() {
   fi
   return $status
 }
-trap report_times EXIT
+# The instrumented build that runs beside the default tests, if any: stopped when the script ends
+# early, so a failed default stage leaves no compiler running.
+background_build=
+built_beside_tests=false
+stop_background_build() {
+  if [ -n "$background_build" ]; then
+    kill -- "-$background_build" 2>/dev/null || kill "$background_build" 2>/dev/null || true
+  fi
+}
+trap 'stop_background_build; report_times' EXIT
 
 # The suite's DDS ports: domain d uses UDP 7400 + 250 d (+ offsets), so every domain above 101 lies
 # in Linux's ephemeral range (32768-60999). With many participants coming and going in parallel
@@ -88,22 +100,47 @@ fi
 stage_done "packages and npm modules"
 if $default; then
   tools/build.sh
-  in_test_netns ctest --preset default "${label_filter[@]}"
-  stage_done "default build and tests"
+  stage_done "default build"
 fi
-
 if ($asan || $fuzz) && [ ! -f build-asan/CMakeCache.txt ]; then
   cmake --preset asan >/dev/null
+fi
+if $default; then
+  if $asan || $fuzz; then
+    # Its own process group (set -m), so that stop_background_build ends the compilers too.
+    set -m
+    nice -n 19 cmake --build --preset asan >build-asan/background-build.log 2>&1 &
+    background_build=$!
+    built_beside_tests=true
+    set +m
+  fi
+  in_test_netns ctest --preset default "${label_filter[@]}"
+  stage_done "default tests$($built_beside_tests && echo ' (ASan + UBSan build beside them)')"
+fi
+
+if $asan || $fuzz; then
+  if [ -n "$background_build" ]; then
+    build_status=0
+    wait "$background_build" || build_status=$?
+    background_build=
+    if [ "$build_status" != 0 ]; then
+      tail -n 80 build-asan/background-build.log >&2
+      echo "test.sh: the ASan + UBSan build failed (log: build-asan/background-build.log)" >&2
+      exit 1
+    fi
+  fi
+  # The sanitizer build (a no-op when it finished beside the default tests).
+  cmake --build --preset asan
+  stage_done "ASan + UBSan build$($built_beside_tests && echo ' (what was left after the default tests)')"
 fi
 if $asan; then
   # The whole suite again, instrumented (clang, -O1, assertions on). The sanitizers' options are
   # in the asan test preset; the vendor DDS libraries are not instrumented, so only their leaks at
   # exit are suppressed, each entry justified in the suppressions file.
-  cmake --build --preset asan
   # Not the repetition matrices (label "repeats": the 16 vendor assignments, secure starts in a
   # row): the default stage ran them, and each of their code paths runs here once already.
   in_test_netns ctest --preset asan -LE "$($slow && echo repeats || echo 'slow|repeats')"
-  stage_done "ASan + UBSan build and tests"
+  stage_done "ASan + UBSan tests"
 fi
 
 if $fuzz; then
@@ -115,16 +152,18 @@ if $fuzz; then
   cmake --build --preset fuzz  # the fuzzers only; a no-op after the asan stage
   seconds="${QVSIM_FUZZ_SECONDS:-15}"
   if [ "${CI:-}" = true ] && [ -z "${QVSIM_FUZZ_SECONDS:-}" ]; then
-    seconds=10  # CI's budget (45 min for all stages): 12 targets × 10 s
+    seconds=10  # CI's budget (30 min for all stages): 12 targets × 10 s, one per core
   fi
   export ASAN_SYMBOLIZER_PATH=/usr/bin/llvm-symbolizer-14  # readable stacks in a finding's report
   mkdir -p build-asan/fuzz-artifacts build-asan/fuzz-logs
-  for exe in build-asan/fuzz/*_fuzzer; do
+  # One libFuzzer process is one thread: as many at a time as there are cores, each with the whole
+  # of its time on a core of its own.
+  fuzz_one() {
+    local exe=$1 target corpus log
     target=$(basename "$exe" _fuzzer)
     corpus=build-asan/fuzz-corpus/$target  # grows across local runs; CI starts from the seeds
     mkdir -p "$corpus"
-    inputs=("$corpus" "fuzz/corpus/$target")
-    extra=()
+    local inputs=("$corpus" "fuzz/corpus/$target") extra=()
     case "$target" in
       *_scenario) inputs+=(scenarios); extra+=(-dict=fuzz/scenario.dict) ;;
     esac
@@ -134,10 +173,30 @@ if $fuzz; then
         >"$log" 2>&1; then
       tail -n 60 "$log" >&2
       echo "test.sh: fuzzer $target found a problem (log: $log, input: build-asan/fuzz-artifacts/)" >&2
-      exit 1
+      return 1
     fi
+    local runs
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
     echo "fuzz $target: ${runs:-?} inputs in ${seconds} s, no finding" >&2
+  }
+  cores=$(nproc)
+  running=0
+  fuzz_failed=false
+  for exe in build-asan/fuzz/*_fuzzer; do
+    if [ "$running" -ge "$cores" ]; then
+      wait -n || fuzz_failed=true
+      running=$((running - 1))
+    fi
+    fuzz_one "$exe" &
+    running=$((running + 1))
   done
+  while [ "$running" -gt 0 ]; do
+    wait -n || fuzz_failed=true
+    running=$((running - 1))
+  done
+  if $fuzz_failed; then
+    echo "test.sh: the fuzz stage failed (logs: build-asan/fuzz-logs/)" >&2
+    exit 1
+  fi
   stage_done "fuzz build and runs"
 fi
