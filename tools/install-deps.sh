@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   cmake g++ make ninja-build lld pkg-config  # the presets build with Ninja and link with lld
   libeigen3-dev libyaml-cpp-dev libspdlog-dev
+  libssl-dev zlib1g-dev  # libcrypto's SHA-256 (truth_sha256), zlib's CRC-32 (MCAP)
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools

@@ -1,6 +1,6 @@
 #pragma once
-// CRC-32 as MCAP uses it (the zlib / IEEE 802.3 CRC): reflected polynomial 0xEDB88320, initial
-// value 0xFFFFFFFF, final XOR 0xFFFFFFFF. Check value: crc32("123456789") = 0xCBF43926.
+// CRC-32 as MCAP uses it (the zlib / IEEE 802.3 CRC, CRC-32/ISO-HDLC), computed by zlib's
+// crc32_z(). Check value: crc32("123456789") = 0xCBF43926.
 #include <cstdint>
 #include <span>
 
@@ -12,10 +12,10 @@ class Crc32 final {
  public:
   void update(std::span<const std::uint8_t> bytes);
   /// CRC-32 of every byte passed to update() so far (0 for none).
-  std::uint32_t value() const { return state_ ^ 0xFFFFFFFFu; }
+  std::uint32_t value() const { return value_; }
 
  private:
-  std::uint32_t state_ = 0xFFFFFFFFu;
+  std::uint32_t value_ = 0;  // zlib continues from the finished CRC of the bytes so far
 };
 
 /// One-shot CRC-32 of `bytes`.

@@ -13,9 +13,10 @@
 #include <spdlog/fmt/fmt.h>
 
 #include "common/run_events.hpp"
+#include "common/scenario_wheels.hpp"
 #include "common/tick_schedule.hpp"
-#include "common/wheel_bank.hpp"
 #include "controller/attitude_control_law.hpp"
+#include "physics/reaction_wheels.hpp"
 
 namespace qvsim::services {
 namespace {
@@ -109,7 +110,7 @@ class ControllerService::Run final {
         estimate_every_(schedule_.every(s.estimator.output_period_s)),
         status_every_(std::max<std::uint64_t>(1, schedule_.every(s.dynamics.status_period_s) / control_every_)),
         law_(s.controller, s.spacecraft.inertia_B, s.spacecraft.wheels),
-        wheels_(s.spacecraft.wheels, s.initial.wheel_momenta_N_m_s),
+        wheels_(scenario_wheels(s)),
         rejoin_tick_(options.rejoin_tick),
         heard_input_(options.rejoin_tick.has_value()) {}
 
@@ -357,7 +358,7 @@ class ControllerService::Run final {
     if (mode_ != ControlMode::safe) {
       const Eigen::Vector3d u = mode_ == ControlMode::detumble
                                     ? law_.detumble_torque(in.omega_BN_B)
-                                    : law_.pointing_torque(in.q_BN, in.omega_BN_B, wheels_.momentum_B());
+                                    : law_.pointing_torque(in.q_BN, in.omega_BN_B, wheels_.h_wheels_B());
       wheel_torques = law_.allocate(u).wheel_torques_N_m;
       if (mode_ == ControlMode::pointing) {
         summary_.last_error_angle_rad = physics::angle_between(s_.controller.target_q_RN, in.q_BN);
@@ -407,7 +408,7 @@ class ControllerService::Run final {
   const std::uint64_t estimate_every_;
   const std::uint64_t status_every_;  // in control ticks
   const AttitudeControlLaw law_;
-  WheelBank wheels_;
+  physics::ReactionWheels wheels_;
   ControlMode mode_ = ControlMode::detumble;
   ControlMode resume_mode_ = ControlMode::detumble;
   std::deque<Input> pending_;       // received, not yet due

@@ -30,8 +30,8 @@
 // tick order or whose sim time lies after their tick. It ends on Event{run_complete} or stop.
 //
 // Wheel momentum ρ for the gyroscopic term comes from the controller's own copy of the wheels
-// (common/wheel_bank.hpp) driven by the commands it sends: in lockstep this is exactly what the
-// dynamics integrates.
+// (physics/reaction_wheels.hpp, built by common/scenario_wheels.hpp) driven by the commands it
+// sends: in lockstep this is exactly what the dynamics integrates.
 #include <cstdint>
 #include <memory>
 #include <optional>

@@ -17,11 +17,12 @@
 
 #include "common/lateness_histogram.hpp"
 #include "common/run_events.hpp"
+#include "common/scenario_wheels.hpp"
 #include "common/sha256.hpp"
 #include "common/tick_pacer.hpp"
 #include "common/tick_schedule.hpp"
-#include "common/wheel_bank.hpp"
 #include "dynamics/dynamics_checkpoint.hpp"
+#include "physics/reaction_wheels.hpp"
 #include "physics/variational_integrator.hpp"
 
 namespace qvsim::services {
@@ -41,10 +42,10 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-physics::SpacecraftModel make_model(const core::SimScenario& s, const WheelBank& wheels) {
+physics::SpacecraftModel make_model(const core::SimScenario& s, const physics::ReactionWheels& wheels) {
   physics::SpacecraftModel model;
   model.inertia_B = s.spacecraft.inertia_B;
-  model.rotor_momentum_B = physics::Signal3::constant(wheels.momentum_B());
+  model.rotor_momentum_B = physics::Signal3::constant(wheels.h_wheels_B());
   model.torque_ext_B = s.spacecraft.torque_disturbance_B;
   model.damper = s.spacecraft.damper;
   physics::validate(model);
@@ -70,7 +71,7 @@ class DynamicsRun final {
         control_every_(schedule_.every(scenario.controller.period_s)),
         status_every_(schedule_.every(scenario.dynamics.status_period_s)),
         publish_every_(scenario.dynamics.state_publish_every_ticks),
-        wheels_(scenario.spacecraft.wheels, scenario.initial.wheel_momenta_N_m_s),
+        wheels_(scenario_wheels(scenario)),
         vi_(make_model(scenario, wheels_)) {
     physics::AttitudeState x0;
     x0.q_BN = scenario.initial.q_BN;
@@ -116,9 +117,9 @@ class DynamicsRun final {
         c->tick > schedule_.last_tick()) {
       throw std::runtime_error("the checkpoint in " + options_.checkpoint_dir + " belongs to another scenario");
     }
-    wheels_ = WheelBank(s_.spacecraft.wheels, c->wheel_momenta_N_m_s);
+    wheels_ = physics::ReactionWheels(wheels_.wheels(), c->wheel_momenta_N_m_s);
     // ρ first: reset() forms the body momentum p = I ω + ρ(t) from the inputs in force.
-    vi_.set_inputs(physics::Signal3::constant(wheels_.momentum_B()), s_.spacecraft.torque_disturbance_B);
+    vi_.set_inputs(physics::Signal3::constant(wheels_.h_wheels_B()), s_.spacecraft.torque_disturbance_B);
     if (c->integrator) {
       vi_.resume(c->state, *c->integrator);  // bit for bit the uninterrupted run's next steps
     } else {
@@ -295,7 +296,7 @@ class DynamicsRun final {
     truth.header.sim_time_s = schedule_.time_of(k);
     truth.q_BN = x.q_BN;
     truth.omega_BN_B = x.omega_BN_B;
-    truth.h_wheels_B = wheels_.momentum_B();
+    truth.h_wheels_B = wheels_.h_wheels_B();
     truth.has_damper = s_.spacecraft.damper.has_value();
     truth.omega_DN_B = truth.has_damper ? x.omega_DN_B : Eigen::Vector3d::Zero();
     truth.energy_J = vi_.energy();
@@ -469,13 +470,13 @@ class DynamicsRun final {
     } else {
       torque.offset += held_.torque_B;
     }
-    const WheelBank::Step wheel_step = wheels_.feasible(commanded, h);
+    const physics::ReactionWheels::Step wheel_step = wheels_.feasible(commanded, h);
     summary_.torque_limited_ticks += wheel_step.torque_limited > 0 ? 1 : 0;
     summary_.momentum_limited_ticks += wheel_step.momentum_limited > 0 ? 1 : 0;
     const double t = vi_.state().t_s;
     try {
-      const Eigen::Vector3d rho_rate_B = wheels_.axes_B() * wheel_step.torques_N_m;
-      vi_.set_inputs(physics::Signal3::ramp(wheels_.momentum_B(), rho_rate_B, t), torque);
+      vi_.set_inputs(
+          physics::Signal3::ramp(wheels_.h_wheels_B(), wheels_.h_dot_wheels_B(wheel_step.torques_N_m), t), torque);
       const physics::StepReport report = vi_.advance(h);
       last_newton_iterations_ = static_cast<std::uint32_t>(report.newton_iterations);
       summary_.newton_iterations += static_cast<std::uint64_t>(report.newton_iterations);
@@ -529,7 +530,7 @@ class DynamicsRun final {
   const std::uint64_t control_every_;
   const std::uint64_t status_every_;
   const std::uint64_t publish_every_;
-  WheelBank wheels_;
+  physics::ReactionWheels wheels_;
   physics::VariationalIntegrator vi_;
   ActuatorCommand held_;                 // zero torques until the first command
   std::deque<ActuatorCommand> pending_;  // valid commands not yet due

@@ -16,7 +16,7 @@ std::span<const std::uint8_t> bytes_of(std::string_view s) {
 
 // The CRC straight from its definition, one bit at a time: the message (each byte least
 // significant bit first) divided by the reflected polynomial, register preset to all ones,
-// result inverted. Shares nothing with the table-driven implementation.
+// result inverted. Shares nothing with zlib's table-driven one.
 std::uint32_t crc32_bitwise(std::span<const std::uint8_t> data) {
   std::uint32_t r = 0xFFFFFFFFu;
   for (const std::uint8_t byte : data) {
@@ -70,6 +70,16 @@ TEST(Crc32, IncrementalEqualsOneShotAtEverySplit) {
     crc.update(all.subspan(split));
     ASSERT_EQ(crc.value(), whole) << "split at " << split;
   }
+}
+
+TEST(Crc32, AnEmptyPieceChangesNothing) {
+  // zlib's crc32_z returns 0 for a null buffer; an empty span may have one (default-constructed).
+  Crc32 crc;
+  crc.update(bytes_of("12345"));
+  crc.update(std::span<const std::uint8_t>{});
+  crc.update(bytes_of("6789"));
+  EXPECT_EQ(crc.value(), 0xCBF43926u);
+  EXPECT_EQ(crc32(std::span<const std::uint8_t>{}), 0u);
 }
 
 }  // namespace

@@ -1,7 +1,12 @@
-// SHA-256 against the FIPS 180-2 example digests, and incremental = one-shot.
+// SHA-256 (libcrypto underneath) against the FIPS 180-2 example digests, incremental = one-shot,
+// and the running state a checkpoint stores: FIPS 180-4's chaining values, checked against a
+// block whose state is a known digest, in the text form checkpoints have always had.
 #include "common/sha256.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -23,6 +28,19 @@ TEST(Sha256, MatchesTheFipsExamples) {
   EXPECT_EQ(digest_of("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
             "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
   EXPECT_EQ(digest_of(std::string(1'000'000, 'a')), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST(Sha256, OneMillionAsInPiecesMatchTheFipsExample) {
+  // Pieces of every size from 1 to 97 bytes, so that the block boundaries fall everywhere.
+  const std::string a(1000, 'a');
+  Sha256 sha;
+  std::size_t fed = 0;
+  for (std::size_t piece = 1; fed < 1'000'000; piece = piece % 97 + 1) {
+    const std::size_t n = std::min(piece, 1'000'000 - fed);
+    sha.update(std::as_bytes(std::span<const char>(a.data(), n)));
+    fed += n;
+  }
+  EXPECT_EQ(sha.hex_digest(), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
 }
 
 TEST(Sha256, IncrementalUpdatesEqualOneShotAndDigestDoesNotReset) {
@@ -48,6 +66,62 @@ TEST(Sha256, ARestoredStateContinuesTheSameDigest) {
   }
 }
 
+// "abc" padded by hand to one block (0x80, zeros, the bit length 24 in the last 8 bytes): fed as
+// data, it leaves the chaining values equal to the words of SHA-256("abc") and nothing buffered.
+std::string padded_abc() {
+  std::string block = "abc";
+  block.push_back('\x80');
+  block.resize(63, '\0');
+  block.push_back('\x18');
+  return block;
+}
+
+TEST(Sha256, TheStateHoldsTheChainingValuesAndTheBytesSinceTheLastBlock) {
+  Sha256 fresh;
+  fresh.update(std::as_bytes(std::span<const char>("abc", 3)));
+  // FIPS 180-4's initial hash value, "abc" buffered: the text an older checkpoint file holds.
+  EXPECT_EQ(Sha256::to_text(fresh.state()), "6a09e667 bb67ae85 3c6ef372 a54ff53a 510e527f 9b05688c 1f83d9ab 5be0cd19 3 3 616263");
+
+  const std::string block = padded_abc();
+  ASSERT_EQ(block.size(), 64u);
+  Sha256 one_block;
+  one_block.update(std::as_bytes(std::span<const char>(block.data(), block.size())));
+  const Sha256::State s = one_block.state();
+  const std::array<std::uint32_t, 8> abc = {0xba7816bf, 0x8f01cfea, 0x414140de, 0x5dae2223,
+                                            0xb00361a3, 0x96177a9c, 0xb410ff61, 0xf20015ad};
+  EXPECT_EQ(s.h, abc);
+  EXPECT_EQ(s.buffered, 0u);
+  EXPECT_EQ(s.total_bytes, 64u);
+}
+
+TEST(Sha256, AHandMadeStateContinuesAsTheHashOfItsBytes) {
+  // IV with "abc" buffered is the state of a hash fed "abc": it ends at SHA-256("abc").
+  const Sha256::State abc_state = Sha256::from_text(
+      "6a09e667 bb67ae85 3c6ef372 a54ff53a 510e527f 9b05688c 1f83d9ab 5be0cd19 3 3 616263");
+  Sha256 abc;
+  abc.restore(abc_state);
+  EXPECT_EQ(abc.hex_digest(), digest_of("abc"));
+  // After the padded block of "abc" the chaining values are SHA-256("abc"): from those, the rest.
+  Sha256::State after_block;
+  after_block.h = {0xba7816bf, 0x8f01cfea, 0x414140de, 0x5dae2223, 0xb00361a3, 0x96177a9c, 0xb410ff61, 0xf20015ad};
+  after_block.total_bytes = 64;
+  Sha256 resumed;
+  resumed.restore(after_block);
+  resumed.update(std::as_bytes(std::span<const char>("xyz", 3)));
+  EXPECT_EQ(resumed.hex_digest(), digest_of(padded_abc() + "xyz"));
+}
+
+TEST(Sha256, CopiesAreIndependent) {
+  Sha256 a;
+  a.update(std::as_bytes(std::span<const char>("ab", 2)));
+  Sha256 b = a;
+  b.update(std::as_bytes(std::span<const char>("c", 1)));
+  EXPECT_EQ(a.hex_digest(), digest_of("ab"));
+  EXPECT_EQ(b.hex_digest(), digest_of("abc"));
+  a = b;
+  EXPECT_EQ(a.hex_digest(), digest_of("abc"));
+}
+
 TEST(Sha256, AStateNoHashCanBeInIsRefused) {
   Sha256 sha;
   sha.update(std::as_bytes(std::span<const char>("abc", 3)));
@@ -58,6 +132,9 @@ TEST(Sha256, AStateNoHashCanBeInIsRefused) {
   Sha256::State bad = sha.state();
   bad.total_bytes = 4;  // 3 buffered bytes cannot be 4 in all
   EXPECT_THROW(sha.restore(bad), std::invalid_argument);
+  bad.total_bytes = (std::uint64_t{1} << 61) + 3;  // more bits than SHA-256 can count
+  EXPECT_THROW(sha.restore(bad), std::invalid_argument);
+  EXPECT_EQ(sha.hex_digest(), digest_of("abc")) << "a refused state leaves the hash as it was";
 }
 
 TEST(Sha256, HashesTheRawBytesOfValues) {

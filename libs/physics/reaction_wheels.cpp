@@ -1,27 +1,27 @@
-#include "common/wheel_bank.hpp"
+#include "physics/reaction_wheels.hpp"
 
 #include <algorithm>
 #include <stdexcept>
 #include <utility>
 
-namespace qvsim::services {
+namespace qvsim::physics {
 
-WheelBank::WheelBank(std::vector<core::WheelConfig> wheels, const Eigen::VectorXd& momenta_N_m_s)
-    : wheels_(std::move(wheels)), axes_B_(3, static_cast<Eigen::Index>(wheels_.size())), h_(momenta_N_m_s) {
+ReactionWheels::ReactionWheels(std::vector<ReactionWheel> wheels, const Eigen::VectorXd& momenta_N_m_s)
+    : wheels_(std::move(wheels)), spin_axes_B_(3, static_cast<Eigen::Index>(wheels_.size())), h_(momenta_N_m_s) {
   if (h_.size() != static_cast<Eigen::Index>(wheels_.size())) {
-    throw std::invalid_argument("WheelBank: expected one momentum per wheel");
+    throw std::invalid_argument("ReactionWheels: expected one momentum per wheel");
   }
   for (std::size_t i = 0; i < wheels_.size(); ++i) {
-    axes_B_.col(static_cast<Eigen::Index>(i)) = wheels_[i].axis_B;
+    spin_axes_B_.col(static_cast<Eigen::Index>(i)) = wheels_[i].spin_axis_B;
   }
 }
 
-WheelBank::Step WheelBank::feasible(const Eigen::VectorXd& commanded_N_m, double dt_s) const {
+ReactionWheels::Step ReactionWheels::feasible(const Eigen::VectorXd& commanded_N_m, double dt_s) const {
   Step step;
   step.torques_N_m = commanded_N_m;
   for (std::size_t i = 0; i < wheels_.size(); ++i) {
     const auto w = static_cast<Eigen::Index>(i);
-    const core::WheelConfig& wheel = wheels_[i];
+    const ReactionWheel& wheel = wheels_[i];
     double tau = std::clamp(commanded_N_m[w], -wheel.max_torque_N_m, wheel.max_torque_N_m);
     if (tau != commanded_N_m[w]) {
       ++step.torque_limited;
@@ -37,7 +37,7 @@ WheelBank::Step WheelBank::feasible(const Eigen::VectorXd& commanded_N_m, double
   return step;
 }
 
-void WheelBank::advance(const Eigen::VectorXd& torques_N_m, double dt_s) {
+void ReactionWheels::advance(const Eigen::VectorXd& torques_N_m, double dt_s) {
   for (std::size_t i = 0; i < wheels_.size(); ++i) {
     const auto w = static_cast<Eigen::Index>(i);
     const double limit = wheels_[i].max_momentum_N_m_s;
@@ -45,4 +45,4 @@ void WheelBank::advance(const Eigen::VectorXd& torques_N_m, double dt_s) {
   }
 }
 
-}  // namespace qvsim::services
+}  // namespace qvsim::physics

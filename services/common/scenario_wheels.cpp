@@ -1,0 +1,17 @@
+#include "common/scenario_wheels.hpp"
+
+#include <utility>
+#include <vector>
+
+namespace qvsim::services {
+
+physics::ReactionWheels scenario_wheels(const core::SimScenario& scenario) {
+  std::vector<physics::ReactionWheel> wheels;
+  wheels.reserve(scenario.spacecraft.wheels.size());
+  for (const core::WheelConfig& w : scenario.spacecraft.wheels) {
+    wheels.push_back(physics::ReactionWheel{w.axis_B, w.max_torque_N_m, w.max_momentum_N_m_s});
+  }
+  return physics::ReactionWheels(std::move(wheels), scenario.initial.wheel_momenta_N_m_s);
+}
+
+}  // namespace qvsim::services
