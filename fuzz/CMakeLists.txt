@@ -1,15 +1,24 @@
 # libFuzzer targets (issue 7, "Hostile input"): the scenario loaders, every topic validator, and
-# the MCAP reader and recovery. They build in the preset `asan` tree (clang, ASan + UBSan, every
-# library compiled with libFuzzer's coverage hooks, build-asan/); `cmake --build --preset fuzz`
-# builds only them. tools/test.sh runs each for a bounded time in CI, seeded from fuzz/corpus/<target>/.
+# the MCAP reader and recovery. They build in the preset `asan` tree (clang, ASan + UBSan,
+# build-asan/); `cmake --build --preset fuzz` builds only them. tools/test.sh runs each for a
+# bounded time in CI, seeded from fuzz/corpus/<target>/.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "QVSIM_FUZZ needs clang's libFuzzer: configure with `cmake --preset asan`")
 endif()
+
+# libFuzzer's coverage hooks (edge counters, comparison tracing) go where the fuzzers look: the
+# libraries they link and the fuzz sources. The rest of the tree (bus, estimation, services,
+# launch, tools, the tests) carries ASan + UBSan alone: the hooks there guided no fuzzer and cost
+# compile time and the sanitizer suite's run time.
+foreach(fuzzed qvsim_physics qvsim_messages qvsim_core qvsim_mcap)
+  target_compile_options(${fuzzed} PRIVATE -fsanitize=fuzzer-no-link)
+endforeach()
 
 add_library(qvsim_fuzz_support STATIC field_codec.cpp message_codec.cpp message_contract.cpp scenario_oracle.cpp
                                       mem_file.cpp)
 target_include_directories(qvsim_fuzz_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(qvsim_fuzz_support PUBLIC qvsim_messages qvsim_core qvsim_mcap PRIVATE qvsim_warnings)
+target_compile_options(qvsim_fuzz_support PUBLIC -fsanitize=fuzzer-no-link)
 
 add_custom_target(qvsim_fuzzers)
 

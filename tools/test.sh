@@ -10,8 +10,8 @@
 #   --skip-default         leaves the default build and tests out (to rerun one stage alone)
 #   CI=true (environment)  adds --asan and --fuzz: CI runs all three stages (.ci/run)
 # The default build stays a plain Release build in build/. One instrumented tree, build-asan/,
-# serves the sanitizer suite and the fuzzers (its libraries carry libFuzzer's coverage hooks
-# too), so CI compiles the sources twice, not three times. The default tests leave more than half
+# serves the sanitizer suite and the fuzzers (the libraries they fuzz carry libFuzzer's coverage
+# hooks too: fuzz/CMakeLists.txt), so CI compiles the sources twice, not three times. The default tests leave more than half
 # of the machine idle (they wait on lockstep barriers and sockets), so the instrumented build runs
 # beside them at the lowest CPU priority (nice 19: it takes only what the tests leave); the fuzzers
 # run one per core. Each stage prints its time; measured on this 2-core machine in
@@ -138,7 +138,8 @@ if $asan; then
   # in the asan test preset; the vendor DDS libraries are not instrumented, so only their leaks at
   # exit are suppressed, each entry justified in the suppressions file.
   # Not the repetition matrices (label "repeats": the 16 vendor assignments, secure starts in a
-  # row): the default stage ran them, and each of their code paths runs here once already.
+  # row, the lockstep campaign on every vendor): the default stage ran them, and each of their code
+  # paths runs here once already.
   in_test_netns ctest --preset asan -LE "$($slow && echo repeats || echo 'slow|repeats')"
   stage_done "ASan + UBSan tests"
 fi
