@@ -12,10 +12,10 @@ target_precompile_headers(qvsim_test_pch PRIVATE <gtest/gtest.h> <Eigen/Dense> <
                           <fstream> <map> <sstream> <string> <thread> <vector>)
 
 # Repetition matrices: one run many times over (the 16 vendor assignments, secure starts in a
-# row). They get the label "repeats": the default stage runs them; the sanitizer stage, which runs
-# each code path once already (QvsimRun.*, SecureRun.*), leaves them out for CI's time budget
-# (tools/test.sh).
-set(qvsim_repeat_filter "All16/VendorAssignment.*:SecureStartUp.*")
+# row, the lockstep fault campaign on every vendor). They get the label "repeats": the default
+# stage runs them; the sanitizer stage, which runs each code path once already (QvsimRun.*,
+# SecureRun.*, LockstepCampaign.*), leaves them out for CI's time budget (tools/test.sh).
+set(qvsim_repeat_filter "All16/VendorAssignment.*:SecureStartUp.*:LockstepCampaignRepeats.*")
 
 # qvsim_add_tests(LIBS lib...): every *_test.cpp in the calling folder becomes one GoogleTest
 # executable linked against LIBS, registered with ctest test by test. Tests carry the folder name

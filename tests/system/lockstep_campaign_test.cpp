@@ -9,7 +9,7 @@
 // The recording must hold every truth tick once: the dynamics flushes its truth to every reader at
 // a fault hold (before that, 1 of 4 runs with a dynamics kill lost 7 truth ticks of the recording,
 // unnoticed). (The full 280 s, 11-fault campaign is the shipped scenario; docs/services.md has its
-// figures.) Network rule: every participant on loopback; domains 132-134 and 142.
+// figures.) Network rule: every participant on loopback; domains 132-134, 142 and 146.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -116,17 +117,38 @@ void expect_the_recording_agrees(const CampaignRun& r) {
   EXPECT_EQ(r.summary["recording"]["lost"].as<long>(), 0);
 }
 
-TEST(LockstepCampaign, KillsAndAPauseRecoverAndTheTruthIsTheSameOnEveryRunAndVendor) {
-  const CampaignRun first = run_campaign("fastdds_1", "fastdds", 132);
+void remove_if_passed(std::initializer_list<const CampaignRun*> runs) {
+  if (!::testing::Test::HasFailure()) {
+    for (const CampaignRun* r : runs) {
+      fs::remove_all(r->dir);
+    }
+  }
+}
+
+// One run of the campaign: every fault at its tick and recovered, the recording whole and in
+// agreement with the monitor. Both CI stages run it (under ASan + UBSan it is the instrumented
+// pass over every service's kill, rejoin and checkpoint paths).
+TEST(LockstepCampaign, KillsAndAPauseRecoverAndTheRecordingAgreesWithTheMonitor) {
+  const CampaignRun run = run_campaign("once", "fastdds", 132);
+  expect_every_fault_recovered(run);
+  expect_the_recording_agrees(run);
+  EXPECT_EQ(run.summary["truth_sha256"].as<std::string>().size(), 64u);
+  remove_if_passed({&run});
+}
+
+// The same campaign twice on Fast DDS, once on Cyclone and once mixed: one truth_sha256. A
+// repetition matrix (label "repeats", tests/CMakeLists.txt): the default stage runs it; the
+// sanitizer stage has the single run above, which takes every one of its code paths.
+TEST(LockstepCampaignRepeats, TheTruthIsTheSameOnEveryRunAndVendor) {
+  const CampaignRun first = run_campaign("fastdds_1", "fastdds", 133);
   expect_every_fault_recovered(first);
-  expect_the_recording_agrees(first);
-  const CampaignRun second = run_campaign("fastdds_2", "fastdds", 133);
+  const CampaignRun second = run_campaign("fastdds_2", "fastdds", 134);
   expect_every_fault_recovered(second);
-  const CampaignRun cyclone = run_campaign("cyclone", "cyclone", 134);
+  const CampaignRun cyclone = run_campaign("cyclone", "cyclone", 142);
   expect_every_fault_recovered(cyclone);
   expect_the_recording_agrees(cyclone);
   const CampaignRun mixed =
-      run_campaign("mixed", "dynamics=fastdds,sensors=cyclone,estimator=cyclone,controller=fastdds", 142);
+      run_campaign("mixed", "dynamics=fastdds,sensors=cyclone,estimator=cyclone,controller=fastdds", 146);
   expect_every_fault_recovered(mixed);
   expect_the_recording_agrees(mixed);
   const std::string sha = first.summary["truth_sha256"].as<std::string>();
@@ -134,11 +156,7 @@ TEST(LockstepCampaign, KillsAndAPauseRecoverAndTheTruthIsTheSameOnEveryRunAndVen
   EXPECT_EQ(second.summary["truth_sha256"].as<std::string>(), sha) << "the same campaign twice";
   EXPECT_EQ(cyclone.summary["truth_sha256"].as<std::string>(), sha) << "Cyclone and Fast DDS";
   EXPECT_EQ(mixed.summary["truth_sha256"].as<std::string>(), sha) << "a mixed deployment and Fast DDS";
-  if (!HasFailure()) {
-    for (const CampaignRun* r : {&first, &second, &cyclone, &mixed}) {
-      fs::remove_all(r->dir);
-    }
-  }
+  remove_if_passed({&first, &second, &cyclone, &mixed});
 }
 
 }  // namespace

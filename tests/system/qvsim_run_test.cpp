@@ -93,17 +93,17 @@ void expect_closed_loop_works(const RunResult& r, double duration_s = kDurationS
 
 std::string sha(const RunResult& r) { return r.summary.IsMap() ? r.summary["truth_sha256"].as<std::string>() : ""; }
 
+// One run on the deployment against an in-process run. Two runs of one deployment agree because
+// each agrees with the in-process run, which repeats bit for bit (the test below); the
+// 16 vendor assignments (label "repeats") add 16 more processes-vs-threads comparisons.
 void check_deployment(const std::string& label, const std::string& dds, int domain) {
-  const RunResult first = run_qvsim(label + "_1", dds, domain);
-  expect_closed_loop_works(first);
-  const RunResult second = run_qvsim(label + "_2", dds, domain + 1);
-  ASSERT_EQ(second.exit_code, 0) << qvsim::testing::see(second.dir / "log.txt");
-  EXPECT_EQ(sha(first), sha(second)) << "two runs with the same seed differ";
+  const RunResult run = run_qvsim(label, dds, domain);
+  expect_closed_loop_works(run);
   const RunResult inproc = run_qvsim(label + "_inproc", "inproc", domain + 2);
   ASSERT_EQ(inproc.exit_code, 0) << qvsim::testing::see(inproc.dir / "log.txt");
-  EXPECT_EQ(sha(first), sha(inproc)) << dds << " and in-process runs differ";
+  EXPECT_EQ(sha(run), sha(inproc)) << dds << " and in-process runs differ";
   if (!::testing::Test::HasFailure()) {
-    for (const RunResult* r : {&first, &second, &inproc}) {
+    for (const RunResult* r : {&run, &inproc}) {
       fs::remove_all(r->dir);
     }
   }
