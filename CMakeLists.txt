@@ -48,3 +48,49 @@ endif()
 if(QVSIM_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# One precompiled header for the C++ sources of libs/, services/, launch/, tools/ and bench/ (the
+# tests have their own, tests/CMakeLists.txt): Eigen and the standard headers most sources include
+# are parsed once instead of in each of ~130 sources (docs/performance.md, "CI stages"). No macro
+# that a target defines differently reaches these headers, so one header serves every target; a
+# target that could not use it fails to build (-Winvalid-pch, warnings as errors; clang refuses a
+# mismatch outright). The libraries the fuzzers instrument (fuzz/CMakeLists.txt) take a second one
+# compiled with the same coverage flag, which clang requires.
+function(qvsim_add_pch name)
+  file(WRITE ${CMAKE_BINARY_DIR}/${name}.cpp "// the translation unit of ${name}\n")
+  add_library(${name} OBJECT ${CMAKE_BINARY_DIR}/${name}.cpp)
+  target_link_libraries(${name} PRIVATE Eigen3::Eigen qvsim_warnings)
+  target_compile_options(${name} PRIVATE ${ARGN})
+  target_precompile_headers(${name} PRIVATE <Eigen/Dense> <algorithm> <array> <chrono> <cmath> <cstdint>
+                            <filesystem> <fstream> <functional> <map> <memory> <mutex> <optional>
+                            <sstream> <string> <string_view> <thread> <vector>)
+endfunction()
+function(qvsim_reuse_pch dir)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(target ${targets})
+    get_target_property(type ${target} TYPE)
+    if(type STREQUAL "STATIC_LIBRARY" OR type STREQUAL "EXECUTABLE")
+      get_target_property(options ${target} COMPILE_OPTIONS)
+      if(options AND "-fsanitize=fuzzer-no-link" IN_LIST options)
+        target_precompile_headers(${target} REUSE_FROM qvsim_pch_fuzzed)
+      else()
+        target_precompile_headers(${target} REUSE_FROM qvsim_pch)
+      endif()
+    endif()
+  endforeach()
+  get_property(subdirectories DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  list(REMOVE_ITEM subdirectories ${PROJECT_SOURCE_DIR}/idl)  # generated code, and idlc's is C
+  foreach(subdirectory ${subdirectories})
+    qvsim_reuse_pch(${subdirectory})
+  endforeach()
+endfunction()
+qvsim_add_pch(qvsim_pch)
+if(QVSIM_FUZZ)
+  qvsim_add_pch(qvsim_pch_fuzzed -fsanitize=fuzzer-no-link)
+endif()
+foreach(dir libs services launch tools)
+  qvsim_reuse_pch(${CMAKE_CURRENT_SOURCE_DIR}/${dir})
+endforeach()
+if(QVSIM_BUILD_BENCH)
+  qvsim_reuse_pch(${CMAKE_CURRENT_SOURCE_DIR}/bench)
+endif()

@@ -13,7 +13,8 @@ const FlagSpec* find_spec(std::span<const FlagSpec> specs, std::string_view name
   return it == specs.end() ? nullptr : &*it;
 }
 
-std::string quoted(std::string_view text) { return "'" + std::string(text) + "'"; }
+// Not "quoted": std::quoted (<iomanip>) would win the overload by ADL for a std::string argument.
+std::string single_quoted(std::string_view text) { return "'" + std::string(text) + "'"; }
 
 std::string counts_text(std::initializer_list<std::size_t> counts) {
   std::string out;
@@ -46,7 +47,7 @@ ParsedFlags ParsedFlags::parse(std::span<const std::string> args, std::span<cons
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& arg = args[i];
     if (arg.rfind("--", 0) != 0) {
-      throw UsageError("unexpected argument " + quoted(arg) + " (flags start with --)");
+      throw UsageError("unexpected argument " + single_quoted(arg) + " (flags start with --)");
     }
     const std::size_t eq = arg.find('=');
     const std::string name = arg.substr(0, eq);
@@ -104,16 +105,16 @@ std::string flags_help(std::span<const FlagSpec> specs) {
 double parse_number(std::string_view flag, std::string_view text, core::Bound bound) {
   const std::optional<double> x = to_double(text);
   if (!x) {
-    throw UsageError(std::string(flag) + ": " + quoted(text) + " is not a number");
+    throw UsageError(std::string(flag) + ": " + single_quoted(text) + " is not a number");
   }
   if (!std::isfinite(*x)) {
-    throw UsageError(std::string(flag) + ": must be finite, got " + quoted(text));
+    throw UsageError(std::string(flag) + ": must be finite, got " + single_quoted(text));
   }
   if (bound == core::Bound::positive && !(*x > 0.0)) {
-    throw UsageError(std::string(flag) + ": must be > 0, got " + quoted(text));
+    throw UsageError(std::string(flag) + ": must be > 0, got " + single_quoted(text));
   }
   if (bound == core::Bound::non_negative && !(*x >= 0.0)) {
-    throw UsageError(std::string(flag) + ": must be >= 0, got " + quoted(text));
+    throw UsageError(std::string(flag) + ": must be >= 0, got " + single_quoted(text));
   }
   return *x;
 }
@@ -132,14 +133,14 @@ std::vector<double> parse_numbers(std::string_view flag, std::string_view text,
   }
   if (std::find(counts.begin(), counts.end(), fields.size()) == counts.end()) {
     throw UsageError(std::string(flag) + ": expected " + counts_text(counts) + " comma-separated numbers, got " +
-                     std::to_string(fields.size()) + " in " + quoted(text));
+                     std::to_string(fields.size()) + " in " + single_quoted(text));
   }
   std::vector<double> out;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::optional<double> x = to_double(fields[i]);
     if (!x || !std::isfinite(*x)) {
-      throw UsageError(std::string(flag) + ": entry " + std::to_string(i + 1) + " of " + quoted(text) + ", " +
-                       quoted(fields[i]) + ", is not a finite number");
+      throw UsageError(std::string(flag) + ": entry " + std::to_string(i + 1) + " of " + single_quoted(text) + ", " +
+                       single_quoted(fields[i]) + ", is not a finite number");
     }
     out.push_back(*x);
   }
@@ -150,10 +151,10 @@ long parse_integer(std::string_view flag, std::string_view text, long minimum) {
   long n = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
   if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
-    throw UsageError(std::string(flag) + ": " + quoted(text) + " is not an integer");
+    throw UsageError(std::string(flag) + ": " + single_quoted(text) + " is not an integer");
   }
   if (n < minimum) {
-    throw UsageError(std::string(flag) + ": must be >= " + std::to_string(minimum) + ", got " + quoted(text));
+    throw UsageError(std::string(flag) + ": must be >= " + std::to_string(minimum) + ", got " + single_quoted(text));
   }
   return n;
 }
