@@ -11,11 +11,11 @@
 #   CI=true (environment)  adds --asan and --fuzz: CI runs all three stages (.ci/run)
 # The default build stays a plain Release build in build/. One instrumented tree, build-asan/,
 # serves the sanitizer suite and the fuzzers (the libraries they fuzz carry libFuzzer's coverage
-# hooks too: fuzz/CMakeLists.txt), so CI compiles the sources twice, not three times. The default tests leave more than half
-# of the machine idle (they wait on lockstep barriers and sockets), so the instrumented build runs
-# beside them at the lowest CPU priority (nice 19: it takes only what the tests leave); the fuzzers
-# run one per core. Each stage prints its time; measured on this 2-core machine in
-# docs/performance.md ("CI stages").
+# hooks too: fuzz/CMakeLists.txt), so CI compiles the sources twice, not three times. The default
+# tests leave more than half of the machine idle (they wait on lockstep barriers and sockets), so
+# the instrumented build runs beside them at the lowest CPU priority (nice 19: it takes only what
+# the tests leave); the fuzzers run one per core. Each stage prints its time; measured on this
+# 2-core machine in docs/performance.md ("CI stages").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
