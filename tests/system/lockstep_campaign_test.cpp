@@ -1,8 +1,9 @@
 // A lockstep fault campaign is reproducible bit for bit (issue 13): scenarios/faults_lockstep.yaml
 // cut to 60 sim s with one kill each of the estimator, the controller, the dynamics and the
-// sensors and a pause of the sensors, run through the real `qvsim run` twice on Fast DDS, once on
-// Cyclone DDS and once on a mixed deployment. Every run must complete with every fault injected at its tick and recovered, and
-// all three must end with the same truth_sha256: kills and pauses take effect while the loop holds
+// sensors and a pause of the sensors, run through the real `qvsim run`: once (both CI stages), and
+// as a repetition matrix twice on Fast DDS, once on Cyclone DDS and once on a mixed deployment.
+// Every run must complete with every fault injected at its tick and recovered, and the matrix
+// must end with one truth_sha256: kills and pauses take effect while the loop holds
 // at a tick (core::lockstep_fault_tick) and a restarted service joins there, so neither timing nor
 // the vendor's history depth can move the trajectory. The accuracy is judged from the recording
 // (libs/report's figures of run.mcap), which must agree with what the launcher's monitor said.
