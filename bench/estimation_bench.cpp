@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "estimation/fig9_experiment.hpp"
+#include "estimation/filter_registry.hpp"
 #include "estimation/mekf.hpp"
 #include "estimation/triad.hpp"
 #include "estimation/vector_sensor.hpp"
@@ -22,7 +23,7 @@
 namespace {
 
 using namespace qvsim;
-using estimation::Fig9Filter;
+using estimation::FilterId;
 
 const estimation::Fig9Scenario kScenario;
 
@@ -96,13 +97,13 @@ void BM_ViStepWithTransitionMatrix(benchmark::State& state) {
 }
 BENCHMARK(BM_ViStepWithTransitionMatrix)->Unit(benchmark::kMicrosecond);
 
-// range(0): Fig9Filter, range(1): Δt in ms.
+// range(0): the index of a filter in estimation::kFilterIds, range(1): Δt in ms.
 void BM_PredictUpdate(benchmark::State& state) {
-  const auto filter = static_cast<Fig9Filter>(state.range(0));
+  const FilterId filter = estimation::kFilterIds.at(static_cast<std::size_t>(state.range(0)));
   const double period = static_cast<double>(state.range(1)) / 1000.0;
   const Data data = make_data(period);
   const estimation::TorqueFreeModel model(kScenario.inertia_B);
-  estimation::Mekf mekf(estimation::make_fig9_propagator(filter, model, 0.1), data.initial);
+  estimation::Mekf mekf(estimation::make_propagator(filter, model, 0.1), data.initial);
   std::size_t k = 1;
   for (auto _ : state) {
     if (k == data.pairs.size()) {  // 400 s done: start over (rare, outside the timing)
@@ -119,13 +120,10 @@ void BM_PredictUpdate(benchmark::State& state) {
     }
     ++k;
   }
-  state.SetLabel(std::string(estimation::fig9_filter_id(filter)) + " dt=" + std::to_string(period).substr(0, 3) + "s");
+  state.SetLabel(std::string(estimation::filter_name(filter)) + " dt=" + std::to_string(period).substr(0, 3) + "s");
 }
 BENCHMARK(BM_PredictUpdate)
-    ->ArgsProduct({{static_cast<long>(Fig9Filter::ekf_eu), static_cast<long>(Fig9Filter::ekf_e1),
-                    static_cast<long>(Fig9Filter::ekf_es), static_cast<long>(Fig9Filter::ekf_d1),
-                    static_cast<long>(Fig9Filter::ekf_ds), static_cast<long>(Fig9Filter::vi_1),
-                    static_cast<long>(Fig9Filter::vi_s)},
+    ->ArgsProduct({benchmark::CreateDenseRange(0, static_cast<int>(estimation::kFilterIds.size()) - 1, 1),
                    {100, 1000}})
     ->Unit(benchmark::kMicrosecond);
 

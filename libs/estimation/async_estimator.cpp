@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <tuple>
 #include <utility>
@@ -27,7 +28,7 @@ AsyncEstimator::AsyncEstimator(Mekf filter, const AsyncEstimatorOptions& options
       !valid_option(options.future_tolerance_s)) {
     throw std::invalid_argument("async estimator: options must be finite and >= 0");
   }
-  history_.push_back({filter_.state(), {}});
+  history_.push_back({filter_.state(), {}, std::numeric_limits<double>::quiet_NaN()});
 }
 
 SubmitResult AsyncEstimator::submit(const VectorMeasurement& packet, double host_time_s) {
@@ -102,12 +103,13 @@ bool AsyncEstimator::apply(std::vector<VectorMeasurement> batch) {
     ++counters_.filter_failures;
     return false;
   }
-  if (filter_.update(batch) != UpdateStatus::applied) {
+  double nis = 0.0;
+  if (filter_.update(batch, &nis) != UpdateStatus::applied) {
     filter_.set_state(before);
     ++counters_.filter_failures;
     return false;
   }
-  history_.push_back({filter_.state(), std::move(batch)});
+  history_.push_back({filter_.state(), std::move(batch), nis});
   prune();
   return true;
 }

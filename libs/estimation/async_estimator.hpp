@@ -65,6 +65,9 @@ class AsyncEstimator final {
 
   /// The posterior after the last applied batch (t_s = t_f).
   const MekfState& state() const { return filter_.state(); }
+  /// The NIS of the last applied batch (the one behind state()) against its prior, from the update
+  /// itself (mekf_update.hpp; dof 3 per vector); NaN before the first batch.
+  double last_nis() const { return history_.back().nis; }
   /// Predict-only estimate at t from the last checkpoint at or before t (does not change the
   /// filter). Throws std::out_of_range if t is before the oldest retained checkpoint.
   PredictStatus predict_at(double t_s, MekfState& out) const;
@@ -76,6 +79,7 @@ class AsyncEstimator final {
   struct Checkpoint {
     MekfState posterior;                    // after applying `batch` (the initial state: no batch)
     std::vector<VectorMeasurement> batch;   // sorted by key; batch.front().t_s is the stamp
+    double nis = std::numeric_limits<double>::quiet_NaN();  // of `batch` against its prior
   };
 
   bool apply(std::vector<VectorMeasurement> batch);  // on the current state; pushes a checkpoint

@@ -12,30 +12,16 @@
 
 #include <Eigen/Cholesky>
 
-#include "estimation/euler_propagator.hpp"
 #include "estimation/mekf.hpp"
 #include "estimation/random_stream.hpp"
-#include "estimation/rk4_propagator.hpp"
 #include "estimation/triad.hpp"
 #include "estimation/vector_sensor.hpp"
-#include "estimation/vi_propagator.hpp"
 #include "physics/rk4_integrator.hpp"
 
 namespace qvsim::estimation {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-struct FilterName {
-  Fig9Filter filter;
-  std::string_view id;
-};
-constexpr FilterName kFilterNames[] = {
-    {Fig9Filter::ekf_eu, "ekf-eu"}, {Fig9Filter::ekf_e1, "ekf-e1"}, {Fig9Filter::ekf_es, "ekf-es"},
-    {Fig9Filter::ekf_d1, "ekf-d1"}, {Fig9Filter::ekf_ds, "ekf-ds"}, {Fig9Filter::vi_1, "vi-1"},
-    {Fig9Filter::vi_s, "vi-s"},
-};
 
 // Truth at t_k = kΔt, k = 0..K.
 using Truth = std::vector<physics::AttitudeState>;
@@ -78,12 +64,12 @@ struct RunMetrics {
 
 using Pair = std::array<VectorMeasurement, 2>;
 
-RunMetrics run_filter(const Fig9Config& config, Fig9Filter filter, const TorqueFreeModel& model,
+RunMetrics run_filter(const Fig9Config& config, FilterId filter, const TorqueFreeModel& model,
                       const Truth& truth, const std::vector<Pair>& measurements, const MekfState& initial) {
   MekfOptions options;
   options.process_noise_psd = config.process_noise_psd;
   options.update.mode = config.update_mode;
-  Mekf mekf(make_fig9_propagator(filter, model, config.h_max_s), initial, options);
+  Mekf mekf(make_propagator(filter, model, config.h_max_s), initial, options);
   RunMetrics m;
   double error_deg = 0.0;
   for (std::size_t k = 1; k < truth.size(); ++k) {
@@ -145,7 +131,7 @@ std::vector<RunMetrics> run_job(const Fig9Config& config, const TorqueFreeModel&
 
   std::vector<RunMetrics> out;
   out.reserve(config.filters.size());
-  for (Fig9Filter f : config.filters) {
+  for (FilterId f : config.filters) {
     out.push_back(run_filter(config, f, model, truth, measurements, initial));
   }
   return out;
@@ -170,48 +156,8 @@ void validate(const Fig9Config& c) {
 
 }  // namespace
 
-std::string_view fig9_filter_id(Fig9Filter filter) {
-  for (const FilterName& n : kFilterNames) {
-    if (n.filter == filter) {
-      return n.id;
-    }
-  }
-  throw std::invalid_argument("fig9: unknown filter");
-}
-
-std::optional<Fig9Filter> parse_fig9_filter(std::string_view id) {
-  for (const FilterName& n : kFilterNames) {
-    if (n.id == id) {
-      return n.filter;
-    }
-  }
-  return std::nullopt;
-}
-
-std::vector<Fig9Filter> fig9_default_filters() {
-  return {Fig9Filter::ekf_eu, Fig9Filter::ekf_e1, Fig9Filter::ekf_es,
-          Fig9Filter::ekf_ds, Fig9Filter::vi_1,   Fig9Filter::vi_s};
-}
-
-std::unique_ptr<ErrorStatePropagator> make_fig9_propagator(Fig9Filter filter, const TorqueFreeModel& model,
-                                                           double h_max_s) {
-  switch (filter) {
-    case Fig9Filter::ekf_eu:
-      return std::make_unique<EulerPropagator>(model);
-    case Fig9Filter::ekf_e1:
-      return std::make_unique<Rk4Propagator>(model, Rk4PropagatorOptions{kInf, Rk4Transition::first_order});
-    case Fig9Filter::ekf_es:
-      return std::make_unique<Rk4Propagator>(model, Rk4PropagatorOptions{h_max_s, Rk4Transition::first_order});
-    case Fig9Filter::ekf_d1:
-      return std::make_unique<Rk4Propagator>(model, Rk4PropagatorOptions{kInf, Rk4Transition::variational});
-    case Fig9Filter::ekf_ds:
-      return std::make_unique<Rk4Propagator>(model, Rk4PropagatorOptions{h_max_s, Rk4Transition::variational});
-    case Fig9Filter::vi_1:
-      return std::make_unique<ViPropagator>(model, ViPropagatorOptions{kInf, kInf});
-    case Fig9Filter::vi_s:
-      return std::make_unique<ViPropagator>(model, ViPropagatorOptions{h_max_s, 0.5});
-  }
-  throw std::invalid_argument("fig9: unknown filter");
+std::vector<FilterId> fig9_default_filters() {
+  return {FilterId::ekf_eu, FilterId::ekf_e1, FilterId::ekf_es, FilterId::ekf_ds, FilterId::vi_1, FilterId::vi_s};
 }
 
 std::vector<Fig9Cell> run_fig9(const Fig9Config& config, const Fig9Progress& progress) {

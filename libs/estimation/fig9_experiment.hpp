@@ -19,38 +19,18 @@
 // (propagation failure, update failure, P not positive definite); it then stops.
 #include <cstdint>
 #include <functional>
-#include <memory>
 #include <numbers>
-#include <optional>
-#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "estimation/error_state_propagator.hpp"
+#include "estimation/filter_registry.hpp"
 #include "estimation/mekf_update.hpp"
-#include "estimation/torque_free_model.hpp"
 
 namespace qvsim::estimation {
 
-/// The filter variants of mekf_spec §6 (ids as in the spec's tables).
-enum class Fig9Filter {
-  ekf_eu,  ///< q̂⊗exp(ω̂Δt), explicit Euler, Φ = 1 + FΔt
-  ekf_e1,  ///< one RK4 step, Φ = 1 + FΔt
-  ekf_es,  ///< RK4 substeps, Φ = 1 + FΔt over the interval
-  ekf_d1,  ///< one RK4 step, variational-RK4 Φ
-  ekf_ds,  ///< RK4 substeps, chained variational-RK4 Φ (the gold standard)
-  vi_1,    ///< one VI step per sample (split only where Newton fails), exact VI Φ
-  vi_s,    ///< VI substeps, chained exact VI Φ
-};
-
-std::string_view fig9_filter_id(Fig9Filter filter);
-std::optional<Fig9Filter> parse_fig9_filter(std::string_view id);
-/// ekf-eu, ekf-e1, ekf-es, ekf-ds, vi-1, vi-s (the comparison set).
-std::vector<Fig9Filter> fig9_default_filters();
-/// The propagator of a variant; h_max is the substep bound of the substepping ones.
-std::unique_ptr<ErrorStatePropagator> make_fig9_propagator(Fig9Filter filter, const TorqueFreeModel& model,
-                                                           double h_max_s);
+/// ekf-eu, ekf-e1, ekf-es, ekf-ds, vi-1, vi-s (the comparison set; filter_registry.hpp).
+std::vector<FilterId> fig9_default_filters();
 
 struct Fig9Scenario final {
   Eigen::Matrix3d inertia_B = Eigen::Vector3d(1.0, 2.0, 3.0).asDiagonal();
@@ -66,7 +46,7 @@ struct Fig9Scenario final {
 
 struct Fig9Config final {
   Fig9Scenario scenario;
-  std::vector<Fig9Filter> filters = fig9_default_filters();
+  std::vector<FilterId> filters = fig9_default_filters();
   std::vector<double> periods_s = {0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0};
   int seeds = 20;
   std::uint64_t first_seed = 0;
@@ -78,7 +58,7 @@ struct Fig9Config final {
 };
 
 struct Fig9Cell final {
-  Fig9Filter filter = Fig9Filter::ekf_ds;
+  FilterId filter = FilterId::ekf_ds;
   double period_s = 0.0;
   double rms_deg = 0.0;  ///< NaN if every run diverged
   double nees = 0.0;     ///< NaN if every run diverged

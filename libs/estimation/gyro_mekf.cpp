@@ -73,8 +73,8 @@ bool GyroMekf::predict(const Eigen::Vector3d& omega_m_B, double dt_s) {
   return true;
 }
 
-UpdateStatus GyroMekf::update(std::span<const VectorMeasurement> measurements) {
-  return vector_update(state_.q_BN, state_.bias_B, state_.P, measurements, options_.update);
+UpdateStatus GyroMekf::update(std::span<const VectorMeasurement> measurements, double* nis) {
+  return vector_update(state_.q_BN, state_.bias_B, state_.P, measurements, options_.update, nis);
 }
 
 }  // namespace qvsim::estimation

@@ -44,7 +44,8 @@ class GyroMekf final {
   /// Propagates by dt ≥ 0 with the measured rate ω_m held over the interval.
   /// Returns false (state untouched) if the result is not finite.
   bool predict(const Eigen::Vector3d& omega_m_B, double dt_s);
-  UpdateStatus update(std::span<const VectorMeasurement> measurements);
+  /// The vector update (mekf_update.hpp); when applied, *nis (if given) is the batch's NIS.
+  UpdateStatus update(std::span<const VectorMeasurement> measurements, double* nis = nullptr);
 
   /// The bias-corrected rate ω̂ = ω_m − β̂.
   Eigen::Vector3d rate_estimate(const Eigen::Vector3d& omega_m_B) const { return omega_m_B - state_.bias_B; }

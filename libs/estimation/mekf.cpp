@@ -71,9 +71,9 @@ PredictStatus Mekf::predicted(const MekfState& from, double t_s, MekfState& out)
 }
 
 UpdateStatus Mekf::corrected(const MekfState& from, std::span<const VectorMeasurement> measurements,
-                             MekfState& out) const {
+                             MekfState& out, double* nis) const {
   out = from;  // vector_update leaves it untouched on failure
-  return vector_update(out.q_BN, out.omega_BN_B, out.P, measurements, options_.update);
+  return vector_update(out.q_BN, out.omega_BN_B, out.P, measurements, options_.update, nis);
 }
 
 PredictStatus Mekf::predict_to(double t_s) {
@@ -85,9 +85,9 @@ PredictStatus Mekf::predict_to(double t_s) {
   return status;
 }
 
-UpdateStatus Mekf::update(std::span<const VectorMeasurement> measurements) {
+UpdateStatus Mekf::update(std::span<const VectorMeasurement> measurements, double* nis) {
   MekfState next;
-  const UpdateStatus status = corrected(state_, measurements, next);
+  const UpdateStatus status = corrected(state_, measurements, next, nis);
   if (status == UpdateStatus::applied) {
     state_ = next;
   }

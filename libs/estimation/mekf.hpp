@@ -51,14 +51,15 @@ class Mekf final {
   /// Predicts the filter state to t ≥ state().t_s (t = t_s is a no-op).
   /// Throws std::invalid_argument for t < state().t_s.
   PredictStatus predict_to(double t_s);
-  /// One update with every measurement given (all taken as simultaneous at state().t_s).
-  UpdateStatus update(std::span<const VectorMeasurement> measurements);
+  /// One update with every measurement given (all taken as simultaneous at state().t_s). When
+  /// applied, *nis (if given) is the batch's NIS against the prior (mekf_update.hpp).
+  UpdateStatus update(std::span<const VectorMeasurement> measurements, double* nis = nullptr);
 
   /// The prediction of `from` to t ≥ from.t_s, without touching the filter state.
   PredictStatus predicted(const MekfState& from, double t_s, MekfState& out) const;
-  /// The update of `from` by the measurements, without touching the filter state.
+  /// The update of `from` by the measurements, without touching the filter state (*nis as update()).
   UpdateStatus corrected(const MekfState& from, std::span<const VectorMeasurement> measurements,
-                         MekfState& out) const;
+                         MekfState& out, double* nis = nullptr) const;
 
   const MekfState& state() const { return state_; }
   /// Replaces the state as is (no renormalisation, so a restored checkpoint is bit-identical).

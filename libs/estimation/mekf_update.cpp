@@ -54,6 +54,7 @@ Correction compute_correction(const physics::Quat& q_BN, const Matrix6d& P,
       out.status = UpdateStatus::innovation_not_positive_definite;
       return out;
     }
+    out.nis += y.dot(llt.solve(y));       // y'ᵀ S⁻¹ y' of this block
     const BlockGainT Kt = llt.solve(HP);  // Kᵀ = S⁻¹ H P
     out.dx += Kt.transpose() * y;
     Matrix6d IKH = Matrix6d::Identity();
@@ -73,7 +74,8 @@ void apply_reset(const Vector6d& dx, physics::Quat& q_BN, Eigen::Vector3d& x2) {
 }
 
 UpdateStatus vector_update(physics::Quat& q_BN, Eigen::Vector3d& x2, Matrix6d& P,
-                           std::span<const VectorMeasurement> measurements, const UpdateOptions& options) {
+                           std::span<const VectorMeasurement> measurements, const UpdateOptions& options,
+                           double* nis) {
   Correction c = compute_correction(q_BN, P, measurements, options.mode);
   if (c.status != UpdateStatus::applied) {
     return c.status;
@@ -86,7 +88,22 @@ UpdateStatus vector_update(physics::Quat& q_BN, Eigen::Vector3d& x2, Matrix6d& P
   }
   apply_reset(c.dx, q_BN, x2);
   P = c.P;
+  if (nis != nullptr) {
+    *nis = c.nis;
+  }
   return UpdateStatus::applied;
+}
+
+void NisStatistics::record(double nis, std::size_t vectors, bool new_information) {
+  if (!std::isfinite(nis) || vectors == 0) {
+    return;
+  }
+  last = nis;
+  last_dof = static_cast<std::uint32_t>(3 * vectors);
+  if (new_information) {
+    per_dof_sum += nis / static_cast<double>(last_dof);
+    ++count;
+  }
 }
 
 void symmetrize(Matrix6d& P) {

@@ -14,6 +14,13 @@
 // both give the stacked batch result to round-off. Then the reset:
 //   q̂ ← normalise(q̂ ⊗ exp(δθ)),  x̂₂ ← x̂₂ + δx₂,  δx ← 0,
 // optionally with the covariance reset P ← T P Tᵀ, T = blkdiag(1 − ½ S(δθ), 1) (off by default).
+//
+// The normalised innovation squared of the batch against the prior (q̂, P), from the same Cholesky
+// factors:  NIS = Σ_blocks y'ᵀ S⁻¹ y'  (dof 3 per vector). For one block (batch mode, ≤ 4 vectors)
+// that is the stacked yᵀ S⁻¹ y itself; for more blocks it is the stacked value to round-off, since
+// each block's y' and S are the innovation and its covariance given the earlier blocks.
+#include <cstddef>
+#include <cstdint>
 #include <span>
 
 #include <Eigen/Core>
@@ -42,11 +49,12 @@ enum class UpdateStatus {
   not_finite,                        ///< the correction or P⁺ came out non-finite
 };
 
-/// The correction δx and posterior covariance, before the reset.
+/// The correction δx and posterior covariance, before the reset, and the batch's NIS.
 struct Correction final {
   UpdateStatus status = UpdateStatus::applied;
   Vector6d dx = Vector6d::Zero();
   Matrix6d P = Matrix6d::Zero();
+  double nis = 0.0;  ///< yᵀ S⁻¹ y against the prior (see above); meaningful only if status is applied
 };
 
 /// Throws std::invalid_argument for a non-finite measurement or σ ≤ 0.
@@ -57,9 +65,24 @@ Correction compute_correction(const physics::Quat& q_BN, const Matrix6d& P,
 void apply_reset(const Vector6d& dx, physics::Quat& q_BN, Eigen::Vector3d& x2);
 
 /// compute_correction + reset (+ optional covariance reset). On a status other than applied,
-/// nothing is modified.
+/// nothing is modified (nor *nis); when applied, *nis (if given) is the correction's NIS.
 UpdateStatus vector_update(physics::Quat& q_BN, Eigen::Vector3d& x2, Matrix6d& P,
-                           std::span<const VectorMeasurement> measurements, const UpdateOptions& options);
+                           std::span<const VectorMeasurement> measurements, const UpdateOptions& options,
+                           double* nis = nullptr);
+
+/// Running statistics of the NIS of a filter's updates, as the estimator reports them: the last
+/// value and the mean of NIS/dof (≈ 1 for a consistent filter, E[NIS] = dof).
+struct NisStatistics final {
+  double last = 0.0;           ///< NIS of the last update recorded
+  std::uint32_t last_dof = 0;  ///< its degrees of freedom (3 per vector); 0 before the first
+  double per_dof_sum = 0.0;    ///< Σ NIS/dof over the updates that brought new information
+  std::uint64_t count = 0;     ///< their number
+
+  /// Records an update of `vectors` vectors. new_information = false (the replay of a batch already
+  /// counted) refreshes `last` only; a non-finite value is ignored.
+  void record(double nis, std::size_t vectors, bool new_information);
+  double per_dof_mean() const { return count > 0 ? per_dof_sum / static_cast<double>(count) : 0.0; }
+};
 
 /// P ← (P + Pᵀ)/2.
 void symmetrize(Matrix6d& P);

@@ -5,22 +5,18 @@
 #include <algorithm>
 #include <cmath>
 #include <condition_variable>
-#include <deque>
-#include <limits>
-#include <map>
 #include <mutex>
 #include <numbers>
 #include <span>
 #include <stdexcept>
 #include <thread>
 #include <tuple>
-
-#include <Eigen/Cholesky>
+#include <variant>
 
 #include "common/rejection_report.hpp"
 #include "common/run_events.hpp"
 #include "estimation/async_estimator.hpp"
-#include "estimation/fig9_experiment.hpp"
+#include "estimation/async_gyro_estimator.hpp"
 #include "estimation/gyro_mekf.hpp"
 #include "estimation/torque_free_model.hpp"
 #include "estimation/triad.hpp"
@@ -34,31 +30,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr double kStampTolerance_s = 1e-9;  // AsyncEstimatorOptions::same_stamp_tolerance_s
-
-/// Normalised innovation squared yᵀ S⁻¹ y of a batch against the prior (q̂, P), with the update's
-/// model (mekf_update.hpp): b̂ = A(q̂) r, H = [S(b̂) 0], R = σ² 1 per vector. NaN if S is not
-/// positive definite.
-double nis(const physics::Quat& q_BN, const Matrix6d& P, std::span<const estimation::VectorMeasurement> batch) {
-  const auto n = static_cast<Eigen::Index>(3 * batch.size());
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, 6);
-  Eigen::VectorXd y(n);
-  Eigen::VectorXd r_diag(n);
-  const Eigen::Matrix3d A = physics::dcm(q_BN).transpose();
-  for (std::size_t i = 0; i < batch.size(); ++i) {
-    const auto row = static_cast<Eigen::Index>(3 * i);
-    const Eigen::Vector3d b_hat = A * batch[i].r_N;
-    y.segment<3>(row) = batch[i].b_B - b_hat;
-    H.block<3, 3>(row, 0) = physics::skew(b_hat);
-    r_diag.segment<3>(row).setConstant(batch[i].sigma * batch[i].sigma);
-  }
-  Eigen::MatrixXd S = H * P * H.transpose();
-  S.diagonal() += r_diag;
-  const Eigen::LLT<Eigen::MatrixXd> llt(S);
-  if (llt.info() != Eigen::Success) {
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-  return y.dot(llt.solve(y));
-}
 
 estimation::VectorMeasurement to_filter(const messages::VectorMeasurement& m) {
   estimation::VectorMeasurement out;
@@ -77,6 +48,19 @@ bool key_less(const messages::VectorMeasurement& a, const messages::VectorMeasur
 
 /// Gyro ARW from the scenario's per-sample white noise (sensors_service.hpp: σ_v = σ_w √Δt).
 double gyro_arw(const core::GyroConfig& g) { return g.sigma_v_rad_s * std::sqrt(g.period_s); }
+
+EstimatorCounters counters_of(const estimation::AsyncGyroCounters& g) {
+  EstimatorCounters c;
+  c.updates = g.updates;
+  c.measurements_used = g.measurements_used;
+  c.late_replayed = g.late_replayed;
+  c.gyro_used = g.gyro_used;
+  c.gyro_late_replayed = g.gyro_late_replayed;
+  c.dropped_late = g.dropped_late;
+  c.duplicates = g.duplicates;
+  c.filter_failures = g.filter_failures;
+  return c;
+}
 
 }  // namespace
 
@@ -108,70 +92,18 @@ struct EngineOutput final {
   bool is_prediction;
 };
 
-/// The filter behind the service: takes one stamp's vector batch or one gyro sample at a time, in
-/// any order (late input replays), and answers the estimate at an output time.
-class EstimatorEngine {
+/// The dynamics-driven MEKF behind estimation::AsyncEstimator (ω̂ from the torque-free model), with
+/// what the service counts of it: the result of every member of a tick's batch, one update per
+/// tick, and the NIS of a batch applied on time.
+class DynamicsFilter final {
  public:
-  virtual ~EstimatorEngine() = default;
-  EstimatorEngine() = default;
-  EstimatorEngine(const EstimatorEngine&) = delete;
-  EstimatorEngine& operator=(const EstimatorEngine&) = delete;
-
-  /// Vector measurements of one tick, sorted by (sensor id, seq).
-  virtual void submit(const std::vector<estimation::VectorMeasurement>& batch, std::uint64_t tick,
-                      double host_time_s) = 0;
-  virtual void submit_gyro(std::uint64_t tick, double t_s, const Eigen::Vector3d& omega_m_B) = 0;
-  /// The service's clock has reached t (all input up to it is in, or given up on).
-  virtual void advance_to(double t_s) = 0;
-  /// The estimate at output tick k (t_s = t_k); nullopt if the prediction failed (counted).
-  virtual std::optional<EngineOutput> output(std::uint64_t tick, double t_s) = 0;
-
-  EstimatorCounters counters;
-  double last_nis = 0.0;
-  std::uint32_t last_nis_dof = 0;
-  double nis_per_dof_sum = 0.0;
-  std::uint64_t nis_count = 0;
-
- protected:
-  /// The NIS of an update applied for the first time (or grown by a late member); a replay of an
-  /// unchanged batch only refreshes last_nis.
-  void record_nis(double value, std::size_t vectors, bool new_information) {
-    if (!std::isfinite(value)) {
-      return;
-    }
-    last_nis = value;
-    last_nis_dof = static_cast<std::uint32_t>(3 * vectors);
-    if (new_information) {
-      nis_per_dof_sum += value / static_cast<double>(last_nis_dof);
-      ++nis_count;
-    }
-  }
-};
-
-}  // namespace detail
-
-namespace {
-
-using detail::EngineOutput;
-using detail::EstimatorEngine;
-
-/// The dynamics-driven MEKF behind estimation::AsyncEstimator (ω̂ from the torque-free model).
-class DynamicsEngine final : public EstimatorEngine {
- public:
-  DynamicsEngine(estimation::Mekf mekf, const estimation::AsyncEstimatorOptions& options, std::uint64_t lag_ticks)
+  DynamicsFilter(estimation::Mekf mekf, const estimation::AsyncEstimatorOptions& options, std::uint64_t lag_ticks)
       : async_(std::move(mekf), options), lag_ticks_(lag_ticks) {}
 
-  void submit(const std::vector<estimation::VectorMeasurement>& batch, std::uint64_t tick,
-              double host_time_s) override {
+  /// Vector measurements of one tick, sorted by (sensor id, seq).
+  void submit(std::span<const estimation::VectorMeasurement> batch, std::uint64_t tick, double host_time_s) {
     const double t = batch.front().t_s;
     const bool on_time = t > async_.state().t_s + kStampTolerance_s;
-    double prior_nis = std::numeric_limits<double>::quiet_NaN();
-    if (on_time) {
-      estimation::MekfState prior;
-      if (async_.predict_at(t, prior) == estimation::PredictStatus::ok) {
-        prior_nis = nis(prior.q_BN, prior.P, batch);  // the prior the update is about to use
-      }
-    }
     std::size_t accepted = 0;
     for (const estimation::VectorMeasurement& m : batch) {
       switch (async_.submit(m, host_time_s)) {
@@ -192,17 +124,15 @@ class DynamicsEngine final : public EstimatorEngine {
       ++counters.updates;
     }
     if (on_time && accepted == batch.size()) {
-      record_nis(prior_nis, batch.size(), true);
+      nis.record(async_.last_nis(), batch.size(), true);  // the whole batch, against the prior
     }
     while (!updated_ticks_.empty() && *updated_ticks_.begin() + lag_ticks_ < tick) {
       updated_ticks_.erase(updated_ticks_.begin());
     }
   }
 
-  void submit_gyro(std::uint64_t, double, const Eigen::Vector3d&) override {}  // no gyro in this filter
-  void advance_to(double) override {}  // AsyncEstimator applies each batch on submission
-
-  std::optional<EngineOutput> output(std::uint64_t, double t_s) override {
+  /// The estimate at t_s; nullopt if the prediction failed (counted).
+  std::optional<EngineOutput> output(double t_s) {
     const estimation::MekfState& s = async_.state();
     if (std::abs(s.t_s - t_s) <= kStampTolerance_s) {
       return EngineOutput{s.t_s, s.q_BN, s.omega_BN_B, Eigen::Vector3d::Zero(), s.P, false};
@@ -215,197 +145,63 @@ class DynamicsEngine final : public EstimatorEngine {
     return EngineOutput{s.t_s, p.q_BN, p.omega_BN_B, Eigen::Vector3d::Zero(), p.P, true};
   }
 
+  EstimatorCounters counters;
+  estimation::NisStatistics nis;
+
  private:
   estimation::AsyncEstimator async_;
   std::uint64_t lag_ticks_;
   std::set<std::uint64_t> updated_ticks_;  // ticks with an applied batch (within the lag)
 };
 
-/// The gyro-driven MEKF, sequenced by tick (see the header): events are the ticks that carry a
-/// gyro sample or a vector batch; each event propagates from the previous one with the first gyro
-/// sample at or after it (the integrating gyro's interval), then updates with the batch. A
-/// checkpoint follows every event; late input rolls back to the last checkpoint it cannot affect.
-class GyroEngine final : public EstimatorEngine {
- public:
-  GyroEngine(const estimation::GyroMekf& start, std::uint64_t start_tick, const TickSchedule& schedule,
-             double max_lag_s, double gyro_period_s)
-      : schedule_(schedule), max_lag_s_(max_lag_s), gyro_period_s_(gyro_period_s) {
-    history_.push_back({start_tick, start, Eigen::Vector3d::Zero(), true});
-  }
+/// The filter behind the service: the dynamics-driven one without a gyro, the gyro-driven one
+/// (estimation::AsyncGyroEstimator) with. Both take one tick's vector batch at a time, in any
+/// order (late input replays), and answer the estimate at an output tick.
+struct EstimatorEngine final {
+  std::variant<DynamicsFilter, estimation::AsyncGyroEstimator> filter;
 
-  void submit(const std::vector<estimation::VectorMeasurement>& batch, std::uint64_t tick, double) override {
-    const bool late = tick <= history_.back().tick;
-    if (late && !acceptable(tick, batch.front().t_s)) {
-      counters.dropped_late += batch.size();
-      return;
+  void submit(std::span<const estimation::VectorMeasurement> batch, std::uint64_t tick, double host_time_s) {
+    if (estimation::AsyncGyroEstimator* g = gyro()) {
+      g->submit(batch, tick);
+    } else {
+      std::get<DynamicsFilter>(filter).submit(batch, tick, host_time_s);
     }
-    Batch& b = vectors_[tick];
-    std::size_t added = 0;
-    for (const estimation::VectorMeasurement& m : batch) {
-      const bool dup = std::any_of(b.measurements.begin(), b.measurements.end(),
-                                   [&](const estimation::VectorMeasurement& x) { return x.sensor_id == m.sensor_id; });
-      if (dup) {
-        ++counters.duplicates;
-        continue;
+  }
+  /// The gyro-driven filter, or null.
+  estimation::AsyncGyroEstimator* gyro() { return std::get_if<estimation::AsyncGyroEstimator>(&filter); }
+
+  /// The estimate at output tick k (t_s = t_k); nullopt if the prediction failed (counted).
+  std::optional<EngineOutput> output(std::uint64_t tick, double t_s) {
+    if (estimation::AsyncGyroEstimator* g = gyro()) {
+      const std::optional<estimation::GyroEstimate> e = g->output(tick);
+      if (!e) {
+        return std::nullopt;
       }
-      b.measurements.insert(std::upper_bound(b.measurements.begin(), b.measurements.end(), m,
-                                             [](const auto& x, const auto& y) {
-                                               return std::tie(x.sensor_id, x.seq) < std::tie(y.sensor_id, y.seq);
-                                             }),
-                            m);
-      ++added;
+      return EngineOutput{e->filter_time_s, e->q_BN, e->omega_BN_B, e->bias_B, e->P, e->is_prediction};
     }
-    if (added == 0) {
-      return;  // b was not empty: it held the originals
-    }
-    if (late) {
-      counters.late_replayed += added;
-      roll_back_to([tick](std::uint64_t c) { return c < tick; });
-    }
-    run_forward();
+    return std::get<DynamicsFilter>(filter).output(t_s);
   }
 
-  /// A gyro that stops would stall the filter: a vector batch older than max_lag with no gyro
-  /// sample after it is applied with the last rate held (a gyro sample that turns up after all is
-  /// used from there on).
-  void advance_to(double t_s) override {
-    now_s_ = std::max(now_s_, t_s);
-    run_forward();
+  EstimatorCounters counters() const {
+    if (const auto* g = std::get_if<estimation::AsyncGyroEstimator>(&filter)) {
+      return counters_of(g->counters());
+    }
+    return std::get<DynamicsFilter>(filter).counters;
   }
-
-  void submit_gyro(std::uint64_t tick, double t_s, const Eigen::Vector3d& omega_m_B) override {
-    if (gyro_.contains(tick)) {
-      ++counters.duplicates;
-      return;
+  const estimation::NisStatistics& nis() const {
+    if (const auto* g = std::get_if<estimation::AsyncGyroEstimator>(&filter)) {
+      return g->nis();
     }
-    const bool late = tick <= history_.back().tick;
-    if (late && !acceptable(tick, t_s)) {
-      ++counters.dropped_late;
-      return;
-    }
-    // Events after the previous gyro sample propagated with a later one: replay from there.
-    const auto next = gyro_.lower_bound(tick);
-    const std::uint64_t previous = next == gyro_.begin() ? history_.front().tick : std::prev(next)->first;
-    gyro_.emplace(tick, GyroSample{t_s, omega_m_B});
-    ++counters.gyro_used;
-    if (late) {
-      ++counters.gyro_late_replayed;
-      roll_back_to([previous](std::uint64_t c) { return c <= previous; });
-    }
-    run_forward();
+    return std::get<DynamicsFilter>(filter).nis;
   }
-
-  std::optional<EngineOutput> output(std::uint64_t tick, double t_s) override {
-    const Checkpoint& c = history_.back();
-    const estimation::GyroMekfState& s = c.filter.state();
-    const double t_f = schedule_.time_of(c.tick);
-    if (c.tick == tick && c.updated) {
-      return EngineOutput{t_f, s.q_BN, c.omega_m_B - s.bias_B, s.bias_B, s.P, false};
-    }
-    estimation::GyroMekf f = c.filter;  // predict-only copy, the last rate held
-    if (!f.predict(c.omega_m_B, std::max(0.0, t_s - s.t_s))) {
-      ++counters.filter_failures;
-      return std::nullopt;
-    }
-    const estimation::GyroMekfState& p = f.state();
-    return EngineOutput{t_f, p.q_BN, c.omega_m_B - p.bias_B, p.bias_B, p.P, true};
-  }
-
- private:
-  struct GyroSample {
-    double t_s;
-    Eigen::Vector3d omega_m_B;
-  };
-  struct Batch {
-    std::vector<estimation::VectorMeasurement> measurements;  // sorted by (sensor id, seq)
-    std::size_t counted = 0;                                  // members already in the counters
-  };
-  struct Checkpoint {
-    std::uint64_t tick;
-    estimation::GyroMekf filter;  // after the event at `tick`
-    Eigen::Vector3d omega_m_B;    // the gyro sample it propagated with (zero before the first)
-    bool updated;                 // a vector update (or the TRIAD start) at `tick`
-  };
-
-  bool acceptable(std::uint64_t tick, double t_s) const {
-    return tick > history_.front().tick && schedule_.time_of(history_.back().tick) - t_s <= max_lag_s_;
-  }
-
-  template <class Keep>
-  void roll_back_to(Keep keep) {
-    while (history_.size() > 1 && !keep(history_.back().tick)) {
-      history_.pop_back();
-    }
-  }
-
-  void run_forward() {
-    for (;;) {
-      const std::uint64_t now = history_.back().tick;
-      const auto g = gyro_.upper_bound(now);
-      const auto v = vectors_.upper_bound(now);
-      if (g == gyro_.end() && v == vectors_.end()) {
-        break;
-      }
-      const std::uint64_t e = v == vectors_.end()  ? g->first
-                              : g == gyro_.end() ? v->first
-                                                 : std::min(g->first, v->first);
-      const auto cover = gyro_.lower_bound(e);
-      const bool hold = cover == gyro_.end();
-      if (hold && schedule_.time_of(e) >= now_s_ - max_lag_s_) {
-        break;  // beyond the newest gyro sample: wait for it
-      }
-      const Eigen::Vector3d omega_m_B = hold ? history_.back().omega_m_B : cover->second.omega_m_B;
-      estimation::GyroMekf f = history_.back().filter;
-      const double dt = std::max(0.0, schedule_.time_of(e) - f.state().t_s);
-      if (!f.predict(omega_m_B, dt)) {
-        ++counters.filter_failures;  // the inputs of this event are not kept
-        gyro_.erase(e);
-        vectors_.erase(e);
-        continue;
-      }
-      bool updated = false;
-      if (v != vectors_.end() && v->first == e) {
-        Batch& b = v->second;
-        const double prior_nis = nis(f.state().q_BN, f.state().P, b.measurements);
-        if (f.update(b.measurements) == estimation::UpdateStatus::applied) {
-          updated = true;
-          const bool grown = b.counted < b.measurements.size();
-          if (b.counted == 0) {
-            ++counters.updates;
-          }
-          counters.measurements_used += b.measurements.size() - b.counted;
-          b.counted = b.measurements.size();
-          record_nis(prior_nis, b.measurements.size(), grown);
-        } else {
-          ++counters.filter_failures;
-          vectors_.erase(v);
-        }
-      }
-      history_.push_back({e, std::move(f), omega_m_B, updated});
-    }
-    prune();
-  }
-
-  /// Keeps the checkpoints any acceptable late input may roll back to (max_lag plus one gyro
-  /// period, the reach of a late gyro sample) and the inputs after the oldest one.
-  void prune() {
-    const double keep_from = schedule_.time_of(history_.back().tick) - max_lag_s_ - gyro_period_s_;
-    while (history_.size() >= 2 && schedule_.time_of(history_[1].tick) < keep_from) {
-      history_.pop_front();
-    }
-    const std::uint64_t base = history_.front().tick;
-    gyro_.erase(gyro_.begin(), gyro_.upper_bound(base));
-    vectors_.erase(vectors_.begin(), vectors_.upper_bound(base));
-  }
-
-  TickSchedule schedule_;
-  double max_lag_s_;
-  double gyro_period_s_;
-  double now_s_ = 0.0;                        // the service's clock (advance_to)
-  std::map<std::uint64_t, GyroSample> gyro_;  // by tick, after the oldest checkpoint
-  std::map<std::uint64_t, Batch> vectors_;
-  std::deque<Checkpoint> history_;            // front: the oldest kept; back: the current state
 };
+
+}  // namespace detail
+
+namespace {
+
+using detail::DynamicsFilter;
+using detail::EngineOutput;
 
 }  // namespace
 
@@ -435,8 +231,12 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
   if (scenario.sensors.vectors.size() < 2) {
     throw std::invalid_argument("estimator: TRIAD needs at least two vector sensors");
   }
-  if (!scenario.sensors.gyro && !estimation::parse_fig9_filter(scenario.estimator.filter)) {
-    throw std::invalid_argument("estimator: unknown filter '" + scenario.estimator.filter + "'");
+  if (!scenario.sensors.gyro) {
+    try {
+      filter_ = estimation::parse_filter(scenario.estimator.filter);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("estimator: ") + e.what());
+    }
   }
   rejoin_tick_ = options.rejoin_tick;
   const std::uint64_t rejoin = options.rejoin_tick.value_or(0);
@@ -533,22 +333,12 @@ EstimatorSummary EstimatorService::run(std::stop_token stop) {
   }
 
   if (engine_) {
-    const EstimatorCounters& e = engine_->counters;
-    EstimatorCounters& c = summary.counters;
-    c.updates += e.updates;
-    c.measurements_used += e.measurements_used;
-    c.late_replayed += e.late_replayed;
-    c.gyro_used += e.gyro_used;
-    c.gyro_late_replayed += e.gyro_late_replayed;
-    c.dropped_late += e.dropped_late;
-    c.duplicates += e.duplicates;
-    c.rejected_by_filter += e.rejected_by_filter;
-    c.filter_failures += e.filter_failures;
-    summary.last_nis = engine_->last_nis;
-    summary.last_nis_dof = engine_->last_nis_dof;
-    summary.nis_count = engine_->nis_count;
-    summary.nis_per_dof_mean =
-        engine_->nis_count > 0 ? engine_->nis_per_dof_sum / static_cast<double>(engine_->nis_count) : 0.0;
+    summary.counters += engine_->counters();
+    const estimation::NisStatistics& nis = engine_->nis();
+    summary.last_nis = nis.last;
+    summary.last_nis_dof = nis.last_dof;
+    summary.nis_count = nis.count;
+    summary.nis_per_dof_mean = nis.per_dof_mean();
   }
   summary.ok = summary.publish_failures == 0;
   summary.vector_in = vector_in_.stats();
@@ -756,20 +546,24 @@ void EstimatorService::try_start(const std::vector<estimation::VectorMeasurement
           estimation::GyroMekfOptions o;
           o.sigma_v = gyro_arw(g);
           o.sigma_u = g.sigma_u_rad_s2;
-          engine_ = std::make_unique<GyroEngine>(estimation::GyroMekf(s0, o), start_tick, schedule_,
-                                                 scenario_.estimator.max_lag_s, g.period_s);
+          estimation::AsyncGyroEstimatorOptions ao;
+          ao.tick_s = schedule_.tick_s();
+          ao.max_lag_s = scenario_.estimator.max_lag_s;
+          ao.gyro_period_s = g.period_s;
+          engine_ = std::make_unique<detail::EstimatorEngine>(detail::EstimatorEngine{
+              estimation::AsyncGyroEstimator(estimation::GyroMekf(s0, o), start_tick, ao)});
         } else {
           const estimation::TorqueFreeModel model(scenario_.spacecraft.inertia_B);
           estimation::MekfOptions o;
           o.process_noise_psd = scenario_.estimator.process_noise_q_w;
           estimation::MekfState s0{t, fix.q_BN, Eigen::Vector3d::Zero(), P0};
-          const estimation::Fig9Filter id = *estimation::parse_fig9_filter(scenario_.estimator.filter);
-          estimation::Mekf mekf(estimation::make_fig9_propagator(id, model, scenario_.estimator.h_max_s), s0, o);
+          estimation::Mekf mekf(estimation::make_propagator(*filter_, model, scenario_.estimator.h_max_s), s0, o);
           estimation::AsyncEstimatorOptions ao;
           ao.max_lag_s = scenario_.estimator.max_lag_s;
           ao.same_stamp_tolerance_s = kStampTolerance_s;
           ao.future_tolerance_s = scenario_.estimator.h_max_s;
-          engine_ = std::make_unique<DynamicsEngine>(std::move(mekf), ao, lag_ticks_);
+          engine_ = std::make_unique<detail::EstimatorEngine>(
+              detail::EstimatorEngine{DynamicsFilter(std::move(mekf), ao, lag_ticks_)});
         }
         start_tick_ = start_tick;
         summary.start_time_s = t;
@@ -829,7 +623,7 @@ void EstimatorService::process_output(std::uint64_t k, EstimatorSummary& summary
     return;
   }
 
-  const std::uint64_t failures_before = engine_->counters.filter_failures;
+  const std::uint64_t failures_before = engine_->counters().filter_failures;
   // Vector batches before the gyro samples of the same ticks: a batch then waits for the gyro
   // sample that covers it instead of arriving "late" behind it.
   for (std::size_t i = 0; i < vectors.size();) {
@@ -841,24 +635,25 @@ void EstimatorService::process_output(std::uint64_t k, EstimatorSummary& summary
     if (tick <= start_tick_) {
       summary.counters.before_start += end - i;
     } else {
-      const std::vector<estimation::VectorMeasurement> batch(vectors.begin() + static_cast<std::ptrdiff_t>(i),
-                                                             vectors.begin() + static_cast<std::ptrdiff_t>(end));
-      engine_->submit(batch, tick, t_k);
+      engine_->submit(std::span(vectors).subspan(i, end - i), tick, t_k);
     }
     i = end;
   }
-  for (const messages::GyroMeasurement& g : due_gyro) {
-    if (g.header.tick <= start_tick_) {
-      ++summary.counters.before_start;
-    } else {
-      engine_->submit_gyro(g.header.tick, g.header.sim_time_s, g.omega_m_B);
+  // Gyro samples exist only when a gyro is configured, and then the filter is the gyro-driven one.
+  if (estimation::AsyncGyroEstimator* gyro = engine_->gyro()) {
+    for (const messages::GyroMeasurement& g : due_gyro) {
+      if (g.header.tick <= start_tick_) {
+        ++summary.counters.before_start;
+      } else {
+        gyro->submit_gyro(g.header.tick, estimation::GyroMeasurement{g.header.sim_time_s, g.header.seq, g.omega_m_B});
+      }
     }
+    gyro->advance_to(k);
   }
-  engine_->advance_to(t_k);
-  if (engine_->counters.filter_failures != failures_before) {
+  const std::uint64_t failures = engine_->counters().filter_failures;
+  if (failures != failures_before) {
     const std::string text = "estimator: the filter could not apply input up to tick " + std::to_string(k) +
-                             " (" + std::to_string(engine_->counters.filter_failures) +
-                             " failures so far); last good state kept";
+                             " (" + std::to_string(failures) + " failures so far); last good state kept";
     log_->error("{}", text);
     event_out_.write(
         make_event(messages::EventKind::error, messages::Severity::warning, EventCode::none, text, k, t_k));
@@ -871,7 +666,8 @@ void EstimatorService::process_output(std::uint64_t k, EstimatorSummary& summary
     log_->error("no estimate at tick {}: the prediction failed", k);
     return;
   }
-  const EstimatorCounters& c = engine_->counters;
+  const EstimatorCounters c = engine_->counters();
+  const estimation::NisStatistics& nis = engine_->nis();
   messages::AttitudeEstimate e;
   e.header.tick = k;
   e.header.sim_time_s = out->filter_time_s;
@@ -880,8 +676,8 @@ void EstimatorService::process_output(std::uint64_t k, EstimatorSummary& summary
   e.gyro_bias_B = out->bias_B;
   e.covariance = out->P;
   e.is_prediction = out->is_prediction;
-  e.last_nis = engine_->last_nis_dof > 0 ? engine_->last_nis : 0.0;
-  e.nis_dof = engine_->last_nis_dof;
+  e.last_nis = nis.last_dof > 0 ? nis.last : 0.0;
+  e.nis_dof = nis.last_dof;
   e.updates = c.updates;
   e.measurements_used = c.measurements_used;
   e.measurements_late = c.late_replayed;

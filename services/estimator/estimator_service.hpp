@@ -9,7 +9,7 @@
 //
 // Filter:
 //  * no gyro: the dynamics-driven MEKF (mekf.hpp), error state [δθ; δω], with the scenario's
-//    propagator (vi-s by default; ekf-ds, ekf-e1, ekf-eu, vi-1, ... as in fig9_experiment.hpp),
+//    propagator (vi-s by default; any id of estimation/filter_registry.hpp),
 //    inertia spacecraft.inertia_B, process noise estimator.process_noise_q_w, ω̂₀ = 0 (cold start).
 //    Input goes through estimation::AsyncEstimator (late and out-of-order input, mekf_spec §8).
 //  * gyro: the gyro-driven MEKF (gyro_mekf.hpp), error state [δθ; δβ], ω̂ = ω_m − β̂ (the mean rate
@@ -18,11 +18,10 @@
 //    (t − Δt, t], so the filter propagates every interval with the first gyro sample at or after the
 //    interval's end and runs only up to the newest gyro stamp (a vector measurement beyond it waits;
 //    one older than max_lag is applied with the last rate held, so a gyro that stops cannot stall
-//    the filter). AsyncEstimator wraps only the dynamics-driven Mekf, so this service sequences the
-//    gyro-driven filter itself with the same rules: inputs ordered by tick, a checkpoint after every
-//    step, a late input within max_lag rolls back to the last checkpoint it does not affect and
-//    replays (bit-identical to in-order processing), older ones are dropped, the same (sensor,
-//    tick) twice is a duplicate.
+//    the filter). Input goes through estimation::AsyncGyroEstimator (async_gyro_estimator.hpp),
+//    with AsyncEstimator's rules sequenced by tick: a checkpoint after every step, a late input
+//    within max_lag rolls back to the last checkpoint it does not affect and replays (bit-identical
+//    to in-order processing), older ones are dropped, the same (sensor, tick) twice is a duplicate.
 // Known torques: the estimation core's dynamics model is torque-free (ErrorStatePropagator takes no
 // input), so the dynamics-driven filter cannot use the commanded torques or wheel momenta of a closed
 // loop; it covers them with process noise only (q_w must be sized for them). The gyro-driven filter
@@ -44,7 +43,8 @@
 // filter time t_f ≤ t_k (the last update's stamp; with a gyro, the last gyro or vector stamp), so
 // t_k − t_f is the age of the newest information; ω̂ and, with a gyro, β̂; covariance (6×6,
 // [δθ; δω] or [δθ; δβ]); the NIS of the last update (yᵀ S⁻¹ y from its prior, S = H P Hᵀ + R, dof 3
-// per vector) and the counters. Ticks before the filter has started publish nothing.
+// per vector, as the update computes it: mekf_update.hpp) and the counters. Ticks before the
+// filter has started publish nothing.
 //
 // Input checks on top of the bus's (non-finite numbers, bad headers, σ outside [0, |r|], absurd
 // magnitudes): unknown sensor id (unknown_code); sim time ≠ tick·h, tick beyond the run or, in
@@ -69,13 +69,14 @@
 #include "core/json_writer.hpp"
 #include "common/tick_schedule.hpp"
 #include "core/sim_scenario.hpp"
+#include "estimation/filter_registry.hpp"
 #include "estimation/vector_sensor.hpp"
 
 namespace qvsim::services {
 
 namespace detail {
-class EstimatorEngine;  // the filter behind the service (estimator_service.cpp)
-struct EstimatorInbox;  // samples the readers' callbacks hand over
+struct EstimatorEngine;  // the filter behind the service (estimator_service.cpp)
+struct EstimatorInbox;   // samples the readers' callbacks hand over
 }  // namespace detail
 
 struct EstimatorOptions final {
@@ -102,6 +103,20 @@ struct EstimatorCounters final {
   std::uint64_t rejected_by_filter = 0; ///< refused by the estimation core (future stamp, invalid)
   std::uint64_t filter_failures = 0;    ///< batches or steps the filter could not apply
   std::uint64_t before_start = 0;       ///< at or before the TRIAD stamp (incl. the pair itself)
+
+  EstimatorCounters& operator+=(const EstimatorCounters& o) {
+    updates += o.updates;
+    measurements_used += o.measurements_used;
+    late_replayed += o.late_replayed;
+    gyro_used += o.gyro_used;
+    gyro_late_replayed += o.gyro_late_replayed;
+    dropped_late += o.dropped_late;
+    duplicates += o.duplicates;
+    rejected_by_filter += o.rejected_by_filter;
+    filter_failures += o.filter_failures;
+    before_start += o.before_start;
+    return *this;
+  }
 };
 
 struct EstimatorSummary final {
@@ -192,6 +207,7 @@ class EstimatorService final {
   bool lockstep_;
   std::uint64_t output_every_;
   std::uint64_t lag_ticks_;
+  std::optional<estimation::FilterId> filter_;  // the dynamics-driven filter's id (unset with a gyro)
   std::vector<VectorSource> sources_;           // sorted by sensor id: [0], [1] are the TRIAD pair
   std::optional<Expectation> gyro_expected_;    // set iff a gyro is configured
 

@@ -15,34 +15,34 @@ namespace {
 // edge of divergence (EKF-Es at 10 s, and at 20 s where 6 of 20 runs diverged): heavy-tailed
 // across seeds, so they get a wider band and may contain diverged runs.
 struct Reference {
-  Fig9Filter filter;
+  FilterId filter;
   double period_s, rms_deg, nees;
   bool fragile = false;
 };
 const std::vector<Reference> kSpec = {
-    {Fig9Filter::ekf_eu, 0.1, 1.0458, 1.8e3}, {Fig9Filter::ekf_eu, 0.5, -1, 0}, {Fig9Filter::ekf_eu, 1, -1, 0},
-    {Fig9Filter::ekf_eu, 2, -1, 0},           {Fig9Filter::ekf_eu, 5, -1, 0},   {Fig9Filter::ekf_eu, 10, -1, 0},
-    {Fig9Filter::ekf_eu, 20, -1, 0},          {Fig9Filter::ekf_e1, 0.1, 0.0523, 2.88},
-    {Fig9Filter::ekf_e1, 0.5, 0.1030, 0},     {Fig9Filter::ekf_e1, 1, 0.1463, 2.70},
-    {Fig9Filter::ekf_e1, 2, 0.2659, 3.66},    {Fig9Filter::ekf_e1, 5, 0.5296, 7.62},
-    {Fig9Filter::ekf_e1, 10, 1.1306, 467},    {Fig9Filter::ekf_e1, 20, -1, 0},
-    {Fig9Filter::ekf_es, 0.1, 0.0523, 0},     {Fig9Filter::ekf_es, 0.5, 0.1030, 0},
-    {Fig9Filter::ekf_es, 1, 0.1463, 0},       {Fig9Filter::ekf_es, 2, 0.2660, 0},
-    {Fig9Filter::ekf_es, 5, 0.5266, 0},       {Fig9Filter::ekf_es, 10, 1.1055, 0, true},
-    {Fig9Filter::ekf_es, 20, 1.6025, 0, true}, {Fig9Filter::ekf_ds, 0.1, 0.0518, 2.91},
-    {Fig9Filter::ekf_ds, 0.5, 0.0952, 0},     {Fig9Filter::ekf_ds, 1, 0.1211, 3.08},
-    {Fig9Filter::ekf_ds, 2, 0.1871, 4.31},    {Fig9Filter::ekf_ds, 5, 0.2306, 3.64},
-    {Fig9Filter::ekf_ds, 10, 0.3357, 4.36},   {Fig9Filter::ekf_ds, 20, 0.4214, 5.17},
-    {Fig9Filter::vi_1, 0.1, 0.0518, 2.91},    {Fig9Filter::vi_1, 0.5, 0.0977, 0},
-    {Fig9Filter::vi_1, 1, 0.1699, 135},       {Fig9Filter::vi_1, 2, 0.5248, 1.78e3},
-    {Fig9Filter::vi_1, 5, 3.4859, 6.08e4},    {Fig9Filter::vi_1, 10, 3.6731, 5.07e4},
-    {Fig9Filter::vi_1, 20, 4.0646, 4.3e4},    {Fig9Filter::vi_s, 0.1, 0.0518, 2.91},
-    {Fig9Filter::vi_s, 0.5, 0.0951, 0},       {Fig9Filter::vi_s, 1, 0.1211, 3.08},
-    {Fig9Filter::vi_s, 2, 0.1871, 4.29},      {Fig9Filter::vi_s, 5, 0.2306, 3.65},
-    {Fig9Filter::vi_s, 10, 0.3357, 4.35},     {Fig9Filter::vi_s, 20, 0.4214, 5.20},
+    {FilterId::ekf_eu, 0.1, 1.0458, 1.8e3}, {FilterId::ekf_eu, 0.5, -1, 0}, {FilterId::ekf_eu, 1, -1, 0},
+    {FilterId::ekf_eu, 2, -1, 0},           {FilterId::ekf_eu, 5, -1, 0},   {FilterId::ekf_eu, 10, -1, 0},
+    {FilterId::ekf_eu, 20, -1, 0},          {FilterId::ekf_e1, 0.1, 0.0523, 2.88},
+    {FilterId::ekf_e1, 0.5, 0.1030, 0},     {FilterId::ekf_e1, 1, 0.1463, 2.70},
+    {FilterId::ekf_e1, 2, 0.2659, 3.66},    {FilterId::ekf_e1, 5, 0.5296, 7.62},
+    {FilterId::ekf_e1, 10, 1.1306, 467},    {FilterId::ekf_e1, 20, -1, 0},
+    {FilterId::ekf_es, 0.1, 0.0523, 0},     {FilterId::ekf_es, 0.5, 0.1030, 0},
+    {FilterId::ekf_es, 1, 0.1463, 0},       {FilterId::ekf_es, 2, 0.2660, 0},
+    {FilterId::ekf_es, 5, 0.5266, 0},       {FilterId::ekf_es, 10, 1.1055, 0, true},
+    {FilterId::ekf_es, 20, 1.6025, 0, true}, {FilterId::ekf_ds, 0.1, 0.0518, 2.91},
+    {FilterId::ekf_ds, 0.5, 0.0952, 0},     {FilterId::ekf_ds, 1, 0.1211, 3.08},
+    {FilterId::ekf_ds, 2, 0.1871, 4.31},    {FilterId::ekf_ds, 5, 0.2306, 3.64},
+    {FilterId::ekf_ds, 10, 0.3357, 4.36},   {FilterId::ekf_ds, 20, 0.4214, 5.17},
+    {FilterId::vi_1, 0.1, 0.0518, 2.91},    {FilterId::vi_1, 0.5, 0.0977, 0},
+    {FilterId::vi_1, 1, 0.1699, 135},       {FilterId::vi_1, 2, 0.5248, 1.78e3},
+    {FilterId::vi_1, 5, 3.4859, 6.08e4},    {FilterId::vi_1, 10, 3.6731, 5.07e4},
+    {FilterId::vi_1, 20, 4.0646, 4.3e4},    {FilterId::vi_s, 0.1, 0.0518, 2.91},
+    {FilterId::vi_s, 0.5, 0.0951, 0},       {FilterId::vi_s, 1, 0.1211, 3.08},
+    {FilterId::vi_s, 2, 0.1871, 4.29},      {FilterId::vi_s, 5, 0.2306, 3.65},
+    {FilterId::vi_s, 10, 0.3357, 4.35},     {FilterId::vi_s, 20, 0.4214, 5.20},
 };
 
-const Fig9Cell& cell(const std::vector<Fig9Cell>& cells, Fig9Filter f, double period) {
+const Fig9Cell& cell(const std::vector<Fig9Cell>& cells, FilterId f, double period) {
   for (const Fig9Cell& c : cells) {
     if (c.filter == f && c.period_s == period) {
       return c;
@@ -57,7 +57,7 @@ const Fig9Cell& cell(const std::vector<Fig9Cell>& cells, Fig9Filter f, double pe
 void expect_within_spec(const std::vector<Fig9Cell>& cells, double rms_band, double nees_band) {
   for (const Reference& r : kSpec) {
     const Fig9Cell& c = cell(cells, r.filter, r.period_s);
-    const std::string where = std::string(fig9_filter_id(r.filter)) + " at " + std::to_string(r.period_s) + " s";
+    const std::string where = std::string(filter_name(r.filter)) + " at " + std::to_string(r.period_s) + " s";
     if (r.rms_deg < 0.0) {
       EXPECT_EQ(c.diverged, c.runs) << where;
       continue;
@@ -79,15 +79,15 @@ void expect_within_spec(const std::vector<Fig9Cell>& cells, double rms_band, dou
 void expect_spec_conclusions(const std::vector<Fig9Cell>& cells) {
   for (double p : {0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0}) {
     // VI-s and EKF-Ds are the same filter to a few digits: substeps + chained Φ.
-    EXPECT_NEAR(cell(cells, Fig9Filter::vi_s, p).rms_deg / cell(cells, Fig9Filter::ekf_ds, p).rms_deg, 1.0, 0.01)
+    EXPECT_NEAR(cell(cells, FilterId::vi_s, p).rms_deg / cell(cells, FilterId::ekf_ds, p).rms_deg, 1.0, 0.01)
         << p;
   }
   // One VI step per sample loses from 2 s on, by far at 5 s, and is inconsistent.
-  EXPECT_GT(cell(cells, Fig9Filter::vi_1, 2.0).rms_deg, 2.0 * cell(cells, Fig9Filter::ekf_ds, 2.0).rms_deg);
-  EXPECT_GT(cell(cells, Fig9Filter::vi_1, 5.0).rms_deg, 8.0 * cell(cells, Fig9Filter::ekf_ds, 5.0).rms_deg);
-  EXPECT_GT(cell(cells, Fig9Filter::vi_1, 5.0).nees, 1e3);
+  EXPECT_GT(cell(cells, FilterId::vi_1, 2.0).rms_deg, 2.0 * cell(cells, FilterId::ekf_ds, 2.0).rms_deg);
+  EXPECT_GT(cell(cells, FilterId::vi_1, 5.0).rms_deg, 8.0 * cell(cells, FilterId::ekf_ds, 5.0).rms_deg);
+  EXPECT_GT(cell(cells, FilterId::vi_1, 5.0).nees, 1e3);
   // The gold standard stays flat-ish: 20 s sampling costs less than 15× the 0.1 s RMS.
-  EXPECT_LT(cell(cells, Fig9Filter::ekf_ds, 20.0).rms_deg, 15.0 * cell(cells, Fig9Filter::ekf_ds, 0.1).rms_deg);
+  EXPECT_LT(cell(cells, FilterId::ekf_ds, 20.0).rms_deg, 15.0 * cell(cells, FilterId::ekf_ds, 0.1).rms_deg);
 }
 
 TEST(Fig9Experiment, FewSeedsFallInsideGenerousBandsOfTheSpecTable) {
@@ -106,7 +106,7 @@ TEST(Fig9Experiment, EkfDsIsConsistentAtOneSecondSampling) {
   Fig9Config config;
   config.seeds = 20;
   config.periods_s = {1.0};
-  config.filters = {Fig9Filter::ekf_ds};
+  config.filters = {FilterId::ekf_ds};
   config.process_noise_psd = 1e-14;
   const Fig9Cell c = run_fig9(config).front();
   EXPECT_EQ(c.diverged, 0);
@@ -118,7 +118,7 @@ TEST(Fig9Experiment, TableDoesNotDependOnTheThreadCount) {
   Fig9Config config;
   config.seeds = 3;
   config.periods_s = {1.0, 10.0};
-  config.filters = {Fig9Filter::ekf_ds, Fig9Filter::vi_1};
+  config.filters = {FilterId::ekf_ds, FilterId::vi_1};
   config.threads = 1;
   const std::vector<Fig9Cell> one = run_fig9(config);
   config.threads = 3;
@@ -137,12 +137,7 @@ TEST(Fig9Experiment, TableDoesNotDependOnTheThreadCount) {
   }
 }
 
-TEST(Fig9Experiment, FilterIdsRoundTripAndBadConfigurationsAreRejected) {
-  for (Fig9Filter f : {Fig9Filter::ekf_eu, Fig9Filter::ekf_e1, Fig9Filter::ekf_es, Fig9Filter::ekf_d1,
-                       Fig9Filter::ekf_ds, Fig9Filter::vi_1, Fig9Filter::vi_s}) {
-    EXPECT_EQ(parse_fig9_filter(fig9_filter_id(f)), f);
-  }
-  EXPECT_FALSE(parse_fig9_filter("ekf-x1").has_value());
+TEST(Fig9Experiment, BadConfigurationsAreRejected) {
   Fig9Config bad;
   bad.periods_s = {0.0};
   EXPECT_THROW(run_fig9(bad), std::invalid_argument);

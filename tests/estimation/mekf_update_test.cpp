@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include "estimation/random_stream.hpp"
@@ -114,6 +116,78 @@ TEST(MekfUpdate, BatchEqualsTheTextbookStackedUpdate) {
   EXPECT_LT((c.dx - dx).norm(), 1e-12 * dx.norm());
   EXPECT_LT((c.P - P_plus).norm(), 1e-10 * P_plus.norm());
   EXPECT_EQ(c.P, c.P.transpose());
+}
+
+TEST(MekfUpdate, NisOfAHandMadeCaseIsTheClosedForm) {
+  // q̂ = 1, P = blkdiag(p 1, 1), one vector r = x̂: b̂ = x̂, S(x̂) S(x̂)ᵀ = 1 − x̂x̂ᵀ, so
+  // S = diag(σ², p + σ², p + σ²) and NIS = y_x²/σ² + (y_y² + y_z²)/(p + σ²).
+  const double p = 4e-4;
+  const double sigma = 0.01;
+  Matrix6d P = Matrix6d::Identity();
+  P.topLeftCorner<3, 3>() *= p;
+  VectorMeasurement m;
+  m.r_N = Eigen::Vector3d::UnitX();
+  m.b_B = Eigen::Vector3d(1.003, -0.02, 0.01);
+  m.sigma = sigma;
+  const Correction c = compute_correction(Quat::Identity(), P, std::span(&m, 1), UpdateMode::batch);
+  ASSERT_EQ(c.status, UpdateStatus::applied);
+  const double expected = 0.003 * 0.003 / (sigma * sigma) + (0.02 * 0.02 + 0.01 * 0.01) / (p + sigma * sigma);
+  EXPECT_NEAR(c.nis, expected, 1e-12 * expected);
+}
+
+TEST(MekfUpdate, NisIsTheStackedInnovationWeightedByTheInverseOfS) {
+  // Independent reference: the stacked y, H, R of every vector, S = H P Hᵀ + R inverted in full
+  // (LU), NIS = yᵀ S⁻¹ y. One block (≤ 4 vectors) is that quadratic form itself; more blocks and the
+  // sequential mode give it to round-off (each block's y', S are the innovation and its covariance
+  // given the earlier blocks).
+  RandomStream rng(21);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Quat q = physics::normalized(physics::quat_from_xyzw(Eigen::Vector4d(rng.normal(), rng.normal(),
+                                                                                rng.normal(), rng.normal())));
+    const Matrix6d P = random_covariance(rng, 1e-4);
+    const int count = 1 + trial % 7;
+    const std::vector<VectorMeasurement> z =
+        measurements_of(q * physics::exp_map(0.01 * rng.normal3()), rng, count, 0.01);
+    const int rows = 3 * count;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(rows, 6);
+    Eigen::VectorXd y(rows);
+    Eigen::MatrixXd R = Eigen::MatrixXd::Zero(rows, rows);
+    for (int i = 0; i < count; ++i) {
+      const VectorMeasurement& m = z[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d b_hat = physics::dcm(q).transpose() * m.r_N;
+      H.block(3 * i, 0, 3, 3) = physics::skew(b_hat);
+      y.segment(3 * i, 3) = m.b_B - b_hat;
+      R.block(3 * i, 3 * i, 3, 3) = m.sigma * m.sigma * Eigen::Matrix3d::Identity();
+    }
+    const Eigen::MatrixXd S = H * P * H.transpose() + R;
+    const double expected = y.dot(S.fullPivLu().inverse() * y);
+    const Correction batch = compute_correction(q, P, z, UpdateMode::batch);
+    const Correction seq = compute_correction(q, P, z, UpdateMode::sequential);
+    ASSERT_EQ(batch.status, UpdateStatus::applied);
+    ASSERT_EQ(seq.status, UpdateStatus::applied);
+    EXPECT_NEAR(batch.nis, expected, 1e-10 * expected) << count << " vectors";
+    EXPECT_NEAR(seq.nis, expected, 1e-10 * expected) << count << " vectors";
+    // vector_update hands the same value on.
+    Quat q1 = q;
+    Eigen::Vector3d w1 = Eigen::Vector3d::Zero();
+    Matrix6d P1 = P;
+    double nis = -1.0;
+    ASSERT_EQ(vector_update(q1, w1, P1, z, {}, &nis), UpdateStatus::applied);
+    EXPECT_EQ(nis, batch.nis);
+  }
+}
+
+TEST(MekfUpdate, NisStatisticsCountNewInformationOnly) {
+  NisStatistics s;
+  EXPECT_EQ(s.per_dof_mean(), 0.0);
+  s.record(6.0, 2, true);
+  s.record(3.0, 1, true);
+  s.record(12.0, 2, false);  // a replay of an unchanged batch: the last value only
+  s.record(std::numeric_limits<double>::quiet_NaN(), 2, true);
+  EXPECT_EQ(s.last, 12.0);
+  EXPECT_EQ(s.last_dof, 6u);
+  EXPECT_EQ(s.count, 2u);
+  EXPECT_EQ(s.per_dof_mean(), 1.0);
 }
 
 TEST(MekfUpdate, ResetKeepsTheQuaternionUnitAndComposesOnTheRight) {

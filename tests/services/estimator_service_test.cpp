@@ -406,19 +406,17 @@ TEST(EstimatorService, LateMeasurementsAreReplayedTooLateOnesDroppedDuplicatesIg
   }
 }
 
-TEST(EstimatorService, GyroFilterReplaysLateInputLikeInOrderProcessing) {
+TEST(EstimatorService, HandsLateGyroInputToItsFilterAndReportsWhatItDid) {
+  // The gyro-driven filter's replay of late input is checked against in-order processing, bit for
+  // bit, in tests/estimation/async_gyro_estimator_test.cpp (the same schedule of events). Here: late
+  // samples get through the barrier to the filter, and its counters reach the summary and the
+  // estimates.
   const core::SimScenario s = scenario({.gyro = true, .torque = true, .duration_s = 30.0});
   const Stream stream = measurements(s, truth(s, true));
   EstimatorOptions options;
   options.barrier_timeout = 100ms;
   const auto held = [](std::uint64_t tick) { return tick == 55 || tick == 100; };
-  const RunResult reference = run_estimator(s, 35, stream, [&](Peer& p) {
-    for (const auto& m : stream.vectors) p.vector_out.write(m);
-    for (const auto& m : stream.gyros) {
-      if (m.header.tick != 100) p.gyro_out.write(m);
-    }
-  }, options);
-  const RunResult scrambled = run_estimator(s, 36, stream, [&](Peer& p) {
+  const RunResult r = run_estimator(s, 36, stream, [&](Peer& p) {
     const auto publish = [&](std::uint64_t from, std::uint64_t to) {
       for (const auto& m : stream.vectors) {
         if (m.header.tick >= from && m.header.tick <= to && !(m.header.tick == 50 && m.sensor_id == 2)) {
@@ -444,14 +442,19 @@ TEST(EstimatorService, GyroFilterReplaysLateInputLikeInOrderProcessing) {
     }
     publish(140, last_tick(s));
   }, options);
-  const EstimatorCounters& c = scrambled.summary.counters;
+  const EstimatorCounters& c = r.summary.counters;
   EXPECT_EQ(c.gyro_late_replayed, 1u);
   EXPECT_EQ(c.late_replayed, 1u);
   EXPECT_EQ(c.dropped_late, 1u);
-  ASSERT_EQ(scrambled.estimates.size(), reference.estimates.size());
-  for (std::uint64_t k = 60; k <= last_tick(s); ++k) {
-    expect_same_filter_output(*estimate_of(scrambled, k), *estimate_of(reference, k));
-  }
+  EXPECT_EQ(c.gyro_used, stream.gyros.size() - 1);
+  EXPECT_EQ(c.updates, 30u);
+  EXPECT_EQ(r.summary.nis_count, 31u);  // tick 50 twice: with the sun alone, then grown by the magnetometer
+  EXPECT_EQ(r.summary.last_nis_dof, 6u);
+  ASSERT_EQ(r.estimates.size(), last_tick(s) + 1);
+  EXPECT_EQ(r.estimates.back().measurements_late, 1u);
+  EXPECT_EQ(r.estimates.back().measurements_dropped, 1u);
+  EXPECT_EQ(r.estimates.back().updates, 30u);
+  EXPECT_TRUE(r.summary.ok);
 }
 
 TEST(EstimatorService, BadSamplesAreRejectedCountedAndNeverReachTheFilter) {

@@ -9,12 +9,14 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "cli_args.hpp"
 #include "plot_script.hpp"
 #include "estimation/fig9_experiment.hpp"
+#include "estimation/filter_registry.hpp"
 
 namespace qvsim::cli {
 namespace {
@@ -22,13 +24,13 @@ namespace {
 namespace fs = std::filesystem;
 using estimation::Fig9Cell;
 using estimation::Fig9Config;
-using estimation::Fig9Filter;
+using estimation::FilterId;
 
 constexpr FlagSpec kFlags[] = {
     {"--out", "DIR", "output directory, created if missing (required)"},
     {"--seeds", "N", "Monte Carlo runs per cell, seeds 0..N-1 (default 20)"},
     {"--periods", "LIST", "sample periods in s, comma-separated (default 0.1,0.5,1,2,5,10,20)"},
-    {"--filters", "LIST", "ekf-eu,ekf-e1,ekf-es,ekf-d1,ekf-ds,vi-1,vi-s (default: all but ekf-d1)"},
+    {"--filters", "LIST", "filter ids, comma-separated (listed below; default: all but ekf-d1)"},
     {"--threads", "N", "worker threads (default 2)"},
     {"--no-plots", "", "write fig9.csv and summary.md only"},
     {"--python", "PATH", "Python with matplotlib for the plot (default /usr/bin/python3)"},
@@ -42,6 +44,10 @@ constexpr const char* kUsageHead =
     "Reproduces Fig. 9 of Manchester & Peck (2016) as specified in mekf_spec.md §2/§9: the MEKF\n"
     "variants at each sample period over N seeds (400 s runs, metrics over t >= 200 s). Writes\n"
     "DIR/fig9.csv, DIR/fig9.png and DIR/summary.md.\n\nflags:\n";
+
+std::string usage() {
+  return kUsageHead + flags_help(kFlags) + "\nfilter ids: " + estimation::filter_names() + "\n";
+}
 
 // The source tree's script, found from this file's own path (CMake compiles it by absolute path).
 fs::path default_plot_script() { return fs::path(__FILE__).parent_path().parent_path() / "plots" / "fig9_plots.py"; }
@@ -98,12 +104,11 @@ Settings parse(const std::vector<std::string>& args, bool& help) {
   if (const auto v = flags.value("--filters")) {
     s.config.filters.clear();
     for (const std::string& field : split(*v)) {
-      const std::optional<Fig9Filter> f = estimation::parse_fig9_filter(field);
-      if (!f) {
-        throw UsageError("--filters: unknown filter '" + field +
-                         "' (known: ekf-eu, ekf-e1, ekf-es, ekf-d1, ekf-ds, vi-1, vi-s)");
+      try {
+        s.config.filters.push_back(estimation::parse_filter(field));
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(std::string("--filters: ") + e.what());
       }
-      s.config.filters.push_back(*f);
     }
   }
   s.plots = !flags.has("--no-plots");
@@ -125,7 +130,7 @@ bool write_csv(const fs::path& path, const std::vector<Fig9Cell>& cells) {
   std::ofstream f(path);
   f << "filter,period_s,rms_deg,nees,diverged,runs\n";
   for (const Fig9Cell& c : cells) {
-    f << estimation::fig9_filter_id(c.filter) << ',' << number(c.period_s, "%g") << ',' << number(c.rms_deg) << ','
+    f << estimation::filter_name(c.filter) << ',' << number(c.period_s, "%g") << ',' << number(c.rms_deg) << ','
       << number(c.nees) << ',' << c.diverged << ',' << c.runs << '\n';
   }
   return static_cast<bool>(f);
@@ -159,16 +164,16 @@ constexpr SpecCell kSpec[] = {
     {"vi-s", 20, "0.4214", "5.20"},
 };
 
-const SpecCell* spec_cell(Fig9Filter f, double period_s) {
+const SpecCell* spec_cell(FilterId f, double period_s) {
   for (const SpecCell& c : kSpec) {
-    if (estimation::fig9_filter_id(f) == c.filter && std::abs(c.period_s - period_s) < 1e-9) {
+    if (estimation::filter_name(f) == c.filter && std::abs(c.period_s - period_s) < 1e-9) {
       return &c;
     }
   }
   return nullptr;
 }
 
-const Fig9Cell* find(const std::vector<Fig9Cell>& cells, Fig9Filter f, double period_s) {
+const Fig9Cell* find(const std::vector<Fig9Cell>& cells, FilterId f, double period_s) {
   for (const Fig9Cell& c : cells) {
     if (c.filter == f && c.period_s == period_s) {
       return &c;
@@ -198,8 +203,8 @@ std::vector<std::string> findings(const Settings& s, const std::vector<Fig9Cell>
   // 1. VI with substeps against RK4 with substeps: the same thing?
   double worst = -1.0;
   for (double p : periods) {
-    const Fig9Cell* a = find(cells, Fig9Filter::vi_s, p);
-    const Fig9Cell* b = find(cells, Fig9Filter::ekf_ds, p);
+    const Fig9Cell* a = find(cells, FilterId::vi_s, p);
+    const Fig9Cell* b = find(cells, FilterId::ekf_ds, p);
     if (usable(a) && usable(b)) {
       worst = std::max(worst, std::abs(a->rms_deg / b->rms_deg - 1.0));
     }
@@ -216,8 +221,8 @@ std::vector<std::string> findings(const Settings& s, const std::vector<Fig9Cell>
   double worst_ratio = 0.0;
   double worst_at = 0.0;
   for (double p : periods) {
-    const Fig9Cell* v = find(cells, Fig9Filter::vi_1, p);
-    const Fig9Cell* d = find(cells, Fig9Filter::ekf_ds, p);
+    const Fig9Cell* v = find(cells, FilterId::vi_1, p);
+    const Fig9Cell* d = find(cells, FilterId::ekf_ds, p);
     if (usable(v) && usable(d)) {
       const double r = v->rms_deg / d->rms_deg;
       ratios += (ratios.empty() ? "" : ", ") + number(r, "%.2f") + "× at " + number(p, "%g") + " s";
@@ -228,7 +233,7 @@ std::vector<std::string> findings(const Settings& s, const std::vector<Fig9Cell>
     }
   }
   if (!ratios.empty()) {
-    const Fig9Cell* v = find(cells, Fig9Filter::vi_1, worst_at);
+    const Fig9Cell* v = find(cells, FilterId::vi_1, worst_at);
     out.push_back(worst_ratio > 1.5
                       ? "**One VI step per sample (vi-1) is worse than ekf-ds** at long periods (RMS ratio " + ratios +
                             "; worst at " + number(worst_at, "%g") + " s, NEES " + nees_text(*v) +
@@ -236,7 +241,7 @@ std::vector<std::string> findings(const Settings& s, const std::vector<Fig9Cell>
                       : "vi-1 stays within 1.5× of ekf-ds (RMS ratio " + ratios + ").");
   }
   // 3. The first-order EKFs.
-  const auto divergence = [&](Fig9Filter f) {
+  const auto divergence = [&](FilterId f) {
     std::string text;
     for (double p : periods) {
       const Fig9Cell* c = find(cells, f, p);
@@ -247,14 +252,14 @@ std::vector<std::string> findings(const Settings& s, const std::vector<Fig9Cell>
     }
     return text;
   };
-  for (Fig9Filter f : {Fig9Filter::ekf_eu, Fig9Filter::ekf_e1, Fig9Filter::ekf_es}) {
+  for (FilterId f : {FilterId::ekf_eu, FilterId::ekf_e1, FilterId::ekf_es}) {
     if (std::find(s.config.filters.begin(), s.config.filters.end(), f) == s.config.filters.end()) {
       continue;
     }
     const std::string div = divergence(f);
     const Fig9Cell* at_longest = find(cells, f, longest);
-    const Fig9Cell* gold = find(cells, Fig9Filter::ekf_ds, longest);
-    std::string line = std::string(estimation::fig9_filter_id(f)) + ": ";
+    const Fig9Cell* gold = find(cells, FilterId::ekf_ds, longest);
+    std::string line = std::string(estimation::filter_name(f)) + ": ";
     line += div.empty() ? "no diverged runs" : "diverged runs " + div;
     if (usable(at_longest) && usable(gold)) {
       line += "; at " + number(longest, "%g") + " s its RMS is " + number(at_longest->rms_deg / gold->rms_deg, "%.1f") +
@@ -263,16 +268,16 @@ std::vector<std::string> findings(const Settings& s, const std::vector<Fig9Cell>
     out.push_back(line + ".");
   }
   // 4. Verdict: does a VI filter beat some EKF at the longest period, and is that the VI's doing?
-  const Fig9Cell* vs = find(cells, Fig9Filter::vi_s, longest);
-  const Fig9Cell* ds = find(cells, Fig9Filter::ekf_ds, longest);
-  const Fig9Cell* v1 = find(cells, Fig9Filter::vi_1, longest);
+  const Fig9Cell* vs = find(cells, FilterId::vi_s, longest);
+  const Fig9Cell* ds = find(cells, FilterId::ekf_ds, longest);
+  const Fig9Cell* v1 = find(cells, FilterId::vi_1, longest);
   const Fig9Cell* best_vi = usable(vs) ? vs : (usable(v1) ? v1 : nullptr);
   std::string beaten;
-  for (Fig9Filter f : {Fig9Filter::ekf_eu, Fig9Filter::ekf_e1, Fig9Filter::ekf_es}) {
+  for (FilterId f : {FilterId::ekf_eu, FilterId::ekf_e1, FilterId::ekf_es}) {
     const Fig9Cell* c = find(cells, f, longest);
     if (best_vi != nullptr && c != nullptr &&
         (c->diverged > best_vi->diverged || (usable(c) && c->rms_deg > 2.0 * best_vi->rms_deg))) {
-      beaten += (beaten.empty() ? "" : ", ") + std::string(estimation::fig9_filter_id(f));
+      beaten += (beaten.empty() ? "" : ", ") + std::string(estimation::filter_name(f));
     }
   }
   std::string verdict = "**Verdict at Δt = " + number(longest, "%g") + " s.** ";
@@ -316,8 +321,8 @@ bool write_summary(const Settings& s, const std::vector<Fig9Cell>& cells, double
        "> 10° or a filter failure); RMS and NEES are pooled over the others.\n\n";
   const auto table = [&](const char* title, auto text_of, bool rms) {
     f << "## " << title << "\n\n| Δt [s] |";
-    for (Fig9Filter flt : c.filters) {
-      f << ' ' << estimation::fig9_filter_id(flt) << " |";
+    for (FilterId flt : c.filters) {
+      f << ' ' << estimation::filter_name(flt) << " |";
     }
     f << "\n|---|";
     for (std::size_t i = 0; i < c.filters.size(); ++i) {
@@ -326,7 +331,7 @@ bool write_summary(const Settings& s, const std::vector<Fig9Cell>& cells, double
     f << '\n';
     for (double p : c.periods_s) {
       f << "| " << number(p, "%g") << " |";
-      for (Fig9Filter flt : c.filters) {
+      for (FilterId flt : c.filters) {
         const Fig9Cell* cell = find(cells, flt, p);
         const SpecCell* ref = spec_cell(flt, p);
         f << ' ' << text_of(*cell) << " / " << (ref ? (rms ? ref->rms : ref->nees) : "–") << " |";
@@ -376,12 +381,11 @@ int run_fig9_command(int argc, char** argv) {
     bool help = false;
     s = parse(args, help);
     if (help) {
-      std::fputs(kUsageHead, stdout);
-      std::fputs(flags_help(kFlags).c_str(), stdout);
+      std::fputs(usage().c_str(), stdout);
       return 0;
     }
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "qvsim fig9: %s\n%s%s", e.what(), kUsageHead, flags_help(kFlags).c_str());
+    std::fprintf(stderr, "qvsim fig9: %s\n%s", e.what(), usage().c_str());
     return 2;
   }
   std::error_code ec;
