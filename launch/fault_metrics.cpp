@@ -1,0 +1,366 @@
+#include "launch/fault_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <initializer_list>
+#include <limits>
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+namespace qvsim::launch {
+namespace {
+
+using core::FaultSpec;
+using Clock = ObservedRun::Clock;
+
+double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+/// A service's DIR/<name>.json, if it wrote one.
+std::optional<YAML::Node> load_summary(const std::string& dir, const std::string& name) {
+  try {
+    return YAML::LoadFile((std::filesystem::path(dir) / (name + ".json")).string());
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+/// Copies the listed counters of `node` under `prefix` (those that exist) into `out`.
+void copy_counters(core::JsonObject& out, const std::optional<YAML::Node>& node,
+                   std::initializer_list<std::string> prefix, std::initializer_list<const char*> names) {
+  for (const char* n : names) {
+    std::vector<std::string> keys(prefix);
+    keys.emplace_back(n);
+    std::optional<double> v;
+    if (node) {
+      std::vector<YAML::Node> path{*node};
+      bool ok = true;
+      for (const std::string& k : keys) {
+        if (!path.back().IsMap() || !path.back()[k]) {
+          ok = false;
+          break;
+        }
+        path.push_back(path.back()[k]);
+      }
+      if (ok) {
+        try {
+          v = path.back().as<double>();
+        } catch (const std::exception&) {
+        }
+      }
+    }
+    if (v) {
+      out.set(n, static_cast<std::int64_t>(std::llround(*v)));
+    }
+  }
+}
+
+/// The services' own counters of what fault `f` did (topic and loss faults).
+core::JsonObject outcome_json(const FaultRecord& f, const std::string& out_dir) {
+  core::JsonObject out;
+  const auto recorder = load_summary(out_dir, "recorder");
+  if (core::is_topic_fault(f.spec.type)) {
+    core::JsonObject shim;
+    copy_counters(shim, load_summary(out_dir, f.spec.target), {"fault_shim", "faults", std::to_string(f.fault_id)},
+                  {"routed", "dropped", "delayed", "duplicated", "reordered", "discarded"});
+    out.set("shim", shim);
+    core::JsonObject receivers;
+    core::JsonObject rec;
+    copy_counters(rec, recorder, {"topics", f.spec.topic}, {"messages", "lost", "missing_allowed", "late", "duplicates"});
+    receivers.set("recorder", rec);
+    core::JsonObject consumer;
+    if (f.spec.topic == "qvsim/measurement/vector" || f.spec.topic == "qvsim/measurement/gyro") {
+      const auto est = load_summary(out_dir, "estimator");
+      copy_counters(consumer, est, {"counters"},
+                    {"measurements_used", "late_replayed", "gyro_late_replayed", "dropped_late", "duplicates"});
+      copy_counters(consumer, est, {}, {"measurements_missing", "barrier_timeouts"});
+      receivers.set("estimator", consumer);
+    } else if (f.spec.topic == "qvsim/command") {
+      copy_counters(consumer, load_summary(out_dir, "dynamics"), {},
+                    {"commands_accepted", "commands_applied", "commands_late", "stale_command_ticks"});
+      receivers.set("dynamics", consumer);
+    } else if (f.spec.topic == "qvsim/estimate") {
+      copy_counters(consumer, load_summary(out_dir, "controller"), {},
+                    {"inputs_used", "inputs_out_of_order", "stale_inputs", "safe_entries"});
+      receivers.set("controller", consumer);
+    }
+    out.set("receivers", receivers);
+  } else if (f.spec.type == FaultSpec::Type::loss) {
+    copy_counters(out, load_summary(out_dir, "controller"), {}, {"commands_published"});
+    copy_counters(out, load_summary(out_dir, "dynamics"), {}, {"commands_accepted", "commands_applied"});
+    core::JsonObject rec;
+    copy_counters(rec, recorder, {"topics", "qvsim/command"}, {"messages", "lost", "late", "duplicates"});
+    out.set("recorder_command", rec);
+  }
+  return out;
+}
+
+}  // namespace
+
+double watchdog_bound_s(const std::deque<Clock::time_point>& arrivals, Clock::time_point before) {
+  double largest = 0.0;
+  for (std::size_t i = 1; i < arrivals.size(); ++i) {
+    if (arrivals[i] <= before && arrivals[i - 1] >= before - kWatchdogHistory) {
+      largest = std::max(largest, seconds_between(arrivals[i - 1], arrivals[i]));
+    }
+  }
+  return std::max(kWatchdogMinS, kWatchdogGapFactor * largest);
+}
+
+std::optional<double> silence_detected_after_s(const std::deque<Clock::time_point>& arrivals, double bound_s,
+                                               Clock::time_point since, Clock::time_point now) {
+  Clock::time_point previous = since;
+  for (const Clock::time_point a : arrivals) {
+    if (a <= since) {
+      previous = a;
+      continue;
+    }
+    if (seconds_between(previous, a) > bound_s) {
+      break;  // the first silence: the stream may be back, it was detectable all the same
+    }
+    previous = a;
+  }
+  if (seconds_between(previous, now) > bound_s) {
+    return seconds_between(since, previous) + bound_s;
+  }
+  return std::nullopt;
+}
+
+std::optional<double> reconverged_after_s(std::vector<std::pair<double, double>> errors, double from_sim_s,
+                                          double until_sim_s, double threshold_deg) {
+  std::erase_if(errors, [&](const auto& e) { return e.first < from_sim_s || e.first >= until_sim_s; });
+  std::stable_sort(errors.begin(), errors.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::size_t first_good = errors.size();
+  while (first_good > 0 && errors[first_good - 1].second < threshold_deg) {
+    --first_good;
+  }
+  if (first_good == errors.size()) {
+    return std::nullopt;
+  }
+  return errors[first_good].first - from_sim_s;
+}
+
+double sigma_at(const std::vector<std::pair<double, double>>& sigmas, double t_sim_s) {
+  double out = 0.0;
+  for (const auto& [t, sigma] : sigmas) {
+    if (t <= t_sim_s) {
+      out = sigma;
+    }
+  }
+  return out;
+}
+
+double sigma_max_between(const std::vector<std::pair<double, double>>& sigmas, double from_sim_s,
+                         std::optional<double> to_sim_s) {
+  double out = std::nan("");  // no estimate in the interval (a dead estimator)
+  for (const auto& [t, sigma] : sigmas) {
+    if (t >= from_sim_s && (!to_sim_s || t <= *to_sim_s)) {
+      out = std::isnan(out) ? sigma : std::max(out, sigma);
+    }
+  }
+  return out;
+}
+
+std::deque<Clock::time_point> WatchedStream::arrivals(const ObservedRun& run) const {
+  switch (source) {
+    case Source::truth: return run.truth_arrivals();
+    case Source::estimate: return run.estimate_arrivals();
+    case Source::status: break;
+  }
+  return run.status_arrivals(service);
+}
+
+void FaultMetrics::start(std::size_t index, const FaultRecord& f, const ObservedRun& run) {
+  if (measured_.size() <= index) {
+    measured_.resize(index + 1);
+  }
+  FaultMeasurement& m = measured_[index];
+  m = FaultMeasurement{};
+  m.sigma_before_deg = sigma_at(run.attitude_sigmas(), f.injected_sim_s);
+  // The watchdog's streams and bounds, from their behaviour before the fault.
+  const std::vector<WatchedStream> streams = {
+      {WatchedStream::Source::truth, "", "truth", 0.0},
+      {WatchedStream::Source::estimate, "", "estimate", 0.0},
+      {WatchedStream::Source::status, f.spec.target, f.spec.target + " status", 0.0}};
+  for (WatchedStream w : streams) {
+    const auto arrivals = w.arrivals(run);
+    w.bound_s = watchdog_bound_s(arrivals, f.injected_at);
+    if (!arrivals.empty() && seconds_between(arrivals.back(), f.injected_at) <= w.bound_s) {
+      m.watches.push_back(w);  // alive at the injection: its silence means something
+    }
+  }
+  if (core::is_network_fault(f.spec.type)) {
+    m.status_before = run.status_stats();
+  }
+}
+
+const FaultMeasurement& FaultMetrics::measurement(std::size_t index) const {
+  static const FaultMeasurement kNone;
+  return index < measured_.size() ? measured_[index] : kNone;
+}
+
+std::vector<FaultNews> FaultMetrics::track(const std::vector<FaultRecord>& faults, Clock::time_point now,
+                                           const ObservedRun& run) {
+  std::vector<FaultNews> news;
+  for (std::size_t i = 0; i < faults.size() && i < measured_.size(); ++i) {
+    const FaultRecord& f = faults[i];
+    if (!f.injected || f.lost || !f.skipped.empty() || core::is_topic_fault(f.spec.type)) {
+      continue;  // a topic fault's effects are counted by its receivers (to_json)
+    }
+    if (f.spec.type == FaultSpec::Type::partition) {
+      track_network(f, measured_[i], now, run, news);
+    }
+    track_fault(f, measured_[i], now, run, news);
+  }
+  return news;
+}
+
+void FaultMetrics::track_network(const FaultRecord& f, FaultMeasurement& m, Clock::time_point now,
+                                 const ObservedRun& run, std::vector<FaultNews>& news) {
+  const bus::ReaderStats stats = run.status_stats();
+  const double since = seconds_between(f.injected_at, now);
+  if (!m.liveliness_lost_s && stats.writers_alive < m.status_before.writers_alive) {
+    m.liveliness_lost_s = since;
+  }
+  if (!m.unmatched_s && stats.matched_writers < m.status_before.matched_writers) {
+    m.unmatched_s = since;
+  }
+  if (f.back_at && !m.rematched_s && (m.liveliness_lost_s || m.unmatched_s) &&
+      stats.matched_writers >= m.status_before.matched_writers && stats.writers_alive >= m.status_before.writers_alive) {
+    m.rematched_s = seconds_between(*f.back_at, now);
+    news.push_back({messages::EventKind::resumed, FaultEventCode::recovered,
+                    fmt::format("fault '{}': every status writer matched and alive again {:.3f} s after the heal",
+                                f.spec.name, *m.rematched_s)});
+  }
+}
+
+void FaultMetrics::track_fault(const FaultRecord& f, FaultMeasurement& m, Clock::time_point now,
+                               const ObservedRun& run, std::vector<FaultNews>& news) {
+  const auto truth = run.truth_arrivals();
+  const auto estimates = run.estimate_arrivals();
+  if (!m.detection_s) {
+    std::optional<double> first;
+    std::string by;
+    for (const MonitorEvent& e : run.service_events()) {
+      if (e.received >= f.injected_at) {
+        first = seconds_between(f.injected_at, e.received);
+        by = "event from " + e.source + ": " + e.text;
+        break;
+      }
+    }
+    for (const WatchedStream& w : m.watches) {
+      const std::optional<double> silent_at = silence_detected_after_s(w.arrivals(run), w.bound_s, f.injected_at, now);
+      if (silent_at && (!first || *silent_at < *first)) {
+        first = std::max(0.0, *silent_at);
+        by = fmt::format("watchdog: {} silent for {:.3f} s", w.name, w.bound_s);
+      }
+    }
+    if (first) {
+      m.detection_s = first;
+      m.detected_by = by;
+      news.push_back({messages::EventKind::fault, FaultEventCode::detected,
+                      fmt::format("fault '{}' detected after {:.3f} s ({})", f.spec.name, *first, by)});
+    }
+  }
+  if (f.back_at && !m.recovery_s) {
+    bool flowing = !truth.empty() && truth.back() > *f.back_at && !estimates.empty() && estimates.back() > *f.back_at;
+    if (f.spec.type == FaultSpec::Type::partition) {
+      // The cut-off host's writers must be back too (the streams above may never have stopped).
+      flowing = flowing && (m.rematched_s || (!m.liveliness_lost_s && !m.unmatched_s));
+    }
+    bool estimate_good = true;
+    if (f.spec.target == "estimator" || f.spec.target == "sensors") {
+      const auto errors = run.attitude_errors();
+      estimate_good = std::any_of(errors.begin(), errors.end(), [&](const auto& e) {
+        return e.first > f.back_sim_s && e.second < kFaultConvergedDeg;
+      });
+    }
+    if (flowing && estimate_good) {
+      m.recovery_s = seconds_between(f.injected_at, now);
+      news.push_back({messages::EventKind::resumed, FaultEventCode::recovered,
+                      fmt::format("fault '{}': recovered {:.3f} s after the injection", f.spec.name, *m.recovery_s)});
+    }
+  }
+}
+
+std::optional<double> FaultMetrics::reconverged_sim_s(const std::vector<FaultRecord>& faults, std::size_t index,
+                                                      const ObservedRun& run) const {
+  const FaultRecord& f = faults[index];
+  if (!f.back_at) {
+    return std::nullopt;
+  }
+  double window_end = std::numeric_limits<double>::infinity();  // the next fault's injection
+  for (const FaultRecord& other : faults) {
+    if (other.injected && other.injected_sim_s > f.injected_sim_s) {
+      window_end = std::min(window_end, other.injected_sim_s);
+    }
+  }
+  return reconverged_after_s(run.attitude_errors(), f.back_sim_s, window_end, kFaultConvergedDeg);
+}
+
+core::JsonObject FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const ObservedRun& run,
+                                       const std::string& out_dir) const {
+  core::JsonObject out;
+  const auto opt = [](const std::optional<double>& v) { return v.value_or(std::nan("")); };
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    const FaultRecord& f = faults[i];
+    const FaultMeasurement& m = measurement(i);
+    core::JsonObject j;
+    j.set("type", core::fault_type_name(f.spec.type)).set("target", f.spec.target).set("at_s", f.spec.at_s);
+    j.set("fault_id", f.fault_id).set("runtime", f.runtime).set("injected", f.injected);
+    if (!f.skipped.empty()) {
+      j.set("skipped", f.skipped);
+    }
+    if (f.spec.type == FaultSpec::Type::kill) {
+      j.set("restart_after_s", opt(f.spec.restart_after_s));
+    } else {
+      j.set("duration_s", f.spec.duration_s);
+    }
+    if (core::is_topic_fault(f.spec.type)) {
+      j.set("topic", f.spec.topic).set("armed", f.armed);
+      if (f.spec.type == FaultSpec::Type::delay) {
+        j.set("delay_s", f.spec.delay_s);
+      } else {
+        j.set("probability", f.spec.probability);
+      }
+      if (f.injected) {
+        j.set("time_s", f.injected_sim_s);
+      }
+      j.append(outcome_json(f, out_dir));
+      out.set(f.spec.name, j);
+      continue;
+    }
+    if (f.spec.type == FaultSpec::Type::loss) {
+      j.set("peer", f.spec.peer).set("percent", 100.0 * f.spec.probability);
+    }
+    if (f.injected && f.skipped.empty()) {
+      const auto sigmas = run.attitude_sigmas();
+      j.set("time_s", f.injected_sim_s)
+          .set("detection_latency_s", opt(m.detection_s))
+          .set("detected_by", m.detected_by)
+          .set("back_after_s", f.back_at ? seconds_between(f.injected_at, *f.back_at) : std::nan(""))
+          .set("back_sim_s", f.back_at ? f.back_sim_s : std::nan(""))
+          .set("recovery_s", opt(m.recovery_s))
+          .set("reconverged_sim_s", opt(reconverged_sim_s(faults, i, run)))
+          .set("attitude_sigma_deg_before", m.sigma_before_deg)
+          .set("attitude_sigma_deg_max_during",
+               sigma_max_between(sigmas, f.injected_sim_s,
+                                 f.back_at ? std::optional<double>(f.back_sim_s) : std::nullopt))
+          .set("service_lost", f.lost);
+      if (core::is_network_fault(f.spec.type)) {
+        j.set("dropped_packets", f.dropped_packets);
+        j.append(outcome_json(f, out_dir));
+      }
+      if (f.spec.type == FaultSpec::Type::partition) {
+        j.set("liveliness_lost_after_s", opt(m.liveliness_lost_s))
+            .set("unmatched_after_s", opt(m.unmatched_s))
+            .set("rematched_after_heal_s", opt(m.rematched_s));
+      }
+    }
+    out.set(f.spec.name, j);
+  }
+  return out;
+}
+
+}  // namespace qvsim::launch
