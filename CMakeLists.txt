@@ -50,7 +50,7 @@ if(QVSIM_FUZZ)
 endif()
 
 # One precompiled header for the C++ sources of libs/, services/, launch/, tools/ and bench/ (the
-# tests have their own, tests/CMakeLists.txt): Eigen and the standard headers most sources include
+# tests have their own, tests/CMakeLists.txt): Eigen, nlohmann-json and the standard headers most sources include
 # are parsed once instead of in each of ~130 sources (docs/performance.md, "CI stages"). No macro
 # that a target defines differently reaches these headers, so one header serves every target; a
 # target that could not use it fails to build (-Winvalid-pch, warnings as errors; clang refuses a
@@ -61,8 +61,8 @@ function(qvsim_add_pch name)
   add_library(${name} OBJECT ${CMAKE_BINARY_DIR}/${name}.cpp)
   target_link_libraries(${name} PRIVATE Eigen3::Eigen qvsim_warnings)
   target_compile_options(${name} PRIVATE ${ARGN})
-  target_precompile_headers(${name} PRIVATE <Eigen/Dense> <algorithm> <array> <chrono> <cmath> <cstdint>
-                            <filesystem> <fstream> <functional> <map> <memory> <mutex> <optional>
+  target_precompile_headers(${name} PRIVATE <Eigen/Dense> <nlohmann/json.hpp> <algorithm> <array> <chrono>
+                            <cmath> <cstdint> <filesystem> <fstream> <functional> <map> <memory> <mutex> <optional>
                             <sstream> <string> <string_view> <thread> <vector>)
 endfunction()
 function(qvsim_reuse_pch dir)

@@ -7,7 +7,6 @@
 #include <limits>
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 namespace qvsim::launch {
 namespace {
@@ -17,81 +16,69 @@ using Clock = ObservedRun::Clock;
 
 double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-/// A service's DIR/<name>.json, if it wrote one.
-std::optional<YAML::Node> load_summary(const std::string& dir, const std::string& name) {
+/// A service's DIR/<name>.json, if it wrote one that reads as JSON (a service killed while
+/// writing leaves a broken file: its counters are then missing, as if it wrote none).
+std::optional<core::Json> load_summary(const std::string& dir, const std::string& name) {
   try {
-    return YAML::LoadFile((std::filesystem::path(dir) / (name + ".json")).string());
+    return core::read_json_file_if_present(std::filesystem::path(dir) / (name + ".json"));
   } catch (const std::exception&) {
     return std::nullopt;
   }
 }
 
 /// Copies the listed counters of `node` under `prefix` (those that exist) into `out`.
-void copy_counters(core::JsonObject& out, const std::optional<YAML::Node>& node,
-                   std::initializer_list<std::string> prefix, std::initializer_list<const char*> names) {
+void copy_counters(core::Json& out, const std::optional<core::Json>& node, std::initializer_list<std::string> prefix,
+                   std::initializer_list<const char*> names) {
+  if (!node) {
+    return;
+  }
+  core::Json::json_pointer at;
+  for (const std::string& p : prefix) {
+    at /= p;
+  }
   for (const char* n : names) {
-    std::vector<std::string> keys(prefix);
-    keys.emplace_back(n);
-    std::optional<double> v;
-    if (node) {
-      std::vector<YAML::Node> path{*node};
-      bool ok = true;
-      for (const std::string& k : keys) {
-        if (!path.back().IsMap() || !path.back()[k]) {
-          ok = false;
-          break;
-        }
-        path.push_back(path.back()[k]);
-      }
-      if (ok) {
-        try {
-          v = path.back().as<double>();
-        } catch (const std::exception&) {
-        }
-      }
-    }
-    if (v) {
-      out.set(n, static_cast<std::int64_t>(std::llround(*v)));
+    if (const core::Json::json_pointer counter = at / n; node->contains(counter) && node->at(counter).is_number()) {
+      out[n] = static_cast<std::int64_t>(std::llround(node->at(counter).get<double>()));
     }
   }
 }
 
 /// The services' own counters of what fault `f` did (topic and loss faults).
-core::JsonObject outcome_json(const FaultRecord& f, const std::string& out_dir) {
-  core::JsonObject out;
+core::Json outcome_json(const FaultRecord& f, const std::string& out_dir) {
+  core::Json out = core::Json::object();
   const auto recorder = load_summary(out_dir, "recorder");
   if (core::is_topic_fault(f.spec.type)) {
-    core::JsonObject shim;
+    core::Json shim = core::Json::object();
     copy_counters(shim, load_summary(out_dir, f.spec.target), {"fault_shim", "faults", std::to_string(f.fault_id)},
                   {"routed", "dropped", "delayed", "duplicated", "reordered", "discarded"});
-    out.set("shim", shim);
-    core::JsonObject receivers;
-    core::JsonObject rec;
+    out["shim"] = shim;
+    core::Json receivers = core::Json::object();
+    core::Json rec = core::Json::object();
     copy_counters(rec, recorder, {"topics", f.spec.topic}, {"messages", "lost", "missing_allowed", "late", "duplicates"});
-    receivers.set("recorder", rec);
-    core::JsonObject consumer;
+    receivers["recorder"] = rec;
+    core::Json consumer = core::Json::object();
     if (f.spec.topic == "qvsim/measurement/vector" || f.spec.topic == "qvsim/measurement/gyro") {
       const auto est = load_summary(out_dir, "estimator");
       copy_counters(consumer, est, {"counters"},
                     {"measurements_used", "late_replayed", "gyro_late_replayed", "dropped_late", "duplicates"});
       copy_counters(consumer, est, {}, {"measurements_missing", "barrier_timeouts"});
-      receivers.set("estimator", consumer);
+      receivers["estimator"] = consumer;
     } else if (f.spec.topic == "qvsim/command") {
       copy_counters(consumer, load_summary(out_dir, "dynamics"), {},
                     {"commands_accepted", "commands_applied", "commands_late", "stale_command_ticks"});
-      receivers.set("dynamics", consumer);
+      receivers["dynamics"] = consumer;
     } else if (f.spec.topic == "qvsim/estimate") {
       copy_counters(consumer, load_summary(out_dir, "controller"), {},
                     {"inputs_used", "inputs_out_of_order", "stale_inputs", "safe_entries"});
-      receivers.set("controller", consumer);
+      receivers["controller"] = consumer;
     }
-    out.set("receivers", receivers);
+    out["receivers"] = receivers;
   } else if (f.spec.type == FaultSpec::Type::loss) {
     copy_counters(out, load_summary(out_dir, "controller"), {}, {"commands_published"});
     copy_counters(out, load_summary(out_dir, "dynamics"), {}, {"commands_accepted", "commands_applied"});
-    core::JsonObject rec;
+    core::Json rec = core::Json::object();
     copy_counters(rec, recorder, {"topics", "qvsim/command"}, {"messages", "lost", "late", "duplicates"});
-    out.set("recorder_command", rec);
+    out["recorder_command"] = rec;
   }
   return out;
 }
@@ -299,66 +286,71 @@ std::optional<double> FaultMetrics::reconverged_sim_s(const std::vector<FaultRec
   return reconverged_after_s(run.attitude_errors(), f.back_sim_s, window_end, kFaultConvergedDeg);
 }
 
-core::JsonObject FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const ObservedRun& run,
+core::Json FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const ObservedRun& run,
                                        const std::string& out_dir) const {
-  core::JsonObject out;
+  core::Json out = core::Json::object();
   const auto opt = [](const std::optional<double>& v) { return v.value_or(std::nan("")); };
   for (std::size_t i = 0; i < faults.size(); ++i) {
     const FaultRecord& f = faults[i];
     const FaultMeasurement& m = measurement(i);
-    core::JsonObject j;
-    j.set("type", core::fault_type_name(f.spec.type)).set("target", f.spec.target).set("at_s", f.spec.at_s);
-    j.set("fault_id", f.fault_id).set("runtime", f.runtime).set("injected", f.injected);
+    core::Json j = core::Json::object();
+    j["type"] = core::fault_type_name(f.spec.type);
+    j["target"] = f.spec.target;
+    j["at_s"] = f.spec.at_s;
+    j["fault_id"] = f.fault_id;
+    j["runtime"] = f.runtime;
+    j["injected"] = f.injected;
     if (!f.skipped.empty()) {
-      j.set("skipped", f.skipped);
+      j["skipped"] = f.skipped;
     }
     if (f.spec.type == FaultSpec::Type::kill) {
-      j.set("restart_after_s", opt(f.spec.restart_after_s));
+      j["restart_after_s"] = opt(f.spec.restart_after_s);
     } else {
-      j.set("duration_s", f.spec.duration_s);
+      j["duration_s"] = f.spec.duration_s;
     }
     if (core::is_topic_fault(f.spec.type)) {
-      j.set("topic", f.spec.topic).set("armed", f.armed);
+      j["topic"] = f.spec.topic;
+      j["armed"] = f.armed;
       if (f.spec.type == FaultSpec::Type::delay) {
-        j.set("delay_s", f.spec.delay_s);
+        j["delay_s"] = f.spec.delay_s;
       } else {
-        j.set("probability", f.spec.probability);
+        j["probability"] = f.spec.probability;
       }
       if (f.injected) {
-        j.set("time_s", f.injected_sim_s);
+        j["time_s"] = f.injected_sim_s;
       }
-      j.append(outcome_json(f, out_dir));
-      out.set(f.spec.name, j);
+      j.update(outcome_json(f, out_dir));
+      out[f.spec.name] = j;
       continue;
     }
     if (f.spec.type == FaultSpec::Type::loss) {
-      j.set("peer", f.spec.peer).set("percent", 100.0 * f.spec.probability);
+      j["peer"] = f.spec.peer;
+      j["percent"] = 100.0 * f.spec.probability;
     }
     if (f.injected && f.skipped.empty()) {
       const auto sigmas = run.attitude_sigmas();
-      j.set("time_s", f.injected_sim_s)
-          .set("detection_latency_s", opt(m.detection_s))
-          .set("detected_by", m.detected_by)
-          .set("back_after_s", f.back_at ? seconds_between(f.injected_at, *f.back_at) : std::nan(""))
-          .set("back_sim_s", f.back_at ? f.back_sim_s : std::nan(""))
-          .set("recovery_s", opt(m.recovery_s))
-          .set("reconverged_sim_s", opt(reconverged_sim_s(faults, i, run)))
-          .set("attitude_sigma_deg_before", m.sigma_before_deg)
-          .set("attitude_sigma_deg_max_during",
-               sigma_max_between(sigmas, f.injected_sim_s,
-                                 f.back_at ? std::optional<double>(f.back_sim_s) : std::nullopt))
-          .set("service_lost", f.lost);
+      j["time_s"] = f.injected_sim_s;
+      j["detection_latency_s"] = opt(m.detection_s);
+      j["detected_by"] = m.detected_by;
+      j["back_after_s"] = f.back_at ? seconds_between(f.injected_at, *f.back_at) : std::nan("");
+      j["back_sim_s"] = f.back_at ? f.back_sim_s : std::nan("");
+      j["recovery_s"] = opt(m.recovery_s);
+      j["reconverged_sim_s"] = opt(reconverged_sim_s(faults, i, run));
+      j["attitude_sigma_deg_before"] = m.sigma_before_deg;
+      const std::optional<double> back_sim_s = f.back_at ? std::optional<double>(f.back_sim_s) : std::nullopt;
+      j["attitude_sigma_deg_max_during"] = sigma_max_between(sigmas, f.injected_sim_s, back_sim_s);
+      j["service_lost"] = f.lost;
       if (core::is_network_fault(f.spec.type)) {
-        j.set("dropped_packets", f.dropped_packets);
-        j.append(outcome_json(f, out_dir));
+        j["dropped_packets"] = f.dropped_packets;
+        j.update(outcome_json(f, out_dir));
       }
       if (f.spec.type == FaultSpec::Type::partition) {
-        j.set("liveliness_lost_after_s", opt(m.liveliness_lost_s))
-            .set("unmatched_after_s", opt(m.unmatched_s))
-            .set("rematched_after_heal_s", opt(m.rematched_s));
+        j["liveliness_lost_after_s"] = opt(m.liveliness_lost_s);
+        j["unmatched_after_s"] = opt(m.unmatched_s);
+        j["rematched_after_heal_s"] = opt(m.rematched_s);
       }
     }
-    out.set(f.spec.name, j);
+    out[f.spec.name] = j;
   }
   return out;
 }

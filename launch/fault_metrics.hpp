@@ -49,7 +49,7 @@
 #include <vector>
 
 #include "bus/stats.hpp"
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "launch/fault_injector.hpp"
 #include "launch/run_monitor.hpp"
 
@@ -152,7 +152,7 @@ class FaultMetrics final {
   /// fault's effects are the receivers' counters, to_json), in index order.
   std::vector<FaultNews> track(const std::vector<FaultRecord>& faults, Clock::time_point now, const ObservedRun& run);
   /// summary.json "faults": every fault by name (`faults` as the injector holds them).
-  core::JsonObject to_json(const std::vector<FaultRecord>& faults, const ObservedRun& run,
+  core::Json to_json(const std::vector<FaultRecord>& faults, const ObservedRun& run,
                            const std::string& out_dir) const;
 
   const FaultMeasurement& measurement(std::size_t index) const;

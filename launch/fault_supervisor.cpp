@@ -225,6 +225,6 @@ void FaultSupervisor::heal_all() {
   }
 }
 
-core::JsonObject FaultSupervisor::to_json() const { return metrics_.to_json(injector_.faults(), *observed_, out_dir_); }
+core::Json FaultSupervisor::to_json() const { return metrics_.to_json(injector_.faults(), *observed_, out_dir_); }
 
 }  // namespace qvsim::launch

@@ -34,7 +34,7 @@
 #include <vector>
 
 #include "bus/bus.hpp"
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "core/sim_scenario.hpp"
 #include "launch/deployment.hpp"
 #include "launch/fault_injector.hpp"
@@ -75,7 +75,7 @@ class FaultSupervisor final {
   /// Removes every network fault still applied (also done by NetFaults' destructor).
   void heal_all();
   /// summary.json "faults" (after the services have written their summaries).
-  core::JsonObject to_json() const;
+  core::Json to_json() const;
 
  private:
   class Sink;          // the injector's actions on the slots, the bus and nftables

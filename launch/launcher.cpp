@@ -28,7 +28,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "bus/bus.hpp"
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "common/service_main.hpp"
 #include "controller/controller_service.hpp"
 #include "core/sim_scenario.hpp"
@@ -43,6 +43,8 @@
 #include "launch/run_control.hpp"
 #include "launch/run_monitor.hpp"
 #include "launch/run_recording.hpp"
+#include "launch/run_summary.hpp"
+#include "launch/service_reports.hpp"
 #include "sensors/sensors_service.hpp"
 
 namespace qvsim::launch {
@@ -143,103 +145,6 @@ void print_progress(const RunMonitor& monitor, double duration_s, Clock::time_po
                          fmt_opt(p.pointing_error_deg, " deg"), fmt_opt(p.attitude_error_deg, " deg")));
 }
 
-// --- collecting the services' summaries -----------------------------------------------------
-
-std::optional<YAML::Node> load_json(const fs::path& path) {
-  try {
-    return YAML::LoadFile(path.string());  // JSON is YAML (flow style)
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
-
-/// The value at node[k1][k2]..., if every member exists and converts to T.
-template <class T>
-std::optional<T> get(const std::optional<YAML::Node>& node, std::initializer_list<const char*> keys) {
-  if (!node) {
-    return std::nullopt;
-  }
-  // Each level in a fresh Node: assigning to a yaml-cpp Node would rewrite the tree it refers to.
-  std::vector<YAML::Node> path{*node};
-  for (const char* k : keys) {
-    const YAML::Node& parent = path.back();
-    if (!parent.IsMap() || !parent[k]) {
-      return std::nullopt;
-    }
-    path.push_back(parent[k]);
-  }
-  try {
-    return path.back().as<T>();
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
-
-/// Every rejection a service counted: the bus's ("rejected_total" of each reader) and its own
-/// input checks (the per-reason objects "*_rejected").
-std::uint64_t count_rejections(const YAML::Node& node) {
-  std::uint64_t total = 0;
-  if (!node.IsMap()) {
-    return 0;
-  }
-  for (const auto& member : node) {
-    const std::string key = member.first.as<std::string>();
-    const YAML::Node& value = member.second;
-    if (key == "rejected_total" && value.IsScalar()) {
-      total += value.as<std::uint64_t>();
-    } else if (key.ends_with("_rejected") && value.IsMap()) {
-      for (const auto& reason : value) {
-        total += reason.second.as<std::uint64_t>();
-      }
-    } else if (value.IsMap()) {
-      total += count_rejections(value);
-    }
-  }
-  return total;
-}
-
-struct ServiceOutcome final {
-  std::string name;
-  bus::BackendKind backend = bus::BackendKind::fastdds;
-  int exit_code = -1;
-  std::uint32_t restarts = 0;
-};
-
-double opt_or_nan(const std::optional<double>& v) { return v.value_or(std::nan("")); }
-
-/// Why a run did not complete (summary.json "incomplete"): the first cause found, in this order —
-/// the run was stopped (signal or --timeout); a service failed and said why (its JSON's
-/// "failure", which names the barrier and the tick, e.g. "lockstep: no command for tick 1234
-/// within 10 s"); a service exited with an error code without saying why; the dynamics ended
-/// short of the last tick. With the last tick the dynamics completed and the one it should have.
-core::JsonObject incomplete_reason(bool stopped, const std::vector<ServiceOutcome>& outcomes,
-                                   const std::map<std::string, std::optional<YAML::Node>>& json,
-                                   std::optional<std::uint64_t> last_tick, std::uint64_t expected_last) {
-  const auto failure_of = [&json](const ServiceOutcome& o) {
-    return get<std::string>(json.at(o.name), {"failure"}).value_or("");
-  };
-  const auto told = std::find_if(outcomes.begin(), outcomes.end(), [&](const auto& o) { return !failure_of(o).empty(); });
-  const auto failed = std::find_if(outcomes.begin(), outcomes.end(), [](const auto& o) { return o.exit_code != 0; });
-  std::string reason = "the dynamics ended before the last tick";
-  std::string service = "dynamics";
-  if (stopped) {
-    reason = "stopped (a signal or --timeout) before the last tick";
-    service.clear();
-  } else if (told != outcomes.end()) {
-    reason = failure_of(*told);
-    service = told->name;
-  } else if (failed != outcomes.end()) {
-    reason = "exited with code " + std::to_string(failed->exit_code);
-    service = failed->name;
-  }
-  core::JsonObject out;
-  out.set("reason", reason)
-      .set("service", service)
-      .set("last_tick", last_tick ? static_cast<std::int64_t>(*last_tick) : std::int64_t{-1})
-      .set("expected_last_tick", expected_last);
-  return out;
-}
-
 /// The vendor of the launcher's own participants (its monitor): the one most services use (the
 /// vendors interoperate); Fast DDS on a tie.
 bus::BackendKind monitor_backend(const LaunchOptions& options) {
@@ -253,110 +158,42 @@ bus::BackendKind monitor_backend(const LaunchOptions& options) {
   return cyclone > 2 ? bus::BackendKind::cyclone : bus::BackendKind::fastdds;
 }
 
-/// Writes DIR/summary.json; returns whether the run completed.
+/// Writes DIR/summary.json (run_summary.hpp); returns whether the run completed.
 bool write_summary(const LaunchOptions& options, const core::SimScenario& scenario, const RunMonitor& monitor,
-                   const std::vector<ServiceOutcome>& outcomes, double wall_s, bool stopped,
-                   const core::JsonObject& faults, const core::JsonObject& resources) {
-  std::map<std::string, std::optional<YAML::Node>> json;
-  for (const char* s : kServices) {
-    json[s] = load_json(fs::path(options.out_dir) / (std::string(s) + ".json"));
-  }
-  json["recorder"] = load_json(fs::path(options.out_dir) / "recorder.json");
-  const MonitorFigures f = monitor.figures(kConvergedDeg);
-  const double tick_s = scenario.dynamics.tick_s;
-  const std::uint64_t expected_last = static_cast<std::uint64_t>(std::llround(scenario.duration_s / tick_s));
-  const std::optional<std::uint64_t> last_tick = get<std::uint64_t>(json["dynamics"], {"last_tick"});
-  const std::uint64_t ticks = last_tick ? *last_tick + 1 : f.truth_samples;
-  const double sim_time_s = last_tick ? static_cast<double>(*last_tick) * tick_s : monitor.progress().sim_time_s;
-
-  std::uint64_t rejected = 0;
-  for (const auto& [name, node] : json) {
-    if (node) {
-      rejected += count_rejections(*node);
-    }
-  }
-  rejected += get<std::uint64_t>(json["controller"], {"inputs_out_of_order"}).value_or(0) +
-              get<std::uint64_t>(json["controller"], {"inputs_bad_time"}).value_or(0) +
-              get<std::uint64_t>(json["dynamics"], {"commands_bad_wheel_count"}).value_or(0);
-
-  bool all_ok = !stopped;
-  core::JsonObject per_service;
-  for (const ServiceOutcome& o : outcomes) {
-    all_ok = all_ok && o.exit_code == 0;
-    core::JsonObject s;
-    s.set("exit_code", o.exit_code)
-        .set("restarts", o.restarts)
-        .set("backend", options.inproc ? std::string_view("inproc") : bus::backend_name(o.backend))
-        .set("ok", get<bool>(json[o.name], {"ok"}).value_or(false));
-    per_service.set(o.name, s);
-  }
-  const bool complete = all_ok && last_tick && *last_tick == expected_last;
-
-  core::JsonObject out;
-  out.set("scenario", options.scenario_path.empty() ? std::string(kEmbeddedDemoName) : options.scenario_path)
-      .set("seed", scenario.seed)
-      .set("duration_s", scenario.duration_s)
-      .set("lockstep", scenario.dynamics.lockstep)
-      .set("domain", options.domain_id)
-      .set("monitor_backend", bus::backend_name(monitor_backend(options)))
-      .set("complete", complete)
-      .set("stopped", stopped)
-      .set("sim_time_s", sim_time_s)
-      .set("wall_time_s", wall_s)
-      .set("real_time_factor", wall_s > 0 ? sim_time_s / wall_s : std::nan(""))
-      .set("ticks", ticks)
-      .set("attitude_error_deg_final", opt_or_nan(f.attitude_error_deg_final))
-      .set("attitude_error_deg_rms", opt_or_nan(f.attitude_error_deg_rms))
-      .set("attitude_error_deg_max", opt_or_nan(f.attitude_error_deg_max))
-      .set("attitude_converged_threshold_deg", kConvergedDeg)
-      .set("attitude_converged_s", opt_or_nan(f.attitude_converged_s))
-      .set("estimates_matched", f.estimates_matched)
-      .set("pointing_error_deg_final", opt_or_nan(f.pointing_error_deg_final))
-      .set("pointing_error_deg_rms", opt_or_nan(f.pointing_error_deg_rms))
-      .set("pointing_start_s", get<double>(json["controller"], {"pointing_start_s"}).value_or(std::nan("")))
-      .set("estimator_updates", get<std::uint64_t>(json["estimator"], {"counters", "updates"}).value_or(0))
-      .set("commands_applied", get<std::uint64_t>(json["dynamics"], {"commands_applied"}).value_or(0))
-      .set("stale_commands", get<std::uint64_t>(json["dynamics"], {"stale_command_ticks"}).value_or(0))
-      .set("tick_jitter_p50_s", get<double>(json["dynamics"], {"tick_jitter_p50_s"}).value_or(std::nan("")))
-      .set("tick_jitter_p99_s", get<double>(json["dynamics"], {"tick_jitter_p99_s"}).value_or(std::nan("")))
-      .set("stale_estimates", get<std::uint64_t>(json["controller"], {"stale_inputs"}).value_or(0))
-      .set("rejected_samples", rejected)
-      .set("truth_sha256", get<std::string>(json["dynamics"], {"truth_sha256"}).value_or(""))
-      .set("services", per_service);
-  if (!complete) {
-    out.set("incomplete", incomplete_reason(stopped, outcomes, json, last_tick, expected_last));
-  }
-  if (!resources.empty()) {
-    out.set("resources", resources);
-  }
-  if (!scenario.faults.empty() || !faults.empty()) {  // scenario faults, or qvsim fault at run time
-    const TruthContinuity c = monitor.continuity();
-    core::JsonObject continuity;
-    continuity.set("replayed_ticks", c.replayed_ticks)
-        .set("replay_max_angle_rad", c.replay_max_angle_rad)
-        .set("max_forward_gap_ticks", c.max_forward_gap_ticks)
-        .set("resumed_from_tick", get<std::int64_t>(json["dynamics"], {"resumed_from_tick"}).value_or(-1));
-    out.set("faults", faults).set("truth_continuity", continuity);
-  }
+                   const std::vector<ServiceOutcome>& outcomes, double wall_s, bool stopped, const core::Json& faults,
+                   const core::Json& resources) {
+  RunFacts facts;
+  facts.scenario = options.scenario_path.empty() ? std::string(kEmbeddedDemoName) : options.scenario_path;
+  facts.seed = scenario.seed;
+  facts.duration_s = scenario.duration_s;
+  facts.tick_s = scenario.dynamics.tick_s;
+  facts.lockstep = scenario.dynamics.lockstep;
+  facts.domain = options.domain_id;
+  facts.inproc = options.inproc;
+  facts.monitor_backend = monitor_backend(options);
+  facts.outcomes = outcomes;
+  facts.wall_s = wall_s;
+  facts.stopped = stopped;
+  facts.monitor = monitor.figures(kConvergedDeg);
+  facts.monitor_sim_time_s = monitor.progress().sim_time_s;
+  facts.converged_threshold_deg = kConvergedDeg;
+  facts.reports = read_service_reports(options.out_dir);
+  facts.had_faults = !scenario.faults.empty() || !faults.empty();  // scenario faults, or qvsim fault at run time
+  facts.faults = faults;
+  facts.continuity = monitor.continuity();
+  facts.resources = resources;
   if (options.record) {
-    core::JsonObject recording;
-    recording.set("file", (fs::path(options.out_dir) / kRecordingFile).string())
-        .set("messages", get<std::uint64_t>(json["recorder"], {"messages"}).value_or(0))
-        .set("bytes", get<std::uint64_t>(json["recorder"], {"bytes"}).value_or(0))
-        .set("lost", get<std::uint64_t>(json["recorder"], {"lost"}).value_or(0))
-        .set("missing_allowed", get<std::uint64_t>(json["recorder"], {"missing_allowed"}).value_or(0))
-        .set("chunks", get<std::uint64_t>(json["recorder"], {"chunks"}).value_or(0));
-    out.set("recording", recording);
+    facts.recording_file = (fs::path(options.out_dir) / kRecordingFile).string();
   }
   if (options.deployment) {
-    core::JsonObject hosts;
+    facts.deployment = options.deployment->source;
     for (const auto& [name, d] : options.deployment->services) {
-      hosts.set(name, options.deployment->netns_of(d.host));
+      facts.namespaces[name] = options.deployment->netns_of(d.host);
     }
-    out.set("deployment", options.deployment->source).set("namespaces", hosts);
   }
-  core::write_json_file(options.out_dir, "summary", out);
-  return complete;
+  const RunSummary summary = summarize(std::move(facts));
+  core::write_json_file(options.out_dir, "summary", to_json(summary));
+  return summary.complete;
 }
 
 // --- the two ways to run the services -----------------------------------------------------
@@ -496,8 +333,8 @@ std::unique_ptr<process::ChildProcess> spawn_recorder(const LaunchOptions& optio
 /// Returns whether the run was stopped (signal or timeout).
 bool supervise_processes(const LaunchOptions& options, const fs::path& scenario_file, const core::SimScenario& scenario,
                          const RunMonitor& monitor, const bus::Bus& bus, const sigset_t& signals,
-                         std::vector<ServiceOutcome>& outcomes, core::JsonObject& faults_json,
-                         core::JsonObject& resources_json) {
+                         std::vector<ServiceOutcome>& outcomes, core::Json& faults_json,
+                         core::Json& resources_json) {
   const bus::BackendKind recorder_backend = options.recorder_backend.value_or(bus.config().backend);
   std::unique_ptr<process::ChildProcess> recorder;
   if (options.record) {
@@ -646,16 +483,20 @@ std::jthread run_service_thread(Service& service, std::string name, std::string 
                                 std::shared_ptr<spdlog::logger> log) {
   return std::jthread([&service, name = std::move(name), out_dir = std::move(out_dir), &exit_code,
                        log = std::move(log)](std::stop_token stop) {
-    core::JsonObject summary;
+    core::Json summary = core::Json::object();
     bool ok = false;
     try {
       const auto result = service.run(stop);
       ok = result.ok;
-      summary.set("service", name).set("ok", ok).set("stopped_by_signal", stop.stop_requested());
-      summary.append(services::to_json(result));
+      summary["service"] = name;
+      summary["ok"] = ok;
+      summary["stopped_by_signal"] = stop.stop_requested();
+      summary.update(services::to_json(result));
     } catch (const std::exception& e) {
       log->error("failed: {}", e.what());
-      summary.set("service", name).set("ok", false).set("error", e.what());
+      summary["service"] = name;
+      summary["ok"] = false;
+      summary["error"] = e.what();
     }
     try {
       core::write_json_file(out_dir, name, summary);
@@ -867,8 +708,8 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
 
   const Clock::time_point start = Clock::now();
   std::vector<ServiceOutcome> outcomes;
-  core::JsonObject faults;
-  core::JsonObject resources;
+  core::Json faults = core::Json::object();
+  core::Json resources = core::Json::object();
   bool stopped = false;
   try {
     stopped = options.inproc

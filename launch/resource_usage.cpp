@@ -121,26 +121,27 @@ std::optional<TrackFigures> ResourceMonitor::newest(const std::string& name) con
   return it->second.track.figures();
 }
 
-core::JsonObject ResourceMonitor::to_json() const {
-  core::JsonObject out;
+core::Json ResourceMonitor::to_json() const {
+  core::Json out = core::Json::object();
   for (const auto& [name, e] : entries_) {
     const TrackFigures f = e.track.figures();
-    core::JsonObject j;
-    j.set("processes", e.processes).set("sampled", f.samples > 0);
+    core::Json j = core::Json::object();
+    j["processes"] = e.processes;
+    j["sampled"] = f.samples > 0;
     if (f.samples == 0) {  // ended before its first sample: no figure to give, not zeros
-      out.set(name, j);
+      out[name] = j;
       continue;
     }
-    j.set("life_s", f.life_s)
-        .set("samples", f.samples)
-        .set("verdict", f.verdict)
-        .set("rss_kb_warm", f.rss_kb_warm)
-        .set("rss_kb_final", f.rss_kb_final)
-        .set("rss_kb_peak", f.rss_kb_peak)
-        .set("rss_growth_pct", f.rss_growth_pct)
-        .set("fds_warm", f.fds_warm)
-        .set("fds_final", f.fds_final);
-    out.set(name, j);
+    j["life_s"] = f.life_s;
+    j["samples"] = f.samples;
+    j["verdict"] = f.verdict;
+    j["rss_kb_warm"] = f.rss_kb_warm;
+    j["rss_kb_final"] = f.rss_kb_final;
+    j["rss_kb_peak"] = f.rss_kb_peak;
+    j["rss_growth_pct"] = f.rss_growth_pct;
+    j["fds_warm"] = f.fds_warm;
+    j["fds_final"] = f.fds_final;
+    out[name] = j;
   }
   return out;
 }

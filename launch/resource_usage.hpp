@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 
 namespace qvsim::launch {
 
@@ -78,7 +78,7 @@ class ResourceMonitor final {
   void sample(const std::string& name, pid_t pid, Clock::time_point now);
 
   /// {name: {"processes": n, last process's TrackFigures...}} for the summary.
-  core::JsonObject to_json() const;
+  core::Json to_json() const;
   /// Figures of the newest track of `name`, if any.
   std::optional<TrackFigures> newest(const std::string& name) const;
 

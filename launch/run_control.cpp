@@ -12,9 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include <yaml-cpp/yaml.h>
-
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 
 namespace qvsim::launch {
 namespace {
@@ -44,21 +42,21 @@ std::vector<std::string> split(const std::string& text) {
 }  // namespace
 
 void write_run_control(const RunControl& c) {
-  core::JsonObject j;
-  j.set("pid", static_cast<std::int64_t>(c.pid))
-      .set("out_dir", c.out_dir)
-      .set("backend", bus::backend_name(c.bus.backend))
-      .set("domain", c.bus.domain_id)
-      .set("qos_set", c.bus.qos_set == bus::QosSet::lockstep ? "lockstep" : "realtime")
-      .set("interfaces", joined(c.bus.interfaces))
-      .set("discovery", bus::discovery_name(c.bus.discovery.mode))
-      .set("peers", joined(c.bus.discovery.peers))
-      .set("server_address", c.bus.discovery.server_address)
-      .set("server_port", c.bus.discovery.server_port)
-      .set("keystore", c.bus.security ? c.bus.security->keystore : std::string())
-      .set("netns", c.netns)
-      .set("tick_s", c.tick_s)
-      .set("lockstep", c.lockstep);
+  core::Json j = core::Json::object();
+  j["pid"] = static_cast<std::int64_t>(c.pid);
+  j["out_dir"] = c.out_dir;
+  j["backend"] = bus::backend_name(c.bus.backend);
+  j["domain"] = c.bus.domain_id;
+  j["qos_set"] = c.bus.qos_set == bus::QosSet::lockstep ? "lockstep" : "realtime";
+  j["interfaces"] = joined(c.bus.interfaces);
+  j["discovery"] = bus::discovery_name(c.bus.discovery.mode);
+  j["peers"] = joined(c.bus.discovery.peers);
+  j["server_address"] = c.bus.discovery.server_address;
+  j["server_port"] = c.bus.discovery.server_port;
+  j["keystore"] = c.bus.security ? c.bus.security->keystore : std::string();
+  j["netns"] = c.netns;
+  j["tick_s"] = c.tick_s;
+  j["lockstep"] = c.lockstep;
   core::write_json_file(c.out_dir, "control.json.tmp", j);
   fs::rename(fs::path(c.out_dir) / "control.json.tmp.json", fs::path(c.out_dir) / kControlFile);
 }
@@ -71,38 +69,38 @@ bool run_is_live(const RunControl& control) {
 
 RunControl read_run_control(const std::string& run_dir) {
   const fs::path file = fs::path(run_dir) / kControlFile;
-  YAML::Node n;
+  core::Json n;
   try {
-    n = YAML::LoadFile(file.string());  // JSON is YAML (flow style)
+    n = core::read_json_file(file);
   } catch (const std::exception& e) {
-    throw std::runtime_error(file.string() + ": cannot read it (is `qvsim run --out " + run_dir +
-                             "` running?): " + e.what());
+    throw std::runtime_error(std::string(e.what()) + " (is `qvsim run --out " + run_dir + "` running?)");
   }
   RunControl c;
   try {
-    c.pid = n["pid"].as<long>();
-    c.out_dir = n["out_dir"].as<std::string>();
-    const auto backend = bus::backend_from_name(n["backend"].as<std::string>());
+    c.pid = n.at("pid").get<long>();
+    c.out_dir = n.at("out_dir").get<std::string>();
+    const std::string backend_name = n.at("backend").get<std::string>();
+    const auto backend = bus::backend_from_name(backend_name);
     if (!backend) {
-      throw std::runtime_error("unknown backend '" + n["backend"].as<std::string>() + "'");
+      throw std::runtime_error("unknown backend '" + backend_name + "'");
     }
     c.bus.backend = *backend;
-    c.bus.domain_id = n["domain"].as<std::uint32_t>();
-    c.bus.qos_set = n["qos_set"].as<std::string>() == "lockstep" ? bus::QosSet::lockstep : bus::QosSet::realtime;
-    c.bus.interfaces = split(n["interfaces"].as<std::string>());
-    const std::string discovery = n["discovery"].as<std::string>();
+    c.bus.domain_id = n.at("domain").get<std::uint32_t>();
+    c.bus.qos_set = n.at("qos_set").get<std::string>() == "lockstep" ? bus::QosSet::lockstep : bus::QosSet::realtime;
+    c.bus.interfaces = split(n.at("interfaces").get<std::string>());
+    const std::string discovery = n.at("discovery").get<std::string>();
     c.bus.discovery.mode = discovery == "peers"    ? bus::DiscoveryMode::peers
                            : discovery == "server" ? bus::DiscoveryMode::server
                                                    : bus::DiscoveryMode::multicast;
-    c.bus.discovery.peers = split(n["peers"].as<std::string>());
-    c.bus.discovery.server_address = n["server_address"].as<std::string>();
-    c.bus.discovery.server_port = n["server_port"].as<std::uint16_t>();
-    if (const std::string keystore = n["keystore"].as<std::string>(); !keystore.empty()) {
+    c.bus.discovery.peers = split(n.at("peers").get<std::string>());
+    c.bus.discovery.server_address = n.at("server_address").get<std::string>();
+    c.bus.discovery.server_port = n.at("server_port").get<std::uint16_t>();
+    if (const std::string keystore = n.at("keystore").get<std::string>(); !keystore.empty()) {
       c.bus.security = bus::SecurityConfig{keystore, "launcher"};
     }
-    c.netns = n["netns"].as<std::string>();
-    c.tick_s = n["tick_s"].as<double>();
-    c.lockstep = n["lockstep"].as<bool>();
+    c.netns = n.at("netns").get<std::string>();
+    c.tick_s = n.at("tick_s").get<double>();
+    c.lockstep = n.at("lockstep").get<bool>();
   } catch (const std::exception& e) {
     throw std::runtime_error(file.string() + ": a member is missing or malformed: " + e.what());
   }

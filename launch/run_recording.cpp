@@ -5,7 +5,7 @@
 #include <chrono>
 #include <fstream>
 
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "common/service_main.hpp"
 #include "recorder/recorder_service.hpp"
 
@@ -78,9 +78,11 @@ InprocRecording::InprocRecording(const bus::BusConfig& config, const fs::path& o
                                                          std::move(options));
   thread_ = std::jthread([this](std::stop_token stop) {
     const services::RecorderSummary summary = service_->run(stop);
-    core::JsonObject json;
-    json.set("service", "recorder").set("ok", summary.ok).set("stopped_by_signal", false);
-    json.append(services::to_json(summary));
+    core::Json json = core::Json::object();
+    json["service"] = "recorder";
+    json["ok"] = summary.ok;
+    json["stopped_by_signal"] = false;
+    json.update(services::to_json(summary));
     try {
       core::write_json_file(out_dir_.string(), "recorder", json);
       code_ = summary.ok ? 0 : 1;

@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   cmake g++ make ninja-build lld pkg-config  # the presets build with Ninja and link with lld
-  libeigen3-dev libyaml-cpp-dev libspdlog-dev
+  libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libcli11-dev  # summaries and service reports as JSON; the CLI's flags
   libssl-dev zlib1g-dev  # libcrypto's SHA-256 (truth_sha256), zlib's CRC-32 (MCAP)
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -9,14 +9,14 @@
 
 #include <fmt/format.h>
 
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "report/tables.hpp"
 
 namespace qvsim::report {
 namespace {
 
 namespace fs = std::filesystem;
-using core::JsonObject;
+using core::Json;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 constexpr std::size_t kMaxListedEvents = 50;
 
@@ -39,21 +39,21 @@ std::string quat_text(const physics::Quat& q) {
   return fmt::format("[{:.6g}, {:.6g}, {:.6g}, {:.6g}]", q.x(), q.y(), q.z(), q.w());
 }
 
-core::JsonObject topic_json(const TopicFigures& t) {
-  core::JsonObject j;
-  j.set("schema", t.schema_name)
-      .set("messages", t.messages)
-      .set("kept", t.kept)
-      .set("decode_failures", t.decode_failures)
-      .set("invalid", t.invalid)
-      .set("rate_sim_hz", t.rate_sim_hz)
-      .set("rate_wall_hz", t.rate_wall_hz)
-      .set("sequence_gaps", t.sequence_gaps)
-      .set("latency_count", t.latency.count)
-      .set("latency_p50_ms", t.latency.p50_ms)
-      .set("latency_p99_ms", t.latency.p99_ms)
-      .set("latency_max_ms", t.latency.max_ms)
-      .set("latency_mean_ms", t.latency.mean_ms);
+core::Json topic_json(const TopicFigures& t) {
+  core::Json j = core::Json::object();
+  j["schema"] = t.schema_name;
+  j["messages"] = t.messages;
+  j["kept"] = t.kept;
+  j["decode_failures"] = t.decode_failures;
+  j["invalid"] = t.invalid;
+  j["rate_sim_hz"] = t.rate_sim_hz;
+  j["rate_wall_hz"] = t.rate_wall_hz;
+  j["sequence_gaps"] = t.sequence_gaps;
+  j["latency_count"] = t.latency.count;
+  j["latency_p50_ms"] = t.latency.p50_ms;
+  j["latency_p99_ms"] = t.latency.p99_ms;
+  j["latency_max_ms"] = t.latency.max_ms;
+  j["latency_mean_ms"] = t.latency.mean_ms;
   return j;
 }
 
@@ -81,68 +81,69 @@ std::string incomplete_warning(const Recording& r) {
 
 void write_report_json(const fs::path& dir, const Recording& r, const Series& s, const Figures& f,
                        const ReportContext& context) {
-  core::JsonObject j;
-  j.set("input", context.input.string())
-      .set("file", r.file.string())
-      .set("complete", r.status.complete)
-      .set("tolerant", context.tolerant)
-      .set("incomplete_warning", incomplete_warning(r))
-      .set("file_bytes", r.status.file_size)
-      .set("valid_bytes", r.status.valid_bytes)
-      .set("chunks", r.chunks)
-      .set("has_summary_section", r.statistics.has_value())
-      .set("messages", r.messages)
-      .set("rejected", r.rejected_count)
-      .set("duration_sim_s", f.duration_sim_s)
-      .set("duration_wall_s", f.duration_wall_s)
-      .set("ticks", f.ticks)
-      .set("first_tick", f.first_tick)
-      .set("last_tick", f.last_tick)
-      .set("scenario_source", context.scenario_source)
-      .set("scenario_note", context.scenario_note);
-  core::JsonObject topics;
+  core::Json j = core::Json::object();
+  j["input"] = context.input.string();
+  j["file"] = r.file.string();
+  j["complete"] = r.status.complete;
+  j["tolerant"] = context.tolerant;
+  j["incomplete_warning"] = incomplete_warning(r);
+  j["file_bytes"] = r.status.file_size;
+  j["valid_bytes"] = r.status.valid_bytes;
+  j["chunks"] = r.chunks;
+  j["has_summary_section"] = r.statistics.has_value();
+  j["messages"] = r.messages;
+  j["rejected"] = r.rejected_count;
+  j["duration_sim_s"] = f.duration_sim_s;
+  j["duration_wall_s"] = f.duration_wall_s;
+  j["ticks"] = f.ticks;
+  j["first_tick"] = f.first_tick;
+  j["last_tick"] = f.last_tick;
+  j["scenario_source"] = context.scenario_source;
+  j["scenario_note"] = context.scenario_note;
+  core::Json topics = core::Json::object();
   for (const TopicFigures& t : f.topics) {
-    topics.set(t.topic, topic_json(t));
+    topics[t.topic] = topic_json(t);
   }
-  j.set("topics", topics);
+  j["topics"] = topics;
   if (f.attitude) {
     const AttitudeFigures& a = *f.attitude;
-    core::JsonObject att;
-    att.set("matched", a.matched)
-        .set("final_tick", a.final_tick)
-        .set("final_deg", a.final_rad * kDeg)
-        .set("rms_deg", a.rms_rad * kDeg)
-        .set("rms_second_half_deg", a.rms_second_half_rad * kDeg)
-        .set("max_deg", a.max_rad * kDeg)
-        .set("rms_axis_deg", array_of(a.rms_axis_rad * kDeg))
-        .set("within_3sigma", array_of(a.within_3sigma));
-    j.set("attitude_error", att);
+    core::Json att = core::Json::object();
+    att["matched"] = a.matched;
+    att["final_tick"] = a.final_tick;
+    att["final_deg"] = a.final_rad * kDeg;
+    att["rms_deg"] = a.rms_rad * kDeg;
+    att["rms_second_half_deg"] = a.rms_second_half_rad * kDeg;
+    att["max_deg"] = a.max_rad * kDeg;
+    att["rms_axis_deg"] = array_of(a.rms_axis_rad * kDeg);
+    att["within_3sigma"] = array_of(a.within_3sigma);
+    j["attitude_error"] = att;
   }
-  j.set("estimates_without_truth", s.estimates_without_truth)
-      .set("measurements_without_estimate", s.measurements_without_estimate);
+  j["estimates_without_truth"] = s.estimates_without_truth;
+  j["measurements_without_estimate"] = s.measurements_without_estimate;
   if (context.target_q_RN) {
-    core::JsonObject p;
+    core::Json p = core::Json::object();
     const physics::Quat& q = *context.target_q_RN;
-    p.set("target_q_RN", std::array{q.x(), q.y(), q.z(), q.w()});
-    p.set("final_deg", f.final_pointing_rad ? *f.final_pointing_rad * kDeg : std::nan(""));
-    j.set("pointing", p);
+    p["target_q_RN"] = std::array{q.x(), q.y(), q.z(), q.w()};
+    p["final_deg"] = f.final_pointing_rad ? *f.final_pointing_rad * kDeg : std::nan("");
+    j["pointing"] = p;
   }
-  core::JsonObject energy;
-  energy.set("final_energy_drift", f.final_energy_drift.value_or(std::nan("")))
-      .set("max_abs_energy_drift", f.max_abs_energy_drift.value_or(std::nan("")))
-      .set("max_momentum_drift", f.max_momentum_drift.value_or(std::nan("")));
-  j.set("energy_momentum", energy);
-  core::JsonObject residuals;
+  core::Json energy = core::Json::object();
+  energy["final_energy_drift"] = f.final_energy_drift.value_or(std::nan(""));
+  energy["max_abs_energy_drift"] = f.max_abs_energy_drift.value_or(std::nan(""));
+  energy["max_momentum_drift"] = f.max_momentum_drift.value_or(std::nan(""));
+  j["energy_momentum"] = energy;
+  core::Json residuals = core::Json::object();
   for (const ResidualFigures& rf : f.residuals) {
-    core::JsonObject one;
-    one.set("count", rf.count)
-        .set("rms_B", array_of(rf.rms_B))
-        .set("rms_norm", rf.rms_norm)
-        .set("mean_sigma", rf.mean_sigma);
-    residuals.set(std::to_string(rf.sensor_id), one);
+    core::Json one = core::Json::object();
+    one["count"] = rf.count;
+    one["rms_B"] = array_of(rf.rms_B);
+    one["rms_norm"] = rf.rms_norm;
+    one["mean_sigma"] = rf.mean_sigma;
+    residuals[std::to_string(rf.sensor_id)] = one;
   }
-  j.set("residuals", residuals);
-  j.set("events", r.events.size()).set("faults", r.faults.size());
+  j["residuals"] = residuals;
+  j["events"] = r.events.size();
+  j["faults"] = r.faults.size();
   write_text(dir / "report.json", j.dump() + "\n");
 }
 

@@ -42,14 +42,14 @@ std::string window(const bus::TopicFault& f) {
                                : fmt::format("from {} for {} ticks", from, f.duration_ticks);
 }
 
-core::JsonObject shim_json(const bus::TopicFaultStats& s) {
-  core::JsonObject j;
-  j.set("routed", s.routed)
-      .set("dropped", s.dropped)
-      .set("delayed", s.delayed)
-      .set("duplicated", s.duplicated)
-      .set("reordered", s.reordered)
-      .set("discarded", s.discarded);
+core::Json shim_json(const bus::TopicFaultStats& s) {
+  core::Json j = core::Json::object();
+  j["routed"] = s.routed;
+  j["dropped"] = s.dropped;
+  j["delayed"] = s.delayed;
+  j["duplicated"] = s.duplicated;
+  j["reordered"] = s.reordered;
+  j["discarded"] = s.discarded;
   return j;
 }
 
@@ -186,28 +186,28 @@ void FaultListener::announce() {
   }
 }
 
-core::JsonObject FaultListener::summary() const {
-  core::JsonObject topics;
+core::Json FaultListener::summary() const {
+  core::Json topics = core::Json::object();
   for (const TopicId t : topics_) {
     const bus::TopicFaultStats s = shim_.stats(t);
     if (s.routed > 0) {
-      topics.set(bus::topic_name(t), shim_json(s));
+      topics[bus::topic_name(t)] = shim_json(s);
     }
   }
-  core::JsonObject per_fault;
+  core::Json per_fault = core::Json::object();
   {
     const std::lock_guard lock(mutex_);
     for (const std::uint64_t id : fault_ids_) {
-      per_fault.set(std::to_string(id), shim_json(shim_.fault_stats(id)));
+      per_fault[std::to_string(id)] = shim_json(shim_.fault_stats(id));
     }
   }
-  core::JsonObject j;
-  j.set("fault_in", bus::reader_json(fault_in_.stats()))
-      .set("applied", applied_.load())
-      .set("refused", refused_.load())
-      .set("events_out", bus::writer_json(event_out_.stats()))
-      .set("topics", topics)
-      .set("faults", per_fault);
+  core::Json j = core::Json::object();
+  j["fault_in"] = bus::reader_json(fault_in_.stats());
+  j["applied"] = applied_.load();
+  j["refused"] = refused_.load();
+  j["events_out"] = bus::writer_json(event_out_.stats());
+  j["topics"] = topics;
+  j["faults"] = per_fault;
   return j;
 }
 

@@ -28,7 +28,7 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "core/sim_scenario.hpp"
 
 namespace qvsim::services {
@@ -58,7 +58,7 @@ class FaultListener final {
 
   /// {"fault_in": reader stats, "applied", "refused", "events_out", "topics": {name: shim stats},
   ///  "faults": {fault_id: shim stats}}.
-  core::JsonObject summary() const;
+  core::Json summary() const;
 
  private:
   void apply(const messages::FaultCommand& c);

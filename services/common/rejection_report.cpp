@@ -6,11 +6,11 @@ namespace qvsim::services {
 
 bool worth_logging(std::uint64_t count) { return count <= 10 || count % 1000 == 0; }
 
-core::JsonObject reasons_json(const messages::ReasonCounts& counts) {
-  core::JsonObject out;
+core::Json reasons_json(const messages::ReasonCounts& counts) {
+  core::Json out = core::Json::object();
   for (std::size_t i = 0; i < counts.size(); ++i) {
     if (counts[i] != 0) {
-      out.set(messages::reason_name(static_cast<messages::Reason>(i)), counts[i]);
+      out[messages::reason_name(static_cast<messages::Reason>(i))] = counts[i];
     }
   }
   return out;

@@ -2,7 +2,7 @@
 // How services report rejected input: rate-limited warnings and per-reason JSON counters.
 #include <cstdint>
 
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "messages/validation.hpp"
 
 namespace qvsim::services {
@@ -12,7 +12,7 @@ namespace qvsim::services {
 bool worth_logging(std::uint64_t count);
 
 /// {"reason": count, ...} for the reasons with a non-zero count.
-core::JsonObject reasons_json(const messages::ReasonCounts& counts);
+core::Json reasons_json(const messages::ReasonCounts& counts);
 
 /// Sum over all reasons.
 std::uint64_t total(const messages::ReasonCounts& counts);

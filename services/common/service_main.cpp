@@ -280,14 +280,16 @@ int run_service_main(int argc, const char* const* argv, std::string_view service
     } catch (const std::exception& e) {
       log->error("failed: {}", e.what());
       result.ok = false;
-      result.summary.set("error", e.what());
+      result.summary["error"] = e.what();
     }
   }
-  core::JsonObject summary;
-  summary.set("service", service).set("ok", result.ok).set("stopped_by_signal", stop.stop_requested());
-  summary.append(result.summary);
+  core::Json summary = core::Json::object();
+  summary["service"] = service;
+  summary["ok"] = result.ok;
+  summary["stopped_by_signal"] = stop.stop_requested();
+  summary.update(result.summary);
   if (faults) {
-    summary.set("fault_shim", faults->summary());
+    summary["fault_shim"] = faults->summary();
     faults.reset();
   }
   try {

@@ -34,7 +34,7 @@
 
 #include "bus/bus.hpp"
 #include "core/sim_scenario.hpp"
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 
 namespace qvsim::services {
 
@@ -91,7 +91,7 @@ struct ServiceContext final {
 
 struct ServiceResult final {
   bool ok = true;      ///< false: exit code 1
-  core::JsonObject summary;  ///< counters etc.; written to OUT/<service>.json
+  core::Json summary = core::Json::object();  ///< counters etc.; written to OUT/<service>.json
 };
 
 int run_service_main(int argc, const char* const* argv, std::string_view service,

@@ -423,22 +423,26 @@ class ControllerService::Run final {
   ControllerSummary summary_;
 };
 
-core::JsonObject to_json(const ControllerSummary& s) {
-  core::JsonObject out;
-  out.set("failure", s.failure).set("stopped", s.stopped).set("run_complete_seen", s.run_complete_seen);
-  out.set("commands_published", s.commands_published)
-      .set("inputs_used", s.inputs_used)
-      .set("inputs_out_of_order", s.inputs_out_of_order)
-      .set("inputs_bad_time", s.inputs_bad_time)
-      .set("stale_inputs", s.stale_inputs)
-      .set("safe_entries", s.safe_entries)
-      .set("lockstep_timeouts", s.lockstep_timeouts)
-      .set("pointing_start_s", s.pointing_start_s)
-      .set("last_error_angle_rad", s.last_error_angle_rad)
-      .set("final_mode", control_mode_name(s.final_mode));
-  core::JsonObject topics;
-  topics.set("input", bus::reader_json(s.input_stats)).set("qvsim/command", bus::writer_json(s.command_stats));
-  return out.set("topics", topics);
+core::Json to_json(const ControllerSummary& s) {
+  core::Json out = core::Json::object();
+  out["failure"] = s.failure;
+  out["stopped"] = s.stopped;
+  out["run_complete_seen"] = s.run_complete_seen;
+  out["commands_published"] = s.commands_published;
+  out["inputs_used"] = s.inputs_used;
+  out["inputs_out_of_order"] = s.inputs_out_of_order;
+  out["inputs_bad_time"] = s.inputs_bad_time;
+  out["stale_inputs"] = s.stale_inputs;
+  out["safe_entries"] = s.safe_entries;
+  out["lockstep_timeouts"] = s.lockstep_timeouts;
+  out["pointing_start_s"] = s.pointing_start_s;
+  out["last_error_angle_rad"] = s.last_error_angle_rad;
+  out["final_mode"] = control_mode_name(s.final_mode);
+  core::Json topics = core::Json::object();
+  topics["input"] = bus::reader_json(s.input_stats);
+  topics["qvsim/command"] = bus::writer_json(s.command_stats);
+  out["topics"] = topics;
+  return out;
 }
 
 ControllerService::ControllerService(const core::SimScenario& scenario, const bus::Bus& bus,

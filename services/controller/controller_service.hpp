@@ -42,7 +42,7 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "core/sim_scenario.hpp"
 
 namespace qvsim::services {
@@ -70,7 +70,7 @@ struct ControllerSummary final {
 };
 
 /// The summary as written to controller.json ("ok" is added by run_service_main).
-core::JsonObject to_json(const ControllerSummary& summary);
+core::Json to_json(const ControllerSummary& summary);
 
 struct ControllerOptions final {
   /// A restart in lockstep (--rejoin-tick K): control starts at the first control tick ≥ K;

@@ -60,7 +60,7 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "common/tick_pacer.hpp"
 #include "core/sim_scenario.hpp"
 #include "physics/spacecraft_model.hpp"
@@ -101,7 +101,7 @@ struct DynamicsSummary final {
 };
 
 /// The summary as written to dynamics.json ("ok" is added by run_service_main).
-core::JsonObject to_json(const DynamicsSummary& summary);
+core::Json to_json(const DynamicsSummary& summary);
 
 struct DynamicsOptions final {
   std::string checkpoint_dir;  ///< empty: no checkpoints

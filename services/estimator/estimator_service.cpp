@@ -703,49 +703,49 @@ void EstimatorService::prune_seen(std::uint64_t k) {
   seen_gyro_.erase(seen_gyro_.begin(), seen_gyro_.lower_bound(keep_from));
 }
 
-core::JsonObject to_json(const EstimatorSummary& s) {
+core::Json to_json(const EstimatorSummary& s) {
   const EstimatorCounters& c = s.counters;
-  core::JsonObject counters;
-  counters.set("updates", c.updates)
-      .set("measurements_used", c.measurements_used)
-      .set("late_replayed", c.late_replayed)
-      .set("gyro_used", c.gyro_used)
-      .set("gyro_late_replayed", c.gyro_late_replayed)
-      .set("dropped_late", c.dropped_late)
-      .set("duplicates", c.duplicates)
-      .set("rejected_by_filter", c.rejected_by_filter)
-      .set("filter_failures", c.filter_failures)
-      .set("before_start", c.before_start);
-  core::JsonObject j;
-  j.set("filter", s.filter);
+  core::Json counters = core::Json::object();
+  counters["updates"] = c.updates;
+  counters["measurements_used"] = c.measurements_used;
+  counters["late_replayed"] = c.late_replayed;
+  counters["gyro_used"] = c.gyro_used;
+  counters["gyro_late_replayed"] = c.gyro_late_replayed;
+  counters["dropped_late"] = c.dropped_late;
+  counters["duplicates"] = c.duplicates;
+  counters["rejected_by_filter"] = c.rejected_by_filter;
+  counters["filter_failures"] = c.filter_failures;
+  counters["before_start"] = c.before_start;
+  core::Json j = core::Json::object();
+  j["filter"] = s.filter;
   if (s.start_time_s) {
-    j.set("start_time_s", *s.start_time_s);
+    j["start_time_s"] = *s.start_time_s;
   }
-  j.set("triad_failures", s.triad_failures)
-      .set("vector_taken", s.vector_taken)
-      .set("gyro_taken", s.gyro_taken)
-      .set("vector_rejected", reasons_json(s.vector_rejected))
-      .set("gyro_rejected", reasons_json(s.gyro_rejected))
-      .set("counters", counters)
-      .set("estimates_published", s.estimates_published)
-      .set("predictions_published", s.predictions_published)
-      .set("outputs_without_estimate", s.outputs_without_estimate)
-      .set("publish_failures", s.publish_failures)
-      .set("barrier_timeouts", s.barrier_timeouts)
-      .set("measurements_missing", s.measurements_missing)
-      .set("last_nis", s.last_nis)
-      .set("last_nis_dof", s.last_nis_dof)
-      .set("nis_per_dof_mean", s.nis_per_dof_mean)
-      .set("nis_count", s.nis_count)
-      .set("run_complete", s.run_complete);
+  j["triad_failures"] = s.triad_failures;
+  j["vector_taken"] = s.vector_taken;
+  j["gyro_taken"] = s.gyro_taken;
+  j["vector_rejected"] = reasons_json(s.vector_rejected);
+  j["gyro_rejected"] = reasons_json(s.gyro_rejected);
+  j["counters"] = counters;
+  j["estimates_published"] = s.estimates_published;
+  j["predictions_published"] = s.predictions_published;
+  j["outputs_without_estimate"] = s.outputs_without_estimate;
+  j["publish_failures"] = s.publish_failures;
+  j["barrier_timeouts"] = s.barrier_timeouts;
+  j["measurements_missing"] = s.measurements_missing;
+  j["last_nis"] = s.last_nis;
+  j["last_nis_dof"] = s.last_nis_dof;
+  j["nis_per_dof_mean"] = s.nis_per_dof_mean;
+  j["nis_count"] = s.nis_count;
+  j["run_complete"] = s.run_complete;
   if (s.last_output_tick) {
-    j.set("last_output_tick", *s.last_output_tick);
+    j["last_output_tick"] = *s.last_output_tick;
   }
-  j.set("vector_in", bus::reader_json(s.vector_in))
-      .set("gyro_in", bus::reader_json(s.gyro_in))
-      .set("event_in", bus::reader_json(s.event_in))
-      .set("estimate_out", bus::writer_json(s.estimate_out))
-      .set("event_out", bus::writer_json(s.event_out));
+  j["vector_in"] = bus::reader_json(s.vector_in);
+  j["gyro_in"] = bus::reader_json(s.gyro_in);
+  j["event_in"] = bus::reader_json(s.event_in);
+  j["estimate_out"] = bus::writer_json(s.estimate_out);
+  j["event_out"] = bus::writer_json(s.event_out);
   return j;
 }
 

@@ -66,7 +66,7 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "common/tick_schedule.hpp"
 #include "core/sim_scenario.hpp"
 #include "estimation/filter_registry.hpp"
@@ -148,7 +148,7 @@ struct EstimatorSummary final {
   bus::WriterStats event_out;
 };
 
-core::JsonObject to_json(const EstimatorSummary& summary);
+core::Json to_json(const EstimatorSummary& summary);
 
 class EstimatorService final {
  public:

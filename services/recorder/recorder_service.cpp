@@ -222,24 +222,24 @@ void RecorderService::finish() {
              summary_.lost, summary_.missing_allowed);
 }
 
-core::JsonObject to_json(const RecorderSummary& s) {
-  core::JsonObject topics;
+core::Json to_json(const RecorderSummary& s) {
+  core::Json topics = core::Json::object();
   for (const auto& [name, r] : s.topics) {
-    core::JsonObject t;
-    t.set("messages", r.messages)
-        .set("bytes", r.bytes)
-        .set("lost", r.lost)
-        .set("missing_allowed", r.missing_allowed)
-        .set("late", r.late)
-        .set("duplicates", r.duplicates)
-        .set("before_start", r.before_start)
-        .set("undecodable", r.undecodable)
-        .set("queue_dropped", r.queue_dropped)
-        .set("untracked", r.untracked)
-        .set("writers", r.writers)
-        .set("restarts", r.restarts)
-        .set("matched_writers", r.matched_writers);
-    topics.set(name, t);
+    core::Json t = core::Json::object();
+    t["messages"] = r.messages;
+    t["bytes"] = r.bytes;
+    t["lost"] = r.lost;
+    t["missing_allowed"] = r.missing_allowed;
+    t["late"] = r.late;
+    t["duplicates"] = r.duplicates;
+    t["before_start"] = r.before_start;
+    t["undecodable"] = r.undecodable;
+    t["queue_dropped"] = r.queue_dropped;
+    t["untracked"] = r.untracked;
+    t["writers"] = r.writers;
+    t["restarts"] = r.restarts;
+    t["matched_writers"] = r.matched_writers;
+    topics[name] = t;
   }
   std::string files;
   for (const auto& f : s.files) {
@@ -248,24 +248,26 @@ core::JsonObject to_json(const RecorderSummary& s) {
     }
     files += f.string();
   }
-  core::JsonObject writers;
+  core::Json writers = core::Json::object();
   for (const auto& [key, tracker] : s.writers) {
-    core::JsonObject w;
-    w.set("received", tracker.received()).set("lost", tracker.lost()).set("restarts", tracker.restarts());
-    writers.set(key, w);
+    core::Json w = core::Json::object();
+    w["received"] = tracker.received();
+    w["lost"] = tracker.lost();
+    w["restarts"] = tracker.restarts();
+    writers[key] = w;
   }
-  core::JsonObject out;
-  out.set("files", files)
-      .set("messages", s.messages)
-      .set("bytes", s.bytes)
-      .set("chunks", s.chunks)
-      .set("lost", s.lost)
-      .set("missing_allowed", s.missing_allowed)
-      .set("wall_time_s", s.wall_time_s)
-      .set("topics", topics)
-      .set("writers", writers);
+  core::Json out = core::Json::object();
+  out["files"] = files;
+  out["messages"] = s.messages;
+  out["bytes"] = s.bytes;
+  out["chunks"] = s.chunks;
+  out["lost"] = s.lost;
+  out["missing_allowed"] = s.missing_allowed;
+  out["wall_time_s"] = s.wall_time_s;
+  out["topics"] = topics;
+  out["writers"] = writers;
   if (!s.error.empty()) {
-    out.set("error", s.error);
+    out["error"] = s.error;
   }
   return out;
 }

@@ -46,7 +46,7 @@
 
 #include "bus/bus.hpp"
 #include "bus/cdr_codec.hpp"
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "mcap/mcap_writer.hpp"
 #include "recorder/sequence_tracker.hpp"
 
@@ -146,6 +146,6 @@ class RecorderService final {
 };
 
 /// {"ok", "files", "messages", "bytes", "chunks", "lost", "wall_time_s", "topics": {name: {...}}}
-core::JsonObject to_json(const RecorderSummary& summary);
+core::Json to_json(const RecorderSummary& summary);
 
 }  // namespace qvsim::services

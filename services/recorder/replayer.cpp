@@ -147,18 +147,18 @@ ReplaySummary Replayer::run(double rate, std::stop_token stop) {
   return summary;
 }
 
-core::JsonObject to_json(const ReplaySummary& s) {
-  core::JsonObject published;
+core::Json to_json(const ReplaySummary& s) {
+  core::Json published = core::Json::object();
   for (const auto& [topic, n] : s.published) {
-    published.set(topic, n);
+    published[topic] = n;
   }
-  core::JsonObject out;
-  out.set("published", published)
-      .set("undecodable", s.undecodable)
-      .set("refused", s.refused)
-      .set("wall_time_s", s.wall_time_s)
-      .set("max_lag_s", s.max_lag_s)
-      .set("stopped", s.stopped);
+  core::Json out = core::Json::object();
+  out["published"] = published;
+  out["undecodable"] = s.undecodable;
+  out["refused"] = s.refused;
+  out["wall_time_s"] = s.wall_time_s;
+  out["max_lag_s"] = s.max_lag_s;
+  out["stopped"] = s.stopped;
   return out;
 }
 

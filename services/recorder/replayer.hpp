@@ -22,7 +22,7 @@
 
 #include "bus/bus.hpp"
 #include "bus/cdr_codec.hpp"
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "mcap/mcap_reader.hpp"
 
 namespace qvsim::services {
@@ -76,6 +76,6 @@ class Replayer final {
   std::map<bus::TopicId, std::shared_ptr<AnyWriter>> writers_;
 };
 
-core::JsonObject to_json(const ReplaySummary& summary);
+core::Json to_json(const ReplaySummary& summary);
 
 }  // namespace qvsim::services

@@ -41,7 +41,7 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
-#include "core/json_writer.hpp"
+#include "core/json_file.hpp"
 #include "common/tick_schedule.hpp"
 #include "core/sim_scenario.hpp"
 #include "estimation/rate_gyro.hpp"
@@ -76,7 +76,7 @@ struct SensorsSummary final {
   bus::WriterStats gyro_out;
 };
 
-core::JsonObject to_json(const SensorsSummary& summary);
+core::Json to_json(const SensorsSummary& summary);
 
 class SensorsService final {
  public:
