@@ -1,6 +1,7 @@
 #include "core/sim_scenario.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <fstream>
@@ -331,7 +332,14 @@ void read_sensors(const ConfigMap& sensors, const YAML::Node& node, double tick_
 void read_estimator(const ConfigMap& est, double tick_s, EstimatorConfig& out) {
   est.allow_only(
       {"filter", "process_noise_q_w", "h_max_s", "max_lag_s", "sigma_omega0_rad_s", "output_period_s", "deadline_s"});
-  out.filter = est.optional_choice("filter", {"ekf-ds", "vi-s", "ekf-e1", "ekf-eu", "vi-1"}).value_or(out.filter);
+  static const auto filters = [] {  // the ids of estimation/filter_registry.hpp, in its order
+    std::array<std::string_view, estimation::kFilterIds.size()> names;
+    std::transform(estimation::kFilterIds.begin(), estimation::kFilterIds.end(), names.begin(), estimation::filter_name);
+    return names;
+  }();
+  if (const auto filter = est.optional_choice("filter", filters)) {
+    out.filter = estimation::parse_filter(*filter);
+  }
   out.process_noise_q_w = non_negative_or(est, "process_noise_q_w", out.process_noise_q_w);
   out.h_max_s = seconds_or(est, "h_max_s", out.h_max_s);
   out.max_lag_s = seconds_or(est, "max_lag_s", out.max_lag_s, Bound::non_negative);

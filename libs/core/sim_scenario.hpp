@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "estimation/filter_registry.hpp"
 #include "physics/quaternion.hpp"
 #include "physics/spacecraft_model.hpp"
 
@@ -103,7 +104,9 @@ struct SensorsConfig final {
 };
 
 struct EstimatorConfig final {
-  std::string filter = "vi-s";            ///< ekf-ds | vi-s | ekf-e1 | ekf-eu | vi-1 (gyro-driven when a gyro is configured)
+  /// One of estimation/filter_registry.hpp's ids (unused when a gyro is configured: the
+  /// estimator is then gyro-driven).
+  estimation::FilterId filter = estimation::FilterId::vi_s;
   double process_noise_q_w = 1e-10;       ///< rad²/s³
   double h_max_s = 0.1;                   ///< substep bound
   double max_lag_s = 2.0;                 ///< late measurements within this are replayed

@@ -29,7 +29,7 @@ std::string describe(const YAML::Node& value) {
   return "an undefined node";
 }
 
-std::string join(std::initializer_list<std::string_view> items, std::string_view separator) {
+std::string join(std::span<const std::string_view> items, std::string_view separator) {
   std::string out;
   for (std::string_view item : items) {
     if (!out.empty()) {
@@ -140,7 +140,7 @@ void ConfigMap::allow_only(std::initializer_list<std::string_view> allowed) cons
       known = known || a == name;
     }
     if (!known) {
-      fail_at(key.Mark(), key_path(name), "unknown key (allowed here: " + join(allowed, ", ") + ")");
+      fail_at(key.Mark(), key_path(name), "unknown key (allowed here: " + join(std::span(allowed.begin(), allowed.size()), ", ") + ")");
     }
     for (const std::string& s : seen) {
       if (s == name) {
@@ -269,7 +269,7 @@ std::optional<Eigen::Vector3d> ConfigMap::optional_vector3(std::string_view key,
   return vector3(key, bound);
 }
 
-std::string ConfigMap::choice(std::string_view key, std::initializer_list<std::string_view> choices) const {
+std::string ConfigMap::choice(std::string_view key, std::span<const std::string_view> choices) const {
   const YAML::Node value = require(key);
   if (value.IsScalar()) {
     for (std::string_view c : choices) {
@@ -282,7 +282,7 @@ std::string ConfigMap::choice(std::string_view key, std::initializer_list<std::s
 }
 
 std::optional<std::string> ConfigMap::optional_choice(std::string_view key,
-                                                      std::initializer_list<std::string_view> choices) const {
+                                                      std::span<const std::string_view> choices) const {
   if (!contains(key)) {
     return std::nullopt;
   }

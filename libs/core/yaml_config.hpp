@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <initializer_list>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -71,9 +72,15 @@ class ConfigMap final {
   std::optional<Eigen::Vector3d> optional_vector3(std::string_view key, Bound bound = Bound::any) const;
 
   /// A string that must be one of `choices`.
-  std::string choice(std::string_view key, std::initializer_list<std::string_view> choices) const;
+  std::string choice(std::string_view key, std::span<const std::string_view> choices) const;
+  std::string choice(std::string_view key, std::initializer_list<std::string_view> choices) const {
+    return choice(key, std::span(choices.begin(), choices.size()));
+  }
+  std::optional<std::string> optional_choice(std::string_view key, std::span<const std::string_view> choices) const;
   std::optional<std::string> optional_choice(std::string_view key,
-                                             std::initializer_list<std::string_view> choices) const;
+                                             std::initializer_list<std::string_view> choices) const {
+    return optional_choice(key, std::span(choices.begin(), choices.size()));
+  }
 
   /// A nested mapping.
   ConfigMap map(std::string_view key) const;

@@ -232,11 +232,7 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
     throw std::invalid_argument("estimator: TRIAD needs at least two vector sensors");
   }
   if (!scenario.sensors.gyro) {
-    try {
-      filter_ = estimation::parse_filter(scenario.estimator.filter);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("estimator: ") + e.what());
-    }
+    filter_ = scenario.estimator.filter;
   }
   rejoin_tick_ = options.rejoin_tick;
   const std::uint64_t rejoin = options.rejoin_tick.value_or(0);
@@ -282,7 +278,7 @@ void EstimatorService::wait_for_estimate_readers(const std::stop_token& stop) {
 
 EstimatorSummary EstimatorService::run(std::stop_token stop) {
   EstimatorSummary summary;
-  summary.filter = scenario_.sensors.gyro ? "gyro" : scenario_.estimator.filter;
+  summary.filter = scenario_.sensors.gyro ? "gyro" : std::string(estimation::filter_name(scenario_.estimator.filter));
   log_->info("estimator: {} filter, outputs every {} ticks up to tick {}, {} (barrier bound {} ms)",
              summary.filter, output_every_, end_tick_, lockstep_ ? "lockstep" : "real-time",
              barrier_timeout_.count());

@@ -117,7 +117,7 @@ TEST(SimScenario, ReadsEveryKeyOfAGoodFile) {
   EXPECT_NEAR(s.sensors.vectors[1].r_N.dot(s.sensors.vectors[0].r_N), 0.5, 1e-15);  // 60° apart
   EXPECT_EQ(s.sensors.vectors[0].sigma, 0.005);
   EXPECT_FALSE(s.sensors.gyro.has_value()) << "enabled: false leaves the gyro out";
-  EXPECT_EQ(s.estimator.filter, "vi-s");
+  EXPECT_EQ(s.estimator.filter, estimation::FilterId::vi_s);
   EXPECT_EQ(s.estimator.output_period_s, 0.1);
   EXPECT_FALSE(s.controller.use_truth);
   EXPECT_NEAR(s.controller.target_q_RN.angularDistance(physics::Quat::Identity()), std::numbers::pi / 4, 1e-12);
@@ -125,6 +125,13 @@ TEST(SimScenario, ReadsEveryKeyOfAGoodFile) {
   EXPECT_EQ(s.controller.max_slew_rate_rad_s, 0.03);
   EXPECT_EQ(ticks_per(s.controller.period_s, s.dynamics.tick_s), 10u);
   EXPECT_EQ(ticks_per(s.duration_s, s.dynamics.tick_s), 30000u);
+}
+
+TEST(SimScenario, EveryFilterOfTheRegistryCanBeNamed) {
+  for (const estimation::FilterId id : estimation::kFilterIds) {
+    const std::string name(estimation::filter_name(id));
+    EXPECT_EQ(parse_sim_scenario(with("filter: vi-s", "filter: " + name), "f.yaml").estimator.filter, id) << name;
+  }
 }
 
 TEST(SimScenario, DefaultsFillWhatTheFileLeavesOut) {

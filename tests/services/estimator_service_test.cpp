@@ -69,7 +69,7 @@ core::SimScenario scenario(const Case& c) {
     g.initial_bias_B = Eigen::Vector3d(2e-3, -1e-3, 3e-3);
     s.sensors.gyro = g;
   }
-  s.estimator.filter = "vi-s";
+  s.estimator.filter = estimation::FilterId::vi_s;
   s.estimator.process_noise_q_w = 1e-10;
   s.estimator.sigma_omega0_rad_s = 0.2;  // cold start: ω̂₀ = 0, truth |ω₀| = 0.15 rad/s
   s.estimator.output_period_s = 0.1;
@@ -583,9 +583,6 @@ TEST(EstimatorService, RealTimeModeGivesTheCanonicalResultFromWhatArrives) {
 TEST(EstimatorService, RefusesAScenarioItCannotRun) {
   const bus::Bus bus = make_bus(41, true);
   core::SimScenario s = scenario({});
-  s.estimator.filter = "kalman-9000";
-  EXPECT_THROW(EstimatorService(s, bus, make_service_logger("estimator", spdlog::level::off)), std::invalid_argument);
-  s = scenario({});
   s.sensors.vectors.pop_back();
   EXPECT_THROW(EstimatorService(s, bus, make_service_logger("estimator", spdlog::level::off)), std::invalid_argument);
 }
