@@ -6,6 +6,8 @@
 #include <map>
 #include <utility>
 
+#include "core/tick_schedule.hpp"
+
 namespace qvsim::bench {
 namespace {
 
@@ -92,13 +94,14 @@ LatencyReport LatencyMonitor::report(const core::SimScenario& scenario) const {
   const ByTick estimate = by_tick(s.estimate);
   const ByTick command = by_tick(s.command);
 
-  const double h = scenario.dynamics.tick_s;
-  const auto last_tick = static_cast<std::uint64_t>(std::llround(scenario.duration_s / h));
+  const core::TickSchedule schedule(scenario);
+  const double h = schedule.tick_s();
+  const std::uint64_t last_tick = schedule.last_tick();
   std::vector<std::uint64_t> sensor_every;
-  for (const core::VectorSensorConfig& v : scenario.sensors.vectors) {
-    sensor_every.push_back(core::ticks_per(v.period_s, h));
+  for (std::size_t i = 0; i < scenario.sensors.vectors.size(); ++i) {
+    sensor_every.push_back(schedule.vector_every(i));
   }
-  const std::uint64_t control_every = core::ticks_per(scenario.controller.period_s, h);
+  const std::uint64_t control_every = schedule.control_every();
   const std::uint64_t state_every = scenario.dynamics.state_publish_every_ticks;
 
   LatencyReport r;

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "common/run_events.hpp"
+#include "core/tick_schedule.hpp"
 #include "physics/quaternion.hpp"
 
 namespace qvsim::launch {
@@ -28,7 +29,7 @@ void remember(std::deque<std::chrono::steady_clock::time_point>& arrivals) {
 
 RunMonitor::RunMonitor(const core::SimScenario& scenario, const bus::Bus& state_bus, const bus::Bus& bus)
     : target_q_RN_(scenario.controller.target_q_RN),
-      estimate_every_(core::ticks_per(scenario.estimator.output_period_s, scenario.dynamics.tick_s)),
+      estimate_every_(core::TickSchedule(scenario).estimate_every()),
       tick_s_(scenario.dynamics.tick_s),
       truth_in_(state_bus.reader<messages::TruthState>({[this](const messages::TruthState& s) { on_truth(s); }, {}})),
       estimate_in_(

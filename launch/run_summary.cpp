@@ -35,7 +35,7 @@ RunSummary summarize(RunFacts facts) {
   RunSummary s;
   s.facts = std::move(facts);
   const RunFacts& f = s.facts;
-  s.expected_last_tick = static_cast<std::uint64_t>(std::llround(f.duration_s / f.tick_s));
+  s.expected_last_tick = core::ticks_per(f.duration_s, f.tick_s);  // as core::TickSchedule::last_tick
   const std::optional<std::uint64_t> last = f.reports.last_tick;
   s.ticks = last ? *last + 1 : f.monitor.truth_samples;
   s.sim_time_s = last ? static_cast<double>(*last) * f.tick_s : f.monitor_sim_time_s;

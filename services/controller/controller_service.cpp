@@ -14,7 +14,7 @@
 
 #include "common/run_events.hpp"
 #include "common/scenario_wheels.hpp"
-#include "common/tick_schedule.hpp"
+#include "core/tick_schedule.hpp"
 #include "controller/attitude_control_law.hpp"
 #include "physics/reaction_wheels.hpp"
 
@@ -106,9 +106,9 @@ class ControllerService::Run final {
         log_(log),
         io_(io),
         schedule_(s),
-        control_every_(schedule_.every(s.controller.period_s)),
-        estimate_every_(schedule_.every(s.estimator.output_period_s)),
-        status_every_(std::max<std::uint64_t>(1, schedule_.every(s.dynamics.status_period_s) / control_every_)),
+        control_every_(schedule_.control_every()),
+        estimate_every_(schedule_.estimate_every()),
+        status_every_(std::max<std::uint64_t>(1, schedule_.status_every() / control_every_)),
         law_(s.controller, s.spacecraft.inertia_B, s.spacecraft.wheels),
         wheels_(scenario_wheels(s)),
         rejoin_tick_(options.rejoin_tick),
@@ -210,7 +210,7 @@ class ControllerService::Run final {
   /// output tick ≤ k (docs/services.md, lockstep step 4), which may be the one the previous
   /// control tick used when the estimator publishes less often than the controller acts.
   std::optional<Input> input_for(std::uint64_t k) {
-    const std::uint64_t first = s_.controller.use_truth ? k : TickSchedule::last_due(k, estimate_every_);
+    const std::uint64_t first = s_.controller.use_truth ? k : core::TickSchedule::last_due(k, estimate_every_);
     for (const Input& in : pending_) {
       if (in.tick >= first && in.tick <= k) {
         last_used_ = in;  // pending_ is in tick order: the last match is the newest
@@ -403,7 +403,7 @@ class ControllerService::Run final {
   const core::SimScenario& s_;
   spdlog::logger& log_;
   Endpoints& io_;
-  const TickSchedule schedule_;
+  const core::TickSchedule schedule_;
   const std::uint64_t control_every_;
   const std::uint64_t estimate_every_;
   const std::uint64_t status_every_;  // in control ticks

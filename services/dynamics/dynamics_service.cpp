@@ -20,7 +20,7 @@
 #include "common/scenario_wheels.hpp"
 #include "common/sha256.hpp"
 #include "common/tick_pacer.hpp"
-#include "common/tick_schedule.hpp"
+#include "core/tick_schedule.hpp"
 #include "dynamics/dynamics_checkpoint.hpp"
 #include "physics/reaction_wheels.hpp"
 #include "physics/variational_integrator.hpp"
@@ -68,8 +68,8 @@ class DynamicsRun final {
         command_in_(command_in),
         released_tick_(released_tick),
         schedule_(scenario),
-        control_every_(schedule_.every(scenario.controller.period_s)),
-        status_every_(schedule_.every(scenario.dynamics.status_period_s)),
+        control_every_(schedule_.control_every()),
+        status_every_(schedule_.status_every()),
         publish_every_(scenario.dynamics.state_publish_every_ticks),
         wheels_(scenario_wheels(scenario)),
         vi_(make_model(scenario, wheels_)) {
@@ -231,7 +231,7 @@ class DynamicsRun final {
         return;
       }
       take_commands(k);
-      if (lockstep() && TickSchedule::due(k, control_every_) && !wait_for_command(k, stop)) {
+      if (lockstep() && core::TickSchedule::due(k, control_every_) && !wait_for_command(k, stop)) {
         return;
       }
       select_command(k);
@@ -526,7 +526,7 @@ class DynamicsRun final {
   bus::Reader<ActuatorCommand>& command_in_;
   const std::atomic<std::int64_t>& released_tick_;
   std::set<std::uint64_t> hold_ticks_;  // lockstep kill/pause ticks (core::lockstep_fault_tick)
-  const TickSchedule schedule_;
+  const core::TickSchedule schedule_;
   const std::uint64_t control_every_;
   const std::uint64_t status_every_;
   const std::uint64_t publish_every_;

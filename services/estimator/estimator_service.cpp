@@ -214,7 +214,7 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
       poll_(options.poll),
       log_(std::move(log)),
       lockstep_(scenario.dynamics.lockstep),
-      output_every_(schedule_.every(scenario.estimator.output_period_s)),
+      output_every_(schedule_.estimate_every()),
       lag_ticks_(static_cast<std::uint64_t>(std::ceil(scenario.estimator.max_lag_s / schedule_.tick_s())) + 1),
       inbox_(std::make_unique<detail::EstimatorInbox>()),
       vector_in_(bus.reader<messages::VectorMeasurement>(
@@ -237,15 +237,16 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
   rejoin_tick_ = options.rejoin_tick;
   const std::uint64_t rejoin = options.rejoin_tick.value_or(0);
   const auto first_due = [rejoin](std::uint64_t every) { return (rejoin + every - 1) / every * every; };
-  for (const core::VectorSensorConfig& c : scenario.sensors.vectors) {
-    const std::uint64_t every = schedule_.every(c.period_s);
+  for (std::size_t i = 0; i < scenario.sensors.vectors.size(); ++i) {
+    const core::VectorSensorConfig& c = scenario.sensors.vectors[i];
+    const std::uint64_t every = schedule_.vector_every(i);
     sources_.push_back({c.sensor_id, c.r_N, c.sigma, Expectation{every, first_due(every), {}, false, rejoin > 0}});
   }
   next_output_ = first_due(output_every_);
   std::sort(sources_.begin(), sources_.end(),
             [](const VectorSource& a, const VectorSource& b) { return a.sensor_id < b.sensor_id; });
   if (scenario.sensors.gyro) {
-    const std::uint64_t every = schedule_.every(scenario.sensors.gyro->period_s);
+    const std::uint64_t every = *schedule_.gyro_every();
     // The first sample is one period in (a rejoin: one period after the rejoin tick's).
     gyro_expected_ = Expectation{every, std::max(every, first_due(every) + (rejoin > 0 ? every : 0)), {}, false, rejoin > 0};
     gyro_in_.emplace(bus.reader<messages::GyroMeasurement>(
@@ -413,7 +414,7 @@ bool EstimatorService::check_time(std::uint64_t tick, double t_s, std::uint64_t 
     return false;
   }
   // In real time a sensor may sample the first truth after a missed due tick (sensors_service.hpp).
-  return !lockstep_ || (tick >= first_due && TickSchedule::due(tick, every));
+  return !lockstep_ || (tick >= first_due && core::TickSchedule::due(tick, every));
 }
 
 void EstimatorService::reject(messages::ReasonCounts& counts, messages::Reason reason, const char* topic,

@@ -67,7 +67,7 @@
 
 #include "bus/bus.hpp"
 #include "core/json_file.hpp"
-#include "common/tick_schedule.hpp"
+#include "core/tick_schedule.hpp"
 #include "core/sim_scenario.hpp"
 #include "estimation/filter_registry.hpp"
 #include "estimation/vector_sensor.hpp"
@@ -200,7 +200,7 @@ class EstimatorService final {
   void prune_seen(std::uint64_t k);
 
   const core::SimScenario scenario_;
-  TickSchedule schedule_;
+  core::TickSchedule schedule_;
   std::chrono::milliseconds barrier_timeout_;
   std::chrono::milliseconds poll_;
   std::shared_ptr<spdlog::logger> log_;

@@ -64,12 +64,13 @@ SensorsService::SensorsService(const core::SimScenario& scenario, const bus::Bus
            }})),
       event_in_(bus.reader<messages::Event>()),
       vector_out_(bus.writer<messages::VectorMeasurement>()) {
-  for (const core::VectorSensorConfig& c : scenario.sensors.vectors) {
+  for (std::size_t i = 0; i < scenario.sensors.vectors.size(); ++i) {
+    const core::VectorSensorConfig& c = scenario.sensors.vectors[i];
     vectors_.push_back({estimation::VectorSensor(vector_model(c), estimation::derive_seed(scenario.seed, c.sensor_id)),
-                        c.sensor_id, schedule_.every(c.period_s)});
+                        c.sensor_id, schedule_.vector_every(i)});
   }
   if (scenario.sensors.gyro) {
-    const std::uint64_t n = schedule_.every(scenario.sensors.gyro->period_s);
+    const std::uint64_t n = *schedule_.gyro_every();
     gyro_.emplace(GyroChannel{
         estimation::RateGyro(gyro_model(*scenario.sensors.gyro), estimation::derive_seed(scenario.seed, kGyroStream)),
         n, n, std::nullopt});

@@ -42,7 +42,7 @@
 
 #include "bus/bus.hpp"
 #include "core/json_file.hpp"
-#include "common/tick_schedule.hpp"
+#include "core/tick_schedule.hpp"
 #include "core/sim_scenario.hpp"
 #include "estimation/rate_gyro.hpp"
 #include "estimation/vector_sensor.hpp"
@@ -110,7 +110,7 @@ class SensorsService final {
   bool accept(const messages::TruthState& truth, SensorsSummary& summary);
   void sample_gyro(const messages::TruthState& truth, SensorsSummary& summary);
 
-  TickSchedule schedule_;
+  core::TickSchedule schedule_;
   bool lockstep_;
   std::chrono::milliseconds peer_timeout_;  // dynamics.lockstep_timeout_s
   std::uint32_t measurement_readers_;       // 1 + dynamics.monitor_measurement_readers

@@ -1,0 +1,19 @@
+#include "core/tick_schedule.hpp"
+
+namespace qvsim::core {
+
+TickSchedule::TickSchedule(const SimScenario& scenario)
+    : tick_s_(scenario.dynamics.tick_s),
+      last_tick_(ticks_per(scenario.duration_s, tick_s_)),
+      estimate_every_(ticks_per(scenario.estimator.output_period_s, tick_s_)),
+      control_every_(ticks_per(scenario.controller.period_s, tick_s_)),
+      status_every_(ticks_per(scenario.dynamics.status_period_s, tick_s_)) {
+  for (const VectorSensorConfig& v : scenario.sensors.vectors) {
+    vector_every_.push_back(ticks_per(v.period_s, tick_s_));
+  }
+  if (scenario.sensors.gyro) {
+    gyro_every_ = ticks_per(scenario.sensors.gyro->period_s, tick_s_);
+  }
+}
+
+}  // namespace qvsim::core
