@@ -134,7 +134,7 @@ void require_sane(const core::SimScenario& s) {
     require(!f.restart_after_s || (std::isfinite(*f.restart_after_s) && *f.restart_after_s >= 0.0 &&
                                    *f.restart_after_s <= 1e9),
             "a restart delay not in [0, 1e9]");
-    require(f.type == core::FaultSpec::Type::kill || sane_time(f.duration_s), "a pause not in (0, 1e9]");
+    require(f.type == messages::FaultKind::kill || sane_time(f.duration_s), "a pause not in (0, 1e9]");
   }
   require(sane_time(s.supervision.backoff_s) && sane_time(s.supervision.backoff_max_s), "a backoff not in (0, 1e9]");
   require(s.supervision.max_restarts <= 1000, "more than 1000 restarts");

@@ -11,23 +11,6 @@ namespace {
 using core::FaultSpec;
 using Clock = std::chrono::steady_clock;
 
-const char* type_name(FaultSpec::Type t) { return core::fault_type_name(t); }
-
-/// The wire kind of a scenario fault type (two vocabularies until messages::FaultKind is the one).
-messages::FaultKind kind_of(FaultSpec::Type t) {
-  switch (t) {
-    case FaultSpec::Type::delay: return messages::FaultKind::delay;
-    case FaultSpec::Type::drop: return messages::FaultKind::drop;
-    case FaultSpec::Type::duplicate: return messages::FaultKind::duplicate;
-    case FaultSpec::Type::reorder: return messages::FaultKind::reorder;
-    case FaultSpec::Type::kill: return messages::FaultKind::kill;
-    case FaultSpec::Type::pause: return messages::FaultKind::pause;
-    case FaultSpec::Type::loss: return messages::FaultKind::loss;
-    case FaultSpec::Type::partition: break;
-  }
-  return messages::FaultKind::partition;
-}
-
 bool is_service(const std::string& name) {
   return name == "dynamics" || name == "sensors" || name == "estimator" || name == "controller";
 }
@@ -123,30 +106,30 @@ void FaultInjector::inject(std::size_t index, FaultSink& sink, std::optional<dou
   f.injected_at = sink.now();
   f.injected_sim_s = at_sim_s.value_or(sink.progress().sim_time_s);
   sink.injected(index, f);
-  if (core::is_topic_fault(f.spec.type)) {
+  if (messages::is_topic_fault(f.spec.type)) {
     arm_topic_faults(sink);
     sink.publish(messages::EventKind::fault, FaultEventCode::injected,
                  fmt::format("fault '{}': {} on {} {} from sim {:.2f} s for {} s of sim time ({}; applied by {}'s "
                              "shim by sample tick)",
-                             f.spec.name, type_name(f.spec.type), f.spec.target, f.spec.topic, f.spec.at_s,
+                             f.spec.name, messages::fault_kind_name(f.spec.type), f.spec.target, f.spec.topic, f.spec.at_s,
                              f.spec.duration_s,
-                             f.spec.type == FaultSpec::Type::delay ? fmt::format("{} s", f.spec.delay_s)
+                             f.spec.type == messages::FaultKind::delay ? fmt::format("{} s", f.spec.delay_s)
                                                                    : fmt::format("p = {}", f.spec.probability),
                              f.spec.target));
     return;
   }
-  if (core::is_network_fault(f.spec.type)) {
+  if (messages::is_network_fault(f.spec.type)) {
     inject_network(index, sink);
     return;
   }
   if (!sink.running(f.spec.target)) {
     sink.publish(messages::EventKind::fault, FaultEventCode::injected,
-                 fmt::format("fault '{}': {} {} skipped: not running", f.spec.name, type_name(f.spec.type),
+                 fmt::format("fault '{}': {} {} skipped: not running", f.spec.name, messages::fault_kind_name(f.spec.type),
                              f.spec.target));
     f.lost = true;
     return;
   }
-  if (f.spec.type == FaultSpec::Type::kill) {
+  if (f.spec.type == messages::FaultKind::kill) {
     sink.kill(f.spec.target, index, f);
     sink.publish(messages::EventKind::fault, FaultEventCode::injected,
                  fmt::format("fault '{}': kill (SIGKILL) {} at sim {:.2f} s{}", f.spec.name, f.spec.target,
@@ -168,7 +151,7 @@ void FaultInjector::inject_network(std::size_t index, FaultSink& sink) {
   const auto skip = [&](const std::string& why) {
     f.skipped = why;
     sink.publish(messages::EventKind::info, FaultEventCode::skipped,
-                 fmt::format("fault '{}': {} skipped: {}", f.spec.name, type_name(f.spec.type), why));
+                 fmt::format("fault '{}': {} skipped: {}", f.spec.name, messages::fault_kind_name(f.spec.type), why));
   };
   if (!deployment_) {
     skip("no --deployment (network faults need emulated hosts: qvsim hosts up 3, qvsim run --deployment FILE)");
@@ -177,7 +160,7 @@ void FaultInjector::inject_network(std::size_t index, FaultSink& sink) {
   const std::string host = deployment_->services.at(f.spec.target).host;
   const std::uint64_t id = index + 1;
   try {
-    if (f.spec.type == FaultSpec::Type::loss) {
+    if (f.spec.type == messages::FaultKind::loss) {
       const std::string peer_host = deployment_->services.at(f.spec.peer).host;
       if (peer_host == host) {
         skip(fmt::format("{} and {} share host {}", f.spec.target, f.spec.peer, host));
@@ -222,7 +205,7 @@ void FaultInjector::heal(std::size_t index, FaultSink& sink) {
   f.back_sim_s = sink.progress().sim_time_s;
   sink.publish(messages::EventKind::resumed, FaultEventCode::healed,
                fmt::format("fault '{}': {} removed after {:.2f} s ({} packets dropped)", f.spec.name,
-                           type_name(f.spec.type), seconds_between(f.injected_at, *f.back_at), f.dropped_packets));
+                           messages::fault_kind_name(f.spec.type), seconds_between(f.injected_at, *f.back_at), f.dropped_packets));
 }
 
 messages::FaultCommand FaultInjector::topic_command(const FaultRecord& f, double tick_s, std::uint64_t tick,
@@ -233,8 +216,8 @@ messages::FaultCommand FaultInjector::topic_command(const FaultRecord& f, double
   c.fault_id = f.fault_id;
   c.target = f.spec.target;
   c.topic = f.spec.topic;
-  c.kind = kind_of(f.spec.type);
-  c.magnitude = f.spec.type == FaultSpec::Type::delay ? f.spec.delay_s : f.spec.probability;
+  c.kind = f.spec.type;
+  c.magnitude = f.spec.type == messages::FaultKind::delay ? f.spec.delay_s : f.spec.probability;
   c.start_tick = core::ticks_per(f.spec.at_s, tick_s);
   c.duration_ticks = core::ticks_per(f.spec.duration_s, tick_s);
   if (c.start_tick == 0) {
@@ -249,7 +232,7 @@ void FaultInjector::arm_topic_faults(FaultSink& sink) {
     return;  // not started yet: the services' listeners may not be matched
   }
   for (FaultRecord& f : faults_) {
-    if (f.armed || f.runtime || !core::is_topic_fault(f.spec.type)) {
+    if (f.armed || f.runtime || !messages::is_topic_fault(f.spec.type)) {
       continue;
     }
     const messages::FaultCommand c = topic_command(f, tick_s_, *p.last_tick, p.sim_time_s);
@@ -271,24 +254,24 @@ std::optional<FaultRecord> FaultInjector::runtime_fault(const messages::FaultCom
   bool ok = is_service(c.target);
   switch (c.kind) {
     case messages::FaultKind::kill:
-      f.spec.type = FaultSpec::Type::kill;
+      f.spec.type = messages::FaultKind::kill;
       if (c.magnitude > 0.0) {
         f.spec.restart_after_s = c.magnitude;
       }
       break;
     case messages::FaultKind::pause:
-      f.spec.type = FaultSpec::Type::pause;
+      f.spec.type = messages::FaultKind::pause;
       f.spec.duration_s = duration_s;
       break;
     case messages::FaultKind::loss:
-      f.spec.type = FaultSpec::Type::loss;
+      f.spec.type = messages::FaultKind::loss;
       f.spec.peer = c.topic;  // loss: FaultCommand.topic carries the peer service
       f.spec.probability = c.magnitude;
       f.spec.duration_s = duration_s;
       ok = ok && is_service(c.topic) && c.topic != c.target;
       break;
     case messages::FaultKind::partition:
-      f.spec.type = FaultSpec::Type::partition;
+      f.spec.type = messages::FaultKind::partition;
       f.spec.duration_s = duration_s;
       break;
     default:

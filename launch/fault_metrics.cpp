@@ -47,7 +47,7 @@ void copy_counters(core::Json& out, const std::optional<core::Json>& node, std::
 core::Json outcome_json(const FaultRecord& f, const std::string& out_dir) {
   core::Json out = core::Json::object();
   const auto recorder = load_summary(out_dir, "recorder");
-  if (core::is_topic_fault(f.spec.type)) {
+  if (messages::is_topic_fault(f.spec.type)) {
     core::Json shim = core::Json::object();
     copy_counters(shim, load_summary(out_dir, f.spec.target), {"fault_shim", "faults", std::to_string(f.fault_id)},
                   {"routed", "dropped", "delayed", "duplicated", "reordered", "discarded"});
@@ -73,7 +73,7 @@ core::Json outcome_json(const FaultRecord& f, const std::string& out_dir) {
       receivers["controller"] = consumer;
     }
     out["receivers"] = receivers;
-  } else if (f.spec.type == FaultSpec::Type::loss) {
+  } else if (f.spec.type == messages::FaultKind::loss) {
     copy_counters(out, load_summary(out_dir, "controller"), {}, {"commands_published"});
     copy_counters(out, load_summary(out_dir, "dynamics"), {}, {"commands_accepted", "commands_applied"});
     core::Json rec = core::Json::object();
@@ -177,7 +177,7 @@ void FaultMetrics::start(std::size_t index, const FaultRecord& f, const Observed
       m.watches.push_back(w);  // alive at the injection: its silence means something
     }
   }
-  if (core::is_network_fault(f.spec.type)) {
+  if (messages::is_network_fault(f.spec.type)) {
     m.status_before = run.status_stats();
   }
 }
@@ -192,10 +192,10 @@ std::vector<FaultNews> FaultMetrics::track(const std::vector<FaultRecord>& fault
   std::vector<FaultNews> news;
   for (std::size_t i = 0; i < faults.size() && i < measured_.size(); ++i) {
     const FaultRecord& f = faults[i];
-    if (!f.injected || f.lost || !f.skipped.empty() || core::is_topic_fault(f.spec.type)) {
+    if (!f.injected || f.lost || !f.skipped.empty() || messages::is_topic_fault(f.spec.type)) {
       continue;  // a topic fault's effects are counted by its receivers (to_json)
     }
-    if (f.spec.type == FaultSpec::Type::partition) {
+    if (f.spec.type == messages::FaultKind::partition) {
       track_network(f, measured_[i], now, run, news);
     }
     track_fault(f, measured_[i], now, run, news);
@@ -252,7 +252,7 @@ void FaultMetrics::track_fault(const FaultRecord& f, FaultMeasurement& m, Clock:
   }
   if (f.back_at && !m.recovery_s) {
     bool flowing = !truth.empty() && truth.back() > *f.back_at && !estimates.empty() && estimates.back() > *f.back_at;
-    if (f.spec.type == FaultSpec::Type::partition) {
+    if (f.spec.type == messages::FaultKind::partition) {
       // The cut-off host's writers must be back too (the streams above may never have stopped).
       flowing = flowing && (m.rematched_s || (!m.liveliness_lost_s && !m.unmatched_s));
     }
@@ -294,7 +294,7 @@ core::Json FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const O
     const FaultRecord& f = faults[i];
     const FaultMeasurement& m = measurement(i);
     core::Json j = core::Json::object();
-    j["type"] = core::fault_type_name(f.spec.type);
+    j["type"] = messages::fault_kind_name(f.spec.type);
     j["target"] = f.spec.target;
     j["at_s"] = f.spec.at_s;
     j["fault_id"] = f.fault_id;
@@ -303,15 +303,15 @@ core::Json FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const O
     if (!f.skipped.empty()) {
       j["skipped"] = f.skipped;
     }
-    if (f.spec.type == FaultSpec::Type::kill) {
+    if (f.spec.type == messages::FaultKind::kill) {
       j["restart_after_s"] = opt(f.spec.restart_after_s);
     } else {
       j["duration_s"] = f.spec.duration_s;
     }
-    if (core::is_topic_fault(f.spec.type)) {
+    if (messages::is_topic_fault(f.spec.type)) {
       j["topic"] = f.spec.topic;
       j["armed"] = f.armed;
-      if (f.spec.type == FaultSpec::Type::delay) {
+      if (f.spec.type == messages::FaultKind::delay) {
         j["delay_s"] = f.spec.delay_s;
       } else {
         j["probability"] = f.spec.probability;
@@ -323,7 +323,7 @@ core::Json FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const O
       out[f.spec.name] = j;
       continue;
     }
-    if (f.spec.type == FaultSpec::Type::loss) {
+    if (f.spec.type == messages::FaultKind::loss) {
       j["peer"] = f.spec.peer;
       j["percent"] = 100.0 * f.spec.probability;
     }
@@ -340,11 +340,11 @@ core::Json FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const O
       const std::optional<double> back_sim_s = f.back_at ? std::optional<double>(f.back_sim_s) : std::nullopt;
       j["attitude_sigma_deg_max_during"] = sigma_max_between(sigmas, f.injected_sim_s, back_sim_s);
       j["service_lost"] = f.lost;
-      if (core::is_network_fault(f.spec.type)) {
+      if (messages::is_network_fault(f.spec.type)) {
         j["dropped_packets"] = f.dropped_packets;
         j.update(outcome_json(f, out_dir));
       }
-      if (f.spec.type == FaultSpec::Type::partition) {
+      if (f.spec.type == messages::FaultKind::partition) {
         j["liveliness_lost_after_s"] = opt(m.liveliness_lost_s);
         j["unmatched_after_s"] = opt(m.unmatched_s);
         j["rematched_after_heal_s"] = opt(m.rematched_s);

@@ -389,20 +389,16 @@ std::string published_topic(const ConfigMap& f, const std::string& target) {
 // Longest delay the shim holds a sample for (messages::kMaxFaultDelay_s).
 constexpr double kMaxDelayS = messages::kMaxFaultDelay_s;
 
-FaultSpec::Type fault_type(const ConfigMap& f) {
-  const std::string t =
-      f.choice("type", {"kill", "pause", "delay", "drop", "duplicate", "reorder", "loss", "partition"});
-  constexpr std::pair<std::string_view, FaultSpec::Type> kTypes[] = {
-      {"kill", FaultSpec::Type::kill},          {"pause", FaultSpec::Type::pause},
-      {"delay", FaultSpec::Type::delay},        {"drop", FaultSpec::Type::drop},
-      {"duplicate", FaultSpec::Type::duplicate}, {"reorder", FaultSpec::Type::reorder},
-      {"loss", FaultSpec::Type::loss},          {"partition", FaultSpec::Type::partition}};
-  for (const auto& [name, type] : kTypes) {
-    if (name == t) {
-      return type;
-    }
-  }
-  return FaultSpec::Type::kill;  // choice() allows nothing else
+messages::FaultKind fault_type(const ConfigMap& f) {
+  static const auto names = [] {
+    std::array<std::string_view, messages::kInjectableFaultKinds.size()> out;
+    std::transform(messages::kInjectableFaultKinds.begin(), messages::kInjectableFaultKinds.end(), out.begin(),
+                   messages::fault_kind_name);
+    return out;
+  }();
+  const std::string t = f.choice("type", names);
+  return *std::find_if(messages::kInjectableFaultKinds.begin(), messages::kInjectableFaultKinds.end(),
+                       [&t](messages::FaultKind k) { return t == messages::fault_kind_name(k); });
 }
 
 void read_faults(const ConfigMap& faults, const YAML::Node& node, double tick_s, std::vector<FaultSpec>& out) {
@@ -411,7 +407,7 @@ void read_faults(const ConfigMap& faults, const YAML::Node& node, double tick_s,
     FaultSpec spec;
     spec.name = name;
     spec.type = fault_type(f);
-    using T = FaultSpec::Type;
+    using T = messages::FaultKind;
     switch (spec.type) {
       case T::kill: f.allow_only({"type", "target", "at_s", "restart_after_s"}); break;
       case T::pause: f.allow_only({"type", "target", "at_s", "duration_s"}); break;
@@ -421,6 +417,7 @@ void read_faults(const ConfigMap& faults, const YAML::Node& node, double tick_s,
       case T::reorder: f.allow_only({"type", "target", "topic", "at_s", "duration_s", "probability"}); break;
       case T::loss: f.allow_only({"type", "target", "peer", "at_s", "duration_s", "percent"}); break;
       case T::partition: f.allow_only({"type", "target", "at_s", "duration_s"}); break;
+      case T::clear: break;  // not a scenario fault: fault_type() never returns it
     }
     spec.target = f.choice("target", {"dynamics", "sensors", "estimator", "controller"});
     spec.at_s = f.number("at_s", Bound::non_negative);
@@ -431,14 +428,14 @@ void read_faults(const ConfigMap& faults, const YAML::Node& node, double tick_s,
       if (f.contains("restart_after_s")) {
         spec.restart_after_s = seconds_or(f, "restart_after_s", 0.0, Bound::non_negative);
       }
-    } else if (is_topic_fault(spec.type)) {
+    } else if (messages::is_topic_fault(spec.type)) {
       // Simulation time, on a whole number of ticks: the fault's window is a set of ticks.
       spec.duration_s = period_or(f, "duration_s", f.number("duration_s", Bound::positive), tick_s);
     } else {
       spec.duration_s = at_most(f, "duration_s", f.number("duration_s", Bound::positive), kMaxTime_s,
                                 "s, the longest simulation time a sample may carry");
     }
-    if (is_topic_fault(spec.type)) {
+    if (messages::is_topic_fault(spec.type)) {
       spec.topic = published_topic(f, spec.target);
     }
     if (spec.type == T::delay) {
@@ -537,7 +534,7 @@ void check_faults_in_lockstep(const ConfigMap& root, const SimScenario& s) {
   }
   for (const FaultSpec& f : s.faults) {
     std::optional<double> outage_s;
-    using T = FaultSpec::Type;
+    using T = messages::FaultKind;
     switch (f.type) {
       case T::pause:
       case T::partition:
@@ -567,6 +564,7 @@ void check_faults_in_lockstep(const ConfigMap& root, const SimScenario& s) {
         break;
       case T::duplicate:
       case T::loss:
+      case T::clear:  // not a scenario fault
         outage_s = 0.0;  // receivers drop the repeats; reliable topics resend what is lost
         break;
     }
@@ -623,29 +621,6 @@ SimScenario read_scenario(const ConfigMap& root, const std::string& text, const 
 
 }  // namespace
 
-const char* fault_type_name(FaultSpec::Type type) {
-  switch (type) {
-    case FaultSpec::Type::kill: return "kill";
-    case FaultSpec::Type::pause: return "pause";
-    case FaultSpec::Type::delay: return "delay";
-    case FaultSpec::Type::drop: return "drop";
-    case FaultSpec::Type::duplicate: return "duplicate";
-    case FaultSpec::Type::reorder: return "reorder";
-    case FaultSpec::Type::loss: return "loss";
-    case FaultSpec::Type::partition: return "partition";
-  }
-  return "unknown";
-}
-
-bool is_topic_fault(FaultSpec::Type type) {
-  return type == FaultSpec::Type::delay || type == FaultSpec::Type::drop || type == FaultSpec::Type::duplicate ||
-         type == FaultSpec::Type::reorder;
-}
-
-bool is_network_fault(FaultSpec::Type type) {
-  return type == FaultSpec::Type::loss || type == FaultSpec::Type::partition;
-}
-
 SimScenario load_sim_scenario(const std::string& path) {
   std::ifstream file(path);
   if (!file) {
@@ -665,7 +640,7 @@ std::uint64_t ticks_per(double period_s, double tick_s) {
 }
 
 std::optional<std::uint64_t> lockstep_fault_tick(const SimScenario& scenario, const FaultSpec& fault) {
-  if (!scenario.dynamics.lockstep || (fault.type != FaultSpec::Type::kill && fault.type != FaultSpec::Type::pause)) {
+  if (!scenario.dynamics.lockstep || (fault.type != messages::FaultKind::kill && fault.type != messages::FaultKind::pause)) {
     return std::nullopt;
   }
   const double h = scenario.dynamics.tick_s;

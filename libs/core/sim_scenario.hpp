@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "estimation/filter_registry.hpp"
+#include "messages/fault_command.hpp"
 #include "physics/quaternion.hpp"
 #include "physics/spacecraft_model.hpp"
 
@@ -138,9 +139,8 @@ struct ControllerConfig final {
 ///   loss, partition      nftables in the hosts' network namespaces of a --deployment run
 ///                        (without one: skipped, noted in the summary); duration_s is wall clock.
 struct FaultSpec final {
-  enum class Type { kill, pause, delay, drop, duplicate, reorder, loss, partition };
   std::string name;        ///< the key in `faults:`
-  Type type = Type::kill;
+  messages::FaultKind type = messages::FaultKind::kill;  ///< any of messages::kInjectableFaultKinds
   std::string target;      ///< dynamics | sensors | estimator | controller (loss, partition: its host)
   double at_s = 0.0;       ///< simulation time of the injection
   std::optional<double> restart_after_s;  ///< kill: restart after this long (unset: the restart policy decides)
@@ -150,13 +150,6 @@ struct FaultSpec final {
   double delay_s = 0.0;    ///< delay: wall-clock seconds each sample is held
   double probability = 0.0;  ///< drop, duplicate, reorder: per sample; loss: per packet (percent / 100)
 };
-
-/// "kill", "pause", "delay", ...
-const char* fault_type_name(FaultSpec::Type type);
-/// delay, drop, duplicate, reorder: applied by the target's publish-path shim.
-bool is_topic_fault(FaultSpec::Type type);
-/// loss, partition: applied between the hosts of a deployment.
-bool is_network_fault(FaultSpec::Type type);
 
 /// What the launcher does when a service process ends before the run is over.
 struct SupervisionConfig final {

@@ -30,6 +30,8 @@ bool is_topic_fault(FaultKind kind) {
          kind == FaultKind::reorder;
 }
 
+bool is_network_fault(FaultKind kind) { return kind == FaultKind::loss || kind == FaultKind::partition; }
+
 Verdict validate(const FaultCommand& f, const ValidationLimits& limits) {
   const Verdict v = checks::first_failure(
       validate(f.header, limits), is_known(f.kind) ? Verdict::pass() : Verdict::fail(Reason::unknown_code, "kind"),

@@ -4,6 +4,7 @@
 // service's publish-path shim (bus/fault_shim.hpp, services/common/fault_listener.hpp); process and
 // network kinds by the launcher (launch/fault_supervisor.hpp). docs/services.md, "Faults".
 #include <cstddef>
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -45,10 +46,18 @@ enum class FaultKind : std::uint32_t {
   partition = 8,
 };
 
+/// The kinds a scenario's `faults:` and `qvsim fault` may name: every kind but clear, in the order
+/// of scenarios/README.md.
+inline constexpr std::array kInjectableFaultKinds = {FaultKind::kill, FaultKind::pause,     FaultKind::delay,
+                                                     FaultKind::drop, FaultKind::duplicate, FaultKind::reorder,
+                                                     FaultKind::loss, FaultKind::partition};
+
 /// Its name ("drop", ...), or "unknown".
 const char* fault_kind_name(FaultKind kind);
 /// The kind applied in a service's publishing path (drop, delay, duplicate, reorder).
 bool is_topic_fault(FaultKind kind);
+/// The kind applied between the hosts of a deployment (loss, partition).
+bool is_network_fault(FaultKind kind);
 
 bool is_known(FaultKind kind);
 

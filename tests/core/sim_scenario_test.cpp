@@ -457,27 +457,26 @@ TEST(SimScenarioFaults, ReadsEachNewType) {
       "good.yaml");
   ASSERT_EQ(s.faults.size(), 6u);
   const FaultSpec& d = s.faults[0];
-  EXPECT_EQ(d.type, FaultSpec::Type::delay);
+  EXPECT_EQ(d.type, messages::FaultKind::delay);
   EXPECT_EQ(d.target, "sensors");
   EXPECT_EQ(d.topic, "qvsim/measurement/vector");
   EXPECT_EQ(d.at_s, 10.0);
   EXPECT_EQ(d.duration_s, 5.0);
   EXPECT_EQ(d.delay_s, 0.2);
-  EXPECT_EQ(s.faults[1].type, FaultSpec::Type::drop);
+  EXPECT_EQ(s.faults[1].type, messages::FaultKind::drop);
   EXPECT_EQ(s.faults[1].probability, 0.25);
-  EXPECT_EQ(s.faults[2].type, FaultSpec::Type::duplicate);
-  EXPECT_EQ(s.faults[3].type, FaultSpec::Type::reorder);
+  EXPECT_EQ(s.faults[2].type, messages::FaultKind::duplicate);
+  EXPECT_EQ(s.faults[3].type, messages::FaultKind::reorder);
   EXPECT_EQ(s.faults[3].topic, "qvsim/state");
   const FaultSpec& l = s.faults[4];
-  EXPECT_EQ(l.type, FaultSpec::Type::loss);
+  EXPECT_EQ(l.type, messages::FaultKind::loss);
   EXPECT_EQ(l.peer, "dynamics");
   EXPECT_DOUBLE_EQ(l.probability, 0.3);
-  EXPECT_TRUE(is_network_fault(l.type));
-  EXPECT_EQ(s.faults[5].type, FaultSpec::Type::partition);
+  EXPECT_TRUE(messages::is_network_fault(l.type));
+  EXPECT_EQ(s.faults[5].type, messages::FaultKind::partition);
   EXPECT_EQ(s.faults[5].duration_s, 10.0);
-  EXPECT_TRUE(is_topic_fault(d.type));
-  EXPECT_FALSE(is_topic_fault(l.type));
-  EXPECT_STREQ(fault_type_name(FaultSpec::Type::reorder), "reorder");
+  EXPECT_TRUE(messages::is_topic_fault(d.type));
+  EXPECT_FALSE(messages::is_topic_fault(l.type));
 }
 
 TEST(SimScenarioFaults, RefusesWrongKeysTopicsAndRanges) {
@@ -507,7 +506,8 @@ TEST(SimScenarioFaults, RefusesWrongKeysTopicsAndRanges) {
   y = with_faults("  f: {type: partition, target: sensors, at_s: 1, duration_s: 1, topic: qvsim/state}\n");
   expect_refused(y, "topic", "faults.f.topic", "unknown key");
   y = with_faults("  f: {type: jam, target: sensors, at_s: 1, duration_s: 1}\n");
-  expect_refused(y, "type: jam", "faults.f.type", "expected one of kill, pause, delay, drop");
+  expect_refused(y, "type: jam", "faults.f.type",
+                 "expected one of kill, pause, delay, drop, duplicate, reorder, loss, partition,");
 }
 
 TEST(SimScenarioFaults, LockstepRefusesWhatWouldStallTheBarrier) {

@@ -374,7 +374,7 @@ TEST(FaultInjector, RuntimeCommandsBecomeFaultsOfTheRunOrAreRefused) {
   const auto kill = FaultInjector::runtime_fault(command(messages::FaultKind::kill, "estimator", 5, 2.0), 42.0, kTick);
   ASSERT_TRUE(kill);
   EXPECT_EQ(kill->spec.name, "runtime-5-kill");
-  EXPECT_EQ(kill->spec.type, core::FaultSpec::Type::kill);
+  EXPECT_EQ(kill->spec.type, messages::FaultKind::kill);
   EXPECT_EQ(kill->spec.restart_after_s, std::optional<double>(2.0));
   EXPECT_DOUBLE_EQ(kill->spec.at_s, 42.0);
   EXPECT_TRUE(kill->runtime);

@@ -23,7 +23,7 @@ namespace {
 using namespace fault_testing;  // NOLINT(google-build-using-namespace): the tests' support
 using core::FaultSpec;
 
-FaultRecord injected(const std::string& name, FaultSpec::Type type, const std::string& target, long at) {
+FaultRecord injected(const std::string& name, messages::FaultKind type, const std::string& target, long at) {
   FaultRecord f;
   f.spec.name = name;
   f.spec.type = type;
@@ -140,7 +140,7 @@ TEST(FaultMetrics, AnEstimatorKillIsDetectedByTheWatchdogAndRecoversReconvergesA
   run.errors.insert(run.errors.end(), {{32.5, 20.0}, {32.6, 10.0}, {32.7, 2.0}, {32.8, 0.8}, {32.9, 1.2}});
   SyntheticRun::add(run.errors, 33000, 40000, 100, [](long) { return 0.5; });
 
-  std::vector<FaultRecord> faults = {injected("crash", FaultSpec::Type::kill, "estimator", 30000)};
+  std::vector<FaultRecord> faults = {injected("crash", messages::FaultKind::kill, "estimator", 30000)};
   FaultMetrics metrics;
   run.now_ms = 30000;
   metrics.start(0, faults[0], run);
@@ -203,7 +203,7 @@ TEST(FaultMetrics, ASensorsPauseIsDetectedByTheControllersEventAndTheCoastingSho
   run.events = {{at_ms(20000), "controller", messages::EventKind::mode_change, "pointing"},
                 {at_ms(30400), "controller", messages::EventKind::mode_change, "safe mode: estimate stale"}};
 
-  std::vector<FaultRecord> faults = {injected("stall", FaultSpec::Type::pause, "sensors", 30000)};
+  std::vector<FaultRecord> faults = {injected("stall", messages::FaultKind::pause, "sensors", 30000)};
   faults[0].spec.duration_s = 5.0;
   FaultMetrics metrics;
   run.now_ms = 30000;
@@ -239,8 +239,8 @@ TEST(FaultMetrics, TheNextFaultsInjectionEndsTheReconvergenceWindow) {
   SyntheticRun::add(run.errors, 33000, 34000, 100, [](long) { return 0.5; });
   SyntheticRun::add(run.errors, 34000, 40000, 100, [](long) { return 5.0; });
   run.now_ms = 40000;
-  std::vector<FaultRecord> faults = {injected("first", FaultSpec::Type::kill, "estimator", 30000),
-                                     injected("second", FaultSpec::Type::kill, "estimator", 34000)};
+  std::vector<FaultRecord> faults = {injected("first", messages::FaultKind::kill, "estimator", 30000),
+                                     injected("second", messages::FaultKind::kill, "estimator", 34000)};
   faults[0].back_at = at_ms(32000);
   faults[0].back_sim_s = 32.0;
   FaultMetrics metrics;
@@ -259,7 +259,7 @@ TEST(FaultMetrics, APartitionCountsItsStatusWritersLostAndRematchedAndRecoversOn
   run.stats.writers_alive = 4;
   run.stats.matched_writers = 4;
 
-  std::vector<FaultRecord> faults = {injected("cut", FaultSpec::Type::partition, "controller", 10000)};
+  std::vector<FaultRecord> faults = {injected("cut", messages::FaultKind::partition, "controller", 10000)};
   FaultMetrics metrics;
   run.now_ms = 10000;
   metrics.start(0, faults[0], run);
@@ -304,9 +304,9 @@ TEST(FaultMetrics, APartitionCountsItsStatusWritersLostAndRematchedAndRecoversOn
 
 TEST(FaultMetrics, LostSkippedAndTopicFaultsAreNotTrackedAndSaySoInTheSummary) {
   SyntheticRun run;  // nothing arrives at all: a tracked fault would be "detected" at once
-  std::vector<FaultRecord> faults = {injected("gone", FaultSpec::Type::kill, "controller", 1000),
-                                     injected("wan", FaultSpec::Type::loss, "controller", 1000),
-                                     injected("late", FaultSpec::Type::delay, "sensors", 1000)};
+  std::vector<FaultRecord> faults = {injected("gone", messages::FaultKind::kill, "controller", 1000),
+                                     injected("wan", messages::FaultKind::loss, "controller", 1000),
+                                     injected("late", messages::FaultKind::delay, "sensors", 1000)};
   faults[0].lost = true;
   faults[1].skipped = "no --deployment";
   FaultMetrics metrics;
@@ -336,7 +336,7 @@ TEST(FaultMetrics, ATopicFaultReportsTheShimsAndTheReceiversCountersFromTheServi
   write("estimator", R"({"counters": {"late_replayed": 40, "dropped_late": 0}, "measurements_missing": 2})");
 
   std::vector<FaultRecord> faults(2);
-  faults[1] = injected("late", FaultSpec::Type::delay, "sensors", 12300);
+  faults[1] = injected("late", messages::FaultKind::delay, "sensors", 12300);
   faults[1].fault_id = 2;
   faults[1].spec.topic = "qvsim/measurement/vector";
   faults[1].spec.delay_s = 0.2;
