@@ -73,6 +73,7 @@
 #include "core/sim_scenario.hpp"
 #include "dynamics/dynamics_service.hpp"
 #include "estimator/estimator_service.hpp"
+#include "messages/topology.hpp"
 #include "pipeline_child.hpp"
 #include "pipeline_latency.hpp"
 #include "sensors/sensors_service.hpp"
@@ -329,7 +330,7 @@ LaunchResult launch(const Options& o, const std::string& label, const Backend& b
   r.wall_s = (*summary)["wall_time_s"].as<double>();
   r.sha = (*summary)["truth_sha256"].as<std::string>();
   r.steady = steady_span_from_log(r.dir / "log.txt");
-  for (const char* service : {"dynamics", "sensors", "estimator", "controller"}) {
+  for (const std::string_view service : messages::service_names()) {
     const auto j = load_json(r.dir / (std::string(service) + ".json"));
     r.ended_by_launcher = r.ended_by_launcher || !j || (*j)["stopped_by_signal"].as<bool>(false);
   }

@@ -12,11 +12,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include "core/yaml_config.hpp"
+#include "messages/topology.hpp"
 
 namespace qvsim::launch {
 namespace {
 
-constexpr std::array<const char*, 4> kServiceNames = {"dynamics", "sensors", "estimator", "controller"};
 /// up.sh accepts prefixes of at most 8 characters; with "-" and the host name the namespace name
 /// stays short.
 constexpr std::size_t kMaxPrefixChars = 8;
@@ -262,7 +262,7 @@ Deployment parse_deployment(const std::string& text, const std::string& source,
 
   const Section services = root.map("services");
   for (const std::string& name : services.keys()) {
-    if (std::find(kServiceNames.begin(), kServiceNames.end(), name) == kServiceNames.end()) {
+    if (!messages::service_from_name(name)) {
       services.fail(name, "unknown service (dynamics, sensors, estimator, controller)");
     }
     const Section s = services.map(name);
@@ -284,9 +284,9 @@ Deployment parse_deployment(const std::string& text, const std::string& source,
     }
     d.services[name] = out;
   }
-  for (const char* name : kServiceNames) {
-    if (!d.services.contains(name)) {
-      root.fail("services", std::string("service '") + name + "' has no host");
+  for (const std::string_view name : messages::service_names()) {
+    if (!d.services.contains(std::string(name))) {
+      root.fail("services", "service '" + std::string(name) + "' has no host");
     }
   }
   if (d.discovery.mode == bus::DiscoveryMode::server) {

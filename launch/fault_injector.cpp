@@ -5,15 +5,15 @@
 
 #include <fmt/format.h>
 
+#include "messages/topology.hpp"
+
 namespace qvsim::launch {
 namespace {
 
 using core::FaultSpec;
 using Clock = std::chrono::steady_clock;
 
-bool is_service(const std::string& name) {
-  return name == "dynamics" || name == "sensors" || name == "estimator" || name == "controller";
-}
+bool is_service(const std::string& name) { return messages::service_from_name(name).has_value(); }
 
 /// `s` seconds after `t`; no end (max) for a duration of 0 or less: until cleared or the run ends.
 Clock::time_point after(Clock::time_point t, double s) {

@@ -1,6 +1,6 @@
 #pragma once
-// The closed set of qvsim topics (architecture.md, "Topics"): name, domain type, and a compile-time
-// map from type to topic, so Writer<T>/Reader<T> exist only for topic types.
+// The closed set of qvsim topics (architecture.md, "Topics"; the names in messages/topology.hpp), their domain
+// types, and a compile-time map from type to topic, so Writer<T>/Reader<T> exist only for topic types.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -14,36 +14,19 @@
 #include "messages/fault_command.hpp"
 #include "messages/gyro_measurement.hpp"
 #include "messages/service_status.hpp"
+#include "messages/topology.hpp"
 #include "messages/truth_state.hpp"
 #include "messages/vector_measurement.hpp"
 
 namespace qvsim::bus {
 
-enum class TopicId : std::uint8_t {
-  state,               ///< qvsim/state               TruthState
-  vector_measurement,  ///< qvsim/measurement/vector  VectorMeasurement
-  gyro_measurement,    ///< qvsim/measurement/gyro    GyroMeasurement
-  command,             ///< qvsim/command             ActuatorCommand
-  estimate,            ///< qvsim/estimate            AttitudeEstimate
-  status,              ///< qvsim/status              ServiceStatus
-  event,               ///< qvsim/event               Event
-  fault,               ///< qvsim/fault               FaultCommand
-};
-inline constexpr std::size_t kTopicCount = 8;
-inline constexpr std::array<TopicId, kTopicCount> kAllTopics = {TopicId::state,
-                                                                TopicId::vector_measurement,
-                                                                TopicId::gyro_measurement,
-                                                                TopicId::command,
-                                                                TopicId::estimate,
-                                                                TopicId::status,
-                                                                TopicId::event,
-                                                                TopicId::fault};
-
-constexpr std::size_t index_of(TopicId id) { return static_cast<std::size_t>(id); }
-
-/// The DDS topic name, e.g. "qvsim/state".
-std::string_view topic_name(TopicId id);
-std::optional<TopicId> topic_from_name(std::string_view name);
+// The topics and their names are messages/topology.hpp's; the bus names them in its own namespace.
+using messages::index_of;
+using messages::kAllTopics;
+using messages::kTopicCount;
+using messages::topic_from_name;
+using messages::topic_name;
+using messages::TopicId;
 
 template <class T>
 struct TopicOf;  // defined only for topic types

@@ -15,6 +15,7 @@
 #include "core/physics_scenario.hpp"
 #include "core/yaml_config.hpp"
 #include "messages/actuator_command.hpp"
+#include "messages/topology.hpp"
 #include "messages/fault_command.hpp"
 #include "messages/validation.hpp"
 
@@ -372,18 +373,9 @@ void read_controller(const ConfigMap& ctl, double tick_s, ControllerConfig& out)
 /// Wall-clock allowance for a restarted service to start, rediscover its peers and catch up.
 constexpr double kRestartAllowanceS = 5.0;
 
-/// A topic the target publishes (services/common/fault_listener.cpp has the same table).
+/// A topic the target publishes (messages/topology.hpp).
 std::string published_topic(const ConfigMap& f, const std::string& target) {
-  if (target == "dynamics") {
-    return f.choice("topic", {"qvsim/state", "qvsim/status", "qvsim/event"});
-  }
-  if (target == "sensors") {
-    return f.choice("topic", {"qvsim/measurement/vector", "qvsim/measurement/gyro"});
-  }
-  if (target == "estimator") {
-    return f.choice("topic", {"qvsim/estimate", "qvsim/event"});
-  }
-  return f.choice("topic", {"qvsim/command", "qvsim/status", "qvsim/event"});
+  return f.choice("topic", messages::published_topic_names(*messages::service_from_name(target)));
 }
 
 // Longest delay the shim holds a sample for (messages::kMaxFaultDelay_s).
@@ -419,7 +411,7 @@ void read_faults(const ConfigMap& faults, const YAML::Node& node, double tick_s,
       case T::partition: f.allow_only({"type", "target", "at_s", "duration_s"}); break;
       case T::clear: break;  // not a scenario fault: fault_type() never returns it
     }
-    spec.target = f.choice("target", {"dynamics", "sensors", "estimator", "controller"});
+    spec.target = f.choice("target", messages::service_names());
     spec.at_s = f.number("at_s", Bound::non_negative);
     if (spec.at_s > 0.0) {
       period_or(f, "at_s", spec.at_s, tick_s);  // on a tick, so "at t" is one definite tick
@@ -444,7 +436,7 @@ void read_faults(const ConfigMap& faults, const YAML::Node& node, double tick_s,
     } else if (spec.type == T::drop || spec.type == T::duplicate || spec.type == T::reorder) {
       spec.probability = at_most(f, "probability", f.number("probability", Bound::positive), 1.0, "a probability");
     } else if (spec.type == T::loss) {
-      spec.peer = f.choice("peer", {"dynamics", "sensors", "estimator", "controller"});
+      spec.peer = f.choice("peer", messages::service_names());
       if (spec.peer == spec.target) {
         f.fail("peer", "must differ from target (loss is between the hosts of two services)");
       }

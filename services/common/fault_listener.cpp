@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "common/run_events.hpp"
+#include "messages/topology.hpp"
 
 namespace qvsim::services {
 namespace {
@@ -56,19 +57,12 @@ core::Json shim_json(const bus::TopicFaultStats& s) {
 }  // namespace
 
 std::vector<bus::TopicId> published_topics(std::string_view service) {
-  if (service == "dynamics") {
-    return {TopicId::state, TopicId::status, TopicId::event};
+  const std::optional<messages::ServiceId> id = messages::service_from_name(service);
+  if (!id) {
+    return {};
   }
-  if (service == "sensors") {
-    return {TopicId::vector_measurement, TopicId::gyro_measurement};
-  }
-  if (service == "estimator") {
-    return {TopicId::estimate, TopicId::event};
-  }
-  if (service == "controller") {
-    return {TopicId::command, TopicId::status, TopicId::event};
-  }
-  return {};
+  const std::span<const bus::TopicId> topics = messages::published_topics(*id);
+  return {topics.begin(), topics.end()};
 }
 
 std::uint64_t fault_seed(std::uint64_t scenario_seed, std::string_view service, std::string_view topic) {

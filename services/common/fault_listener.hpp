@@ -41,7 +41,7 @@ enum class FaultShimEventCode : std::uint32_t {
   refused = 113,  ///< addressed to this service, but not applicable (topic not published here)
 };
 
-/// The topics a service publishes (dynamics, sensors, estimator, controller; empty for others).
+/// The topics a service publishes (messages/topology.hpp; empty for a name that is none of the four).
 std::vector<bus::TopicId> published_topics(std::string_view service);
 
 /// The seed of the shim's random stream for (scenario seed, service, topic).
