@@ -397,7 +397,7 @@ TEST_F(QvsimPropagate, CommandDispatch) {
   const ProcessResult unknown = qvsim("frobnicate");
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_TRUE(has_substr(unknown.err, "unknown command 'frobnicate'"));
-  EXPECT_TRUE(has_substr(unknown.err, "usage: qvsim <command>"));
+  EXPECT_TRUE(has_substr(unknown.err, "usage: qvsim [flags] COMMAND"));
   EXPECT_EQ(qvsim("").exit_code, 2);
   const ProcessResult help = qvsim("propagate --help");
   EXPECT_EQ(help.exit_code, 0);

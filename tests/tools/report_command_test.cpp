@@ -221,7 +221,7 @@ TEST_F(QvsimReport, ARecordingWithoutMessagesStillGivesAReport) {
 
 TEST_F(QvsimReport, BadFlagsAreExitTwo) {
   EXPECT_EQ(qvsim("report --out x"), 2);
-  EXPECT_TRUE(has_substr(stderr_, "missing the recording"));
+  EXPECT_TRUE(has_substr(stderr_, "FILE.mcap|RUNDIR: required"));
   EXPECT_EQ(qvsim("report file.mcap"), 2);
   EXPECT_TRUE(has_substr(stderr_, "--out: required"));
   EXPECT_EQ(qvsim("report '" + (dir_ / "none.mcap").string() + "' --out '" + (dir_ / "o").string() + "'"), 2);

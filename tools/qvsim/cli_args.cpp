@@ -3,26 +3,20 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <exception>
 #include <system_error>
 
 namespace qvsim::cli {
 namespace {
 
-const FlagSpec* find_spec(std::span<const FlagSpec> specs, std::string_view name) {
-  const auto it = std::find_if(specs.begin(), specs.end(), [&](const FlagSpec& s) { return s.name == name; });
-  return it == specs.end() ? nullptr : &*it;
-}
-
 // Not "quoted": std::quoted (<iomanip>) would win the overload by ADL for a std::string argument.
 std::string single_quoted(std::string_view text) { return "'" + std::string(text) + "'"; }
 
-std::string counts_text(std::initializer_list<std::size_t> counts) {
+std::string counts_text(const std::vector<std::size_t>& counts) {
   std::string out;
   for (std::size_t n : counts) {
-    if (!out.empty()) {
-      out += " or ";
-    }
-    out += std::to_string(n);
+    out += (out.empty() ? "" : " or ") + std::to_string(n);
   }
   return out;
 }
@@ -40,90 +34,10 @@ std::optional<double> to_double(std::string_view text) {
   return x;
 }
 
-}  // namespace
-
-ParsedFlags ParsedFlags::parse(std::span<const std::string> args, std::span<const FlagSpec> specs) {
-  ParsedFlags out;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    if (arg.rfind("--", 0) != 0) {
-      throw UsageError("unexpected argument " + single_quoted(arg) + " (flags start with --)");
-    }
-    const std::size_t eq = arg.find('=');
-    const std::string name = arg.substr(0, eq);
-    const FlagSpec* spec = find_spec(specs, name);
-    if (spec == nullptr) {
-      throw UsageError(name + ": unknown flag");
-    }
-    if (out.has(name)) {
-      throw UsageError(name + ": given more than once");
-    }
-    std::string value;
-    if (spec->value_name.empty()) {
-      if (eq != std::string::npos) {
-        throw UsageError(name + ": takes no value");
-      }
-    } else if (eq != std::string::npos) {
-      value = arg.substr(eq + 1);
-    } else if (i + 1 < args.size() && args[i + 1].rfind("--", 0) != 0) {
-      value = args[++i];
-    } else {
-      throw UsageError(name + ": missing value " + std::string(spec->value_name));
-    }
-    out.given_.emplace_back(name, value);
-  }
-  return out;
-}
-
-bool ParsedFlags::has(std::string_view flag) const {
-  return std::any_of(given_.begin(), given_.end(), [&](const auto& g) { return g.first == flag; });
-}
-
-std::optional<std::string> ParsedFlags::value(std::string_view flag) const {
-  for (const auto& [name, value] : given_) {
-    if (name == flag) {
-      return value;
-    }
-  }
-  return std::nullopt;
-}
-
-std::string flags_help(std::span<const FlagSpec> specs) {
-  std::string out;
-  for (const FlagSpec& s : specs) {
-    std::string head = "  ";
-    head.append(s.name);
-    if (!s.value_name.empty()) {
-      head.append(" ").append(s.value_name);
-    }
-    head.resize(std::max<std::size_t>(head.size() + 2, 34), ' ');
-    out.append(head).append(s.help).append("\n");
-  }
-  return out;
-}
-
-double parse_number(std::string_view flag, std::string_view text, core::Bound bound) {
-  const std::optional<double> x = to_double(text);
-  if (!x) {
-    throw UsageError(std::string(flag) + ": " + single_quoted(text) + " is not a number");
-  }
-  if (!std::isfinite(*x)) {
-    throw UsageError(std::string(flag) + ": must be finite, got " + single_quoted(text));
-  }
-  if (bound == core::Bound::positive && !(*x > 0.0)) {
-    throw UsageError(std::string(flag) + ": must be > 0, got " + single_quoted(text));
-  }
-  if (bound == core::Bound::non_negative && !(*x >= 0.0)) {
-    throw UsageError(std::string(flag) + ": must be >= 0, got " + single_quoted(text));
-  }
-  return *x;
-}
-
-std::vector<double> parse_numbers(std::string_view flag, std::string_view text,
-                                  std::initializer_list<std::size_t> counts) {
+std::vector<double> parse_numbers(const std::string& flag, std::string_view text,
+                                  const std::vector<std::size_t>& counts) {
   std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  while (true) {
+  for (std::size_t start = 0;;) {
     const std::size_t comma = text.find(',', start);
     fields.push_back(text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
     if (comma == std::string_view::npos) {
@@ -132,31 +46,243 @@ std::vector<double> parse_numbers(std::string_view flag, std::string_view text,
     start = comma + 1;
   }
   if (std::find(counts.begin(), counts.end(), fields.size()) == counts.end()) {
-    throw UsageError(std::string(flag) + ": expected " + counts_text(counts) + " comma-separated numbers, got " +
-                     std::to_string(fields.size()) + " in " + single_quoted(text));
+    throw CLI::ValidationError(flag, "expected " + counts_text(counts) + " comma-separated numbers, got " +
+                                         std::to_string(fields.size()) + " in " + single_quoted(text));
   }
   std::vector<double> out;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::optional<double> x = to_double(fields[i]);
     if (!x || !std::isfinite(*x)) {
-      throw UsageError(std::string(flag) + ": entry " + std::to_string(i + 1) + " of " + single_quoted(text) + ", " +
-                       single_quoted(fields[i]) + ", is not a finite number");
+      throw CLI::ValidationError(flag, "entry " + std::to_string(i + 1) + " of " + single_quoted(text) + ", " +
+                                           single_quoted(fields[i]) + ", is not a finite number");
     }
     out.push_back(*x);
   }
   return out;
 }
 
-long parse_integer(std::string_view flag, std::string_view text, long minimum) {
+long parse_integer(const std::string& flag, std::string_view text, long minimum, long maximum) {
   long n = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
   if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
-    throw UsageError(std::string(flag) + ": " + single_quoted(text) + " is not an integer");
+    throw CLI::ValidationError(flag, single_quoted(text) + " is not an integer");
   }
   if (n < minimum) {
-    throw UsageError(std::string(flag) + ": must be >= " + std::to_string(minimum) + ", got " + single_quoted(text));
+    throw CLI::ValidationError(flag, "must be >= " + std::to_string(minimum) + ", got " + single_quoted(text));
+  }
+  if (n > maximum) {
+    throw CLI::ValidationError(flag, "must be <= " + std::to_string(maximum) + ", got " + single_quoted(text));
   }
   return n;
+}
+
+/// `flag VALUE` whose text `parse` turns into the value stored in `out`.
+template <typename T, typename Parse>
+CLI::Option* add_parsed(CLI::App& app, const std::string& flag, std::optional<T>& out, const std::string& value_name,
+                        const std::string& help, Parse parse) {
+  const auto store = [&out, flag, value_name, parse](const std::string& text) {
+    // CLI11 takes the next word as the value even when it is another flag ("--dt --duration 1"):
+    // a value forgotten, so refused as missing (negative numbers still pass).
+    if (text.starts_with("--")) {
+      throw CLI::ValidationError(flag, "missing value " + value_name);
+    }
+    out = parse(text);
+  };
+  return app.add_option_function<std::string>(flag, store, help)->type_name(value_name);
+}
+
+// The subcommands the command line selected, outermost first: {qvsim, propagate}, {qvsim, hosts, up}.
+std::vector<const CLI::App*> selected(const CLI::App& qvsim) {
+  std::vector<const CLI::App*> chain{&qvsim};
+  for (std::vector<CLI::App*> next = qvsim.get_subcommands(); !next.empty(); next = next.front()->get_subcommands()) {
+    chain.push_back(next.front());
+  }
+  return chain;
+}
+
+std::string command_names(const CLI::App& app) {
+  std::string out;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App* s) { return !s->get_group().empty(); })) {
+    out += (out.empty() ? "" : ", ") + sub->get_name();
+  }
+  return out;
+}
+
+bool has_commands(const CLI::App& app) { return !command_names(app).empty(); }
+
+/// A flag or positional given more than once (CLI11 takes the last switch silently, and says
+/// "At Most 1 required but received 2" for a value).
+const CLI::Option* repeated(std::span<const CLI::App* const> chain) {
+  for (const CLI::App* app : chain) {
+    for (const CLI::Option* opt : app->get_options()) {
+      if (opt->count() > 1) {
+        return opt;
+      }
+    }
+  }
+  return nullptr;
+}
+
+/// What was wrong, as "FLAG: reason" in qvsim's words where CLI11's differ (the tests and docs
+/// use them: "--dt: missing value SECONDS", "--bogus: unknown flag"), CLI11's own message
+/// otherwise. CLI11's exceptions do not say which option failed, so that is read from the
+/// parser's state.
+std::string describe(std::span<const CLI::App* const> chain, const CLI::ParseError& e, std::string_view last_arg) {
+  // Words no verb knows: CLI11 reports them last (ExtrasError), after a missing requirement,
+  // which they may well explain ("qvsim frobnicate": no command given), so they come first.
+  const bool after_parsing = dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr ||
+                             dynamic_cast<const CLI::RequiredError*>(&e) != nullptr;
+  for (std::size_t i = 0; after_parsing && i < chain.size(); ++i) {
+    const std::vector<std::string> left = chain[i]->remaining();
+    if (left.empty()) {
+      continue;
+    }
+    const std::string& word = left.front();
+    const bool command_expected = has_commands(*chain[i]) && i + 1 == chain.size();
+    if (i == 0 || (command_expected && !word.starts_with("-"))) {
+      return "unknown command " + single_quoted(word) + (i == 0 ? "" : " (" + command_names(*chain[i]) + ")");
+    }
+    if (word.starts_with("-")) {
+      return word.substr(0, word.find('=')) + ": unknown flag";
+    }
+    return "unexpected argument " + single_quoted(word);
+  }
+  if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr) {
+    for (const CLI::App* app : chain) {
+      for (const CLI::Option* opt : app->get_options()) {
+        if (opt->get_required() && opt->count() == 0) {
+          return opt->get_name() + ": required";
+        }
+      }
+    }
+    if (has_commands(*chain.back())) {  // require_subcommand(1)
+      return chain.size() == 1 ? "no command given" : "no command given (" + command_names(*chain.back()) + ")";
+    }
+  }
+  if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) != nullptr) {
+    if (const CLI::Option* opt = repeated(chain)) {
+      return opt->get_name() + ": given more than once";
+    }
+    // Otherwise the command line ended where a value was due, so the last word is the flag.
+    const std::string flag(last_arg.substr(0, last_arg.find('=')));
+    for (const CLI::App* app : chain) {
+      if (const CLI::Option* opt = app->get_option_no_throw(flag)) {
+        return opt->get_name() + ": missing value " + opt->get_type_name();
+      }
+    }
+  }
+  return e.what();
+}
+
+int usage_error(std::span<const CLI::App* const> chain, const std::string& message) {
+  if (chain.size() == 1) {
+    std::fprintf(stderr, "qvsim: %s\n%s", message.c_str(), chain.front()->help().c_str());
+    return kExitBadInput;
+  }
+  std::string command = "qvsim";
+  for (const CLI::App* app : chain.subspan(1)) {
+    command += " " + app->get_name();
+  }
+  std::fprintf(stderr, "qvsim %s: %s\n(see %s --help)\n", chain[1]->get_name().c_str(), message.c_str(),
+               command.c_str());
+  return kExitBadInput;
+}
+
+}  // namespace
+
+void configure_app(CLI::App& qvsim) {
+  qvsim.require_subcommand(1);
+  qvsim.group("commands");  // the heading the subcommands inherit
+  const std::shared_ptr<CLI::FormatterBase> formatter = qvsim.get_formatter();
+  formatter->label("Usage", "usage");
+  formatter->label("OPTIONS", "flags");
+  formatter->label("SUBCOMMAND", "COMMAND");
+  formatter->label("Positionals", "arguments");
+  formatter->label("REQUIRED", "(required)");
+  formatter->column_width(34);
+  qvsim.option_defaults()->group("flags");
+  qvsim.set_help_flag("-h,--help", "this text");
+  // `qvsim help` is `qvsim --help`: unlisted, and silent (not a selected subcommand) so that the
+  // help printed is qvsim's, not its own.
+  qvsim.add_subcommand("help")->group("")->silent()->parse_complete_callback([] { throw CLI::CallForHelp(); });
+}
+
+int run_command_line(CLI::App& qvsim, std::span<const Verb> verbs, int argc, const char* const* argv) {
+  const std::string_view last_arg = argc > 1 ? argv[argc - 1] : "";
+  try {
+    qvsim.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(qvsim.help().c_str(), stdout);  // the help of the (sub)command it was asked of
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    const std::vector<const CLI::App*> chain = selected(qvsim);
+    return usage_error(chain, describe(chain, e, last_arg));
+  }
+  const std::vector<const CLI::App*> chain = selected(qvsim);
+  if (const CLI::Option* opt = repeated(chain)) {
+    return usage_error(chain, opt->get_name() + ": given more than once");
+  }
+  const auto verb = std::find_if(verbs.begin(), verbs.end(), [&](const Verb& v) { return v.app->parsed(); });
+  try {
+    return verb->run();
+  } catch (const CLI::ParseError& e) {
+    return usage_error(chain, e.what());
+  } catch (const std::exception& e) {
+    // The verbs report expected failures themselves; this is the last line of defence.
+    std::fprintf(stderr, "qvsim %s: unexpected error: %s\n", verb->app->get_name().c_str(), e.what());
+    return kExitFailed;
+  }
+}
+
+CLI::App* add_command(CLI::App& parent, const std::string& name, const std::string& description) {
+  CLI::App* command = parent.add_subcommand(name, description);
+  // A subcommand makes its help flag before it copies the parent's option defaults: again, so
+  // that it is listed with the other flags.
+  command->set_help_flag("-h,--help", "this text");
+  return command;
+}
+
+CLI::Option* add_text(CLI::App& app, const std::string& flag, std::optional<std::string>& out,
+                      const std::string& value_name, const std::string& help) {
+  return add_parsed(app, flag, out, value_name, help, [](const std::string& text) { return text; });
+}
+
+CLI::Option* add_number(CLI::App& app, const std::string& flag, std::optional<double>& out, core::Bound bound,
+                        const std::string& value_name, const std::string& help) {
+  return add_parsed(app, flag, out, value_name, help,
+                    [flag, bound](const std::string& text) { return parse_number(flag, text, bound); });
+}
+
+CLI::Option* add_numbers(CLI::App& app, const std::string& flag, std::optional<std::vector<double>>& out,
+                         std::initializer_list<std::size_t> counts, const std::string& value_name,
+                         const std::string& help) {
+  return add_parsed(app, flag, out, value_name, help, [flag, counts = std::vector<std::size_t>(counts)](const std::string& text) {
+    return parse_numbers(flag, text, counts);
+  });
+}
+
+CLI::Option* add_integer(CLI::App& app, const std::string& flag, std::optional<long>& out, long minimum,
+                         long maximum, const std::string& value_name, const std::string& help) {
+  return add_parsed(app, flag, out, value_name, help, [flag, minimum, maximum](const std::string& text) {
+    return parse_integer(flag, text, minimum, maximum);
+  });
+}
+
+double parse_number(const std::string& flag, std::string_view text, core::Bound bound) {
+  const std::optional<double> x = to_double(text);
+  if (!x) {
+    throw CLI::ValidationError(flag, single_quoted(text) + " is not a number");
+  }
+  if (!std::isfinite(*x)) {
+    throw CLI::ValidationError(flag, "must be finite, got " + single_quoted(text));
+  }
+  if (bound == core::Bound::positive && !(*x > 0.0)) {
+    throw CLI::ValidationError(flag, "must be > 0, got " + single_quoted(text));
+  }
+  if (bound == core::Bound::non_negative && !(*x >= 0.0)) {
+    throw CLI::ValidationError(flag, "must be >= 0, got " + single_quoted(text));
+  }
+  return *x;
 }
 
 }  // namespace qvsim::cli

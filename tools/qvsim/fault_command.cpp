@@ -1,12 +1,16 @@
 #include "fault_command.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
+#include <limits>
+#include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
-#include <vector>
 
 #include <fmt/format.h>
 
@@ -20,27 +24,11 @@ namespace {
 using messages::FaultKind;
 using Clock = std::chrono::steady_clock;
 
-constexpr FlagSpec kFlags[] = {
-    {"--run", "DIR", "the running qvsim run's output folder (it holds control.json)"},
-    {"--target", "SERVICE", "dynamics | sensors | estimator | controller ('*' for every service; clear only)"},
-    {"--topic", "TOPIC", "topic faults: a topic the target publishes (qvsim/measurement/vector, ...)"},
-    {"--peer", "SERVICE", "loss: the service at the other end"},
-    {"--delay-s", "SECONDS", "delay: wall-clock delay of each sample"},
-    {"--probability", "P", "drop, duplicate, reorder: per sample, in [0, 1]"},
-    {"--percent", "P", "loss: packet loss in percent"},
-    {"--at-s", "SIM_SECONDS", "topic faults: first simulation time hit (default: now)"},
-    {"--duration-s", "SECONDS", "topic faults: sim time; pause, loss, partition: wall clock (default: until cleared)"},
-    {"--restart-after-s", "SECONDS", "kill: restart after this long (default: the restart policy)"},
-    {"--id", "N", "fault id (default: from the clock); clear: the fault to end (default every one)"},
-    {"--wait-s", "SECONDS", "print the run's events this long after publishing (default 2)"},
-    {"--help", "", "this text"},
-};
-
-constexpr const char* kUsageHead =
-    "usage: qvsim fault --run DIR KIND [flags]\n"
-    "  KIND: delay | drop | duplicate | reorder | kill | pause | loss | partition | clear\n"
-    "  e.g. qvsim fault --run out/run-1 delay --target sensors --topic qvsim/measurement/vector --delay-s 0.2 "
-    "--duration-s 5\n\nflags:\n";
+constexpr const char* kFooter =
+    "e.g. qvsim fault --run out/run-1 delay --target sensors --topic qvsim/measurement/vector --delay-s 0.2 "
+    "--duration-s 5\n"
+    "Exit codes: 0 published (and matched by at least one reader), 1 no run to join or nobody listening,\n"
+    "2 bad input.";
 
 constexpr std::pair<std::string_view, FaultKind> kKinds[] = {
     {"clear", FaultKind::clear}, {"drop", FaultKind::drop},   {"delay", FaultKind::delay},
@@ -56,14 +44,21 @@ std::optional<FaultKind> kind_named(std::string_view name) {
   return std::nullopt;
 }
 
-bool takes_value(std::string_view flag) {
-  for (const FlagSpec& f : kFlags) {
-    if (f.name == flag) {
-      return !f.value_name.empty();
-    }
-  }
-  return false;
-}
+struct Flags final {
+  std::optional<std::string> kind;
+  std::optional<std::string> run;
+  std::optional<std::string> target;
+  std::optional<std::string> topic;
+  std::optional<std::string> peer;
+  std::optional<double> delay_s;
+  std::optional<double> probability;
+  std::optional<double> percent;
+  std::optional<double> at_s;
+  std::optional<double> duration_s;
+  std::optional<double> restart_after_s;
+  std::optional<long> id;
+  std::optional<double> wait_s;
+};
 
 struct Request final {
   std::string run_dir;
@@ -73,94 +68,66 @@ struct Request final {
   double wait_s = 2.0;
 };
 
-std::optional<Request> parse(std::span<const std::string> args) {
-  // KIND is the one argument that is neither a flag nor a flag's value.
-  std::vector<std::string> rest;
-  std::optional<std::string> kind_text;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const bool is_value = i > 0 && args[i - 1].starts_with("--") && args[i - 1].find('=') == std::string::npos &&
-                          takes_value(args[i - 1]);
-    if (!is_value && !args[i].starts_with("-") && !kind_text) {
-      kind_text = args[i];
-    } else {
-      rest.push_back(args[i]);
-    }
-  }
-  const ParsedFlags flags = ParsedFlags::parse(rest, kFlags);
-  if (flags.has("--help")) {
-    return std::nullopt;
-  }
-  if (!kind_text) {
-    throw UsageError("KIND is required (delay, drop, duplicate, reorder, kill, pause, loss, partition, clear)");
-  }
-  const std::optional<FaultKind> kind = kind_named(*kind_text);
+Request request_of(const Flags& flags) {
+  const std::string& kind_text = *flags.kind;
+  const std::optional<FaultKind> kind = kind_named(kind_text);
   if (!kind) {
-    throw UsageError("unknown fault kind '" + *kind_text + "'");
+    throw CLI::ValidationError("KIND", "unknown fault kind '" + kind_text + "'");
   }
   Request r;
-  r.run_dir = flags.value("--run").value_or("");
+  r.run_dir = *flags.run;
   if (r.run_dir.empty()) {
-    throw UsageError("--run DIR is required");
+    throw CLI::ValidationError("--run", "required");
   }
   messages::FaultCommand& c = r.command;
   c.kind = *kind;
-  c.target = flags.value("--target").value_or(*kind == FaultKind::clear ? "*" : "");
+  c.target = flags.target.value_or(*kind == FaultKind::clear ? "*" : "");
   if (c.target.empty()) {
-    throw UsageError("--target SERVICE is required for " + *kind_text);
+    throw CLI::ValidationError("--target", "required for " + kind_text);
   }
-  const auto only_for = [&](std::string_view flag, std::initializer_list<FaultKind> kinds) {
-    if (flags.has(flag) && std::find(kinds.begin(), kinds.end(), *kind) == kinds.end()) {
-      throw UsageError(std::string(flag) + ": not for " + *kind_text);
+  const auto only_for = [&](const char* flag, bool given, std::initializer_list<FaultKind> kinds) {
+    if (given && std::find(kinds.begin(), kinds.end(), *kind) == kinds.end()) {
+      throw CLI::ValidationError(flag, "not for " + kind_text);
     }
   };
-  only_for("--topic", {FaultKind::drop, FaultKind::delay, FaultKind::duplicate, FaultKind::reorder, FaultKind::clear});
-  only_for("--delay-s", {FaultKind::delay});
-  only_for("--probability", {FaultKind::drop, FaultKind::duplicate, FaultKind::reorder});
-  only_for("--percent", {FaultKind::loss});
-  only_for("--peer", {FaultKind::loss});
-  only_for("--restart-after-s", {FaultKind::kill});
-  only_for("--at-s", {FaultKind::drop, FaultKind::delay, FaultKind::duplicate, FaultKind::reorder});
-  c.topic = flags.value("--topic").value_or("");
+  only_for("--topic", flags.topic.has_value(),
+           {FaultKind::drop, FaultKind::delay, FaultKind::duplicate, FaultKind::reorder, FaultKind::clear});
+  only_for("--delay-s", flags.delay_s.has_value(), {FaultKind::delay});
+  only_for("--probability", flags.probability.has_value(), {FaultKind::drop, FaultKind::duplicate, FaultKind::reorder});
+  only_for("--percent", flags.percent.has_value(), {FaultKind::loss});
+  only_for("--peer", flags.peer.has_value(), {FaultKind::loss});
+  only_for("--restart-after-s", flags.restart_after_s.has_value(), {FaultKind::kill});
+  only_for("--at-s", flags.at_s.has_value(), {FaultKind::drop, FaultKind::delay, FaultKind::duplicate, FaultKind::reorder});
+  c.topic = flags.topic.value_or("");
   if (messages::is_topic_fault(*kind) && c.topic.empty()) {
-    throw UsageError("--topic TOPIC is required for " + *kind_text);
+    throw CLI::ValidationError("--topic", "required for " + kind_text);
   }
-  const auto required_number = [&](std::string_view flag, core::Bound bound) {
-    const auto v = flags.value(flag);
-    if (!v) {
-      throw UsageError(std::string(flag) + " is required for " + *kind_text);
+  const auto required = [&](const char* flag, const std::optional<double>& value) {
+    if (!value) {
+      throw CLI::ValidationError(flag, "required for " + kind_text);
     }
-    return parse_number(flag, *v, bound);
+    return *value;
   };
   switch (*kind) {
-    case FaultKind::delay: c.magnitude = required_number("--delay-s", core::Bound::non_negative); break;
+    case FaultKind::delay: c.magnitude = required("--delay-s", flags.delay_s); break;
     case FaultKind::drop:
     case FaultKind::duplicate:
-    case FaultKind::reorder: c.magnitude = required_number("--probability", core::Bound::non_negative); break;
+    case FaultKind::reorder: c.magnitude = required("--probability", flags.probability); break;
     case FaultKind::loss:
-      c.magnitude = required_number("--percent", core::Bound::non_negative) / 100.0;
-      c.topic = flags.value("--peer").value_or("");
+      c.magnitude = required("--percent", flags.percent) / 100.0;
+      c.topic = flags.peer.value_or("");
       if (c.topic.empty()) {
-        throw UsageError("--peer SERVICE is required for loss");
+        throw CLI::ValidationError("--peer", "required for loss");
       }
       break;
-    case FaultKind::kill:
-      if (const auto v = flags.value("--restart-after-s")) {
-        c.magnitude = parse_number("--restart-after-s", *v, core::Bound::non_negative);
-      }
-      break;
+    case FaultKind::kill: c.magnitude = flags.restart_after_s.value_or(c.magnitude); break;
     default: break;
   }
-  if (const auto v = flags.value("--duration-s")) {
-    r.duration_s = parse_number("--duration-s", *v, core::Bound::positive);
-  }
-  if (const auto v = flags.value("--at-s")) {
-    r.at_s = parse_number("--at-s", *v, core::Bound::non_negative);
-  }
-  if (const auto v = flags.value("--wait-s")) {
-    r.wait_s = parse_number("--wait-s", *v, core::Bound::non_negative);
-  }
-  if (const auto v = flags.value("--id")) {
-    c.fault_id = static_cast<std::uint64_t>(parse_integer("--id", *v, 0));
+  r.duration_s = flags.duration_s;
+  r.at_s = flags.at_s;
+  r.wait_s = flags.wait_s.value_or(r.wait_s);
+  if (flags.id) {
+    c.fault_id = static_cast<std::uint64_t>(*flags.id);
   } else if (*kind != FaultKind::clear) {
     c.fault_id = static_cast<std::uint64_t>(
         std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -177,27 +144,14 @@ std::optional<Request> parse(std::span<const std::string> args) {
     return probe;
   }());
   if (!v.ok()) {
-    throw UsageError(fmt::format("the fault is invalid: {} ({})", messages::reason_name(v.reason), v.field));
+    throw CLI::ValidationError(
+        fmt::format("the fault is invalid: {} ({})", messages::reason_name(v.reason), v.field));
   }
   return r;
 }
 
-}  // namespace
-
-int run_fault_command(std::span<const std::string> args) {
-  Request r;
-  try {
-    const std::optional<Request> parsed = parse(args);
-    if (!parsed) {
-      std::fputs(kUsageHead, stdout);
-      std::fputs(flags_help(kFlags).c_str(), stdout);
-      return 0;
-    }
-    r = *parsed;
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "qvsim fault: %s\n%s%s", e.what(), kUsageHead, flags_help(kFlags).c_str());
-    return 2;
-  }
+int run(const Flags& flags) {
+  Request r = request_of(flags);
   try {
     const launch::RunControl control = launch::read_run_control(r.run_dir);
     if (!control.netns.empty()) {
@@ -224,7 +178,7 @@ int run_fault_command(std::span<const std::string> args) {
     if (!out.wait_for_readers(1, std::chrono::seconds(10))) {
       std::fprintf(stderr, "qvsim fault: no reader of qvsim/fault matched within 10 s (domain %u)\n",
                    control.bus.domain_id);
-      return 1;
+      return kExitFailed;
     }
     std::uint32_t matched = 0;
     const Clock::time_point settle_until = Clock::now() + std::chrono::seconds(3);
@@ -240,22 +194,54 @@ int run_fault_command(std::span<const std::string> args) {
     // The run may have ended while this process joined its bus: then no one is left to fault.
     if (!launch::run_is_live(control) || out.stats().matched_readers == 0) {
       std::fprintf(stderr, "qvsim fault: the run in %s ended before the fault was published\n", r.run_dir.c_str());
-      return 1;
+      return kExitFailed;
     }
     if (!out.write(c)) {
       std::fprintf(stderr, "qvsim fault: the FaultCommand was not published\n");
-      return 1;
+      return kExitFailed;
     }
     std::fprintf(stdout, "qvsim fault: published %s (fault %llu) for %s to %u readers\n",
                  messages::fault_kind_name(c.kind), static_cast<unsigned long long>(c.fault_id), c.target.c_str(),
                  out.stats().matched_readers);
     std::fflush(stdout);
     std::this_thread::sleep_for(std::chrono::duration<double>(r.wait_s));
-    return 0;
+    return kExitOk;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim fault: %s\n", e.what());
-    return 1;
+    return kExitFailed;
   }
+}
+
+}  // namespace
+
+Verb add_fault_command(CLI::App& qvsim) {
+  CLI::App* app = add_command(qvsim, "fault", "inject a fault into a running qvsim run: fault --run DIR KIND ...");
+  app->footer(kFooter);
+  const auto flags = std::make_shared<Flags>();
+  add_text(*app, "KIND", flags->kind, "", "delay | drop | duplicate | reorder | kill | pause | loss | partition | clear")
+      ->required();
+  add_text(*app, "--run", flags->run, "DIR", "the running qvsim run's output folder (it holds control.json)")->required();
+  add_text(*app, "--target", flags->target, "SERVICE",
+           "dynamics | sensors | estimator | controller ('*' for every service; clear only)");
+  add_text(*app, "--topic", flags->topic, "TOPIC",
+           "topic faults: a topic the target publishes (qvsim/measurement/vector, ...)");
+  add_text(*app, "--peer", flags->peer, "SERVICE", "loss: the service at the other end");
+  const auto non_negative = core::Bound::non_negative;
+  add_number(*app, "--delay-s", flags->delay_s, non_negative, "SECONDS", "delay: wall-clock delay of each sample");
+  add_number(*app, "--probability", flags->probability, non_negative, "P",
+             "drop, duplicate, reorder: per sample, in [0, 1]");
+  add_number(*app, "--percent", flags->percent, non_negative, "P", "loss: packet loss in percent");
+  add_number(*app, "--at-s", flags->at_s, non_negative, "SIM_SECONDS",
+             "topic faults: first simulation time hit (default: now)");
+  add_number(*app, "--duration-s", flags->duration_s, core::Bound::positive, "SECONDS",
+             "topic faults: sim time; pause, loss, partition: wall clock (default: until cleared)");
+  add_number(*app, "--restart-after-s", flags->restart_after_s, non_negative, "SECONDS",
+             "kill: restart after this long (default: the restart policy)");
+  add_integer(*app, "--id", flags->id, 0, std::numeric_limits<long>::max(), "N",
+              "fault id (default: from the clock); clear: the fault to end (default every one)");
+  add_number(*app, "--wait-s", flags->wait_s, non_negative, "SECONDS",
+             "print the run's events this long after publishing (default 2)");
+  return {app, [flags] { return run(*flags); }};
 }
 
 }  // namespace qvsim::cli

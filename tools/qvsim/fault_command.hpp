@@ -14,11 +14,10 @@
 // cleared. It then prints the run's events for --wait-s seconds (default 2), where the
 // services' shims and the launcher acknowledge the fault. Exit codes: 0 published (and
 // matched by at least one reader), 1 no run to join or nobody listening, 2 bad input.
-#include <span>
-#include <string>
+#include "cli_args.hpp"
 
 namespace qvsim::cli {
 
-int run_fault_command(std::span<const std::string> args);
+Verb add_fault_command(CLI::App& qvsim);
 
 }  // namespace qvsim::cli

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -26,31 +28,25 @@ using estimation::Fig9Cell;
 using estimation::Fig9Config;
 using estimation::FilterId;
 
-constexpr FlagSpec kFlags[] = {
-    {"--out", "DIR", "output directory, created if missing (required)"},
-    {"--seeds", "N", "Monte Carlo runs per cell, seeds 0..N-1 (default 20)"},
-    {"--periods", "LIST", "sample periods in s, comma-separated (default 0.1,0.5,1,2,5,10,20)"},
-    {"--filters", "LIST", "filter ids, comma-separated (listed below; default: all but ekf-d1)"},
-    {"--threads", "N", "worker threads (default 2)"},
-    {"--no-plots", "", "write fig9.csv and summary.md only"},
-    {"--python", "PATH", "Python with matplotlib for the plot (default /usr/bin/python3)"},
-    {"--plot-script", "PATH", "plotting script (default: tools/plots/fig9_plots.py of the source tree)"},
-    {"--help", "", "this text"},
-};
-
-constexpr const char* kUsageHead =
-    "usage: qvsim fig9 --out DIR [--seeds N] [--periods LIST] [--filters LIST]\n"
-    "\n"
+constexpr const char* kFooter =
     "Reproduces Fig. 9 of Manchester & Peck (2016) as specified in mekf_spec.md §2/§9: the MEKF\n"
     "variants at each sample period over N seeds (400 s runs, metrics over t >= 200 s). Writes\n"
-    "DIR/fig9.csv, DIR/fig9.png and DIR/summary.md.\n\nflags:\n";
-
-std::string usage() {
-  return kUsageHead + flags_help(kFlags) + "\nfilter ids: " + estimation::filter_names() + "\n";
-}
+    "DIR/fig9.csv, DIR/fig9.png and DIR/summary.md.\n"
+    "Exit codes: 0 ok (also when the plot was skipped), 1 an output or the plot script failed, 2 bad flags.";
 
 // The source tree's script, found from this file's own path (CMake compiles it by absolute path).
 fs::path default_plot_script() { return fs::path(__FILE__).parent_path().parent_path() / "plots" / "fig9_plots.py"; }
+
+struct Flags final {
+  std::optional<std::string> out;
+  std::optional<long> seeds;
+  std::optional<std::string> periods;
+  std::optional<std::string> filters;
+  std::optional<long> threads;
+  bool no_plots = false;
+  std::optional<std::string> python;
+  std::optional<std::string> plot_script;
+};
 
 struct Settings final {
   fs::path out_dir;
@@ -73,47 +69,37 @@ std::vector<std::string> split(const std::string& text) {
   return out;
 }
 
-Settings parse(const std::vector<std::string>& args, bool& help) {
-  const ParsedFlags flags = ParsedFlags::parse(args, kFlags);
+Settings settings_of(const Flags& flags) {
+  if (flags.out->empty()) {
+    throw CLI::ValidationError("--out", "required");
+  }
   Settings s;
-  help = flags.has("--help");
-  if (help) {
-    return s;
-  }
-  const std::optional<std::string> out = flags.value("--out");
-  if (!out || out->empty()) {
-    throw UsageError("--out: required");
-  }
-  s.out_dir = *out;
-  if (const auto v = flags.value("--seeds")) {
-    s.config.seeds = static_cast<int>(parse_integer("--seeds", *v, 1));
-  }
-  if (const auto v = flags.value("--threads")) {
-    s.config.threads = static_cast<int>(parse_integer("--threads", *v, 1));
-  }
-  if (const auto v = flags.value("--periods")) {
+  s.out_dir = *flags.out;
+  s.config.seeds = static_cast<int>(flags.seeds.value_or(s.config.seeds));
+  s.config.threads = static_cast<int>(flags.threads.value_or(s.config.threads));
+  if (flags.periods) {
     s.config.periods_s.clear();
-    for (const std::string& field : split(*v)) {
+    for (const std::string& field : split(*flags.periods)) {
       const double p = parse_number("--periods", field, core::Bound::positive);
       if (p > s.config.scenario.duration_s) {
-        throw UsageError("--periods: " + field + " s is longer than the 400 s run");
+        throw CLI::ValidationError("--periods", field + " s is longer than the 400 s run");
       }
       s.config.periods_s.push_back(p);
     }
   }
-  if (const auto v = flags.value("--filters")) {
+  if (flags.filters) {
     s.config.filters.clear();
-    for (const std::string& field : split(*v)) {
+    for (const std::string& field : split(*flags.filters)) {
       try {
         s.config.filters.push_back(estimation::parse_filter(field));
       } catch (const std::invalid_argument& e) {
-        throw UsageError(std::string("--filters: ") + e.what());
+        throw CLI::ValidationError("--filters", e.what());
       }
     }
   }
-  s.plots = !flags.has("--no-plots");
-  s.python = flags.value("--python").value_or(s.python);
-  s.plot_script = flags.value("--plot-script").value_or(s.plot_script);
+  s.plots = !flags.no_plots;
+  s.python = flags.python.value_or(s.python);
+  s.plot_script = flags.plot_script.value_or(s.plot_script);
   return s;
 }
 
@@ -372,27 +358,13 @@ PlotResult make_plot(const Settings& s) {
   return {true, "The plot script failed with " + r.reason};
 }
 
-}  // namespace
-
-int run_fig9_command(int argc, char** argv) {
-  const std::vector<std::string> args(argv + (argc > 0 ? 1 : 0), argv + argc);
-  Settings s;
-  try {
-    bool help = false;
-    s = parse(args, help);
-    if (help) {
-      std::fputs(usage().c_str(), stdout);
-      return 0;
-    }
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "qvsim fig9: %s\n%s", e.what(), usage().c_str());
-    return 2;
-  }
+int run(const Flags& flags) {
+  const Settings s = settings_of(flags);
   std::error_code ec;
   fs::create_directories(s.out_dir, ec);
   if (ec) {
     std::fprintf(stderr, "qvsim fig9: cannot create %s: %s\n", s.out_dir.c_str(), ec.message().c_str());
-    return 1;
+    return kExitFailed;
   }
   std::fprintf(stderr, "qvsim fig9: %zu filters x %zu periods x %d seeds on %d thread(s)\n", s.config.filters.size(),
                s.config.periods_s.size(), s.config.seeds, s.config.threads);
@@ -409,17 +381,37 @@ int run_fig9_command(int argc, char** argv) {
 
   if (!write_csv(s.out_dir / "fig9.csv", cells)) {
     std::fprintf(stderr, "qvsim fig9: cannot write %s\n", (s.out_dir / "fig9.csv").c_str());
-    return 1;
+    return kExitFailed;
   }
   const PlotResult plot = make_plot(s);
   std::fprintf(stderr, "qvsim fig9: %s\n", plot.note.c_str());
   if (!write_summary(s, cells, wall_s, plot.note)) {
     std::fprintf(stderr, "qvsim fig9: cannot write %s\n", (s.out_dir / "summary.md").c_str());
-    return 1;
+    return kExitFailed;
   }
   std::fprintf(stderr, "qvsim fig9: wrote %s/{fig9.csv,summary.md%s} in %.2f s\n", s.out_dir.c_str(),
                plot.failed || plot.note.rfind("Plot:", 0) != 0 ? "" : ",fig9.png", wall_s);
-  return plot.failed ? 1 : 0;
+  return plot.failed ? kExitFailed : kExitOk;
+}
+
+}  // namespace
+
+Verb add_fig9_command(CLI::App& qvsim) {
+  CLI::App* app = add_command(qvsim, "fig9", "reproduce the paper's filter comparison 9C: fig9.csv, fig9.png, summary.md");
+  app->footer(std::string(kFooter) + "\nfilter ids: " + estimation::filter_names());
+  const auto flags = std::make_shared<Flags>();
+  const int most = std::numeric_limits<int>::max();
+  add_text(*app, "--out", flags->out, "DIR", "output directory, created if missing")->required();
+  add_integer(*app, "--seeds", flags->seeds, 1, most, "N", "Monte Carlo runs per cell, seeds 0..N-1 (default 20)");
+  add_text(*app, "--periods", flags->periods, "LIST",
+           "sample periods in s, comma-separated (default 0.1,0.5,1,2,5,10,20)");
+  add_text(*app, "--filters", flags->filters, "LIST", "filter ids, comma-separated (listed below; default: all but ekf-d1)");
+  add_integer(*app, "--threads", flags->threads, 1, most, "N", "worker threads (default 2)");
+  app->add_flag("--no-plots", flags->no_plots, "write fig9.csv and summary.md only");
+  add_text(*app, "--python", flags->python, "PATH", "Python with matplotlib for the plot (default /usr/bin/python3)");
+  add_text(*app, "--plot-script", flags->plot_script, "PATH",
+           "plotting script (default: tools/plots/fig9_plots.py of the source tree)");
+  return {app, [flags] { return run(*flags); }};
 }
 
 }  // namespace qvsim::cli

@@ -11,10 +11,10 @@
 // paper's claim. Progress goes to stderr; the runs use --threads workers (default 2).
 // Exit 0 on success (also when the plot was skipped), 1 if an output could not be written or the
 // plot script failed, 2 for bad flags.
+#include "cli_args.hpp"
 
 namespace qvsim::cli {
 
-/// argv[0] is "fig9"; the flags follow.
-int run_fig9_command(int argc, char** argv);
+Verb add_fig9_command(CLI::App& qvsim);
 
 }  // namespace qvsim::cli

@@ -5,6 +5,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "cli_args.hpp"
@@ -13,15 +16,14 @@
 namespace qvsim::cli {
 namespace {
 
-constexpr FlagSpec kFlags[] = {
-    {"--prefix", "PREFIX", "namespace prefix (default qvsim): hosts PREFIX-h1.., bridge PREFIX-br"},
-    {"--help", "", "this text"},
-};
+constexpr const char* kFooter =
+    "Runs deploy/hosts/up.sh / down.sh (root needed). Nothing touches the machine's own interfaces.\n"
+    "Exit codes: the script's (0 ok), 2 bad input.";
 
-constexpr const char* kUsageHead =
-    "usage: qvsim hosts up N [--prefix P]   make N host namespaces P-h1..P-hN (10.77.0.1..N) on a bridge\n"
-    "       qvsim hosts down [--prefix P]   remove them\n"
-    "Runs deploy/hosts/up.sh / down.sh (root needed). Nothing touches the machine's own interfaces.\n\nflags:\n";
+struct Flags final {
+  std::optional<std::string> prefix;
+  std::optional<long> hosts;  // up N
+};
 
 /// bash SCRIPT ARGS..., waited for; its exit code (127 when it could not be run).
 int run_script(const std::filesystem::path& script, const std::vector<std::string>& args) {
@@ -46,48 +48,34 @@ int run_script(const std::filesystem::path& script, const std::vector<std::strin
   return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
 }
 
+int run(const Flags& flags, bool up) {
+  const std::string prefix = flags.prefix.value_or("qvsim");
+  if (!launch::is_plain_name(prefix, 8)) {
+    throw CLI::ValidationError("--prefix", "1..8 letters, digits or '-', got '" + prefix + "'");
+  }
+  std::vector<std::string> script_args;
+  if (up) {
+    script_args.push_back(std::to_string(*flags.hosts));
+  }
+  script_args.push_back(prefix);
+  return run_script(std::filesystem::path(QVSIM_DEPLOY_DIR) / "hosts" / (up ? "up.sh" : "down.sh"), script_args);
+}
+
 }  // namespace
 
-int run_hosts_command(std::span<const std::string> args) {
-  try {
-    if (args.empty() || (args.front() != "up" && args.front() != "down")) {
-      if (!args.empty() && args.front() == "--help") {
-        std::fputs(kUsageHead, stdout);
-        std::fputs(flags_help(kFlags).c_str(), stdout);
-        return 0;
-      }
-      throw UsageError("expected 'up N' or 'down'");
-    }
-    const bool up = args.front() == "up";
-    std::span<const std::string> rest = args.subspan(1);
-    std::vector<std::string> script_args;
-    if (up) {
-      if (rest.empty() || rest.front().starts_with("-")) {
-        throw UsageError("up: the number of hosts N is missing");
-      }
-      const long n = parse_integer("N", rest.front(), 1);
-      if (n > 250) {
-        throw UsageError("N: at most 250 hosts (10.77.0.1..250), got " + rest.front());
-      }
-      script_args.push_back(std::to_string(n));
-      rest = rest.subspan(1);
-    }
-    const ParsedFlags flags = ParsedFlags::parse(rest, kFlags);
-    if (flags.has("--help")) {
-      std::fputs(kUsageHead, stdout);
-      std::fputs(flags_help(kFlags).c_str(), stdout);
-      return 0;
-    }
-    const std::string prefix = flags.value("--prefix").value_or("qvsim");
-    if (!launch::is_plain_name(prefix, 8)) {
-      throw UsageError("--prefix: 1..8 letters, digits or '-', got '" + prefix + "'");
-    }
-    script_args.push_back(prefix);
-    return run_script(std::filesystem::path(QVSIM_DEPLOY_DIR) / "hosts" / (up ? "up.sh" : "down.sh"), script_args);
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "qvsim hosts: %s\n%s%s", e.what(), kUsageHead, flags_help(kFlags).c_str());
-    return 2;
-  }
+Verb add_hosts_command(CLI::App& qvsim) {
+  CLI::App* app = add_command(qvsim, "hosts", "emulated hosts (network namespaces) for run --deployment");
+  app->footer(kFooter);
+  app->require_subcommand(1);
+  const auto flags = std::make_shared<Flags>();
+  add_text(*app, "--prefix", flags->prefix, "PREFIX",
+           "namespace prefix (default qvsim): hosts PREFIX-h1.., bridge PREFIX-br");
+  // --prefix may also follow the subcommand ("hosts up 3 --prefix P"), so they pass it up.
+  CLI::App* up = add_command(*app, "up", "make N host namespaces P-h1..P-hN (10.77.0.1..N) on a bridge");
+  up->fallthrough();
+  add_integer(*up, "N", flags->hosts, 1, 250, "", "the number of hosts, at most 250 (10.77.0.1..250)")->required();
+  add_command(*app, "down", "remove them")->fallthrough();
+  return {app, [flags, up] { return run(*flags, up->parsed()); }};
 }
 
 }  // namespace qvsim::cli

@@ -3,11 +3,10 @@
 // deploy/hosts (network namespaces P-h1..P-hN on a bridge in P-br, addresses 10.77.0.<i>). Runs
 // deploy/hosts/up.sh and down.sh, the one implementation, so the scripts and the CLI cannot
 // drift apart. Needs root. Exit codes: the script's (0 ok), 2 bad input.
-#include <span>
-#include <string>
+#include "cli_args.hpp"
 
 namespace qvsim::cli {
 
-int run_hosts_command(std::span<const std::string> args);
+Verb add_hosts_command(CLI::App& qvsim);
 
 }  // namespace qvsim::cli

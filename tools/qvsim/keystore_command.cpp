@@ -1,6 +1,9 @@
 #include "keystore_command.hpp"
 
 #include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
 
 #include "bus/keystore.hpp"
 #include "bus/security.hpp"
@@ -9,78 +12,55 @@
 namespace qvsim::cli {
 namespace {
 
-constexpr FlagSpec kFlags[] = {
-    {"--role", "ROLE", "add: the grant the new identity gets (default: NAME itself)"},
-    {"--help", "", "this text"},
+constexpr const char* kFooter =
+    "Uses the openssl tool. Then: qvsim run --secure DIR (docs/dds.md, \"Security\").\n"
+    "Exit codes: 0 done, 1 refused or failed, 2 bad command line.";
+
+struct Flags final {
+  std::optional<std::string> dir;
+  std::optional<std::string> name;  // add
+  std::optional<std::string> role;  // add
 };
 
-constexpr const char* kUsageHead =
-    "usage: qvsim keystore init DIR                  CA, signed governance, and an identity for every\n"
-    "                                                service (dynamics sensors estimator controller\n"
-    "                                                recorder monitor operator)\n"
-    "       qvsim keystore add DIR NAME [--role R]   one more identity NAME with role R's permissions\n"
-    "Uses the openssl tool. Then: qvsim run --secure DIR (docs/dds.md, \"Security\").\n\nflags:\n";
+int init(const Flags& flags) {
+  bus::init_keystore(*flags.dir);
+  std::printf("qvsim keystore: made %s (CA, governance, identities:", flags.dir->c_str());
+  for (const bus::Grant& g : bus::security_grants()) {
+    std::printf(" %.*s", static_cast<int>(g.role.size()), g.role.data());
+  }
+  std::printf(")\n");
+  return kExitOk;
+}
 
-int usage_error(const std::string& why) {
-  std::fprintf(stderr, "qvsim keystore: %s\n%s%s", why.c_str(), kUsageHead, flags_help(kFlags).c_str());
-  return 2;
+int add(const Flags& flags) {
+  const std::string role = flags.role.value_or(*flags.name);
+  bus::add_identity(*flags.dir, *flags.name, role);
+  std::printf("qvsim keystore: added identity %s (role %s) to %s\n", flags.name->c_str(), role.c_str(),
+              flags.dir->c_str());
+  return kExitOk;
 }
 
 }  // namespace
 
-int run_keystore_command(std::span<const std::string> args) {
-  std::vector<std::string> positional;
-  std::vector<std::string> flags;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i].starts_with("-")) {
-      flags.push_back(args[i]);
-      if (args[i] == "--role" && i + 1 < args.size()) {
-        flags.push_back(args[++i]);
-      }
-    } else {
-      positional.push_back(args[i]);
-    }
-  }
-  ParsedFlags parsed;
-  try {
-    parsed = ParsedFlags::parse(flags, kFlags);
-  } catch (const UsageError& e) {
-    return usage_error(e.what());
-  }
-  if (parsed.has("--help")) {
-    std::fputs(kUsageHead, stdout);
-    std::fputs(flags_help(kFlags).c_str(), stdout);
-    return 0;
-  }
-  const std::string verb = positional.empty() ? "" : positional.front();
-  try {
-    if (verb == "init") {
-      if (positional.size() != 2 || parsed.has("--role")) {
-        return usage_error("expected: keystore init DIR");
-      }
-      bus::init_keystore(positional[1]);
-      std::printf("qvsim keystore: made %s (CA, governance, identities:", positional[1].c_str());
-      for (const bus::Grant& g : bus::security_grants()) {
-        std::printf(" %.*s", static_cast<int>(g.role.size()), g.role.data());
-      }
-      std::printf(")\n");
-      return 0;
-    }
-    if (verb == "add") {
-      if (positional.size() != 3) {
-        return usage_error("expected: keystore add DIR NAME [--role ROLE]");
-      }
-      const std::string role = parsed.value("--role").value_or(positional[2]);
-      bus::add_identity(positional[1], positional[2], role);
-      std::printf("qvsim keystore: added identity %s (role %s) to %s\n", positional[2].c_str(), role.c_str(),
-                  positional[1].c_str());
-      return 0;
-    }
-  } catch (const bus::KeystoreError& e) {
-    std::fprintf(stderr, "qvsim %s\n", e.what());  // what() starts with "keystore: "
-    return 1;
-  }
-  return usage_error(verb.empty() ? "no subcommand given (init or add)" : "unknown subcommand '" + verb + "'");
+Verb add_keystore_command(CLI::App& qvsim) {
+  CLI::App* app = add_command(qvsim, "keystore", "DDS Security keystore for run --secure: init DIR | add DIR NAME");
+  app->footer(kFooter);
+  app->require_subcommand(1);
+  const auto flags = std::make_shared<Flags>();
+  CLI::App* init_app = add_command(*app, "init", "a CA, signed governance and an identity for every service");
+  add_text(*init_app, "DIR", flags->dir, "", "the keystore to make")->required();
+  CLI::App* add_app = add_command(*app, "add", "one more identity NAME with role ROLE's permissions");
+  add_text(*add_app, "DIR", flags->dir, "", "the keystore")->required();
+  add_text(*add_app, "NAME", flags->name, "", "the new identity")->required();
+  add_text(*add_app, "--role", flags->role, "ROLE", "the grant the new identity gets (default: NAME itself)");
+  return {app, [flags, init_app] {
+            try {
+              return init_app->parsed() ? init(*flags) : add(*flags);
+            } catch (const bus::KeystoreError& e) {
+              std::fprintf(stderr, "qvsim %s\n", e.what());  // what() starts with "keystore: "
+              return kExitFailed;
+            }
+          }};
 }
 
 }  // namespace qvsim::cli

@@ -5,11 +5,10 @@
 //
 // Exit codes: 0 done, 1 refused or failed (a keystore already there, an identity that exists, an
 // unknown role, openssl or the file system failing; the message says which), 2 bad command line.
-#include <span>
-#include <string>
+#include "cli_args.hpp"
 
 namespace qvsim::cli {
 
-int run_keystore_command(std::span<const std::string> args);
+Verb add_keystore_command(CLI::App& qvsim);
 
 }  // namespace qvsim::cli

@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
+#include <optional>
+#include <string>
 
 #include "cli_args.hpp"
 #include "mcap/mcap_reader.hpp"
@@ -15,15 +18,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr FlagSpec kRecoverFlags[] = {
-    {"--out", "FILE", "the recovered file (default: FILE with .recovered.mcap)"},
-    {"--help", "", "this text"},
-};
-constexpr FlagSpec kInfoFlags[] = {{"--help", "", "this text"}};
+constexpr const char* kFooter =
+    "Exit codes: 0 done, 1 the file is damaged beyond its valid prefix (info on a cut file also says 1),\n"
+    "2 bad input (flags, not an MCAP file).";
 
-constexpr const char* kUsage =
-    "usage: qvsim mcap info FILE.mcap\n"
-    "       qvsim mcap recover FILE.mcap [--out OUT.mcap]\n";
+struct Flags final {
+  std::optional<std::string> file;
+  std::optional<std::string> out;  // recover
+};
 
 std::string where(const mcap::ScanStatus& s) {
   if (s.complete) {
@@ -57,7 +59,7 @@ int info(const fs::path& file) {
   for (const mcap::Metadata& m : c.metadata) {
     std::printf("  metadata %s (%zu keys)\n", m.name.c_str(), m.metadata.size());
   }
-  return c.status.complete ? 0 : 1;
+  return c.status.complete ? kExitOk : kExitFailed;
 }
 
 int recover(const fs::path& file, const fs::path& out) {
@@ -71,47 +73,44 @@ int recover(const fs::path& file, const fs::path& out) {
               r.input_complete ? " (the input was complete already)"
               : r.stop        ? fmt::format(" (the input ended at offset {}: {})", r.stop->offset(), r.stop->reason()).c_str()
                               : "");
-  return 0;
+  return kExitOk;
+}
+
+int run(const Flags& flags, bool info_asked) {
+  const char* verb = info_asked ? "info" : "recover";
+  const fs::path file = *flags.file;
+  try {
+    if (info_asked) {
+      return info(file);
+    }
+    fs::path out = flags.out.value_or("");
+    if (out.empty()) {
+      out = file;
+      out.replace_extension(".recovered.mcap");
+    }
+    return recover(file, out);
+  } catch (const mcap::McapError& e) {
+    std::fprintf(stderr, "qvsim mcap %s: %s: %s\n", verb, file.c_str(), e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qvsim mcap %s: %s\n", verb, e.what());
+    return kExitBadInput;
+  }
 }
 
 }  // namespace
 
-int run_mcap_command(std::span<const std::string> args) {
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    std::fputs(kUsage, args.empty() ? stderr : stdout);
-    return args.empty() ? 2 : 0;
-  }
-  const std::string verb = args[0];
-  try {
-    if (args.size() < 2 || args[1].starts_with("-")) {
-      throw UsageError(verb + ": FILE.mcap is required");
-    }
-    const fs::path file = args[1];
-    if (verb == "info") {
-      const ParsedFlags flags = ParsedFlags::parse(args.subspan(2), kInfoFlags);
-      (void)flags;
-      return info(file);
-    }
-    if (verb == "recover") {
-      const ParsedFlags flags = ParsedFlags::parse(args.subspan(2), kRecoverFlags);
-      fs::path out = flags.value("--out").value_or("");
-      if (out.empty()) {
-        out = file;
-        out.replace_extension(".recovered.mcap");
-      }
-      return recover(file, out);
-    }
-    throw UsageError("unknown verb '" + verb + "' (info, recover)");
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "qvsim mcap: %s\n%s", e.what(), kUsage);
-    return 2;
-  } catch (const mcap::McapError& e) {
-    std::fprintf(stderr, "qvsim mcap %s: %s: %s\n", verb.c_str(), args[1].c_str(), e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "qvsim mcap %s: %s\n", verb.c_str(), e.what());
-    return 2;
-  }
+Verb add_mcap_command(CLI::App& qvsim) {
+  CLI::App* app = add_command(qvsim, "mcap", "inspect or recover a recording: mcap info FILE | mcap recover FILE");
+  app->footer(kFooter);
+  app->require_subcommand(1);
+  const auto flags = std::make_shared<Flags>();
+  CLI::App* info_app = add_command(*app, "info", "what a recording holds: complete or cut, channels, metadata");
+  add_text(*info_app, "FILE.mcap", flags->file, "", "the recording")->required();
+  CLI::App* recover_app = add_command(*app, "recover", "rewrite a recording cut short as a complete file");
+  add_text(*recover_app, "FILE.mcap", flags->file, "", "the recording")->required();
+  add_text(*recover_app, "--out", flags->out, "FILE", "the recovered file (default: FILE with .recovered.mcap)");
+  return {app, [flags, info_app] { return run(*flags, info_app->parsed()); }};
 }
 
 }  // namespace qvsim::cli

@@ -7,11 +7,10 @@
 //            byte (libs/mcap/mcap_recover.hpp). Default output: FILE with ".recovered.mcap".
 // Exit codes: 0 done, 1 the file is damaged beyond its valid prefix (info on a cut file also says 1),
 // 2 bad input (flags, not an MCAP file).
-#include <span>
-#include <string>
+#include "cli_args.hpp"
 
 namespace qvsim::cli {
 
-int run_mcap_command(std::span<const std::string> args);
+Verb add_mcap_command(CLI::App& qvsim);
 
 }  // namespace qvsim::cli

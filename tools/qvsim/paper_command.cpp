@@ -4,7 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,21 +35,19 @@ using experiments::paper::kDampings;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-constexpr FlagSpec kFlags[] = {
-    {"--out", "DIR", "output directory, created if missing (required)"},
-    {"--quick", "", "short run for tests: 1e5 free-body steps (2e4 s) instead of 1e6"},
-    {"--no-plots", "", "write the CSVs and summary.md only"},
-    {"--python", "PATH", "Python with matplotlib for the plots (default /usr/bin/python3)"},
-    {"--plot-script", "PATH", "plotting script (default: tools/plots/paper_plots.py of the source tree)"},
-    {"--help", "", "this text"},
-};
-
-constexpr const char* kUsageHead =
-    "usage: qvsim paper --out DIR [--quick] [--no-plots]\n"
-    "\n"
+constexpr const char* kFooter =
     "Reproduces the seed's numerical examples 9A (free rigid body, h = 0.2 s, 1e6 steps) and 9B\n"
     "(Kane damper, C = 0.1, 1, 10, 100, h = 0.3 s) with I = diag(1,2,3): CSVs, PNG plots and\n"
-    "DIR/summary.md (per method: energy error, momentum drift, steps, wall time).\n\nflags:\n";
+    "DIR/summary.md (per method: energy error, momentum drift, steps, wall time).\n"
+    "Exit codes: 0 ok (also when the plots were skipped), 1 an output or the plot script failed, 2 bad flags.";
+
+struct Flags final {
+  std::optional<std::string> out;
+  bool quick = false;
+  bool no_plots = false;
+  std::optional<std::string> python;
+  std::optional<std::string> plot_script;
+};
 
 // Plots of an earlier run in the same DIR would otherwise pass for this run's.
 void remove_old_plots(const fs::path& dir) {
@@ -78,22 +78,13 @@ PlotResult make_plots(const Settings& s) {
   return {false, true, "the plot script failed with " + r.reason};
 }
 
-Settings parse_settings(std::span<const std::string> args, bool& help) {
-  const ParsedFlags flags = ParsedFlags::parse(args, kFlags);
-  help = flags.has("--help");
+Settings settings_of(const Flags& flags) {
   Settings s;
-  if (help) {
-    return s;
-  }
-  const std::optional<std::string> out = flags.value("--out");
-  if (!out || out->empty()) {
-    throw UsageError("--out: required (the output directory)");
-  }
-  s.out_dir = *out;
-  s.quick = flags.has("--quick");
-  s.plots = !flags.has("--no-plots");
-  s.python = flags.value("--python").value_or(s.python);
-  s.plot_script = flags.value("--plot-script").value_or(QVSIM_PAPER_PLOT_SCRIPT);
+  s.out_dir = *flags.out;
+  s.quick = flags.quick;
+  s.plots = !flags.no_plots;
+  s.python = flags.python.value_or(s.python);
+  s.plot_script = flags.plot_script.value_or(QVSIM_PAPER_PLOT_SCRIPT);
   if (s.quick) {
     s.free_body_steps = kCheckpointSteps;
     s.free_body_every = 10;
@@ -102,25 +93,12 @@ Settings parse_settings(std::span<const std::string> args, bool& help) {
   return s;
 }
 
-}  // namespace
-
-int run_paper_command(std::span<const std::string> args) {
-  Settings s;
-  try {
-    bool help = false;
-    s = parse_settings(args, help);
-    if (help) {
-      std::printf("%s%s", kUsageHead, flags_help(kFlags).c_str());
-      return 0;
-    }
-    std::error_code ec;
-    fs::create_directories(s.out_dir, ec);
-    if (ec || !fs::is_directory(s.out_dir)) {
-      throw UsageError("--out: cannot create the directory '" + s.out_dir.string() + "': " + ec.message());
-    }
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "qvsim paper: %s\n(see qvsim paper --help)\n", e.what());
-    return 2;
+int run(const Flags& flags) {
+  const Settings s = settings_of(flags);
+  std::error_code ec;
+  fs::create_directories(s.out_dir, ec);
+  if (ec || !fs::is_directory(s.out_dir)) {
+    throw CLI::ValidationError("--out", "cannot create the directory '" + s.out_dir.string() + "': " + ec.message());
   }
 
   const Clock::time_point start = Clock::now();
@@ -154,11 +132,26 @@ int run_paper_command(std::span<const std::string> args) {
     experiments::paper::write_summary(s, a, b, plots, seconds_since(start));
     std::fprintf(stderr, "qvsim paper: wrote %s in %.1f s\n", (s.out_dir / "summary.md").c_str(),
                  seconds_since(start));
-    return plots.script_crashed ? 1 : 0;
+    return plots.script_crashed ? kExitFailed : kExitOk;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim paper: %s\n", e.what());
-    return 1;
+    return kExitFailed;
   }
+}
+
+}  // namespace
+
+Verb add_paper_command(CLI::App& qvsim) {
+  CLI::App* app = add_command(qvsim, "paper", "reproduce the paper's numerical examples 9A/9B: CSVs, plots, summary.md");
+  app->footer(kFooter);
+  const auto flags = std::make_shared<Flags>();
+  add_text(*app, "--out", flags->out, "DIR", "output directory, created if missing")->required();
+  app->add_flag("--quick", flags->quick, "short run for tests: 1e5 free-body steps (2e4 s) instead of 1e6");
+  app->add_flag("--no-plots", flags->no_plots, "write the CSVs and summary.md only");
+  add_text(*app, "--python", flags->python, "PATH", "Python with matplotlib for the plots (default /usr/bin/python3)");
+  add_text(*app, "--plot-script", flags->plot_script, "PATH",
+           "plotting script (default: tools/plots/paper_plots.py of the source tree)");
+  return {app, [flags] { return run(*flags); }};
 }
 
 }  // namespace qvsim::cli

@@ -17,11 +17,10 @@
 // numbers next to vi_spec §10.3/§10.4's numpy reference values. Exit 0 on success (also when
 // plots were skipped), 1 if an output could not be written or the plot script crashed, 2 for bad
 // flags.
-#include <span>
-#include <string>
+#include "cli_args.hpp"
 
 namespace qvsim::cli {
 
-int run_paper_command(std::span<const std::string> args);
+Verb add_paper_command(CLI::App& qvsim);
 
 }  // namespace qvsim::cli

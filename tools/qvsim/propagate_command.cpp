@@ -4,9 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "cli_args.hpp"
 #include "core/physics_scenario.hpp"
@@ -22,30 +25,23 @@ using experiments::run_trajectory;
 
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitFailed = 1;
-constexpr int kExitBadInput = 2;
-
-constexpr FlagSpec kFlags[] = {
-    {"--inertia", "Ixx,Iyy,Izz[,Ixy,Ixz,Iyz]", "inertia matrix entries (kg m^2), symmetric positive definite"},
-    {"--omega0", "wx,wy,wz", "initial body rate omega_BN_B (rad/s, body frame)"},
-    {"--q0", "x,y,z,w", "initial attitude q_BN, scalar last (default 0,0,0,1)"},
-    {"--integrator", "vi|rk4|midpoint|rk45", "method (default vi)"},
-    {"--dt", "SECONDS", "fixed step; for rk45 the output interval"},
-    {"--duration", "SECONDS", "span; the run takes floor(duration/dt) steps"},
-    {"--every", "N", "write every N-th step (default 1); row 0 is always written"},
-    {"--out", "FILE.csv", "output file (default stdout)"},
-    {"--scenario", "FILE.yaml", "rotors, external torque, damper, defaults (see scenarios/README.md)"},
-    {"--help", "", "this text"},
-};
-
-constexpr const char* kUsageHead =
-    "usage: qvsim propagate --inertia I --omega0 W --dt H --duration T [flags]\n"
-    "       qvsim propagate --scenario FILE.yaml [flags]   (flags override the file)\n"
-    "\n"
+constexpr const char* kFooter =
+    "Either --inertia, --omega0, --dt and --duration, or --scenario FILE.yaml (flags override the file).\n"
     "Writes t,qx,qy,qz,qw,wx,wy,wz,energy,hx,hy,hz,newton_iters (17 significant digits), first row\n"
     "at t = 0; h is the total inertial angular momentum, energy the total kinetic energy.\n"
-    "Exit codes: 0 ok, 1 integration or output failure, 2 bad input.\n\nflags:\n";
+    "Exit codes: 0 ok, 1 integration or output failure, 2 bad input.";
+
+struct Flags final {
+  std::optional<std::vector<double>> inertia;
+  std::optional<std::vector<double>> omega0;
+  std::optional<std::vector<double>> q0;
+  std::optional<std::string> integrator;
+  std::optional<double> dt;
+  std::optional<double> duration;
+  std::optional<long> every;
+  std::optional<std::string> out;
+  std::optional<std::string> scenario;
+};
 
 struct Inputs final {
   physics::SpacecraftModel model;
@@ -58,27 +54,25 @@ struct Inputs final {
 };
 
 // Where a setting came from, for messages: the flag, or the scenario key.
-std::string origin(const ParsedFlags& flags, std::string_view flag, const std::optional<std::string>& scenario_path,
+std::string origin(bool flag_given, std::string_view flag, const std::optional<std::string>& scenario_path,
                    std::string_view key) {
-  if (flags.has(flag) || !scenario_path) {
+  if (flag_given || !scenario_path) {
     return std::string(flag);
   }
   return *scenario_path + ": key '" + std::string(key) + "'";
 }
 
-physics::Quat initial_attitude(const ParsedFlags& flags, const core::PhysicsScenario& scenario,
-                               const std::optional<std::string>& scenario_path) {
+physics::Quat initial_attitude(const Flags& flags, const core::PhysicsScenario& scenario) {
   physics::Vector4d xyzw(0.0, 0.0, 0.0, 1.0);
-  if (const auto text = flags.value("--q0")) {
-    const std::vector<double> v = parse_numbers("--q0", *text, {4});
-    xyzw = physics::Vector4d(v[0], v[1], v[2], v[3]);
+  if (const auto& v = flags.q0) {
+    xyzw = physics::Vector4d((*v)[0], (*v)[1], (*v)[2], (*v)[3]);
   } else if (scenario.q0_BN_xyzw) {
     xyzw = *scenario.q0_BN_xyzw;
   }
-  const std::string where = origin(flags, "--q0", scenario_path, "initial.q_BN");
+  const std::string where = origin(flags.q0.has_value(), "--q0", flags.scenario, "initial.q_BN");
   const double norm = xyzw.norm();
   if (!(norm > 0.0)) {
-    throw UsageError(where + ": must be a non-zero quaternion x,y,z,w");
+    throw CLI::ValidationError(where, "must be a non-zero quaternion x,y,z,w");
   }
   if (std::abs(norm - 1.0) > 1e-6) {
     std::fprintf(stderr, "qvsim propagate: note: %s has norm %.17g; normalised to unit length\n", where.c_str(), norm);
@@ -86,80 +80,79 @@ physics::Quat initial_attitude(const ParsedFlags& flags, const core::PhysicsScen
   return physics::normalized(physics::quat_from_xyzw(xyzw));
 }
 
-Inputs resolve_inputs(const ParsedFlags& flags) {
-  const std::optional<std::string> scenario_path = flags.value("--scenario");
+Inputs resolve_inputs(const Flags& flags) {
   core::PhysicsScenario scenario;
-  if (scenario_path) {
-    scenario = core::load_physics_scenario(*scenario_path);
+  if (flags.scenario) {
+    scenario = core::load_physics_scenario(*flags.scenario);
   }
 
   Inputs in;
   in.settings = scenario.integrator;
 
   physics::Matrix3d inertia_B;
-  if (const auto text = flags.value("--inertia")) {
-    inertia_B = core::inertia_from_components(parse_numbers("--inertia", *text, {3, 6}));
+  if (flags.inertia) {
+    inertia_B = core::inertia_from_components(*flags.inertia);
   } else if (scenario.inertia_B) {
     inertia_B = *scenario.inertia_B;
   } else {
-    throw UsageError("--inertia: required (or spacecraft.inertia_kg_m2 in the --scenario file)");
+    throw CLI::ValidationError("--inertia", "required (or spacecraft.inertia_kg_m2 in the --scenario file)");
   }
   try {
     in.model = core::make_model(scenario, inertia_B);
   } catch (const std::invalid_argument& e) {
-    throw UsageError(origin(flags, "--inertia", scenario_path, "spacecraft") + ": " + e.what());
+    throw CLI::ValidationError(origin(flags.inertia.has_value(), "--inertia", flags.scenario, "spacecraft"), e.what());
   }
 
   physics::Vector3d omega0_B;
-  if (const auto text = flags.value("--omega0")) {
-    const std::vector<double> w = parse_numbers("--omega0", *text, {3});
-    omega0_B = physics::Vector3d(w[0], w[1], w[2]);
+  if (const auto& w = flags.omega0) {
+    omega0_B = physics::Vector3d((*w)[0], (*w)[1], (*w)[2]);
   } else if (scenario.omega0_B) {
     omega0_B = *scenario.omega0_B;
   } else {
-    throw UsageError("--omega0: required (or initial.omega_BN_B_rad_s in the --scenario file)");
+    throw CLI::ValidationError("--omega0", "required (or initial.omega_BN_B_rad_s in the --scenario file)");
   }
-  in.initial = core::make_initial_state(scenario, initial_attitude(flags, scenario, scenario_path), omega0_B);
+  in.initial = core::make_initial_state(scenario, initial_attitude(flags, scenario), omega0_B);
 
-  if (const auto text = flags.value("--integrator")) {
-    const std::optional<core::IntegratorKind> kind = core::integrator_kind_from_name(*text);
+  if (const auto& name = flags.integrator) {
+    const std::optional<core::IntegratorKind> kind = core::integrator_kind_from_name(*name);
     if (!kind) {
-      throw UsageError("--integrator: unknown method '" + *text + "' (known: vi, rk4, midpoint, rk45)");
+      throw CLI::ValidationError("--integrator", "unknown method '" + *name + "' (known: vi, rk4, midpoint, rk45)");
     }
     in.kind = *kind;
   } else if (scenario.integrator.kind) {
     in.kind = *scenario.integrator.kind;
   }
 
-  if (const auto text = flags.value("--dt")) {
-    in.dt_s = parse_number("--dt", *text, core::Bound::positive);
+  if (flags.dt) {
+    in.dt_s = *flags.dt;
   } else if (scenario.integrator.dt_s) {
     in.dt_s = *scenario.integrator.dt_s;
   } else {
-    throw UsageError("--dt: required (or integrator.dt_s in the --scenario file)");
+    throw CLI::ValidationError("--dt", "required (or integrator.dt_s in the --scenario file)");
   }
 
   double duration_s = 0.0;
-  if (const auto text = flags.value("--duration")) {
-    duration_s = parse_number("--duration", *text, core::Bound::positive);
+  if (flags.duration) {
+    duration_s = *flags.duration;
   } else if (scenario.integrator.duration_s) {
     duration_s = *scenario.integrator.duration_s;
   } else {
-    throw UsageError("--duration: required (or integrator.duration_s in the --scenario file)");
+    throw CLI::ValidationError("--duration", "required (or integrator.duration_s in the --scenario file)");
   }
   // The tiny allowance makes e.g. 1/0.1 count as 10 steps despite rounding of the quotient.
   const double n = std::floor(duration_s / in.dt_s * (1.0 + 1e-12));
-  const std::string duration_origin = origin(flags, "--duration", scenario_path, "integrator.duration_s");
+  const std::string duration_origin =
+      origin(flags.duration.has_value(), "--duration", flags.scenario, "integrator.duration_s");
   if (n < 1.0) {
-    throw UsageError(duration_origin + ": shorter than one step of " + std::to_string(in.dt_s) + " s");
+    throw CLI::ValidationError(duration_origin, "shorter than one step of " + std::to_string(in.dt_s) + " s");
   }
   if (n > 1e12) {
-    throw UsageError(duration_origin + ": more than 1e12 steps of " + std::to_string(in.dt_s) + " s");
+    throw CLI::ValidationError(duration_origin, "more than 1e12 steps of " + std::to_string(in.dt_s) + " s");
   }
   in.steps = static_cast<long>(n);
 
-  if (const auto text = flags.value("--every")) {
-    in.every = parse_integer("--every", *text, 1);
+  if (flags.every) {
+    in.every = *flags.every;
   } else if (scenario.integrator.every) {
     in.every = *scenario.integrator.every;
   }
@@ -170,32 +163,20 @@ struct FileCloser final {
   void operator()(std::FILE* f) const { std::fclose(f); }
 };
 
-}  // namespace
-
-int run_propagate_command(std::span<const std::string> args) {
+int run(const Flags& flags) {
   Inputs in;
-  std::unique_ptr<std::FILE, FileCloser> file;
-  std::optional<std::string> out_path;
   try {
-    const ParsedFlags flags = ParsedFlags::parse(args, kFlags);
-    if (flags.has("--help")) {
-      std::printf("%s%s", kUsageHead, flags_help(kFlags).c_str());
-      return kExitOk;
-    }
     in = resolve_inputs(flags);
-    out_path = flags.value("--out");
-    if (out_path) {
-      file.reset(std::fopen(out_path->c_str(), "w"));
-      if (!file) {
-        throw UsageError("--out: cannot open '" + *out_path + "' for writing: " + std::strerror(errno));
-      }
-    }
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "qvsim propagate: %s\n(see qvsim propagate --help)\n", e.what());
-    return kExitBadInput;
   } catch (const core::ConfigError& e) {
     std::fprintf(stderr, "qvsim propagate: %s\n", e.what());
     return kExitBadInput;
+  }
+  std::unique_ptr<std::FILE, FileCloser> file;
+  if (flags.out) {
+    file.reset(std::fopen(flags.out->c_str(), "w"));
+    if (!file) {
+      throw CLI::ValidationError("--out", "cannot open '" + *flags.out + "' for writing: " + std::strerror(errno));
+    }
   }
 
   std::FILE* out = file ? file.get() : stdout;
@@ -211,7 +192,7 @@ int run_propagate_command(std::span<const std::string> args) {
 
   const bool write_failed = std::fflush(out) != 0 || std::ferror(out) != 0;
   if (file && std::fclose(file.release()) != 0) {
-    std::fprintf(stderr, "qvsim propagate: --out: closing '%s' failed: %s\n", out_path->c_str(), std::strerror(errno));
+    std::fprintf(stderr, "qvsim propagate: --out: closing '%s' failed: %s\n", flags.out->c_str(), std::strerror(errno));
     return kExitFailed;
   }
   if (write_failed) {
@@ -227,6 +208,28 @@ int run_propagate_command(std::span<const std::string> args) {
     return kExitFailed;
   }
   return kExitOk;
+}
+
+}  // namespace
+
+Verb add_propagate_command(CLI::App& qvsim) {
+  CLI::App* app = add_command(qvsim, "propagate", "integrate one attitude trajectory to CSV");
+  app->footer(kFooter);
+  const auto flags = std::make_shared<Flags>();
+  add_numbers(*app, "--inertia", flags->inertia, {3, 6}, "Ixx,Iyy,Izz[,Ixy,Ixz,Iyz]",
+              "inertia matrix entries (kg m^2), symmetric positive definite");
+  add_numbers(*app, "--omega0", flags->omega0, {3}, "wx,wy,wz", "initial body rate omega_BN_B (rad/s, body frame)");
+  add_numbers(*app, "--q0", flags->q0, {4}, "x,y,z,w", "initial attitude q_BN, scalar last (default 0,0,0,1)");
+  add_text(*app, "--integrator", flags->integrator, "vi|rk4|midpoint|rk45", "method (default vi)");
+  add_number(*app, "--dt", flags->dt, core::Bound::positive, "SECONDS", "fixed step; for rk45 the output interval");
+  add_number(*app, "--duration", flags->duration, core::Bound::positive, "SECONDS",
+             "span; the run takes floor(duration/dt) steps");
+  add_integer(*app, "--every", flags->every, 1, std::numeric_limits<long>::max(), "N",
+              "write every N-th step (default 1); row 0 is always written");
+  add_text(*app, "--out", flags->out, "FILE.csv", "output file (default stdout)");
+  add_text(*app, "--scenario", flags->scenario, "FILE.yaml",
+           "rotors, external torque, damper, defaults (see scenarios/README.md)");
+  return {app, [flags] { return run(*flags); }};
 }
 
 }  // namespace qvsim::cli

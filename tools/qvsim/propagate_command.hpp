@@ -1,16 +1,14 @@
 #pragma once
-// `qvsim propagate`: one attitude trajectory to CSV (flags: see kPropagateUsage in the .cpp or
-// `qvsim propagate --help`). Composes core (scenario file, integrator factory) and physics; holds
-// no physics itself.
+// `qvsim propagate`: one attitude trajectory to CSV (flags: `qvsim propagate --help`). Composes
+// core (scenario file, integrator factory) and physics; holds no physics itself.
 //
 // Exit codes: 0 done; 1 the integration failed mid-run (the rows computed so far are written) or
 // the output could not be written; 2 bad input (flags or scenario file), with a message naming
 // the flag or FILE:LINE and the reason.
-#include <span>
-#include <string>
+#include "cli_args.hpp"
 
 namespace qvsim::cli {
 
-int run_propagate_command(std::span<const std::string> args);
+Verb add_propagate_command(CLI::App& qvsim);
 
 }  // namespace qvsim::cli

@@ -4,7 +4,12 @@
 #include <signal.h>
 
 #include <cstdio>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <set>
 #include <sstream>
+#include <string>
 #include <stop_token>
 #include <thread>
 
@@ -16,20 +21,20 @@
 namespace qvsim::cli {
 namespace {
 
-constexpr FlagSpec kFlags[] = {
-    {"--rate", "X", "speed relative to the recording (default 1; 0 = as fast as possible)"},
-    {"--topics", "LIST", "comma-separated topics (default: all; 'measurements' = both measurement topics)"},
-    {"--dds", "fastdds|cyclone|inproc", "backend (default fastdds)"},
-    {"--domain", "N", "DDS domain id (default 0)"},
-    {"--interfaces", "ADDR,...", "addresses to bind (default 127.0.0.1)"},
-    {"--wait-readers", "N", "first wait up to 30 s until each topic has N matched readers"},
-    {"--tolerant", "", "replay the readable prefix of a cut file (default: refuse it)"},
-    {"--secure", "DIR", "DDS Security with the keystore DIR (qvsim keystore init); needs --identity"},
-    {"--identity", "NAME", "the keystore identity to publish as: its grant must cover the topics (e.g. sensors "
-                           "with --topics measurements)"},
-    {"--help", "", "this text"},
+constexpr const char* kFooter = "Exit codes: 0 done, 1 stopped or a sample was refused, 2 bad input (flags, damaged file).";
+
+struct Flags final {
+  std::optional<std::string> file;
+  std::optional<double> rate;
+  std::optional<std::string> topics;
+  std::optional<std::string> dds;
+  std::optional<long> domain;
+  std::optional<std::string> interfaces;
+  std::optional<long> wait_readers;
+  bool tolerant = false;
+  std::optional<std::string> secure;
+  std::optional<std::string> identity;
 };
-constexpr const char* kUsageHead = "usage: qvsim replay FILE.mcap [flags]\n\nflags:\n";
 
 std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> out;
@@ -40,81 +45,60 @@ std::vector<std::string> split(const std::string& text) {
   return out;
 }
 
-}  // namespace
-
-int run_replay_command(std::span<const std::string> args) {
-  std::string file;
+/// The bus the replay publishes on, from the flags.
+bus::BusConfig bus_config(const Flags& flags) {
   bus::BusConfig config;
   config.service = "replay";
-  double rate = 1.0;
+  if (flags.dds) {
+    const auto kind = bus::backend_from_name(*flags.dds);
+    if (!kind) {
+      throw CLI::ValidationError("--dds", "expected fastdds, cyclone or inproc, got '" + *flags.dds + "'");
+    }
+    config.backend = *kind;
+  } else {
+    config.backend = bus::BackendKind::fastdds;
+  }
+  config.domain_id = static_cast<std::uint32_t>(flags.domain.value_or(0));
+  if (flags.interfaces) {
+    config.interfaces = split(*flags.interfaces);
+  }
+  if (flags.secure) {
+    // No identity of its own: a replay stands in for the services whose samples it sends, and
+    // least privilege gives no identity every topic. The grant is checked when the writers are
+    // made (a topic outside it: "cannot create a writer for ...").
+    if (flags.secure->empty() || !flags.identity || flags.identity->empty()) {
+      throw CLI::ValidationError("--secure DIR needs --identity NAME (the identity whose topics are replayed)");
+    }
+    if (config.backend == bus::BackendKind::inproc) {
+      throw CLI::ValidationError("--secure", "the in-process bus has no wire to protect");
+    }
+    config.security = bus::SecurityConfig{*flags.secure, *flags.identity};
+  } else if (flags.identity) {
+    throw CLI::ValidationError("--identity", "only with --secure DIR");
+  }
+  return config;
+}
+
+int run(const Flags& flags) {
+  const std::string& file = *flags.file;
+  const double rate = flags.rate.value_or(1.0);
   std::set<bus::TopicId> topics(bus::kAllTopics.begin(), bus::kAllTopics.end());
-  std::uint32_t wait_readers = 0;
+  if (flags.topics) {
+    try {
+      topics = services::parse_topic_list(*flags.topics);
+    } catch (const std::invalid_argument& e) {
+      throw CLI::ValidationError("--topics", e.what());
+    }
+  }
+  bus::BusConfig config = bus_config(flags);
+  const auto wait_readers = static_cast<std::uint32_t>(flags.wait_readers.value_or(0));
   services::Recording recording;
   try {
-    if (!args.empty() && !args.front().starts_with("-")) {
-      file = args.front();
-      args = args.subspan(1);
-    }
-    const ParsedFlags flags = ParsedFlags::parse(args, kFlags);
-    if (flags.has("--help")) {
-      std::fputs(kUsageHead, stdout);
-      std::fputs(flags_help(kFlags).c_str(), stdout);
-      return 0;
-    }
-    if (file.empty()) {
-      throw UsageError("FILE.mcap is required");
-    }
-    if (const auto v = flags.value("--rate")) {
-      rate = parse_number("--rate", *v, core::Bound::non_negative);
-    }
-    if (const auto v = flags.value("--topics")) {
-      try {
-        topics = services::parse_topic_list(*v);
-      } catch (const std::invalid_argument& e) {
-        throw UsageError(std::string("--topics: ") + e.what());
-      }
-    }
-    if (const auto v = flags.value("--dds")) {
-      const auto kind = bus::backend_from_name(*v);
-      if (!kind) {
-        throw UsageError("--dds: expected fastdds, cyclone or inproc, got '" + *v + "'");
-      }
-      config.backend = *kind;
-    } else {
-      config.backend = bus::BackendKind::fastdds;
-    }
-    if (const auto v = flags.value("--domain")) {
-      config.domain_id = static_cast<std::uint32_t>(parse_integer("--domain", *v, 0));
-    }
-    if (const auto v = flags.value("--interfaces")) {
-      config.interfaces = split(*v);
-    }
-    if (const auto v = flags.value("--secure")) {
-      // No identity of its own: a replay stands in for the services whose samples it sends, and
-      // least privilege gives no identity every topic. The grant is checked when the writers are
-      // made (a topic outside it: "cannot create a writer for ...").
-      const auto identity = flags.value("--identity");
-      if (v->empty() || !identity || identity->empty()) {
-        throw UsageError("--secure DIR needs --identity NAME (the identity whose topics are replayed)");
-      }
-      if (config.backend == bus::BackendKind::inproc) {
-        throw UsageError("--secure: the in-process bus has no wire to protect");
-      }
-      config.security = bus::SecurityConfig{*v, *identity};
-    } else if (flags.has("--identity")) {
-      throw UsageError("--identity: only with --secure DIR");
-    }
-    if (const auto v = flags.value("--wait-readers")) {
-      wait_readers = static_cast<std::uint32_t>(parse_integer("--wait-readers", *v, 1));
-    }
-    recording = services::read_recording(file, flags.has("--tolerant") ? mcap::ReadMode::tolerant
-                                                                       : mcap::ReadMode::strict);
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "qvsim replay: %s\n%s%s", e.what(), kUsageHead, flags_help(kFlags).c_str());
-    return 2;
+    recording =
+        services::read_recording(file, flags.tolerant ? mcap::ReadMode::tolerant : mcap::ReadMode::strict);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim replay: %s: %s\n", file.c_str(), e.what());
-    return 2;
+    return kExitBadInput;
   }
   const auto versions = recording.metadata.find("qvsim.versions");
   if (versions != recording.metadata.end() && versions->second.contains("qos_set")) {
@@ -143,7 +127,7 @@ int run_replay_command(std::span<const std::string> args) {
     services::Replayer replayer(bus, log, recording, topics);
     if (wait_readers > 0 && !replayer.wait_for_readers(wait_readers, std::chrono::seconds(30))) {
       log->error("fewer than {} matched readers after 30 s", wait_readers);
-      return 1;
+      return kExitFailed;
     }
     const services::ReplaySummary s = replayer.run(rate, stop.get_token());
     std::uint64_t total = 0;
@@ -155,11 +139,37 @@ int run_replay_command(std::span<const std::string> args) {
               s.wall_time_s, rate, s.refused, s.undecodable, 1e3 * s.max_lag_s);
     // Let reliable writers deliver what they still hold before the participant goes.
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    return s.stopped || s.refused > 0 ? 1 : 0;
+    return s.stopped || s.refused > 0 ? kExitFailed : kExitOk;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim replay: %s\n", e.what());
-    return 1;
+    return kExitFailed;
   }
+}
+
+}  // namespace
+
+Verb add_replay_command(CLI::App& qvsim) {
+  CLI::App* app = add_command(qvsim, "replay", "republish a recording's samples on the bus");
+  app->footer(kFooter);
+  const auto flags = std::make_shared<Flags>();
+  add_text(*app, "FILE.mcap", flags->file, "", "the recording")->required();
+  add_number(*app, "--rate", flags->rate, core::Bound::non_negative, "X",
+             "speed relative to the recording (default 1; 0 = as fast as possible)");
+  add_text(*app, "--topics", flags->topics, "LIST",
+           "comma-separated topics (default: all; 'measurements' = both measurement topics)");
+  add_text(*app, "--dds", flags->dds, "fastdds|cyclone|inproc", "backend (default fastdds)");
+  add_integer(*app, "--domain", flags->domain, 0, std::numeric_limits<std::uint32_t>::max(), "N",
+              "DDS domain id (default 0)");
+  add_text(*app, "--interfaces", flags->interfaces, "ADDR,...", "addresses to bind (default 127.0.0.1)");
+  add_integer(*app, "--wait-readers", flags->wait_readers, 1, std::numeric_limits<std::uint32_t>::max(), "N",
+              "first wait up to 30 s until each topic has N matched readers");
+  app->add_flag("--tolerant", flags->tolerant, "replay the readable prefix of a cut file (default: refuse it)");
+  add_text(*app, "--secure", flags->secure, "DIR",
+           "DDS Security with the keystore DIR (qvsim keystore init); needs --identity");
+  add_text(*app, "--identity", flags->identity, "NAME",
+           "the keystore identity to publish as: its grant must cover the topics (e.g. sensors with --topics "
+           "measurements)");
+  return {app, [flags] { return run(*flags); }};
 }
 
 }  // namespace qvsim::cli

@@ -7,11 +7,10 @@
 //   build/bin/qvsim replay run/run.mcap --topics measurements --rate 0 --domain 7 --wait-readers 1
 // The bus uses the recording's QoS set, so the writers match the original run's readers.
 // Exit codes: 0 done, 1 stopped or a sample was refused, 2 bad input (flags, damaged file).
-#include <span>
-#include <string>
+#include "cli_args.hpp"
 
 namespace qvsim::cli {
 
-int run_replay_command(std::span<const std::string> args);
+Verb add_replay_command(CLI::App& qvsim);
 
 }  // namespace qvsim::cli

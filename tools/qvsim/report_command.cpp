@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <string>
 #include <system_error>
 #include <vector>
 
@@ -30,23 +32,14 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using namespace report;
 
-constexpr FlagSpec kFlags[] = {
-    {"--out", "DIR", "output directory, created if missing (required)"},
-    {"--tolerant", "", "report the valid prefix of a truncated or damaged file instead of failing"},
-    {"--no-plots", "", "write the CSVs, report.json and summary.md only"},
-    {"--python", "PATH", "Python with matplotlib for the plots (default /usr/bin/python3)"},
-    {"--plot-script", "PATH", "plotting script (default: tools/plots/report_plots.py of the source tree)"},
-    {"--help", "", "this text"},
-};
-
-constexpr const char* kUsageHead =
-    "usage: qvsim report FILE.mcap|RUNDIR --out DIR [--tolerant] [--no-plots]\n"
-    "\n"
+constexpr const char* kFooter =
     "Reads a qvsim recording (RUNDIR: its run.mcap) and writes into DIR: PNG plots and index.html\n"
     "(attitude error with 3-sigma bounds, body rates, wheels and torques, energy and momentum,\n"
     "measurement residuals, latency histograms, event timeline), summary.md with the key figures,\n"
     "report.json and the CSVs behind the plots. A bad or truncated file is an error (exit 2)\n"
-    "unless --tolerant is given.\n\nflags:\n";
+    "unless --tolerant is given.\n"
+    "Exit codes: 0 ok (also when the plots were skipped), 1 an output or the plot script failed,\n"
+    "2 bad flags or an unreadable recording.";
 
 // What report_plots.py and this command write; removed before a new report is written.
 constexpr std::array kOutputs = {
@@ -67,28 +60,26 @@ struct Settings final {
   std::string plot_script = default_plot_script().string();
 };
 
-std::optional<Settings> parse(std::span<const std::string> args) {
+struct Flags final {
+  std::optional<std::string> input;
+  std::optional<std::string> out;
+  bool tolerant = false;
+  bool no_plots = false;
+  std::optional<std::string> python;
+  std::optional<std::string> plot_script;
+};
+
+Settings settings_of(const Flags& flags) {
+  if (flags.out->empty()) {
+    throw CLI::ValidationError("--out", "required (the output directory)");
+  }
   Settings s;
-  if (!args.empty() && !args.front().starts_with("-")) {
-    s.input = args.front();
-    args = args.subspan(1);
-  }
-  const ParsedFlags flags = ParsedFlags::parse(args, kFlags);
-  if (flags.has("--help")) {
-    return std::nullopt;
-  }
-  if (s.input.empty()) {
-    throw UsageError("missing the recording: qvsim report FILE.mcap|RUNDIR --out DIR");
-  }
-  const std::optional<std::string> out = flags.value("--out");
-  if (!out || out->empty()) {
-    throw UsageError("--out: required (the output directory)");
-  }
-  s.out_dir = *out;
-  s.tolerant = flags.has("--tolerant");
-  s.plots = !flags.has("--no-plots");
-  s.python = flags.value("--python").value_or(s.python);
-  s.plot_script = flags.value("--plot-script").value_or(s.plot_script);
+  s.input = *flags.input;
+  s.out_dir = *flags.out;
+  s.tolerant = flags.tolerant;
+  s.plots = !flags.no_plots;
+  s.python = flags.python.value_or(s.python);
+  s.plot_script = flags.plot_script.value_or(s.plot_script);
   return s;
 }
 
@@ -272,7 +263,7 @@ int make_report(const Settings& s) {
     if (!fs::is_regular_file(file)) {
       std::fprintf(stderr, "qvsim report: %s is a directory without a run.mcap (not a qvsim run directory)\n",
                    s.input.c_str());
-      return 2;
+      return kExitBadInput;
     }
     for (const fs::directory_entry& e : fs::directory_iterator(run_dir)) {
       const std::string name = e.path().filename().string();
@@ -294,10 +285,10 @@ int make_report(const Settings& s) {
                  "qvsim report: no report written. A file cut short (e.g. a killed recorder) can be repaired with "
                  "`qvsim mcap recover %s`, or reported up to the damage with --tolerant.\n",
                  file.c_str(), static_cast<unsigned long long>(e.offset()), e.reason().c_str(), file.c_str());
-    return 2;
+    return kExitBadInput;
   } catch (const std::system_error& e) {
     std::fprintf(stderr, "qvsim report: cannot read %s: %s\n", file.c_str(), e.what());
-    return 2;
+    return kExitBadInput;
   }
   const std::string warning = incomplete_warning(recording);
   if (!warning.empty()) {
@@ -316,7 +307,7 @@ int make_report(const Settings& s) {
   fs::create_directories(s.out_dir, ec);
   if (ec || !fs::is_directory(s.out_dir)) {
     std::fprintf(stderr, "qvsim report: cannot create %s: %s\n", s.out_dir.c_str(), ec.message().c_str());
-    return 1;
+    return kExitFailed;
   }
   try {
     for (const char* name : kOutputs) {
@@ -349,28 +340,29 @@ int make_report(const Settings& s) {
                  fs::exists(s.out_dir / "index.html") ? ", index.html" : "", figures.duration_sim_s, figures.ticks,
                  static_cast<unsigned long long>(recording.messages), attitude.c_str(), recording.events.size(),
                  static_cast<unsigned long long>(recording.rejected_count), seconds_since(start));
-    return plots.failed ? 1 : 0;
+    return plots.failed ? kExitFailed : kExitOk;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim report: %s\n", e.what());
-    return 1;
+    return kExitFailed;
   }
 }
 
 }  // namespace
 
-int run_report_command(std::span<const std::string> args) {
-  std::optional<Settings> s;
-  try {
-    s = parse(args);
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "qvsim report: %s\n(see qvsim report --help)\n", e.what());
-    return 2;
-  }
-  if (!s) {
-    std::printf("%s%s", kUsageHead, flags_help(kFlags).c_str());
-    return 0;
-  }
-  return make_report(*s);
+Verb add_report_command(CLI::App& qvsim) {
+  CLI::App* app =
+      add_command(qvsim, "report", "plots, index.html and summary.md of a recording (FILE.mcap or a run directory)");
+  app->footer(kFooter);
+  const auto flags = std::make_shared<Flags>();
+  add_text(*app, "FILE.mcap|RUNDIR", flags->input, "", "the recording, or a qvsim run directory (its run.mcap)")
+      ->required();
+  add_text(*app, "--out", flags->out, "DIR", "output directory, created if missing")->required();
+  app->add_flag("--tolerant", flags->tolerant, "report the valid prefix of a truncated or damaged file instead of failing");
+  app->add_flag("--no-plots", flags->no_plots, "write the CSVs, report.json and summary.md only");
+  add_text(*app, "--python", flags->python, "PATH", "Python with matplotlib for the plots (default /usr/bin/python3)");
+  add_text(*app, "--plot-script", flags->plot_script, "PATH",
+           "plotting script (default: tools/plots/report_plots.py of the source tree)");
+  return {app, [flags] { return make_report(settings_of(*flags)); }};
 }
 
 }  // namespace qvsim::cli

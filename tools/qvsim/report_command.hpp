@@ -16,11 +16,10 @@
 //
 // Exit 0 on success (also when the plots were skipped), 1 if an output could not be written or
 // the plot script failed, 2 for bad flags or an unreadable recording.
-#include <span>
-#include <string>
+#include "cli_args.hpp"
 
 namespace qvsim::cli {
 
-int run_report_command(std::span<const std::string> args);
+Verb add_report_command(CLI::App& qvsim);
 
 }  // namespace qvsim::cli

@@ -5,6 +5,7 @@
 #include <ctime>
 #include <exception>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -23,35 +24,30 @@ using launch::kServices;
 using launch::LaunchOptions;
 using launch::LaunchStatus;
 
-constexpr int kExitOk = 0;
-constexpr int kExitFailed = 1;
-constexpr int kExitBadInput = 2;
+constexpr const char* kFooter =
+    "No scenario: the embedded scenarios/demo.yaml. Runs dynamics, sensors, estimator and controller\n"
+    "(each a process, or threads with --dds inproc), streams their logs, shows progress, writes\n"
+    "DIR/summary.json and DIR/<service>.json.\n"
+    "Exit codes: 0 ok, 1 a service failed or the run did not complete, 2 bad input.";
 
-constexpr FlagSpec kFlags[] = {
-    {"--duration", "SECONDS", "override the scenario's duration_s"},
-    {"--dds", "fastdds|cyclone|inproc|SERVICE=VENDOR,...",
-     "backend (default fastdds); per service for a mixed run, others fastdds"},
-    {"--domain", "N", "DDS domain id (default 0; 0..232)"},
-    {"--out", "DIR", "output folder (default out/run-<timestamp>)"},
-    {"--no-record", "", "do not record the run's traffic to DIR/run.mcap"},
-    {"--log-level", "trace|debug|info|warn|error", "services' log level (default info)"},
-    {"--timeout", "SECONDS", "wall-clock bound on the whole run (default none): then stop and fail"},
-    {"--deployment", "FILE", "run each service in its host's network namespace (deploy/examples/three-hosts.yaml)"},
-    {"--hosts-prefix", "PREFIX", "with --deployment: namespace prefix instead of the file's (qvsim hosts up --prefix)"},
-    {"--secure", "KEYSTORE_DIR", "DDS Security: every service authenticates as itself (qvsim keystore init DIR)"},
-    {"--help", "", "this text"},
+struct Flags final {
+  std::optional<std::string> scenario;
+  std::optional<double> duration;
+  std::optional<std::string> dds;
+  std::optional<long> domain;
+  std::optional<std::string> out;
+  bool no_record = false;
+  std::optional<std::string> log_level;
+  std::optional<double> timeout;
+  std::optional<std::string> deployment;
+  std::optional<std::string> hosts_prefix;
+  std::optional<std::string> secure;
 };
 
-constexpr const char* kUsageHead =
-    "usage: qvsim run [SCENARIO.yaml] [flags]   (no scenario: the embedded scenarios/demo.yaml)\n"
-    "\n"
-    "Runs dynamics, sensors, estimator and controller (each a process, or threads with --dds inproc),\n"
-    "streams their logs, shows progress, writes DIR/summary.json and DIR/<service>.json.\n"
-    "Exit codes: 0 ok, 1 a service failed or the run did not complete, 2 bad input.\n\nflags:\n";
 bus::BackendKind parse_vendor(std::string_view flag, std::string_view text) {
   const std::optional<bus::BackendKind> kind = bus::backend_from_name(text);
   if (!kind || *kind == bus::BackendKind::inproc) {
-    throw UsageError(std::string(flag) + ": expected fastdds or cyclone, got '" + std::string(text) + "'");
+    throw CLI::ValidationError(std::string(flag), "expected fastdds or cyclone, got '" + std::string(text) + "'");
   }
   return *kind;
 }
@@ -76,7 +72,7 @@ void parse_dds(const std::string& text, LaunchOptions& out) {
   while (std::getline(items, item, ',')) {
     const std::size_t eq = item.find('=');
     if (eq == std::string::npos) {
-      throw UsageError("--dds: expected SERVICE=VENDOR, got '" + item + "'");
+      throw CLI::ValidationError("--dds", "expected SERVICE=VENDOR, got '" + item + "'");
     }
     const std::string service = item.substr(0, eq);
     if (service == "recorder") {
@@ -84,7 +80,7 @@ void parse_dds(const std::string& text, LaunchOptions& out) {
       continue;
     }
     if (!out.backends.contains(service)) {
-      throw UsageError("--dds: unknown service '" + service + "' (dynamics, sensors, estimator, controller)");
+      throw CLI::ValidationError("--dds", "unknown service '" + service + "' (dynamics, sensors, estimator, controller)");
     }
     out.backends[service] = parse_vendor("--dds " + service, std::string_view(item).substr(eq + 1));
   }
@@ -99,49 +95,34 @@ std::string default_out_dir() {
   return "out/run-" + std::string(stamp.data());
 }
 
-std::optional<LaunchOptions> parse_options(std::span<const std::string> args) {
+LaunchOptions launch_options(const Flags& flags) {
   LaunchOptions out;
-  if (!args.empty() && !args.front().starts_with("-")) {
-    out.scenario_path = args.front();
-    args = args.subspan(1);
-  }
-  const ParsedFlags flags = ParsedFlags::parse(args, kFlags);
-  if (flags.has("--help")) {
-    return std::nullopt;
-  }
-  if (const auto v = flags.value("--duration")) {
-    out.duration_s = parse_number("--duration", *v, core::Bound::positive);
-  }
-  parse_dds(flags.value("--dds").value_or("fastdds"), out);
-  if (const auto v = flags.value("--domain")) {
-    const long id = parse_integer("--domain", *v, 0);
-    if (id > static_cast<long>(bus::kMaxDomainId)) {
-      throw UsageError("--domain: must be <= " + std::to_string(bus::kMaxDomainId) + ", got '" + *v + "'");
+  out.scenario_path = flags.scenario.value_or("");
+  out.duration_s = flags.duration;
+  parse_dds(flags.dds.value_or("fastdds"), out);
+  out.domain_id = static_cast<std::uint32_t>(flags.domain.value_or(0));
+  out.out_dir = flags.out.value_or(default_out_dir());
+  out.record = !flags.no_record;
+  out.log_level = flags.log_level.value_or(out.log_level);  // checked by the services; in-process too
+  out.timeout_s = flags.timeout;
+  if (flags.deployment) {
+    if (flags.dds) {
+      throw CLI::ValidationError("--dds", "not with --deployment (the deployment file names each service's vendor)");
     }
-    out.domain_id = static_cast<std::uint32_t>(id);
-  }
-  out.out_dir = flags.value("--out").value_or(default_out_dir());
-  out.record = !flags.has("--no-record");
-  if (const auto v = flags.value("--log-level")) {
-    out.log_level = *v;  // checked by the services; in-process below
-  }
-  if (const auto v = flags.value("--timeout")) {
-    out.timeout_s = parse_number("--timeout", *v, core::Bound::positive);
-  }
-  if (const auto v = flags.value("--deployment")) {
-    if (flags.has("--dds")) {
-      throw UsageError("--dds: not with --deployment (the deployment file names each service's vendor)");
+    try {
+      out.deployment = launch::load_deployment(*flags.deployment, flags.hosts_prefix);
+    } catch (const std::exception& e) {  // core::ConfigError: FILE:LINE: key ...: why
+      throw CLI::ValidationError("--deployment", e.what());
     }
-    out.deployment = launch::load_deployment(*v, flags.value("--hosts-prefix"));
     for (auto& [name, backend] : out.backends) {
       backend = out.deployment->services.at(name).dds;
     }
-  } else if (flags.has("--hosts-prefix")) {
-    throw UsageError("--hosts-prefix: only with --deployment");
+  } else if (flags.hosts_prefix) {
+    throw CLI::ValidationError("--hosts-prefix", "only with --deployment");
   }
-  if (const auto v = flags.value("--secure")) {
+  if (flags.secure) {
     if (out.inproc) {
-      throw UsageError("--secure: not with --dds inproc (the in-process bus has no wire to protect)");
+      throw CLI::ValidationError("--secure", "not with --dds inproc (the in-process bus has no wire to protect)");
     }
     // Refused before anything starts: the vendors' plugins cannot talk to each other.
     std::set<bus::BackendKind> vendors;
@@ -152,33 +133,17 @@ std::optional<LaunchOptions> parse_options(std::span<const std::string> args) {
       vendors.insert(*out.recorder_backend);
     }
     if (vendors.size() > 1) {
-      throw UsageError(
-          "--secure: a mixed-vendor run cannot be secure: Fast DDS 2.9.1 and Cyclone 0.10.2 cannot complete the "
-          "security handshake with each other (docs/dds.md)");
+      throw CLI::ValidationError(
+          "--secure", "a mixed-vendor run cannot be secure: Fast DDS 2.9.1 and Cyclone 0.10.2 cannot complete the "
+                      "security handshake with each other (docs/dds.md)");
     }
-    out.secure_dir = fs::absolute(*v).string();
+    out.secure_dir = fs::absolute(*flags.secure).string();
   }
   return out;
 }
-}  // namespace
 
-int run_run_command(std::span<const std::string> args) {
-  std::optional<LaunchOptions> options;
-  try {
-    options = parse_options(args);
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "qvsim run: %s\n%s%s", e.what(), kUsageHead, flags_help(kFlags).c_str());
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "qvsim run: %s\n", e.what());
-    return kExitBadInput;
-  }
-  if (!options) {
-    std::fputs(kUsageHead, stdout);
-    std::fputs(flags_help(kFlags).c_str(), stdout);
-    return kExitOk;
-  }
-  switch (launch::run_scenario(*options)) {
+int run(const Flags& flags) {
+  switch (launch::run_scenario(launch_options(flags))) {
     case LaunchStatus::complete:
       return kExitOk;
     case LaunchStatus::bad_input:
@@ -188,6 +153,32 @@ int run_run_command(std::span<const std::string> args) {
       break;
   }
   return kExitFailed;
+}
+
+}  // namespace
+
+Verb add_run_command(CLI::App& qvsim) {
+  CLI::App* app =
+      add_command(qvsim, "run", "run the four services (processes or in-process) on a scenario, summary.json");
+  app->footer(kFooter);
+  const auto flags = std::make_shared<Flags>();
+  add_text(*app, "SCENARIO.yaml", flags->scenario, "", "the scenario (default: the embedded scenarios/demo.yaml)");
+  add_number(*app, "--duration", flags->duration, core::Bound::positive, "SECONDS", "override the scenario's duration_s");
+  add_text(*app, "--dds", flags->dds, "fastdds|cyclone|inproc|SERVICE=VENDOR,...",
+           "backend (default fastdds); per service for a mixed run, others fastdds");
+  add_integer(*app, "--domain", flags->domain, 0, bus::kMaxDomainId, "N", "DDS domain id (default 0; 0..232)");
+  add_text(*app, "--out", flags->out, "DIR", "output folder (default out/run-<timestamp>)");
+  app->add_flag("--no-record", flags->no_record, "do not record the run's traffic to DIR/run.mcap");
+  add_text(*app, "--log-level", flags->log_level, "trace|debug|info|warn|error", "services' log level (default info)");
+  add_number(*app, "--timeout", flags->timeout, core::Bound::positive, "SECONDS",
+             "wall-clock bound on the whole run (default none): then stop and fail");
+  add_text(*app, "--deployment", flags->deployment, "FILE",
+           "run each service in its host's network namespace (deploy/examples/three-hosts.yaml)");
+  add_text(*app, "--hosts-prefix", flags->hosts_prefix, "PREFIX",
+           "with --deployment: namespace prefix instead of the file's (qvsim hosts up --prefix)");
+  add_text(*app, "--secure", flags->secure, "KEYSTORE_DIR",
+           "DDS Security: every service authenticates as itself (qvsim keystore init DIR)");
+  return {app, [flags] { return run(*flags); }};
 }
 
 }  // namespace qvsim::cli

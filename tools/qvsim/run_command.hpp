@@ -13,11 +13,10 @@
 //
 // Exit codes: 0 every service exited 0 and the run reached its last tick; 1 otherwise (a service
 // failed, was killed, or the run was stopped or timed out); 2 bad input (flags or scenario).
-#include <span>
-#include <string>
+#include "cli_args.hpp"
 
 namespace qvsim::cli {
 
-int run_run_command(std::span<const std::string> args);
+Verb add_run_command(CLI::App& qvsim);
 
 }  // namespace qvsim::cli
