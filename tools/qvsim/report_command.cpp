@@ -15,10 +15,10 @@
 #include <vector>
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include "cli_args.hpp"
 #include "plot_script.hpp"
+#include "core/json_file.hpp"
 #include "core/sim_scenario.hpp"
 #include "report/data.hpp"
 #include "report/figures.hpp"
@@ -152,71 +152,74 @@ class ScanPrinter final {
 };
 
 /// "1.234" for a number member, "" if absent or null.
-std::string seconds(const YAML::Node& n, const char* key, const char* unit = " s") {
-  if (!n[key] || n[key].IsNull()) {
+std::string seconds(const core::Json& n, const char* key, const char* unit = " s") {
+  if (!n.contains(key) || !n.at(key).is_number()) {
     return "";
   }
-  try {
-    return fmt::format("{:.3g}{}", n[key].as<double>(), unit);
-  } catch (const std::exception&) {
-    return "";
+  return fmt::format("{:.3g}{}", n.at(key).get<double>(), unit);
+}
+
+/// The member as text: a string as it is, anything else as JSON ("12"); `fallback` if absent.
+std::string text(const core::Json& n, const char* key, const std::string& fallback = "") {
+  if (!n.contains(key)) {
+    return fallback;
   }
+  return n.at(key).is_string() ? n.at(key).get<std::string>() : n.at(key).dump();
 }
 
 /// "key n, key n" for the members of a counters object that exist.
-std::string counters(const YAML::Node& n) {
+std::string counters(const core::Json& n) {
   std::string out;
-  if (!n || !n.IsMap()) {
+  if (!n.is_object()) {
     return out;
   }
-  for (const auto& m : n) {
-    if (m.second.IsScalar()) {
-      out += (out.empty() ? "" : ", ") + m.first.as<std::string>() + " " + m.second.as<std::string>();
+  for (const auto& [key, value] : n.items()) {
+    if (value.is_primitive()) {
+      out += (out.empty() ? "" : ", ") + key + " " + (value.is_string() ? value.get<std::string>() : value.dump());
     }
   }
   return out;
 }
 
-/// The rows of RUNDIR/summary.json "faults" (qvsim run: fault_supervisor.hpp says what they hold).
+/// The rows of RUNDIR/summary.json "faults" (qvsim run: fault_metrics.hpp says what they hold).
 std::vector<FaultRow> fault_rows(const fs::path& run_dir) {
   std::vector<FaultRow> rows;
-  YAML::Node summary;
+  std::optional<core::Json> summary;
   try {
-    summary = YAML::LoadFile((run_dir / "summary.json").string());  // JSON is YAML (flow style)
-  } catch (const std::exception&) {
+    summary = core::read_json_file_if_present(run_dir / "summary.json");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qvsim report: %s; the fault table comes from the recording's events only\n", e.what());
+  }
+  if (!summary || !summary->contains("faults") || !summary->at("faults").is_object()) {
     return rows;  // no summary (an interrupted run): the recording's events still tell
   }
-  const YAML::Node faults = summary["faults"];
-  if (!faults || !faults.IsMap()) {
-    return rows;
-  }
-  for (const auto& entry : faults) {
-    const YAML::Node f = entry.second;
+  for (const auto& [name, f] : summary->at("faults").items()) {
     FaultRow row;
-    row.name = entry.first.as<std::string>();
-    const std::string type = f["type"].as<std::string>("?");
-    row.what = type + " " + f["target"].as<std::string>("?");
-    if (f["topic"]) {
-      row.what += " " + f["topic"].as<std::string>();
+    row.name = name;
+    const std::string type = text(f, "type", "?");
+    row.what = type + " " + text(f, "target", "?");
+    if (f.contains("topic")) {
+      row.what += " " + text(f, "topic");
     }
-    if (f["peer"]) {
-      row.what += " ↔ " + f["peer"].as<std::string>() + " " + seconds(f, "percent", "%");
+    if (f.contains("peer")) {
+      row.what += " ↔ " + text(f, "peer") + " " + seconds(f, "percent", "%");
     }
-    row.what += f["delay_s"] ? ", " + seconds(f, "delay_s") : f["probability"] ? ", p " + seconds(f, "probability", "") : "";
-    const std::string during = f["restart_after_s"] ? seconds(f, "restart_after_s") : seconds(f, "duration_s");
+    row.what += f.contains("delay_s")       ? ", " + seconds(f, "delay_s")
+                : f.contains("probability") ? ", p " + seconds(f, "probability", "")
+                                            : "";
+    const std::string during = f.contains("restart_after_s") ? seconds(f, "restart_after_s") : seconds(f, "duration_s");
     if (!during.empty()) {
-      row.what += (type == "kill" ? ", restart after " : " for ") + during +
-                  (f["topic"] ? " sim" : "");
+      row.what += (type == "kill" ? ", restart after " : " for ") + during + (f.contains("topic") ? " sim" : "");
     }
-    if (f["skipped"]) {
-      row.at = "skipped: " + f["skipped"].as<std::string>();
-    } else if (!f["injected"].as<bool>(false)) {
+    if (f.contains("skipped")) {
+      row.at = "skipped: " + text(f, "skipped");
+    } else if (!f.value("injected", false)) {
       row.at = "not injected";
     } else {
       row.at = "sim " + seconds(f, "time_s");
     }
     if (const std::string d = seconds(f, "detection_latency_s"); !d.empty()) {
-      row.detection = d + " (" + f["detected_by"].as<std::string>("") + ")";
+      row.detection = d + " (" + text(f, "detected_by") + ")";
     }
     if (const std::string l = seconds(f, "unmatched_after_s"); !l.empty()) {
       row.detection += "; DDS unmatched after " + l;
@@ -232,17 +235,19 @@ std::vector<FaultRow> fault_rows(const fs::path& run_dir) {
       recovery += (recovery.empty() ? "" : ", ") + std::string("estimate < 1° after ") + v;
     }
     row.recovery = recovery;
-    if (f["shim"]) {
-      row.effect = "shim: " + counters(f["shim"]);
-      for (const auto& receiver : f["receivers"]) {
-        row.effect += "; " + receiver.first.as<std::string>() + ": " + counters(receiver.second);
+    if (f.contains("shim")) {
+      row.effect = "shim: " + counters(f.at("shim"));
+      if (f.contains("receivers") && f.at("receivers").is_object()) {
+        for (const auto& [receiver, figures] : f.at("receivers").items()) {
+          row.effect += "; " + receiver + ": " + counters(figures);
+        }
       }
-    } else if (f["dropped_packets"]) {
-      row.effect = "nft dropped " + f["dropped_packets"].as<std::string>() + " packets";
-      if (f["commands_published"]) {
+    } else if (f.contains("dropped_packets")) {
+      row.effect = "nft dropped " + text(f, "dropped_packets") + " packets";
+      if (f.contains("commands_published")) {
         row.effect += fmt::format("; commands published {}, accepted {}; recorder qvsim/command: {}",
-                                  f["commands_published"].as<std::string>(), f["commands_accepted"].as<std::string>(""),
-                                  counters(f["recorder_command"]));
+                                  text(f, "commands_published"), text(f, "commands_accepted"),
+                                  counters(f.value("recorder_command", core::Json::object())));
       }
     }
     rows.push_back(row);
