@@ -9,8 +9,6 @@
 #include <sstream>
 #include <string_view>
 
-#include <yaml-cpp/yaml.h>
-
 #include "core/yaml_config.hpp"
 #include "messages/topology.hpp"
 
@@ -22,85 +20,14 @@ namespace {
 constexpr std::size_t kMaxPrefixChars = 8;
 constexpr std::size_t kMaxHostChars = 12;
 
-/// One mapping of the file with its dotted path, for "FILE:LINE: key 'a.b': reason" messages.
-class Section final {
- public:
-  Section(YAML::Node node, const std::string& source, std::string path)
-      : node_(std::move(node)), source_(source), path_(std::move(path)) {}
-
-  [[noreturn]] void fail(std::string_view key, const std::string& reason) const {
-    const YAML::Node at = node_.IsMap() && node_[std::string(key)] ? node_[std::string(key)] : node_;
-    throw core::ConfigError(source_ + ":" + std::to_string(at.Mark().line + 1) + ": key '" + key_path(key) +
-                            "': " + reason);
-  }
-  std::string key_path(std::string_view key) const {
-    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
-  }
-  void allow_only(std::initializer_list<std::string_view> allowed) const {
-    for (const auto& entry : node_) {
-      const std::string key = entry.first.Scalar();
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        fail(key, "unknown key");
-      }
-    }
-  }
-  bool contains(std::string_view key) const { return static_cast<bool>(node_[std::string(key)]); }
-  bool is_map(std::string_view key) const { return node_[std::string(key)].IsMap(); }
-  bool is_sequence(std::string_view key) const { return node_[std::string(key)].IsSequence(); }
-  std::string text(std::string_view key) const {
-    const YAML::Node v = node_[std::string(key)];
-    if (!v) {
-      fail(key, "missing");
-    }
-    if (!v.IsScalar()) {
-      fail(key, "must be a plain value");
-    }
-    return v.Scalar();
-  }
-  std::vector<std::string> texts(std::string_view key) const {
-    const YAML::Node v = node_[std::string(key)];
-    if (!v.IsSequence() || v.size() == 0) {
-      fail(key, "must be a non-empty list");
-    }
-    std::vector<std::string> out;
-    for (const auto& item : v) {
-      if (!item.IsScalar()) {
-        fail(key, "entries must be plain values");
-      }
-      out.push_back(item.Scalar());
-    }
-    return out;
-  }
-  Section map(std::string_view key) const {
-    const YAML::Node v = node_[std::string(key)];
-    if (!v) {
-      fail(key, "missing");
-    }
-    if (!v.IsMap()) {
-      fail(key, "must be a mapping");
-    }
-    return Section(v, source_, key_path(key));
-  }
-  std::vector<std::string> keys() const {
-    std::vector<std::string> out;
-    for (const auto& entry : node_) {
-      out.push_back(entry.first.Scalar());
-    }
-    return out;
-  }
-
- private:
-  YAML::Node node_;
-  const std::string& source_;
-  std::string path_;
-};
+using core::ConfigMap;
 
 bool is_ipv4(const std::string& text) {
   in_addr addr{};
   return inet_pton(AF_INET, text.c_str(), &addr) == 1;
 }
 
-std::string checked_address(const Section& s, std::string_view key, const std::string& address) {
+std::string checked_address(const ConfigMap& s, std::string_view key, const std::string& address) {
   if (!is_ipv4(address)) {
     s.fail(key, "'" + address + "' is not an IPv4 address");
   }
@@ -110,24 +37,24 @@ std::string checked_address(const Section& s, std::string_view key, const std::s
 constexpr std::uint16_t kDefaultServerPort = 11811;  // fastdds discovery's
 
 /// `discovery: multicast | {peers: auto} | {peers: [addr, ...]} | {server: {host: h, port: p}}`.
-DeploymentDiscovery parse_discovery(const Section& root, const std::vector<DeploymentHost>& hosts) {
+DeploymentDiscovery parse_discovery(const ConfigMap& root, const std::vector<DeploymentHost>& hosts) {
   DeploymentDiscovery out;
   constexpr const char* kForms =
       "expected multicast, {peers: auto}, {peers: [ADDR, ...]} or {server: {host: HOST, port: PORT}}";
-  if (!root.is_map("discovery")) {
+  if (!root.holds_map("discovery")) {
     if (root.text("discovery") != "multicast") {
       root.fail("discovery", kForms);
     }
     return out;
   }
-  const Section d = root.map("discovery");
+  const ConfigMap d = root.map("discovery");
   d.allow_only({"peers", "server"});
   if (d.keys().size() != 1) {
     root.fail("discovery", kForms);
   }
   if (d.contains("peers")) {
     out.mode = bus::DiscoveryMode::peers;
-    if (!d.is_sequence("peers")) {
+    if (!d.holds_sequence("peers")) {
       if (d.text("peers") != "auto") {
         d.fail("peers", "expected auto or a list of IPv4 addresses");
       }
@@ -140,7 +67,7 @@ DeploymentDiscovery parse_discovery(const Section& root, const std::vector<Deplo
     return out;
   }
   out.mode = bus::DiscoveryMode::server;
-  const Section s = d.map("server");
+  const ConfigMap s = d.map("server");
   s.allow_only({"host", "port"});
   out.server_host = s.text("host");
   if (std::none_of(hosts.begin(), hosts.end(), [&](const DeploymentHost& h) { return h.name == out.server_host; })) {
@@ -203,18 +130,9 @@ std::string Deployment::netns_of(const std::string& host_name) const { return na
 
 Deployment parse_deployment(const std::string& text, const std::string& source,
                             const std::optional<std::string>& prefix_override) {
-  YAML::Node root_node;
-  try {
-    root_node = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw core::ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  if (!root_node.IsMap()) {
-    throw core::ConfigError(source + ":1: the deployment file must be a mapping");
-  }
   Deployment d;
   d.source = source;
-  const Section root(root_node, d.source, "");
+  const ConfigMap root = ConfigMap::parse(text, source);
   root.allow_only({"namespace_prefix", "hosts", "launcher", "discovery", "services"});
   if (root.contains("namespace_prefix")) {
     d.namespace_prefix = root.text("namespace_prefix");
@@ -227,12 +145,12 @@ Deployment parse_deployment(const std::string& text, const std::string& source,
                                       " letters, digits or '-' (deploy/hosts/up.sh)");
   }
 
-  const Section hosts = root.map("hosts");
+  const ConfigMap hosts = root.map("hosts");
   for (const std::string& name : hosts.keys()) {
     if (!is_plain_name(name, kMaxHostChars)) {
       hosts.fail(name, "host names are 1.." + std::to_string(kMaxHostChars) + " letters, digits or '-'");
     }
-    const Section h = hosts.map(name);
+    const ConfigMap h = hosts.map(name);
     h.allow_only({"address"});
     d.hosts.push_back(DeploymentHost{name, checked_address(h, "address", h.text("address"))});
   }
@@ -240,7 +158,7 @@ Deployment parse_deployment(const std::string& text, const std::string& source,
     root.fail("hosts", "at least one host is needed");
   }
 
-  const auto known_host = [&](const Section& s, std::string_view key) {
+  const auto known_host = [&](const ConfigMap& s, std::string_view key) {
     const std::string name = s.text(key);
     if (std::none_of(d.hosts.begin(), d.hosts.end(), [&](const DeploymentHost& h) { return h.name == name; })) {
       s.fail(key, "'" + name + "' is not one of the hosts");
@@ -249,7 +167,7 @@ Deployment parse_deployment(const std::string& text, const std::string& source,
   };
 
   if (root.contains("launcher")) {
-    const Section l = root.map("launcher");
+    const ConfigMap l = root.map("launcher");
     l.allow_only({"host"});
     d.launcher_host = known_host(l, "host");
   } else {
@@ -260,12 +178,12 @@ Deployment parse_deployment(const std::string& text, const std::string& source,
     d.discovery = parse_discovery(root, d.hosts);
   }
 
-  const Section services = root.map("services");
+  const ConfigMap services = root.map("services");
   for (const std::string& name : services.keys()) {
     if (!messages::service_from_name(name)) {
       services.fail(name, "unknown service (dynamics, sensors, estimator, controller)");
     }
-    const Section s = services.map(name);
+    const ConfigMap s = services.map(name);
     s.allow_only({"host", "dds", "interfaces"});
     DeploymentService out;
     out.host = known_host(s, "host");

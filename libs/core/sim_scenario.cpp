@@ -59,25 +59,6 @@ std::string num(double x) {
   return out.str();
 }
 
-/// The names of a mapping's keys, in document order. ConfigMap reads values by key but does not
-/// list keys, and wheels and sensors are mappings keyed by name; `node` is the same mapping in a
-/// second parse of the same text, so each name's value is then read through ConfigMap.
-std::vector<std::string> key_names(const ConfigMap& map, const YAML::Node& node) {
-  std::vector<std::string> names;
-  for (const auto& entry : node) {
-    if (!entry.first.IsScalar()) {
-      map.fail("?", "names must be plain scalars");
-    }
-    for (const std::string& seen : names) {
-      if (seen == entry.first.Scalar()) {
-        map.fail(seen, "name given twice");
-      }
-    }
-    names.push_back(entry.first.Scalar());
-  }
-  return names;
-}
-
 /// A unit vector from a near-unit one (see kUnitTolerance).
 Vector3d unit_vector(const ConfigMap& map, std::string_view key) {
   const Vector3d v = map.vector3(key);
@@ -138,9 +119,9 @@ double period_or(const ConfigMap& map, std::string_view key, double fallback, do
   return period;
 }
 
-void read_wheels(const ConfigMap& sc, const YAML::Node& node, SpacecraftConfig& out) {
+void read_wheels(const ConfigMap& sc, SpacecraftConfig& out) {
   const ConfigMap wheels = sc.map("wheels");
-  const std::vector<std::string> names = key_names(wheels, node);
+  const std::vector<std::string> names = wheels.keys();
   if (names.size() < 3 || names.size() > kMaxWheels) {
     sc.fail("wheels", "expected 3 to " + std::to_string(kMaxWheels) + " wheels, got " + std::to_string(names.size()));
   }
@@ -166,10 +147,10 @@ void read_wheels(const ConfigMap& sc, const YAML::Node& node, SpacecraftConfig& 
   }
 }
 
-void read_spacecraft(const ConfigMap& sc, const YAML::Node& node, SpacecraftConfig& out) {
+void read_spacecraft(const ConfigMap& sc, SpacecraftConfig& out) {
   sc.allow_only({"inertia_kg_m2", "wheels", "damper", "torque_disturbance_N_m"});
   out.inertia_B = read_inertia(sc, "inertia_kg_m2");
-  read_wheels(sc, node["wheels"], out);
+  read_wheels(sc, out);
   if (const auto damper = sc.optional_map("damper")) {
     damper->allow_only({"inertia_kg_m2", "damping_N_m_s"});
     out.damper = physics::KaneDamper{damper->number("inertia_kg_m2", Bound::positive),
@@ -264,10 +245,10 @@ void read_dynamics(const ConfigMap& dyn, DynamicsConfig& out) {
   }
 }
 
-void read_sensors(const ConfigMap& sensors, const YAML::Node& node, double tick_s, SensorsConfig& out) {
+void read_sensors(const ConfigMap& sensors, double tick_s, SensorsConfig& out) {
   sensors.allow_only({"vectors", "gyro"});
   const ConfigMap vectors = sensors.map("vectors");
-  const std::vector<std::string> names = key_names(vectors, node["vectors"]);
+  const std::vector<std::string> names = vectors.keys();
   for (const std::string& name : names) {
     const ConfigMap v = vectors.map(name);
     v.allow_only({"sensor_id", "r_N", "sigma", "bias_B", "misalignment_rad", "period_s"});
@@ -393,8 +374,8 @@ messages::FaultKind fault_type(const ConfigMap& f) {
                        [&t](messages::FaultKind k) { return t == messages::fault_kind_name(k); });
 }
 
-void read_faults(const ConfigMap& faults, const YAML::Node& node, double tick_s, std::vector<FaultSpec>& out) {
-  for (const std::string& name : key_names(faults, node)) {
+void read_faults(const ConfigMap& faults, double tick_s, std::vector<FaultSpec>& out) {
+  for (const std::string& name : faults.keys()) {
     const ConfigMap f = faults.map(name);
     FaultSpec spec;
     spec.name = name;
@@ -576,8 +557,6 @@ void check_faults_in_lockstep(const ConfigMap& root, const SimScenario& s) {
 SimScenario read_scenario(const ConfigMap& root, const std::string& text, const std::string& source) {
   root.allow_only({"seed", "duration_s", "spacecraft", "initial", "dynamics", "sensors", "estimator", "controller",
                    "faults", "supervision"});
-  // The same text again as plain yaml-cpp nodes, only to list the names of wheels and sensors.
-  const YAML::Node doc = YAML::Load(text);
   SimScenario s;
   s.source_path = source;
   s.text = text;
@@ -587,13 +566,13 @@ SimScenario read_scenario(const ConfigMap& root, const std::string& text, const 
   }
   const double h = s.dynamics.tick_s;
   s.duration_s = period_or(root, "duration_s", s.duration_s, h);
-  read_spacecraft(root.map("spacecraft"), doc["spacecraft"], s.spacecraft);
+  read_spacecraft(root.map("spacecraft"), s.spacecraft);
   if (const auto init = root.optional_map("initial")) {
     read_initial(*init, s.spacecraft, h, s.initial);
   } else {
     s.initial.wheel_momenta_N_m_s = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(s.spacecraft.wheels.size()));
   }
-  read_sensors(root.map("sensors"), doc["sensors"], h, s.sensors);
+  read_sensors(root.map("sensors"), h, s.sensors);
   if (const auto est = root.optional_map("estimator")) {
     read_estimator(*est, h, s.estimator);
   }
@@ -604,7 +583,7 @@ SimScenario read_scenario(const ConfigMap& root, const std::string& text, const 
     read_supervision(*sup, s.supervision);
   }
   if (const auto faults = root.optional_map("faults")) {
-    read_faults(*faults, doc["faults"], h, s.faults);
+    read_faults(*faults, h, s.faults);
   }
   check_consistency(root, s);
   check_faults_in_lockstep(root, s);

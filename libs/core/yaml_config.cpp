@@ -1,5 +1,6 @@
 #include "core/yaml_config.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <system_error>
@@ -156,6 +157,50 @@ bool ConfigMap::contains(std::string_view key) const { return find(key).has_valu
 bool ConfigMap::holds_sequence(std::string_view key) const {
   const std::optional<YAML::Node> value = find(key);
   return value && value->IsSequence();
+}
+
+bool ConfigMap::holds_map(std::string_view key) const {
+  const std::optional<YAML::Node> value = find(key);
+  return value && value->IsMap();
+}
+
+std::vector<std::string> ConfigMap::keys() const {
+  std::vector<std::string> names;
+  for (const auto& entry : node_) {
+    if (!entry.first.IsScalar()) {
+      fail_at(entry.first.Mark(), path_.empty() ? "?" : path_ + ".?", "names must be plain, got " + describe(entry.first));
+    }
+    const std::string& name = entry.first.Scalar();
+    if (std::find(names.begin(), names.end(), name) != names.end()) {
+      fail_at(entry.first.Mark(), key_path(name), "name given twice");
+    }
+    names.push_back(name);
+  }
+  return names;
+}
+
+std::string ConfigMap::text(std::string_view key) const {
+  const YAML::Node value = require(key);
+  if (!value.IsScalar()) {
+    fail_at(value.Mark(), key_path(key), "expected a plain value, got " + describe(value));
+  }
+  return value.Scalar();
+}
+
+std::vector<std::string> ConfigMap::texts(std::string_view key) const {
+  const YAML::Node value = require(key);
+  if (!value.IsSequence() || value.size() == 0) {
+    fail_at(value.Mark(), key_path(key),
+            "expected a non-empty list, got " + (value.IsSequence() ? std::string("an empty one") : describe(value)));
+  }
+  std::vector<std::string> out;
+  for (const auto& item : value) {
+    if (!item.IsScalar()) {
+      fail_at(item.Mark(), key_path(key), "expected plain values in the list, got " + describe(item));
+    }
+    out.push_back(item.Scalar());
+  }
+  return out;
 }
 
 double ConfigMap::to_number(const YAML::Node& value, const std::string& path, Bound bound) const {

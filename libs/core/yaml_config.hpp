@@ -54,6 +54,17 @@ class ConfigMap final {
   bool contains(std::string_view key) const;
   /// True if the key is present and holds a sequence (for settings with two spellings).
   bool holds_sequence(std::string_view key) const;
+  /// True if the key is present and holds a mapping (for settings with two spellings).
+  bool holds_map(std::string_view key) const;
+
+  /// The keys of this mapping in document order (for mappings keyed by name: wheels, sensors,
+  /// faults, hosts). A key that is not a plain name, or one given twice, is refused.
+  std::vector<std::string> keys() const;
+
+  /// A plain value (a scalar) as text.
+  std::string text(std::string_view key) const;
+  /// A non-empty sequence of plain values as text.
+  std::vector<std::string> texts(std::string_view key) const;
 
   double number(std::string_view key, Bound bound = Bound::any) const;
   std::optional<double> optional_number(std::string_view key, Bound bound = Bound::any) const;

@@ -223,7 +223,7 @@ TEST(SimScenario, RefusesBadWheels) {
                  "spacecraft.wheels", "span three dimensions");
   expect_refused(with("    z: {axis_B: [0, 0, 1], max_torque_N_m: 0.05, max_momentum_N_m_s: 1.5}\n", ""), "x: {axis_B",
                  "spacecraft.wheels", "expected 3 to 12 wheels");
-  expect_refused(with("    y: {axis_B", "    x: {axis_B"), "x: {axis_B", "spacecraft.wheels.x", "name given twice");
+  expect_refused(with("    y: {axis_B", "    x: {axis_B"), "x: {axis_B: [0, 1", "spacecraft.wheels.x", "name given twice");
   expect_refused(with("wheel_momenta_N_m_s: [0.1, 0, -0.2]", "wheel_momenta_N_m_s: [0.1, 0]"), "wheel_momenta",
                  "initial.wheel_momenta_N_m_s", "one momentum per wheel");
   expect_refused(with("wheel_momenta_N_m_s: [0.1, 0, -0.2]", "wheel_momenta_N_m_s: [0.1, 0, -2]"), "wheel_momenta",

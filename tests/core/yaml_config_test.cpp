@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -57,6 +58,29 @@ TEST(YamlConfig, ReadsTypedValues) {
   EXPECT_TRUE(root.holds_sequence("v"));
   EXPECT_FALSE(root.holds_sequence("a"));
   EXPECT_NO_THROW(root.allow_only({"a", "n", "v", "m"}));
+}
+
+TEST(YamlConfig, ListsKeysInDocumentOrderAndReadsTexts) {
+  const ConfigMap root = ConfigMap::parse(kDoc, "doc.yaml");
+  EXPECT_EQ(root.keys(), (std::vector<std::string>{"a", "n", "v", "m"}));
+  EXPECT_EQ(root.map("m").keys(), (std::vector<std::string>{"name", "deep"}));
+  EXPECT_TRUE(root.holds_map("m"));
+  EXPECT_FALSE(root.holds_map("v"));
+  EXPECT_FALSE(root.holds_map("absent"));
+  EXPECT_EQ(root.map("m").text("name"), "rk4");
+  EXPECT_EQ(root.text("a"), "1.5");
+  EXPECT_EQ(root.texts("v"), (std::vector<std::string>{"1", "-2", "3e2"}));
+}
+
+TEST(YamlConfig, KeysAndTextsRefuseWhatTheyCannotRead) {
+  const ConfigMap twice = ConfigMap::parse("hosts:\n  h1: 1\n  h2: 2\n  h1: 3\n", "k.yaml").map("hosts");
+  EXPECT_TRUE(has_substr(error_of([&] { twice.keys(); }), "k.yaml:4: key 'hosts.h1': name given twice"));
+  const ConfigMap root = ConfigMap::parse("l: []\nn: [a, [b]]\nm: {x: 1}\n", "t.yaml");
+  EXPECT_TRUE(has_substr(error_of([&] { root.texts("l"); }), "t.yaml:1: key 'l': expected a non-empty list, got an empty one"));
+  EXPECT_TRUE(has_substr(error_of([&] { root.texts("n"); }), "key 'n': expected plain values in the list"));
+  EXPECT_TRUE(has_substr(error_of([&] { root.text("m"); }), "t.yaml:3: key 'm': expected a plain value"));
+  EXPECT_TRUE(has_substr(error_of([&] { root.texts("m"); }), "key 'm': expected a non-empty list"));
+  EXPECT_TRUE(has_substr(error_of([&] { root.text("absent"); }), "key 'absent': required key is missing"));
 }
 
 TEST(YamlConfig, UnknownKeyNamesFileLineAndDottedKey) {

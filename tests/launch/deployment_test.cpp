@@ -69,7 +69,7 @@ TEST(Deployment, PeersAutoListsEveryHostAddress) {
 
 TEST(Deployment, RefusalsNameTheFileLineKeyAndReason) {
   EXPECT_EQ(refusal(replaced(kThreeHosts, "launcher: {host: h1}", "launcher: {host: h1}\nextra: 1")),
-            "test.yaml:6: key 'extra': unknown key");
+            "test.yaml:6: key 'extra': unknown key (allowed here: namespace_prefix, hosts, launcher, discovery, services)");
   EXPECT_EQ(refusal(replaced(kThreeHosts, "{address: 10.77.0.2}", "{address: 10.77.0.300}")),
             "test.yaml:4: key 'hosts.h2.address': '10.77.0.300' is not an IPv4 address");
   EXPECT_EQ(refusal(replaced(kThreeHosts, "sensors:    {host: h2", "sensors:    {host: h9")),
@@ -81,7 +81,17 @@ TEST(Deployment, RefusalsNameTheFileLineKeyAndReason) {
   EXPECT_NE(refusal(replaced(kThreeHosts, "discovery: multicast", "discovery: {server: {host: h1}}"))
                 .find("runs on cyclone, which cannot use a Fast DDS discovery server"),
             std::string::npos);
-  EXPECT_NE(refusal("- a\n- b\n").find("test.yaml:1: the deployment file must be a mapping"), std::string::npos);
+  EXPECT_EQ(refusal("- a\n- b\n"), "test.yaml:1: the document is a sequence; expected a mapping of keys");
+}
+
+// The checks of the scenario's reader (core::ConfigMap), which the deployment file now shares.
+TEST(Deployment, ANameOrKeyGivenTwiceIsRefusedNotSilentlyOverwritten) {
+  EXPECT_EQ(refusal(replaced(kThreeHosts, "  h2: {address: 10.77.0.2}", "  h2: {address: 10.77.0.2}\n  h2: {address: 10.77.0.3}")),
+            "test.yaml:5: key 'hosts.h2': name given twice");
+  EXPECT_EQ(refusal(replaced(kThreeHosts, "{host: h2, dds: cyclone}", "{host: h2, dds: cyclone, host: h1}")),
+            "test.yaml:9: key 'services.sensors.host': key given twice");
+  EXPECT_EQ(refusal(replaced(kThreeHosts, "interfaces: [10.77.0.2]", "interfaces: []")),
+            "test.yaml:10: key 'services.estimator.interfaces': expected a non-empty list, got an empty one");
 }
 
 TEST(Deployment, AMissingFileIsNamed) {
