@@ -71,7 +71,7 @@ void FaultInjector::step(Clock::time_point now, double sim_s, bool run_over,
       sink.resume(f.spec.target);
       f.back_at = sink.now();
       f.back_sim_s = sink.progress().sim_time_s;
-      sink.publish(messages::EventKind::resumed, FaultEventCode::resumed, f.spec.target + " resumed (SIGCONT)");
+      sink.publish(messages::EventKind::resumed, messages::EventCode::resumed, f.spec.target + " resumed (SIGCONT)");
     }
   }
 }
@@ -108,7 +108,7 @@ void FaultInjector::inject(std::size_t index, FaultSink& sink, std::optional<dou
   sink.injected(index, f);
   if (messages::is_topic_fault(f.spec.type)) {
     arm_topic_faults(sink);
-    sink.publish(messages::EventKind::fault, FaultEventCode::injected,
+    sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                  fmt::format("fault '{}': {} on {} {} from sim {:.2f} s for {} s of sim time ({}; applied by {}'s "
                              "shim by sample tick)",
                              f.spec.name, messages::fault_kind_name(f.spec.type), f.spec.target, f.spec.topic, f.spec.at_s,
@@ -123,7 +123,7 @@ void FaultInjector::inject(std::size_t index, FaultSink& sink, std::optional<dou
     return;
   }
   if (!sink.running(f.spec.target)) {
-    sink.publish(messages::EventKind::fault, FaultEventCode::injected,
+    sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                  fmt::format("fault '{}': {} {} skipped: not running", f.spec.name, messages::fault_kind_name(f.spec.type),
                              f.spec.target));
     f.lost = true;
@@ -131,7 +131,7 @@ void FaultInjector::inject(std::size_t index, FaultSink& sink, std::optional<dou
   }
   if (f.spec.type == messages::FaultKind::kill) {
     sink.kill(f.spec.target, index, f);
-    sink.publish(messages::EventKind::fault, FaultEventCode::injected,
+    sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                  fmt::format("fault '{}': kill (SIGKILL) {} at sim {:.2f} s{}", f.spec.name, f.spec.target,
                              f.injected_sim_s,
                              f.spec.restart_after_s ? fmt::format(", restart after {} s", *f.spec.restart_after_s)
@@ -139,7 +139,7 @@ void FaultInjector::inject(std::size_t index, FaultSink& sink, std::optional<dou
   } else {
     sink.pause(f.spec.target);
     f.resume_due = after(f.injected_at, f.spec.duration_s);
-    sink.publish(messages::EventKind::fault, FaultEventCode::injected,
+    sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                  fmt::format("fault '{}': pause (SIGSTOP) {} at sim {:.2f} s {}", f.spec.name, f.spec.target,
                              f.injected_sim_s,
                              f.spec.duration_s > 0.0 ? fmt::format("for {} s", f.spec.duration_s) : "until cleared"));
@@ -150,7 +150,7 @@ void FaultInjector::inject_network(std::size_t index, FaultSink& sink) {
   FaultRecord& f = faults_[index];
   const auto skip = [&](const std::string& why) {
     f.skipped = why;
-    sink.publish(messages::EventKind::info, FaultEventCode::skipped,
+    sink.publish(messages::EventKind::info, messages::EventCode::skipped,
                  fmt::format("fault '{}': {} skipped: {}", f.spec.name, messages::fault_kind_name(f.spec.type), why));
   };
   if (!deployment_) {
@@ -167,7 +167,7 @@ void FaultInjector::inject_network(std::size_t index, FaultSink& sink) {
         return;
       }
       sink.add_loss(id, host, peer_host, f.spec.probability);
-      sink.publish(messages::EventKind::fault, FaultEventCode::injected,
+      sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                    fmt::format("fault '{}': {:.0f}% packet loss between {} ({}) and {} ({}) at sim {:.2f} s for {} s",
                                f.spec.name, 100.0 * f.spec.probability, host, f.spec.target, peer_host, f.spec.peer,
                                f.injected_sim_s, f.spec.duration_s));
@@ -177,7 +177,7 @@ void FaultInjector::inject_network(std::size_t index, FaultSink& sink) {
         return;
       }
       sink.add_partition(id, host);
-      sink.publish(messages::EventKind::fault, FaultEventCode::injected,
+      sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                    fmt::format("fault '{}': partition of host {} ({}) at sim {:.2f} s for {} s", f.spec.name, host,
                                f.spec.target, f.injected_sim_s, f.spec.duration_s));
     }
@@ -203,7 +203,7 @@ void FaultInjector::heal(std::size_t index, FaultSink& sink) {
   }
   f.back_at = sink.now();
   f.back_sim_s = sink.progress().sim_time_s;
-  sink.publish(messages::EventKind::resumed, FaultEventCode::healed,
+  sink.publish(messages::EventKind::resumed, messages::EventCode::healed,
                fmt::format("fault '{}': {} removed after {:.2f} s ({} packets dropped)", f.spec.name,
                            messages::fault_kind_name(f.spec.type), seconds_between(f.injected_at, *f.back_at), f.dropped_packets));
 }
@@ -303,7 +303,7 @@ void FaultInjector::take_commands(const std::vector<messages::FaultCommand>& com
     }
     std::optional<FaultRecord> f = runtime_fault(c, sink.progress().sim_time_s, tick_s_);
     if (!f) {
-      sink.publish(messages::EventKind::info, FaultEventCode::skipped,
+      sink.publish(messages::EventKind::info, messages::EventCode::skipped,
                    fmt::format("qvsim/fault {}: {} for '{}'/'{}' refused (target and peer must be services)",
                                c.fault_id, kind, c.target, c.topic));
       continue;

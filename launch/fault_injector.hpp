@@ -45,21 +45,10 @@
 #include "launch/deployment.hpp"
 #include "launch/run_monitor.hpp"
 #include "messages/event.hpp"
+#include "messages/event_codes.hpp"
 #include "messages/fault_command.hpp"
 
 namespace qvsim::launch {
-
-/// Event.code of the launcher's fault events (outside services::EventCode's range).
-enum class FaultEventCode : std::uint32_t {
-  injected = 100,   ///< kind fault
-  restarted = 101,  ///< kind resumed: a new process of the service
-  resumed = 102,    ///< kind resumed: SIGCONT after a pause
-  detected = 103,   ///< kind fault: the first sign of the fault
-  recovered = 104,  ///< kind resumed: streams (and estimate) back to normal
-  gave_up = 105,    ///< kind error: the restart policy's max_restarts reached
-  skipped = 106,    ///< kind info: a fault that cannot apply to this run (no deployment, ...)
-  healed = 107,     ///< kind resumed: a network fault's rules removed
-};
 
 /// One fault of the run, from the scenario or from qvsim/fault, and its timeline so far.
 struct FaultRecord final {
@@ -111,7 +100,7 @@ class FaultSink {
   virtual void remove(std::uint64_t id) = 0;
   virtual std::int64_t dropped_packets(std::uint64_t id) = 0;
   /// A launcher Event on qvsim/event (logged too).
-  virtual void publish(messages::EventKind kind, FaultEventCode code, const std::string& text) = 0;
+  virtual void publish(messages::EventKind kind, messages::EventCode code, const std::string& text) = 0;
   /// A line of the launcher's log only.
   virtual void log(const std::string& text) = 0;
   /// Lockstep: the faults of the hold at `tick` are injected; let the dynamics go on.
@@ -128,7 +117,7 @@ class FaultInjector final {
 
   /// One poll of the launcher at `now` with sim time `sim_s` (the order is in the header comment).
   /// `commands`: the launcher kinds from qvsim/fault since the last poll; `holds`: the ticks the
-  /// dynamics holds at for lockstep faults (services::EventCode::fault_hold) since the last poll.
+  /// dynamics holds at for lockstep faults (messages::EventCode::fault_hold) since the last poll.
   /// Once `run_over`, only ends faults (commands and holds are not looked at).
   void step(Clock::time_point now, double sim_s, bool run_over, const std::vector<messages::FaultCommand>& commands,
             const std::set<std::uint64_t>& holds, FaultSink& sink);

@@ -216,7 +216,7 @@ void FaultMetrics::track_network(const FaultRecord& f, FaultMeasurement& m, Cloc
   if (f.back_at && !m.rematched_s && (m.liveliness_lost_s || m.unmatched_s) &&
       stats.matched_writers >= m.status_before.matched_writers && stats.writers_alive >= m.status_before.writers_alive) {
     m.rematched_s = seconds_between(*f.back_at, now);
-    news.push_back({messages::EventKind::resumed, FaultEventCode::recovered,
+    news.push_back({messages::EventKind::resumed, messages::EventCode::recovered,
                     fmt::format("fault '{}': every status writer matched and alive again {:.3f} s after the heal",
                                 f.spec.name, *m.rematched_s)});
   }
@@ -246,7 +246,7 @@ void FaultMetrics::track_fault(const FaultRecord& f, FaultMeasurement& m, Clock:
     if (first) {
       m.detection_s = first;
       m.detected_by = by;
-      news.push_back({messages::EventKind::fault, FaultEventCode::detected,
+      news.push_back({messages::EventKind::fault, messages::EventCode::detected,
                       fmt::format("fault '{}' detected after {:.3f} s ({})", f.spec.name, *first, by)});
     }
   }
@@ -265,7 +265,7 @@ void FaultMetrics::track_fault(const FaultRecord& f, FaultMeasurement& m, Clock:
     }
     if (flowing && estimate_good) {
       m.recovery_s = seconds_between(f.injected_at, now);
-      news.push_back({messages::EventKind::resumed, FaultEventCode::recovered,
+      news.push_back({messages::EventKind::resumed, messages::EventCode::recovered,
                       fmt::format("fault '{}': recovered {:.3f} s after the injection", f.spec.name, *m.recovery_s)});
     }
   }

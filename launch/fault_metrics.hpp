@@ -136,7 +136,7 @@ struct FaultMeasurement final {
 /// A detection or recovery to announce (an Event on qvsim/event and a log line).
 struct FaultNews final {
   messages::EventKind kind = messages::EventKind::info;
-  FaultEventCode code = FaultEventCode::detected;
+  messages::EventCode code = messages::EventCode::detected;
   std::string text;
 };
 

@@ -71,7 +71,7 @@ class FaultSupervisor::Sink final : public FaultSink {
   void add_partition(std::uint64_t id, const std::string& host) override { net().add_partition(id, host); }
   void remove(std::uint64_t id) override { net().remove(id); }
   std::int64_t dropped_packets(std::uint64_t id) override { return net().dropped_packets(id); }
-  void publish(messages::EventKind kind, FaultEventCode code, const std::string& text) override {
+  void publish(messages::EventKind kind, messages::EventCode code, const std::string& text) override {
     s_.publish(kind, code, text);
   }
   void log(const std::string& text) override { process::print_line("[qvsim run] " + text); }
@@ -81,7 +81,7 @@ class FaultSupervisor::Sink final : public FaultSink {
     release.header.sim_time_s = static_cast<double>(tick) * s_.tick_s_;
     release.kind = messages::EventKind::info;
     release.severity = messages::Severity::info;
-    release.code = static_cast<std::uint32_t>(services::EventCode::fault_release);
+    release.code = static_cast<std::uint32_t>(messages::EventCode::fault_release);
     release.text = "fault hold at tick " + std::to_string(tick) + " released";
     s_.event_out_.write(release);
   }
@@ -123,7 +123,7 @@ FaultSupervisor::FaultSupervisor(const core::SimScenario& scenario, const bus::B
                                                     nullptr})),
       hold_in_(bus.reader<messages::Event>({[this](const messages::Event& e) {
                                               if (e.header.source == "dynamics" &&
-                                                  e.code == static_cast<std::uint32_t>(services::EventCode::fault_hold)) {
+                                                  e.code == static_cast<std::uint32_t>(messages::EventCode::fault_hold)) {
                                                 const std::lock_guard lock(inbox_mutex_);
                                                 holds_.insert(e.header.tick);
                                               }
@@ -136,7 +136,7 @@ FaultSupervisor::FaultSupervisor(const core::SimScenario& scenario, const bus::B
 
 FaultSupervisor::~FaultSupervisor() = default;
 
-void FaultSupervisor::publish(messages::EventKind kind, FaultEventCode code, const std::string& text) {
+void FaultSupervisor::publish(messages::EventKind kind, messages::EventCode code, const std::string& text) {
   process::print_line("[qvsim run] " + text);
   const MonitorProgress p = monitor_.progress();
   messages::Event e;
@@ -162,12 +162,12 @@ bool FaultSupervisor::on_exit(ServiceSlot& slot, int code, bool run_over) {
     case RestartDecision::Action::exit:
       break;
     case RestartDecision::Action::give_up:
-      publish(messages::EventKind::error, FaultEventCode::gave_up,
+      publish(messages::EventKind::error, messages::EventCode::gave_up,
               fmt::format("{} exited with code {}; {} restarts used, not restarting", slot.name, code, slot.restarts));
       break;
     case RestartDecision::Action::restart:
       if (!d.fault) {  // a fault's kill was announced at its injection
-        publish(messages::EventKind::fault, FaultEventCode::detected,
+        publish(messages::EventKind::fault, messages::EventCode::detected,
                 fmt::format("{} exited with code {}; restart {} in {:.2f} s", slot.name, code, slot.restarts + 1,
                             d.delay_s));
       }
@@ -190,7 +190,7 @@ void FaultSupervisor::restart(ServiceSlot& slot, std::optional<std::size_t> faul
   if (fault) {
     injector_.service_back(*fault, Clock::now(), monitor_.progress().sim_time_s);
   }
-  publish(messages::EventKind::resumed, FaultEventCode::restarted,
+  publish(messages::EventKind::resumed, messages::EventCode::restarted,
           fmt::format("{} restarted (restart {}{})", slot.name, slot.restarts,
                       slot.name == "dynamics" ? ", resuming from its checkpoint" : ""));
 }

@@ -23,7 +23,7 @@
 // outage (sim_scenario.cpp), so a fault costs wall time only; the restarted service catches up
 // from the transient-local history of its inputs (docs/services.md, "Faults").
 // Every injection, restart, resumption, detection and recovery is published as an Event on
-// qvsim/event by the launcher (codes: FaultEventCode, fault_injector.hpp) and logged.
+// qvsim/event by the launcher (codes: messages::EventCode, fault_injector.hpp) and logged.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -82,7 +82,7 @@ class FaultSupervisor final {
   class Observations;  // the monitor as fault_metrics' ObservedRun
 
   void restart(ServiceSlot& slot, std::optional<std::size_t> fault);
-  void publish(messages::EventKind kind, FaultEventCode code, const std::string& text);
+  void publish(messages::EventKind kind, messages::EventCode code, const std::string& text);
 
   double tick_s_;
   const RunMonitor& monitor_;

@@ -107,7 +107,7 @@ FaultListener::~FaultListener() {
   announce();  // what ended with the last samples
 }
 
-void FaultListener::publish(FaultShimEventCode code, messages::Severity severity, const std::string& text,
+void FaultListener::publish(messages::EventCode code, messages::Severity severity, const std::string& text,
                             std::uint64_t tick) {
   log_->log(severity == messages::Severity::info ? spdlog::level::info : spdlog::level::warn, "{}", text);
   messages::Event e = make_event(messages::EventKind::info, severity, EventCode::none,
@@ -137,7 +137,7 @@ void FaultListener::apply(const messages::FaultCommand& c) {
   if (!here) {
     if (c.target == service_) {
       ++refused_;
-      publish(FaultShimEventCode::refused, messages::Severity::warning,
+      publish(messages::EventCode::shim_refused, messages::Severity::warning,
               fmt::format("fault {} refused: {} does not publish '{}'", c.fault_id, service_, c.topic), 0);
     }
     return;
@@ -157,7 +157,7 @@ void FaultListener::apply(const messages::FaultCommand& c) {
       fault_ids_.push_back(c.fault_id);
     }
   }
-  publish(FaultShimEventCode::armed, messages::Severity::warning,
+  publish(messages::EventCode::shim_armed, messages::Severity::warning,
           fmt::format("fault {} armed: {} on {} {}", c.fault_id, describe(f), c.topic, window(f)), c.start_tick);
 }
 
@@ -165,12 +165,12 @@ void FaultListener::announce() {
   for (const bus::FaultTransition& t : shim_.take_transitions()) {
     const std::string name(bus::topic_name(t.topic));
     if (t.what == bus::FaultTransition::What::activated) {
-      publish(FaultShimEventCode::active, messages::Severity::warning,
+      publish(messages::EventCode::shim_active, messages::Severity::warning,
               fmt::format("fault {} active: {} on {} from tick {}", t.fault.fault_id, describe(t.fault), name, t.tick),
               t.tick);
     } else {
       const bus::TopicFaultStats s = shim_.stats(t.topic);
-      publish(FaultShimEventCode::ended, messages::Severity::info,
+      publish(messages::EventCode::shim_ended, messages::Severity::info,
               fmt::format("fault {} {}: {} on {} at tick {} (so far on this topic: {} dropped, {} delayed, {} "
                           "duplicated, {} reordered)",
                           t.fault.fault_id, t.what == bus::FaultTransition::What::expired ? "expired" : "cleared",

@@ -11,7 +11,7 @@
 // run that writes the same samples.
 //
 // It announces, as an Event on qvsim/event (source "<service>/faults", kind info so that the
-// launcher's fault detection does not take it for a symptom; codes FaultShimEventCode): a fault
+// launcher's fault detection does not take it for a symptom; codes messages::EventCode::shim_*): a fault
 // set (armed), its first affected sample (active), its end (cleared or expired, with what the
 // shim did), and a command it refused (a topic the service does not publish). Commands arrive
 // on the vendor's thread; a small thread applies them and publishes, every kPoll.
@@ -30,16 +30,9 @@
 #include "bus/bus.hpp"
 #include "core/json_file.hpp"
 #include "core/sim_scenario.hpp"
+#include "messages/event_codes.hpp"
 
 namespace qvsim::services {
-
-/// Event.code of the fault shim's events (the launcher's are 100–105).
-enum class FaultShimEventCode : std::uint32_t {
-  armed = 110,    ///< a topic fault set (it acts from its start tick)
-  active = 111,   ///< the first sample it acted on
-  ended = 112,    ///< cleared or past its window
-  refused = 113,  ///< addressed to this service, but not applicable (topic not published here)
-};
 
 /// The topics a service publishes (messages/topology.hpp; empty for a name that is none of the four).
 std::vector<bus::TopicId> published_topics(std::string_view service);
@@ -63,7 +56,7 @@ class FaultListener final {
  private:
   void apply(const messages::FaultCommand& c);
   void announce();
-  void publish(FaultShimEventCode code, messages::Severity severity, const std::string& text, std::uint64_t tick);
+  void publish(messages::EventCode code, messages::Severity severity, const std::string& text, std::uint64_t tick);
 
   std::uint64_t seed_;
   double tick_s_;

@@ -158,7 +158,7 @@ TEST(FaultInjector, APauseEndsAtThePollDurationSecondsOfWallClockAfterItsInjecti
   ASSERT_TRUE(f.back_at);
   EXPECT_NEAR(since_t0(*f.back_at), 35.0, 1e-6);
   EXPECT_DOUBLE_EQ(f.back_sim_s, 35.0);
-  EXPECT_EQ(sink.events.back().first, FaultEventCode::resumed);
+  EXPECT_EQ(sink.events.back().first, messages::EventCode::resumed);
   EXPECT_EQ(sink.events.back().second, "sensors resumed (SIGCONT)");
 }
 

@@ -154,7 +154,7 @@ TEST(FaultMetrics, AnEstimatorKillIsDetectedByTheWatchdogAndRecoversReconvergesA
   auto news = poll(metrics, faults, run, 30000, 32000);
   ASSERT_EQ(news.size(), 1u);
   EXPECT_EQ(news[0].first, 30300);  // the first poll past 29.9 s + 0.3 s
-  EXPECT_EQ(news[0].second.code, FaultEventCode::detected);
+  EXPECT_EQ(news[0].second.code, messages::EventCode::detected);
   EXPECT_EQ(news[0].second.text, "fault 'crash' detected after 0.200 s (watchdog: estimate silent for 0.300 s)");
   ASSERT_TRUE(m.detection_s);
   EXPECT_NEAR(*m.detection_s, 0.2, 1e-9);
@@ -166,7 +166,7 @@ TEST(FaultMetrics, AnEstimatorKillIsDetectedByTheWatchdogAndRecoversReconvergesA
   ASSERT_EQ(news.size(), 1u);
   // Both streams back and an estimate within 1° after the return: the 0.8° one at 32.8 s.
   EXPECT_EQ(news[0].first, 32800);
-  EXPECT_EQ(news[0].second.code, FaultEventCode::recovered);
+  EXPECT_EQ(news[0].second.code, messages::EventCode::recovered);
   EXPECT_EQ(news[0].second.text, "fault 'crash': recovered 2.800 s after the injection");
 
   const YAML::Node j = json_of(metrics, faults, run)["crash"];

@@ -69,7 +69,7 @@ class RecordingSink final : public FaultSink {
   std::map<std::uint64_t, std::int64_t> dropped;
   std::vector<std::string> actions;
   std::vector<messages::FaultCommand> sent;
-  std::vector<std::pair<FaultEventCode, std::string>> events;
+  std::vector<std::pair<messages::EventCode, std::string>> events;
   std::vector<std::size_t> injected_faults;
   std::vector<std::size_t> kills;  ///< the fault index of each kill
 
@@ -106,7 +106,7 @@ class RecordingSink final : public FaultSink {
   }
   void remove(std::uint64_t id) override { actions.push_back(fmt::format("remove {}", id)); }
   std::int64_t dropped_packets(std::uint64_t id) override { return dropped.count(id) ? dropped.at(id) : -1; }
-  void publish(messages::EventKind, FaultEventCode code, const std::string& text) override {
+  void publish(messages::EventKind, messages::EventCode code, const std::string& text) override {
     events.emplace_back(code, text);
     actions.push_back(fmt::format("event {} {}", static_cast<std::uint32_t>(code), text));
   }

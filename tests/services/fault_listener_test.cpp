@@ -70,15 +70,15 @@ TEST(FaultListener, AppliesWhatIsAddressedToItsServiceOnlyAndAnnouncesIt) {
   ASSERT_TRUE(eventually([&] { return events.samples().size() >= 2; }));
   const auto e = events.samples();
   ASSERT_EQ(e.size(), 2u);
-  EXPECT_EQ(e[0].code, static_cast<std::uint32_t>(FaultShimEventCode::refused));
-  EXPECT_EQ(e[1].code, static_cast<std::uint32_t>(FaultShimEventCode::armed));
+  EXPECT_EQ(e[0].code, static_cast<std::uint32_t>(messages::EventCode::shim_refused));
+  EXPECT_EQ(e[1].code, static_cast<std::uint32_t>(messages::EventCode::shim_armed));
   EXPECT_EQ(e[1].header.source, "sensors/faults");
   EXPECT_EQ(e[1].kind, messages::EventKind::info) << "not a symptom for the launcher's detection";
 
   ASSERT_TRUE(out.write(command("sensors", "", FaultKind::clear, 0.0, 0)));
   ASSERT_TRUE(eventually([&] { return !sensors_bus.faults().engaged(TopicId::vector_measurement); }));
   ASSERT_TRUE(eventually([&] { return events.samples().size() >= 3; }));
-  EXPECT_EQ(events.samples()[2].code, static_cast<std::uint32_t>(FaultShimEventCode::ended));
+  EXPECT_EQ(events.samples()[2].code, static_cast<std::uint32_t>(messages::EventCode::shim_ended));
 
   const std::string summary = listener.summary().dump();
   EXPECT_NE(summary.find("\"rejected_total\":1"), std::string::npos) << summary;

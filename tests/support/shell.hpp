@@ -105,4 +105,23 @@ inline std::string see(const std::filesystem::path& log) {
   return out;
 }
 
+/// What a command printed and how it ended.
+struct ProcessResult final {
+  int exit_code = -1;  ///< -1 if it did not exit normally
+  std::string out;
+  std::string err;
+};
+
+/// Runs `binary args` (args as shell words) with stdout and stderr captured through files in
+/// `dir`, as a user's shell would run it.
+inline ProcessResult run_captured(const std::string& binary, const std::string& args, const std::filesystem::path& dir) {
+  const std::string cmd = "'" + binary + "' " + args + " >'" + (dir / "stdout").string() + "' 2>'" +
+                          (dir / "stderr").string() + "'";
+  ProcessResult run;
+  run.exit_code = sh(cmd);
+  run.out = read_text(dir / "stdout");
+  run.err = read_text(dir / "stderr");
+  return run;
+}
+
 }  // namespace qvsim::testing

@@ -7,7 +7,6 @@
 // bad command line also carries a second error that the verb itself would refuse before doing
 // anything (a bad --dds, a path under /proc, a recording that does not exist), so a regression
 // fails the assertion on the message instead of starting DDS participants or host namespaces.
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -19,22 +18,19 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/shell.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+using qvsim::testing::ProcessResult;
+using qvsim::testing::run_captured;
 
 ::testing::AssertionResult has_substr(const std::string& text, const std::string& part) {
   if (text.find(part) != std::string::npos) {
     return ::testing::AssertionSuccess();
   }
   return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
-}
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 /// `help` has a line "  ITEM  description" (or "  ITEM" with the description on the next line).
@@ -49,12 +45,6 @@ std::string slurp(const fs::path& path) {
   return ::testing::AssertionFailure() << "no line for '" << item << "' in\n" << help;
 }
 
-struct ProcessResult final {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
 class QvsimCliFlags : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -64,16 +54,7 @@ class QvsimCliFlags : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  ProcessResult qvsim(const std::string& args) const {
-    const std::string cmd = std::string("'") + QVSIM_BINARY + "' " + args + " >'" + (dir_ / "stdout").string() +
-                            "' 2>'" + (dir_ / "stderr").string() + "'";
-    const int status = std::system(cmd.c_str());
-    ProcessResult run;
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    run.out = slurp(dir_ / "stdout");
-    run.err = slurp(dir_ / "stderr");
-    return run;
-  }
+  ProcessResult qvsim(const std::string& args) const { return run_captured(QVSIM_BINARY, args, dir_); }
 
   /// `args` is refused as a usage error of `verb`: exit 2, nothing on stdout, and on stderr
   /// "qvsim VERB: MESSAGE" and where the help is.

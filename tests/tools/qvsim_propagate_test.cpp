@@ -1,7 +1,6 @@
 // `qvsim propagate`, run as the real binary: the CSV contract of the issue (header, first row = the
 // inputs, 17 significant digits, row count), every integrator, conservation through the CLI, and
 // one bad input per flag and per kind of YAML error (non-zero exit, message naming flag/file:line).
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -18,9 +17,13 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "../support/shell.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+using qvsim::testing::ProcessResult;
+using qvsim::testing::run_captured;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
@@ -34,19 +37,6 @@ enum Column { T, QX, QY, QZ, QW, WX, WY, WZ, ENERGY, HX, HY, HZ, NEWTON, COLUMNS
   return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
 }
 
-struct ProcessResult final {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 class QvsimPropagate : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -56,16 +46,7 @@ class QvsimPropagate : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  ProcessResult qvsim(const std::string& args) const {
-    const std::string cmd = std::string("'") + QVSIM_BINARY + "' " + args + " >'" + (dir_ / "stdout").string() +
-                            "' 2>'" + (dir_ / "stderr").string() + "'";
-    const int status = std::system(cmd.c_str());
-    ProcessResult run;
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    run.out = slurp(dir_ / "stdout");
-    run.err = slurp(dir_ / "stderr");
-    return run;
-  }
+  ProcessResult qvsim(const std::string& args) const { return run_captured(QVSIM_BINARY, args, dir_); }
 
   fs::path write_file(const std::string& name, const std::string& text) const {
     std::ofstream(dir_ / name) << text;
@@ -205,7 +186,7 @@ TEST_F(QvsimPropagate, EveryIntegratorRunsAndAgreesWithTheOthers) {
                           method + " --out '" + out.string() + "'");
     ASSERT_EQ(run.exit_code, 0) << method << ": " << run.err;
     EXPECT_TRUE(run.out.empty()) << "--out must keep stdout free";
-    const std::vector<std::vector<double>> rows = rows_of(slurp(out));
+    const std::vector<std::vector<double>> rows = rows_of(qvsim::testing::read_text(out));
     ASSERT_EQ(rows.size(), 201u) << method;
     EXPECT_NEAR(rows.back()[T], 2.0, 1e-12) << method;
     const bool implicit = method == "vi" || method == "midpoint";
@@ -295,7 +276,7 @@ TEST_F(QvsimPropagate, InfeasibleStepFailsAfterWritingWhatWasComputed) {
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_TRUE(has_substr(run.err, "integration failed in step 1 of 10"));
   EXPECT_TRUE(has_substr(run.err, "from t = 0 s"));
-  const std::vector<std::vector<double>> rows = rows_of(slurp(out));
+  const std::vector<std::vector<double>> rows = rows_of(qvsim::testing::read_text(out));
   ASSERT_EQ(rows.size(), 1u);  // the t = 0 row
   EXPECT_EQ(rows[0][WX], 10.0);
 }
