@@ -241,7 +241,7 @@ TEST(Discovery, RunRefusesBadDiscoverySettingsWithTheReason) {
       {"{server: {host: h1, port: 70000}}", services_fast, "expected a UDP port 1..65535"},
       {"{server: {host: h1, address: 10.77.0.1}}", services_fast, "key 'discovery.server.address': unknown key"},
       {"{peers: [10.77.0.2, 10.77.0.999]}", services_fast, "'10.77.0.999' is not an IPv4 address"},
-      {"{peers: []}", services_fast, "must be a non-empty list"},
+      {"{peers: []}", services_fast, "expected a non-empty list, got an empty one"},
       {"{peers: everyone}", services_fast, "expected auto or a list"},
       {"{peers: auto, server: {host: h1}}", services_fast, "expected multicast, {peers: auto}"},
       {"broadcast", services_fast, "expected multicast, {peers: auto}"},
