@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <initializer_list>
 #include <limits>
+#include <map>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -26,6 +28,23 @@ std::optional<core::Json> load_summary(const std::string& dir, const std::string
   }
 }
 
+/// The services' summary files of one run, each read at most once (a run's faults share them).
+class ServiceFiles final {
+ public:
+  explicit ServiceFiles(std::string dir) : dir_(std::move(dir)) {}
+  const std::optional<core::Json>& of(const std::string& name) {
+    auto it = files_.find(name);
+    if (it == files_.end()) {
+      it = files_.emplace(name, load_summary(dir_, name)).first;
+    }
+    return it->second;
+  }
+
+ private:
+  std::string dir_;
+  std::map<std::string, std::optional<core::Json>> files_;
+};
+
 /// Copies the listed counters of `node` under `prefix` (those that exist) into `out`.
 void copy_counters(core::Json& out, const std::optional<core::Json>& node, std::initializer_list<std::string> prefix,
                    std::initializer_list<const char*> names) {
@@ -44,12 +63,12 @@ void copy_counters(core::Json& out, const std::optional<core::Json>& node, std::
 }
 
 /// The services' own counters of what fault `f` did (topic and loss faults).
-core::Json outcome_json(const FaultRecord& f, const std::string& out_dir) {
+core::Json outcome_json(const FaultRecord& f, ServiceFiles& files) {
   core::Json out = core::Json::object();
-  const auto recorder = load_summary(out_dir, "recorder");
+  const auto& recorder = files.of("recorder");
   if (messages::is_topic_fault(f.spec.type)) {
     core::Json shim = core::Json::object();
-    copy_counters(shim, load_summary(out_dir, f.spec.target), {"fault_shim", "faults", std::to_string(f.fault_id)},
+    copy_counters(shim, files.of(f.spec.target), {"fault_shim", "faults", std::to_string(f.fault_id)},
                   {"routed", "dropped", "delayed", "duplicated", "reordered", "discarded"});
     out["shim"] = shim;
     core::Json receivers = core::Json::object();
@@ -58,24 +77,24 @@ core::Json outcome_json(const FaultRecord& f, const std::string& out_dir) {
     receivers["recorder"] = rec;
     core::Json consumer = core::Json::object();
     if (f.spec.topic == "qvsim/measurement/vector" || f.spec.topic == "qvsim/measurement/gyro") {
-      const auto est = load_summary(out_dir, "estimator");
+      const auto& est = files.of("estimator");
       copy_counters(consumer, est, {"counters"},
                     {"measurements_used", "late_replayed", "gyro_late_replayed", "dropped_late", "duplicates"});
       copy_counters(consumer, est, {}, {"measurements_missing", "barrier_timeouts"});
       receivers["estimator"] = consumer;
     } else if (f.spec.topic == "qvsim/command") {
-      copy_counters(consumer, load_summary(out_dir, "dynamics"), {},
+      copy_counters(consumer, files.of("dynamics"), {},
                     {"commands_accepted", "commands_applied", "commands_late", "stale_command_ticks"});
       receivers["dynamics"] = consumer;
     } else if (f.spec.topic == "qvsim/estimate") {
-      copy_counters(consumer, load_summary(out_dir, "controller"), {},
+      copy_counters(consumer, files.of("controller"), {},
                     {"inputs_used", "inputs_out_of_order", "stale_inputs", "safe_entries"});
       receivers["controller"] = consumer;
     }
     out["receivers"] = receivers;
   } else if (f.spec.type == messages::FaultKind::loss) {
-    copy_counters(out, load_summary(out_dir, "controller"), {}, {"commands_published"});
-    copy_counters(out, load_summary(out_dir, "dynamics"), {}, {"commands_accepted", "commands_applied"});
+    copy_counters(out, files.of("controller"), {}, {"commands_published"});
+    copy_counters(out, files.of("dynamics"), {}, {"commands_accepted", "commands_applied"});
     core::Json rec = core::Json::object();
     copy_counters(rec, recorder, {"topics", "qvsim/command"}, {"messages", "lost", "late", "duplicates"});
     out["recorder_command"] = rec;
@@ -289,6 +308,7 @@ std::optional<double> FaultMetrics::reconverged_sim_s(const std::vector<FaultRec
 core::Json FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const ObservedRun& run,
                                        const std::string& out_dir) const {
   core::Json out = core::Json::object();
+  ServiceFiles files(out_dir);
   const auto opt = [](const std::optional<double>& v) { return v.value_or(std::nan("")); };
   for (std::size_t i = 0; i < faults.size(); ++i) {
     const FaultRecord& f = faults[i];
@@ -319,7 +339,7 @@ core::Json FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const O
       if (f.injected) {
         j["time_s"] = f.injected_sim_s;
       }
-      j.update(outcome_json(f, out_dir));
+      j.update(outcome_json(f, files));
       out[f.spec.name] = j;
       continue;
     }
@@ -342,7 +362,7 @@ core::Json FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const O
       j["service_lost"] = f.lost;
       if (messages::is_network_fault(f.spec.type)) {
         j["dropped_packets"] = f.dropped_packets;
-        j.update(outcome_json(f, out_dir));
+        j.update(outcome_json(f, files));
       }
       if (f.spec.type == messages::FaultKind::partition) {
         j["liveliness_lost_after_s"] = opt(m.liveliness_lost_s);

@@ -284,17 +284,17 @@ TEST(FaultInjector, ATopicFaultIsSentOnceTheRunHasStartedWithItsWindowInTicks) {
   EXPECT_DOUBLE_EQ(injector.faults()[1].injected_sim_s, 12.3);
 
   // A FaultCommand that could not be published is sent again at the next poll.
-  FaultInjector retry(scenario_with("  late: {type: delay, target: sensors, topic: qvsim/measurement/vector, at_s: 5,"
+  FaultInjector resending(scenario_with("  late: {type: delay, target: sensors, topic: qvsim/measurement/vector, at_s: 5,"
                                     " duration_s: 2, delay_s: 0.2}\n"),
                       nullptr);
   RecordingSink failing;
   failing.send_ok = false;
-  poll(retry, failing, 1, 0.0);
-  EXPECT_FALSE(retry.faults()[0].armed);
+  poll(resending, failing, 1, 0.0);
+  EXPECT_FALSE(resending.faults()[0].armed);
   failing.send_ok = true;
-  poll(retry, failing, 11, 0.1);
+  poll(resending, failing, 11, 0.1);
   EXPECT_EQ(failing.sent.size(), 2u);
-  EXPECT_TRUE(retry.faults()[0].armed);
+  EXPECT_TRUE(resending.faults()[0].armed);
 }
 
 TEST(FaultInjector, NetworkFaultsApplyBetweenTheHostsAndHealAfterTheirDuration) {
