@@ -6,6 +6,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <mutex>
@@ -22,8 +23,13 @@ namespace qvsim::bus {
 /// reader, and must not block; take()/wait() then see nothing. on_reject sees every rejection.
 template <TopicType T>
 struct ReaderOptions final {
-  std::function<void(const T&)> on_sample;
-  std::function<void(const messages::Verdict&)> on_reject;
+  std::function<void(const T&)> on_sample = {};
+  std::function<void(const messages::Verdict&)> on_reject = {};
+  /// A service that rejoins a lockstep run at this tick (--rejoin-tick): the durable history of
+  /// earlier ticks, which a transient-local writer sends a late joiner first (up to its
+  /// max_samples), is dropped here, counted as ReaderStats::history_skipped. Queued, it would
+  /// fill a keep-all queue, whose overflow drops the newest sample: the rejoin tick's own.
+  std::optional<std::uint64_t> from_tick = std::nullopt;
 };
 
 namespace detail {
@@ -51,6 +57,11 @@ class ReaderCore final : public SampleSink {
       if (options_.on_reject) {
         options_.on_reject(verdict);
       }
+      return;
+    }
+    if (options_.from_tick && s.header.tick < *options_.from_tick) {
+      const std::lock_guard lock(mutex_);
+      ++stats_.history_skipped;
       return;
     }
     if (options_.on_sample) {

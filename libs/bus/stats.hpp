@@ -13,6 +13,7 @@ struct ReaderStats final {
   messages::ReasonCounts rejected{};  ///< invalid samples, by reason; never handed out
   messages::Verdict last_rejection;   ///< the most recent rejection (ok if none)
   std::uint64_t queue_overflow = 0;   ///< valid samples the take() queue had no room for
+  std::uint64_t history_skipped = 0;  ///< valid samples before ReaderOptions::from_tick, dropped
   // From the vendor, where it offers them (always 0 on the in-process backend):
   std::uint64_t deadline_missed = 0;     ///< requested-deadline-missed, total
   std::uint64_t liveliness_changes = 0;  ///< liveliness-changed notifications

@@ -30,6 +30,7 @@ Json reader_json(const ReaderStats& stats) {
                             std::string(stats.last_rejection.field) + ")";
   }
   out["queue_overflow"] = stats.queue_overflow;
+  out["history_skipped"] = stats.history_skipped;
   out["deadline_missed"] = stats.deadline_missed;
   out["samples_lost"] = stats.samples_lost;
   return out;

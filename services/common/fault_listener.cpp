@@ -79,11 +79,12 @@ FaultListener::FaultListener(const core::SimScenario& scenario, const bus::Bus& 
       log_(std::move(log)),
       event_out_(bus.writer<messages::Event>(service_ + "/faults")),
       fault_in_(bus.reader<messages::FaultCommand>(
-          {[this](const messages::FaultCommand& c) {
-             const std::lock_guard lock(mutex_);
-             inbox_.push_back(c);
-           },
-           [l = log_](const messages::Verdict& v) {
+          {.on_sample =
+               [this](const messages::FaultCommand& c) {
+                 const std::lock_guard lock(mutex_);
+                 inbox_.push_back(c);
+               },
+           .on_reject = [l = log_](const messages::Verdict& v) {
              l->warn("rejected a sample of qvsim/fault: {} ({})", messages::reason_name(v.reason), v.field);
            }})),
       worker_([this](std::stop_token stop) {

@@ -53,7 +53,7 @@ Input input_of(const messages::AttitudeEstimate& e) {
 
 template <class T>
 bus::ReaderOptions<T> warn_on_reject(const std::shared_ptr<spdlog::logger>& log, std::string_view topic) {
-  return bus::ReaderOptions<T>{{}, [log, topic](const messages::Verdict& v) {
+  return bus::ReaderOptions<T>{.on_sample = {}, .on_reject = [log, topic](const messages::Verdict& v) {
                                  log->warn("rejected a sample of {}: {} ({})", topic, messages::reason_name(v.reason),
                                            v.field);
                                }};

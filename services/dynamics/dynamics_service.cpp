@@ -611,14 +611,14 @@ DynamicsService::DynamicsService(const core::SimScenario& scenario, const bus::B
       status_out_(bus.writer<messages::ServiceStatus>()),
       event_out_(bus.writer<messages::Event>()),
       command_in_(bus.reader<ActuatorCommand>(bus::ReaderOptions<ActuatorCommand>{
-          {}, [logger = log_](const messages::Verdict& v) {
+          .on_sample = {}, .on_reject = [logger = log_](const messages::Verdict& v) {
             logger->warn("rejected a command: {} ({})", messages::reason_name(v.reason), v.field);
           }})) {
   const bool holds = std::any_of(scenario_.faults.begin(), scenario_.faults.end(), [this](const core::FaultSpec& f) {
     return core::lockstep_fault_tick(scenario_, f).has_value();
   });
   if (holds) {
-    release_in_.emplace(bus.reader<messages::Event>({[this](const messages::Event& e) {
+    release_in_.emplace(bus.reader<messages::Event>({.on_sample = [this](const messages::Event& e) {
                                                        if (e.header.source == "launcher" &&
                                                            e.code == static_cast<std::uint32_t>(EventCode::fault_release)) {
                                                          const auto k = static_cast<std::int64_t>(e.header.tick);
@@ -626,8 +626,7 @@ DynamicsService::DynamicsService(const core::SimScenario& scenario, const bus::B
                                                          while (k > seen && !released_tick_.compare_exchange_weak(seen, k)) {
                                                          }
                                                        }
-                                                     },
-                                                     {}}));
+                                                     }}));
   }
 }
 

@@ -218,13 +218,15 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
       lag_ticks_(static_cast<std::uint64_t>(std::ceil(scenario.estimator.max_lag_s / schedule_.tick_s())) + 1),
       inbox_(std::make_unique<detail::EstimatorInbox>()),
       vector_in_(bus.reader<messages::VectorMeasurement>(
-          {[in = inbox_.get()](const messages::VectorMeasurement& m) { in->push(in->vectors, m); },
-           [l = log_](const messages::Verdict& v) {
-             l->warn("rejected a sample of qvsim/measurement/vector: {} ({})", messages::reason_name(v.reason),
-                     v.field);
-           }})),
+          {.on_sample = [in = inbox_.get()](const messages::VectorMeasurement& m) { in->push(in->vectors, m); },
+           .on_reject =
+               [l = log_](const messages::Verdict& v) {
+                 l->warn("rejected a sample of qvsim/measurement/vector: {} ({})", messages::reason_name(v.reason),
+                         v.field);
+               },
+           .from_tick = options.rejoin_tick})),
       event_in_(bus.reader<messages::Event>(
-          {[in = inbox_.get()](const messages::Event& e) { in->push(in->events, e); }, {}})),
+          {.on_sample = [in = inbox_.get()](const messages::Event& e) { in->push(in->events, e); }})),
       estimate_out_(bus.writer<messages::AttitudeEstimate>()),
       event_out_(bus.writer<messages::Event>()),
       end_tick_(schedule_.last_tick()) {
@@ -234,7 +236,6 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
   if (!scenario.sensors.gyro) {
     filter_ = scenario.estimator.filter;
   }
-  rejoin_tick_ = options.rejoin_tick;
   const std::uint64_t rejoin = options.rejoin_tick.value_or(0);
   const auto first_due = [rejoin](std::uint64_t every) { return (rejoin + every - 1) / every * every; };
   for (std::size_t i = 0; i < scenario.sensors.vectors.size(); ++i) {
@@ -250,10 +251,12 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
     // The first sample is one period in (a rejoin: one period after the rejoin tick's).
     gyro_expected_ = Expectation{every, std::max(every, first_due(every) + (rejoin > 0 ? every : 0)), {}, false, rejoin > 0};
     gyro_in_.emplace(bus.reader<messages::GyroMeasurement>(
-        {[in = inbox_.get()](const messages::GyroMeasurement& m) { in->push(in->gyros, m); },
-         [l = log_](const messages::Verdict& v) {
-           l->warn("rejected a sample of qvsim/measurement/gyro: {} ({})", messages::reason_name(v.reason), v.field);
-         }}));
+        {.on_sample = [in = inbox_.get()](const messages::GyroMeasurement& m) { in->push(in->gyros, m); },
+         .on_reject =
+             [l = log_](const messages::Verdict& v) {
+               l->warn("rejected a sample of qvsim/measurement/gyro: {} ({})", messages::reason_name(v.reason), v.field);
+             },
+         .from_tick = options.rejoin_tick}));
   }
 }
 
@@ -367,9 +370,6 @@ void EstimatorService::take_inputs(EstimatorSummary& summary) {
     events.swap(inbox_->events);
   }
   for (const messages::VectorMeasurement& m : vectors) {
-    if (rejoin_tick_ && m.header.tick < *rejoin_tick_) {
-      continue;  // durable history from before the rejoin
-    }
     if (!check_vector(m, summary)) {
       continue;
     }
@@ -385,9 +385,6 @@ void EstimatorService::take_inputs(EstimatorSummary& summary) {
     })->expected.received(m.header.tick);
   }
   for (const messages::GyroMeasurement& m : gyros) {
-    if (rejoin_tick_ && m.header.tick < *rejoin_tick_) {
-      continue;
-    }
     if (!check_gyro(m, summary)) {
       continue;
     }

@@ -225,7 +225,6 @@ class EstimatorService final {
   std::set<std::pair<std::uint64_t, std::uint32_t>> seen_;  // (tick, sensor id) taken, for duplicates
   std::set<std::uint64_t> seen_gyro_;
   std::uint64_t next_output_ = 0;
-  std::optional<std::uint64_t> rejoin_tick_;  // EstimatorOptions::rejoin_tick
   std::optional<std::uint64_t> clock_tick_;     // newest measurement tick taken
   std::uint64_t end_tick_;                      // last output tick (lowered by run_complete)
 };

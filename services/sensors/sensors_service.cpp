@@ -56,12 +56,13 @@ SensorsService::SensorsService(const core::SimScenario& scenario, const bus::Bus
       options_(options),
       log_(std::move(log)),
       truth_in_(bus.reader<messages::TruthState>(
-          {.on_sample = {}, .on_reject = [l = log_, n = std::make_shared<std::atomic<std::uint64_t>>(0)](
-                                             const messages::Verdict& v) {
+          {.on_sample = {},
+           .on_reject = [l = log_, n = std::make_shared<std::atomic<std::uint64_t>>(0)](const messages::Verdict& v) {
              if (worth_logging(++*n)) {
                l->warn("truth sample rejected by the bus: {} ({})", messages::reason_name(v.reason), v.field);
              }
-           }})),
+           },
+           .from_tick = options.rejoin_tick})),
       event_in_(bus.reader<messages::Event>()),
       vector_out_(bus.writer<messages::VectorMeasurement>()) {
   for (std::size_t i = 0; i < scenario.sensors.vectors.size(); ++i) {
@@ -164,9 +165,6 @@ bool SensorsService::accept(const messages::TruthState& truth, SensorsSummary& s
 }
 
 void SensorsService::process(const messages::TruthState& truth, SensorsSummary& summary) {
-  if (options_.rejoin_tick && truth.header.tick < *options_.rejoin_tick) {
-    return;  // durable history from before the rejoin: the run has been there already
-  }
   if (!accept(truth, summary)) {
     return;
   }

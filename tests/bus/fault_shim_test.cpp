@@ -45,11 +45,10 @@ class Link {
   explicit Link(std::uint32_t domain)
       : out_(inproc(domain, "sensors")),
         in_(inproc(domain, "estimator")),
-        reader_(in_.reader<VectorMeasurement>({[this](const VectorMeasurement& m) {
+        reader_(in_.reader<VectorMeasurement>({.on_sample = [this](const VectorMeasurement& m) {
           const std::lock_guard lock(mutex_);
           arrivals_.push_back({m.header.seq, m.header.tick, Clock::now()});
-        },
-                                                  nullptr})),
+        }})),
         writer_(out_.writer<VectorMeasurement>()) {}
 
   /// Writes ticks first .. first + n - 1 (one sample each).

@@ -142,6 +142,47 @@ TEST(InprocBackend, KeepAllKeepsEverythingUpToItsLimit) {
   EXPECT_EQ(reader.stats().queue_overflow, 3u);
 }
 
+// A service restarted into a lockstep run (--rejoin-tick) joins late: the durable truth history
+// (keep-all, up to max_samples) reaches it before the loop moves on. Queued, that history fills
+// the keep-all queue and the overflow drops the newest sample, the rejoin tick's own truth: the
+// restarted sensors then had nothing to sample and the estimator's barrier timed out (1 of 8
+// Cyclone campaign runs). With from_tick the history is skipped before the queue.
+TEST(InprocBackend, ARejoiningReaderSkipsTheDurableHistoryBeforeItsTick) {
+  BusConfig config = inproc(205);
+  config.qos_set = QosSet::lockstep;
+  const Bus bus(config);
+  const TopicQos& qos = bus.qos()[TopicId::state];
+  ASSERT_EQ(qos.history, History::keep_all);
+  ASSERT_EQ(qos.durability, Durability::transient_local);
+  const auto limit = static_cast<std::uint64_t>(qos.max_samples);
+  auto writer = bus.writer<messages::TruthState>();
+  const auto truth_at = [](std::uint64_t tick) {
+    auto t = valid_sample<messages::TruthState>(tick);
+    t.header.tick = tick;
+    t.header.sim_time_s = 0.01 * static_cast<double>(tick);
+    return t;
+  };
+  for (std::uint64_t k = 1; k <= limit; ++k) {  // the history before the rejoin tick
+    ASSERT_TRUE(writer.write_raw(truth_at(k)));
+  }
+  const std::uint64_t rejoin = limit + 1;
+  auto queued = bus.reader<messages::TruthState>();
+  auto rejoining = bus.reader<messages::TruthState>({.on_sample = {}, .on_reject = {}, .from_tick = rejoin});
+  ASSERT_TRUE(writer.write_raw(truth_at(rejoin)));
+
+  const auto got = rejoining.take();
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got.front().header.tick, rejoin);
+  EXPECT_EQ(rejoining.stats().history_skipped, limit);
+  EXPECT_EQ(rejoining.stats().accepted, 1u);
+  EXPECT_EQ(rejoining.stats().queue_overflow, 0u);
+  // Without from_tick: the whole history queued, and the rejoin tick's truth lost.
+  const auto all = queued.take();
+  ASSERT_EQ(all.size(), limit);
+  EXPECT_EQ(all.back().header.tick, limit);
+  EXPECT_EQ(queued.stats().queue_overflow, 1u);
+}
+
 TEST(InprocBackend, TransientLocalReplaysTheLastStatusToALateReader) {
   const Bus bus(inproc(204));
   ASSERT_EQ(bus.qos()[TopicId::status].durability, Durability::transient_local);

@@ -186,11 +186,11 @@ class Peer {
   explicit Peer(const bus::Bus& bus)
       : vector_out(bus.writer<messages::VectorMeasurement>()),
         gyro_out(bus.writer<messages::GyroMeasurement>()),
-        estimate_in_(bus.reader<messages::AttitudeEstimate>({[this](const messages::AttitudeEstimate& e) {
+        estimate_in_(bus.reader<messages::AttitudeEstimate>({.on_sample = [this](const messages::AttitudeEstimate& e) {
           const std::lock_guard l(mutex_);
           estimates_.push_back(e);
           ready_.notify_all();
-        }, {}})) {}
+        }})) {}
 
   void wait_for_estimate(std::uint64_t k) {
     std::unique_lock l(mutex_);

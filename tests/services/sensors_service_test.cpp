@@ -96,15 +96,15 @@ struct Collected {
 class Collector {
  public:
   explicit Collector(const bus::Bus& bus)
-      : vector_in_(bus.reader<messages::VectorMeasurement>({[this](const messages::VectorMeasurement& m) {
+      : vector_in_(bus.reader<messages::VectorMeasurement>({.on_sample = [this](const messages::VectorMeasurement& m) {
           const std::lock_guard l(mutex_);
           out_.vectors.push_back(m);
           ready_.notify_all();
-        }, {}})),
-        gyro_in_(bus.reader<messages::GyroMeasurement>({[this](const messages::GyroMeasurement& m) {
+        }})),
+        gyro_in_(bus.reader<messages::GyroMeasurement>({.on_sample = [this](const messages::GyroMeasurement& m) {
           const std::lock_guard l(mutex_);
           out_.gyros.push_back(m);
-        }, {}})) {}
+        }})) {}
 
   /// Until a vector measurement of tick ≥ k arrived.
   void wait_for_vector_tick(std::uint64_t k) {

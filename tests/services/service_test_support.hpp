@@ -50,11 +50,10 @@ template <class T>
 class Recorder final {
  public:
   explicit Recorder(const bus::Bus& bus)
-      : reader_(bus.reader<T>(bus::ReaderOptions<T>{[this](const T& s) {
+      : reader_(bus.reader<T>(bus::ReaderOptions<T>{.on_sample = [this](const T& s) {
                                                       const std::lock_guard lock(mutex_);
                                                       samples_.push_back(s);
-                                                    },
-                                                    {}})) {}
+                                                    }})) {}
 
   std::vector<T> samples() const {
     const std::lock_guard lock(mutex_);
