@@ -17,6 +17,15 @@ target_precompile_headers(qvsim_test_pch PRIVATE <gtest/gtest.h> <Eigen/Dense> <
 # SecureRun.*, LockstepCampaign.*), leaves them out for CI's time budget (tools/test.sh).
 set(qvsim_repeat_filter "All16/VendorAssignment.*:SecureStartUp.*:LockstepCampaignRepeats.*")
 
+# The longest tests start first: ctest -j starts the tests of highest COST first, and a clean tree
+# has no timings of its own, so without this the bounded soak (45 s under ASan) may start last and
+# run alone at the end of a stage. The COST of every test of an executable: its longest test's
+# seconds under ASan in a clean-clone CI run (docs/performance.md, "CI stages"), rounded.
+set(qvsim_test_costs system_soak_test=45 tools_qvsim_paper_test=35 system_faults_test=28 system_security_test=22
+    system_lockstep_campaign_test=18 physics_variational_integrator_test=16 system_recording_test=15
+    system_discovery_test=15 system_qvsim_run_test=15 estimation_gyro_mekf_test=13
+    estimation_fig9_experiment_test=12 system_hosts_test=10)
+
 # qvsim_add_tests(LIBS lib...): every *_test.cpp in the calling folder becomes one GoogleTest
 # executable linked against LIBS, registered with ctest test by test. Tests carry the folder name
 # as a label; suites named Slow* get the label "slow" instead.
@@ -27,6 +36,12 @@ function(qvsim_add_tests)
   foreach(src ${test_sources})
     get_filename_component(name ${src} NAME_WE)
     set(target ${area}_${name})
+    set(cost 0)
+    foreach(entry ${qvsim_test_costs})
+      if(entry MATCHES "^${target}=([0-9]+)$")
+        set(cost ${CMAKE_MATCH_1})
+      endif()
+    endforeach()
     add_executable(${target} ${src})
     set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
     target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main qvsim_warnings)
@@ -40,10 +55,10 @@ function(qvsim_add_tests)
     # default-suite test (the bounded soak) takes about 45 s under ASan; SlowSoak about 10 min.
     gtest_discover_tests(${target} TEST_FILTER "-Slow*:*Child.*:${qvsim_repeat_filter}" TEST_LIST ${target}_fast
                          DISCOVERY_TIMEOUT 60
-                         PROPERTIES LABELS "${area}" TIMEOUT 300 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+                         PROPERTIES LABELS "${area}" TIMEOUT 300 COST ${cost} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
     gtest_discover_tests(${target} TEST_FILTER "${qvsim_repeat_filter}" TEST_LIST ${target}_repeats
                          DISCOVERY_TIMEOUT 60
-                         PROPERTIES LABELS repeats TIMEOUT 300 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+                         PROPERTIES LABELS repeats TIMEOUT 300 COST ${cost} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
     gtest_discover_tests(${target} TEST_FILTER "Slow*" TEST_LIST ${target}_slow DISCOVERY_TIMEOUT 60
                          PROPERTIES LABELS slow TIMEOUT 3600 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   endforeach()

@@ -149,16 +149,6 @@ TEST_F(QvsimPaper, QuickRunSummaryShowsThePhysics) {
   }
 }
 
-TEST_F(QvsimPaper, MissingPythonSkipsPlotsButStillSucceeds) {
-  const fs::path out = dir_ / "paper";
-  ASSERT_EQ(qvsim("paper --quick --python /nonexistent/python3 --out '" + out.string() + "'"), 0)
-      << slurp(dir_ / "stderr");
-  const std::string md = slurp(out / "summary.md");
-  EXPECT_TRUE(has_substr(md, "plots skipped: /nonexistent/python3 is not an executable"));
-  EXPECT_TRUE(has_substr(slurp(dir_ / "stderr"), "plots skipped"));
-  EXPECT_FALSE(fs::exists(out / "A_energy_error.png"));
-}
-
 TEST_F(QvsimPaper, RequiresAnOutputDirectory) {
   EXPECT_EQ(qvsim("paper --quick"), 2);
   EXPECT_TRUE(has_substr(slurp(dir_ / "stderr"), "--out: required"));

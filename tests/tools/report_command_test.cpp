@@ -156,6 +156,21 @@ TEST_F(QvsimReport, WritesThePlotsAndTheFigures) {
   EXPECT_TRUE(has_substr(slurp(out / "events.csv"), "\"run complete, \"\"quoted\"\", with commas\""));
 }
 
+// A missing Python is a skip, not a failure: the figures are written and the reason is given
+// (run_plot_script is the same for paper, fig9 and report; report is the quick one to run).
+TEST_F(QvsimReport, MissingPythonSkipsPlotsButStillSucceeds) {
+  const fs::path file = write(Synthetic{}, "run.mcap");
+  const fs::path out = dir_ / "report";
+  ASSERT_EQ(qvsim("report '" + file.string() + "' --out '" + out.string() + "' --python /nonexistent/python3"), 0)
+      << stderr_;
+  const std::string skipped = "Plots skipped: /nonexistent/python3 is not an executable";
+  EXPECT_TRUE(has_substr(slurp(out / "summary.md"), skipped));
+  EXPECT_TRUE(has_substr(stderr_, skipped));
+  EXPECT_TRUE(fs::exists(out / "truth.csv"));
+  EXPECT_FALSE(fs::exists(out / "index.html"));
+  EXPECT_FALSE(fs::exists(out / "attitude_error.png"));
+}
+
 TEST_F(QvsimReport, ReadsARunDirectory) {
   Synthetic spec;  // no scenario metadata: the directory's scenario.yaml stands in
   const fs::path run = dir_ / "run";

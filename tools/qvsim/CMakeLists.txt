@@ -1,5 +1,6 @@
-# The user CLI (build/bin/qvsim): one verb per *_command.cpp, each declaring its flags on a CLI11
-# subcommand (cli_args.hpp), calling one library function and mapping the result to an exit code.
+# The user CLI (build/bin/qvsim): one verb per *_command.cpp, each declaring its flags through
+# cli_args.hpp (only cli_args.cpp includes CLI11), calling one library function and mapping the
+# result to an exit code.
 # The launcher is launch/ (qvsim run), the recording analysis libs/report, the paper
 # reproductions libs/experiments.
 find_package(CLI11 2.1 CONFIG REQUIRED)  # libcli11-dev, header-only

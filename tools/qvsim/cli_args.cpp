@@ -7,6 +7,8 @@
 #include <exception>
 #include <system_error>
 
+#include <CLI/CLI.hpp>
+
 namespace qvsim::cli {
 namespace {
 
@@ -46,14 +48,14 @@ std::vector<double> parse_numbers(const std::string& flag, std::string_view text
     start = comma + 1;
   }
   if (std::find(counts.begin(), counts.end(), fields.size()) == counts.end()) {
-    throw CLI::ValidationError(flag, "expected " + counts_text(counts) + " comma-separated numbers, got " +
+    throw UsageError(flag, "expected " + counts_text(counts) + " comma-separated numbers, got " +
                                          std::to_string(fields.size()) + " in " + single_quoted(text));
   }
   std::vector<double> out;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::optional<double> x = to_double(fields[i]);
     if (!x || !std::isfinite(*x)) {
-      throw CLI::ValidationError(flag, "entry " + std::to_string(i + 1) + " of " + single_quoted(text) + ", " +
+      throw UsageError(flag, "entry " + std::to_string(i + 1) + " of " + single_quoted(text) + ", " +
                                            single_quoted(fields[i]) + ", is not a finite number");
     }
     out.push_back(*x);
@@ -65,30 +67,35 @@ long parse_integer(const std::string& flag, std::string_view text, long minimum,
   long n = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
   if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
-    throw CLI::ValidationError(flag, single_quoted(text) + " is not an integer");
+    throw UsageError(flag, single_quoted(text) + " is not an integer");
   }
   if (n < minimum) {
-    throw CLI::ValidationError(flag, "must be >= " + std::to_string(minimum) + ", got " + single_quoted(text));
+    throw UsageError(flag, "must be >= " + std::to_string(minimum) + ", got " + single_quoted(text));
   }
   if (n > maximum) {
-    throw CLI::ValidationError(flag, "must be <= " + std::to_string(maximum) + ", got " + single_quoted(text));
+    throw UsageError(flag, "must be <= " + std::to_string(maximum) + ", got " + single_quoted(text));
   }
   return n;
 }
 
 /// `flag VALUE` whose text `parse` turns into the value stored in `out`.
+/// A UsageError becomes CLI11's ValidationError (the same text), so that the parser stops on it.
 template <typename T, typename Parse>
-CLI::Option* add_parsed(CLI::App& app, const std::string& flag, std::optional<T>& out, const std::string& value_name,
-                        const std::string& help, Parse parse) {
+Flag add_parsed(Command app, const std::string& flag, std::optional<T>& out, const std::string& value_name,
+                const std::string& help, Parse parse) {
   const auto store = [&out, flag, value_name, parse](const std::string& text) {
     // CLI11 takes the next word as the value even when it is another flag ("--dt --duration 1"):
     // a value forgotten, so refused as missing (negative numbers still pass).
     if (text.starts_with("--")) {
       throw CLI::ValidationError(flag, "missing value " + value_name);
     }
-    out = parse(text);
+    try {
+      out = parse(text);
+    } catch (const UsageError& e) {
+      throw CLI::ValidationError(e.what());
+    }
   };
-  return app.add_option_function<std::string>(flag, store, help)->type_name(value_name);
+  return Flag(app.app().add_option_function<std::string>(flag, store, help)->type_name(value_name));
 }
 
 // The subcommands the command line selected, outermost first: {qvsim, propagate}, {qvsim, hosts, up}.
@@ -188,8 +195,6 @@ int usage_error(std::span<const CLI::App* const> chain, const std::string& messa
   return kExitBadInput;
 }
 
-}  // namespace
-
 void configure_app(CLI::App& qvsim) {
   qvsim.require_subcommand(1);
   qvsim.group("commands");  // the heading the subcommands inherit
@@ -207,7 +212,17 @@ void configure_app(CLI::App& qvsim) {
   qvsim.add_subcommand("help")->group("")->silent()->parse_complete_callback([] { throw CLI::CallForHelp(); });
 }
 
-int run_command_line(CLI::App& qvsim, std::span<const Verb> verbs, int argc, const char* const* argv) {
+}  // namespace
+
+int run_command_line(const std::string& description, const std::string& footer, std::span<const VerbFactory> factories,
+                     int argc, const char* const* argv) {
+  CLI::App qvsim(description, "qvsim");
+  configure_app(qvsim);
+  std::vector<Verb> verbs;
+  for (const VerbFactory factory : factories) {
+    verbs.push_back(factory(Command(&qvsim)));
+  }
+  qvsim.footer(footer);
   const std::string_view last_arg = argc > 1 ? argv[argc - 1] : "";
   try {
     qvsim.parse(argc, argv);
@@ -222,38 +237,53 @@ int run_command_line(CLI::App& qvsim, std::span<const Verb> verbs, int argc, con
   if (const CLI::Option* opt = repeated(chain)) {
     return usage_error(chain, opt->get_name() + ": given more than once");
   }
-  const auto verb = std::find_if(verbs.begin(), verbs.end(), [&](const Verb& v) { return v.app->parsed(); });
+  const auto verb = std::find_if(verbs.begin(), verbs.end(), [&](const Verb& v) { return v.command.parsed(); });
   try {
     return verb->run();
-  } catch (const CLI::ParseError& e) {
+  } catch (const UsageError& e) {
     return usage_error(chain, e.what());
   } catch (const std::exception& e) {
     // The verbs report expected failures themselves; this is the last line of defence.
-    std::fprintf(stderr, "qvsim %s: unexpected error: %s\n", verb->app->get_name().c_str(), e.what());
+    std::fprintf(stderr, "qvsim %s: unexpected error: %s\n", verb->command.name().c_str(), e.what());
     return kExitFailed;
   }
 }
 
-CLI::App* add_command(CLI::App& parent, const std::string& name, const std::string& description) {
-  CLI::App* command = parent.add_subcommand(name, description);
+Flag& Flag::required() {
+  option_->required();
+  return *this;
+}
+
+void Command::footer(const std::string& text) { app_->footer(text); }
+void Command::require_subcommand() { app_->require_subcommand(1); }
+void Command::fallthrough() { app_->fallthrough(); }
+bool Command::parsed() const { return app_->parsed(); }
+const std::string& Command::name() const { return app_->get_name(); }
+
+Command add_command(Command parent, const std::string& name, const std::string& description) {
+  CLI::App* command = parent.app().add_subcommand(name, description);
   // A subcommand makes its help flag before it copies the parent's option defaults: again, so
   // that it is listed with the other flags.
   command->set_help_flag("-h,--help", "this text");
-  return command;
+  return Command(command);
 }
 
-CLI::Option* add_text(CLI::App& app, const std::string& flag, std::optional<std::string>& out,
+Flag add_switch(Command app, const std::string& flag, bool& out, const std::string& help) {
+  return Flag(app.app().add_flag(flag, out, help));
+}
+
+Flag add_text(Command app, const std::string& flag, std::optional<std::string>& out,
                       const std::string& value_name, const std::string& help) {
   return add_parsed(app, flag, out, value_name, help, [](const std::string& text) { return text; });
 }
 
-CLI::Option* add_number(CLI::App& app, const std::string& flag, std::optional<double>& out, core::Bound bound,
+Flag add_number(Command app, const std::string& flag, std::optional<double>& out, core::Bound bound,
                         const std::string& value_name, const std::string& help) {
   return add_parsed(app, flag, out, value_name, help,
                     [flag, bound](const std::string& text) { return parse_number(flag, text, bound); });
 }
 
-CLI::Option* add_numbers(CLI::App& app, const std::string& flag, std::optional<std::vector<double>>& out,
+Flag add_numbers(Command app, const std::string& flag, std::optional<std::vector<double>>& out,
                          std::initializer_list<std::size_t> counts, const std::string& value_name,
                          const std::string& help) {
   return add_parsed(app, flag, out, value_name, help, [flag, counts = std::vector<std::size_t>(counts)](const std::string& text) {
@@ -261,7 +291,7 @@ CLI::Option* add_numbers(CLI::App& app, const std::string& flag, std::optional<s
   });
 }
 
-CLI::Option* add_integer(CLI::App& app, const std::string& flag, std::optional<long>& out, long minimum,
+Flag add_integer(Command app, const std::string& flag, std::optional<long>& out, long minimum,
                          long maximum, const std::string& value_name, const std::string& help) {
   return add_parsed(app, flag, out, value_name, help, [flag, minimum, maximum](const std::string& text) {
     return parse_integer(flag, text, minimum, maximum);
@@ -271,16 +301,16 @@ CLI::Option* add_integer(CLI::App& app, const std::string& flag, std::optional<l
 double parse_number(const std::string& flag, std::string_view text, core::Bound bound) {
   const std::optional<double> x = to_double(text);
   if (!x) {
-    throw CLI::ValidationError(flag, single_quoted(text) + " is not a number");
+    throw UsageError(flag, single_quoted(text) + " is not a number");
   }
   if (!std::isfinite(*x)) {
-    throw CLI::ValidationError(flag, "must be finite, got " + single_quoted(text));
+    throw UsageError(flag, "must be finite, got " + single_quoted(text));
   }
   if (bound == core::Bound::positive && !(*x > 0.0)) {
-    throw CLI::ValidationError(flag, "must be > 0, got " + single_quoted(text));
+    throw UsageError(flag, "must be > 0, got " + single_quoted(text));
   }
   if (bound == core::Bound::non_negative && !(*x >= 0.0)) {
-    throw CLI::ValidationError(flag, "must be >= 0, got " + single_quoted(text));
+    throw UsageError(flag, "must be >= 0, got " + single_quoted(text));
   }
   return *x;
 }

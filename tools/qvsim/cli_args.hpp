@@ -12,13 +12,19 @@
 #include <initializer_list>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "core/yaml_config.hpp"
+
+// Only cli_args.cpp sees CLI11: its header costs ~5 s of compile time per file that includes it
+// (docs/performance.md, "CI stages"), so the verbs declare their flags through the handles below.
+namespace CLI {
+class App;
+class Option;
+}  // namespace CLI
 
 namespace qvsim::cli {
 
@@ -26,44 +32,85 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailed = 1;
 inline constexpr int kExitBadInput = 2;
 
-/// A verb: its subcommand of the qvsim App, and what runs it once the command line is parsed
-/// (returning the exit code). A usage error found only then (one flag against another, a file
-/// that cannot be opened for --out) is thrown as CLI::ValidationError("--flag", "reason"), and
-/// reported like the parser's own.
+/// A usage error found once the command line is parsed (one flag against another, a file that
+/// cannot be opened for --out): reported like the parser's own, "qvsim VERB: FLAG: reason", exit 2.
+class UsageError final : public std::runtime_error {
+ public:
+  UsageError(const std::string& flag, const std::string& reason) : std::runtime_error(flag + ": " + reason) {}
+  /// A reason that names its flags itself ("--secure DIR needs --identity NAME").
+  explicit UsageError(const std::string& message) : std::runtime_error(message) {}
+};
+
+/// A declared flag or positional.
+class Flag final {
+ public:
+  explicit Flag(CLI::Option* option) : option_(option) {}
+  /// The command line must give it.
+  Flag& required();
+
+ private:
+  CLI::Option* option_;
+};
+
+/// A command of the qvsim command line (qvsim itself, a verb, or a verb's own, as `hosts up`).
+class Command final {
+ public:
+  explicit Command(CLI::App* app) : app_(app) {}
+  /// Text printed at the end of the command's --help.
+  void footer(const std::string& text);
+  /// One of its subcommands must be given.
+  void require_subcommand();
+  /// Flags it does not know go to its parent (`hosts up --prefix P`).
+  void fallthrough();
+  /// The command line selected this command.
+  bool parsed() const;
+  const std::string& name() const;
+  /// The CLI11 subcommand (for cli_args.cpp, the one file that includes CLI11).
+  CLI::App& app() const { return *app_; }
+
+ private:
+  CLI::App* app_;
+};
+
+/// A verb: its command, and what runs it once the command line is parsed (returning the exit
+/// code; a UsageError it throws is reported like the parser's own).
 struct Verb final {
-  CLI::App* app = nullptr;
+  Command command;
   std::function<int()> run;
 };
 
-/// The look of every help text and usage line, set on `qvsim` before the verbs are added (the
-/// subcommands inherit it).
-void configure_app(CLI::App& qvsim);
+/// Declares a verb's command and flags on `qvsim`.
+using VerbFactory = Verb (*)(Command qvsim);
 
 /// A subcommand of `parent` (a verb of qvsim, or a verb's own, as `hosts up`).
-CLI::App* add_command(CLI::App& parent, const std::string& name, const std::string& description);
+Command add_command(Command parent, const std::string& name, const std::string& description);
 
-/// Parses argv, then runs the verb it names; the process's exit code.
-int run_command_line(CLI::App& qvsim, std::span<const Verb> verbs, int argc, const char* const* argv);
+/// qvsim's command line: declares the verbs on `qvsim` (with `description` and `footer` in its
+/// --help), parses argv, then runs the verb it names; the process's exit code.
+int run_command_line(const std::string& description, const std::string& footer, std::span<const VerbFactory> verbs,
+                     int argc, const char* const* argv);
 
 // Value flags (and positionals, named without dashes). Each stores the parsed value in `out`,
 // left empty when the flag is not given; a value that is itself a flag ("--dt --duration 1") is
 // refused as missing. `value_name` is what the help shows after the flag ("SECONDS").
 
-CLI::Option* add_text(CLI::App& app, const std::string& flag, std::optional<std::string>& out,
+Flag add_text(Command app, const std::string& flag, std::optional<std::string>& out,
                       const std::string& value_name, const std::string& help);
+/// A switch: `out` becomes true when the flag is given.
+Flag add_switch(Command app, const std::string& flag, bool& out, const std::string& help);
 /// A finite number within `bound`.
-CLI::Option* add_number(CLI::App& app, const std::string& flag, std::optional<double>& out, core::Bound bound,
+Flag add_number(Command app, const std::string& flag, std::optional<double>& out, core::Bound bound,
                         const std::string& value_name, const std::string& help);
 /// Comma-separated finite numbers; the count must be one of `counts`.
-CLI::Option* add_numbers(CLI::App& app, const std::string& flag, std::optional<std::vector<double>>& out,
+Flag add_numbers(Command app, const std::string& flag, std::optional<std::vector<double>>& out,
                          std::initializer_list<std::size_t> counts, const std::string& value_name,
                          const std::string& help);
 /// A decimal integer in [minimum, maximum].
-CLI::Option* add_integer(CLI::App& app, const std::string& flag, std::optional<long>& out, long minimum,
+Flag add_integer(Command app, const std::string& flag, std::optional<long>& out, long minimum,
                          long maximum, const std::string& value_name, const std::string& help);
 
 /// The parser behind add_number, for a list a command splits itself ("--periods 1,2,5"); throws
-/// CLI::ValidationError naming `flag`. Strict, as are all the numbers here: the whole text must be
+/// UsageError naming `flag`. Strict, as are all the numbers here: the whole text must be
 /// the number (no blanks, no hex; inf and nan are not finite), read with std::from_chars, so a
 /// decimal becomes the nearest double (CLI11's own conversion goes through long double).
 double parse_number(const std::string& flag, std::string_view text, core::Bound bound);

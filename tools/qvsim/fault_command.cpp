@@ -72,22 +72,22 @@ Request request_of(const Flags& flags) {
   const std::string& kind_text = *flags.kind;
   const std::optional<FaultKind> kind = kind_named(kind_text);
   if (!kind) {
-    throw CLI::ValidationError("KIND", "unknown fault kind '" + kind_text + "'");
+    throw UsageError("KIND", "unknown fault kind '" + kind_text + "'");
   }
   Request r;
   r.run_dir = *flags.run;
   if (r.run_dir.empty()) {
-    throw CLI::ValidationError("--run", "required");
+    throw UsageError("--run", "required");
   }
   messages::FaultCommand& c = r.command;
   c.kind = *kind;
   c.target = flags.target.value_or(*kind == FaultKind::clear ? "*" : "");
   if (c.target.empty()) {
-    throw CLI::ValidationError("--target", "required for " + kind_text);
+    throw UsageError("--target", "required for " + kind_text);
   }
   const auto only_for = [&](const char* flag, bool given, std::initializer_list<FaultKind> kinds) {
     if (given && std::find(kinds.begin(), kinds.end(), *kind) == kinds.end()) {
-      throw CLI::ValidationError(flag, "not for " + kind_text);
+      throw UsageError(flag, "not for " + kind_text);
     }
   };
   only_for("--topic", flags.topic.has_value(),
@@ -100,11 +100,11 @@ Request request_of(const Flags& flags) {
   only_for("--at-s", flags.at_s.has_value(), {FaultKind::drop, FaultKind::delay, FaultKind::duplicate, FaultKind::reorder});
   c.topic = flags.topic.value_or("");
   if (messages::is_topic_fault(*kind) && c.topic.empty()) {
-    throw CLI::ValidationError("--topic", "required for " + kind_text);
+    throw UsageError("--topic", "required for " + kind_text);
   }
   const auto required = [&](const char* flag, const std::optional<double>& value) {
     if (!value) {
-      throw CLI::ValidationError(flag, "required for " + kind_text);
+      throw UsageError(flag, "required for " + kind_text);
     }
     return *value;
   };
@@ -117,7 +117,7 @@ Request request_of(const Flags& flags) {
       c.magnitude = required("--percent", flags.percent) / 100.0;
       c.topic = flags.peer.value_or("");
       if (c.topic.empty()) {
-        throw CLI::ValidationError("--peer", "required for loss");
+        throw UsageError("--peer", "required for loss");
       }
       break;
     case FaultKind::kill: c.magnitude = flags.restart_after_s.value_or(c.magnitude); break;
@@ -144,7 +144,7 @@ Request request_of(const Flags& flags) {
     return probe;
   }());
   if (!v.ok()) {
-    throw CLI::ValidationError(
+    throw UsageError(
         fmt::format("the fault is invalid: {} ({})", messages::reason_name(v.reason), v.field));
   }
   return r;
@@ -214,32 +214,32 @@ int run(const Flags& flags) {
 
 }  // namespace
 
-Verb add_fault_command(CLI::App& qvsim) {
-  CLI::App* app = add_command(qvsim, "fault", "inject a fault into a running qvsim run: fault --run DIR KIND ...");
-  app->footer(kFooter);
+Verb add_fault_command(Command qvsim) {
+  Command app = add_command(qvsim, "fault", "inject a fault into a running qvsim run: fault --run DIR KIND ...");
+  app.footer(kFooter);
   const auto flags = std::make_shared<Flags>();
-  add_text(*app, "KIND", flags->kind, "", "delay | drop | duplicate | reorder | kill | pause | loss | partition | clear")
-      ->required();
-  add_text(*app, "--run", flags->run, "DIR", "the running qvsim run's output folder (it holds control.json)")->required();
-  add_text(*app, "--target", flags->target, "SERVICE",
+  add_text(app, "KIND", flags->kind, "", "delay | drop | duplicate | reorder | kill | pause | loss | partition | clear")
+      .required();
+  add_text(app, "--run", flags->run, "DIR", "the running qvsim run's output folder (it holds control.json)").required();
+  add_text(app, "--target", flags->target, "SERVICE",
            "dynamics | sensors | estimator | controller ('*' for every service; clear only)");
-  add_text(*app, "--topic", flags->topic, "TOPIC",
+  add_text(app, "--topic", flags->topic, "TOPIC",
            "topic faults: a topic the target publishes (qvsim/measurement/vector, ...)");
-  add_text(*app, "--peer", flags->peer, "SERVICE", "loss: the service at the other end");
+  add_text(app, "--peer", flags->peer, "SERVICE", "loss: the service at the other end");
   const auto non_negative = core::Bound::non_negative;
-  add_number(*app, "--delay-s", flags->delay_s, non_negative, "SECONDS", "delay: wall-clock delay of each sample");
-  add_number(*app, "--probability", flags->probability, non_negative, "P",
+  add_number(app, "--delay-s", flags->delay_s, non_negative, "SECONDS", "delay: wall-clock delay of each sample");
+  add_number(app, "--probability", flags->probability, non_negative, "P",
              "drop, duplicate, reorder: per sample, in [0, 1]");
-  add_number(*app, "--percent", flags->percent, non_negative, "P", "loss: packet loss in percent");
-  add_number(*app, "--at-s", flags->at_s, non_negative, "SIM_SECONDS",
+  add_number(app, "--percent", flags->percent, non_negative, "P", "loss: packet loss in percent");
+  add_number(app, "--at-s", flags->at_s, non_negative, "SIM_SECONDS",
              "topic faults: first simulation time hit (default: now)");
-  add_number(*app, "--duration-s", flags->duration_s, core::Bound::positive, "SECONDS",
+  add_number(app, "--duration-s", flags->duration_s, core::Bound::positive, "SECONDS",
              "topic faults: sim time; pause, loss, partition: wall clock (default: until cleared)");
-  add_number(*app, "--restart-after-s", flags->restart_after_s, non_negative, "SECONDS",
+  add_number(app, "--restart-after-s", flags->restart_after_s, non_negative, "SECONDS",
              "kill: restart after this long (default: the restart policy)");
-  add_integer(*app, "--id", flags->id, 0, std::numeric_limits<long>::max(), "N",
+  add_integer(app, "--id", flags->id, 0, std::numeric_limits<long>::max(), "N",
               "fault id (default: from the clock); clear: the fault to end (default every one)");
-  add_number(*app, "--wait-s", flags->wait_s, non_negative, "SECONDS",
+  add_number(app, "--wait-s", flags->wait_s, non_negative, "SECONDS",
              "print the run's events this long after publishing (default 2)");
   return {app, [flags] { return run(*flags); }};
 }

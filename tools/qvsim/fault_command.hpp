@@ -18,6 +18,6 @@
 
 namespace qvsim::cli {
 
-Verb add_fault_command(CLI::App& qvsim);
+Verb add_fault_command(Command qvsim);
 
 }  // namespace qvsim::cli

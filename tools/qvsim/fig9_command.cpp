@@ -71,7 +71,7 @@ std::vector<std::string> split(const std::string& text) {
 
 Settings settings_of(const Flags& flags) {
   if (flags.out->empty()) {
-    throw CLI::ValidationError("--out", "required");
+    throw UsageError("--out", "required");
   }
   Settings s;
   s.out_dir = *flags.out;
@@ -82,7 +82,7 @@ Settings settings_of(const Flags& flags) {
     for (const std::string& field : split(*flags.periods)) {
       const double p = parse_number("--periods", field, core::Bound::positive);
       if (p > s.config.scenario.duration_s) {
-        throw CLI::ValidationError("--periods", field + " s is longer than the 400 s run");
+        throw UsageError("--periods", field + " s is longer than the 400 s run");
       }
       s.config.periods_s.push_back(p);
     }
@@ -93,7 +93,7 @@ Settings settings_of(const Flags& flags) {
       try {
         s.config.filters.push_back(estimation::parse_filter(field));
       } catch (const std::invalid_argument& e) {
-        throw CLI::ValidationError("--filters", e.what());
+        throw UsageError("--filters", e.what());
       }
     }
   }
@@ -396,20 +396,20 @@ int run(const Flags& flags) {
 
 }  // namespace
 
-Verb add_fig9_command(CLI::App& qvsim) {
-  CLI::App* app = add_command(qvsim, "fig9", "reproduce the paper's filter comparison 9C: fig9.csv, fig9.png, summary.md");
-  app->footer(std::string(kFooter) + "\nfilter ids: " + estimation::filter_names());
+Verb add_fig9_command(Command qvsim) {
+  Command app = add_command(qvsim, "fig9", "reproduce the paper's filter comparison 9C: fig9.csv, fig9.png, summary.md");
+  app.footer(std::string(kFooter) + "\nfilter ids: " + estimation::filter_names());
   const auto flags = std::make_shared<Flags>();
   const int most = std::numeric_limits<int>::max();
-  add_text(*app, "--out", flags->out, "DIR", "output directory, created if missing")->required();
-  add_integer(*app, "--seeds", flags->seeds, 1, most, "N", "Monte Carlo runs per cell, seeds 0..N-1 (default 20)");
-  add_text(*app, "--periods", flags->periods, "LIST",
+  add_text(app, "--out", flags->out, "DIR", "output directory, created if missing").required();
+  add_integer(app, "--seeds", flags->seeds, 1, most, "N", "Monte Carlo runs per cell, seeds 0..N-1 (default 20)");
+  add_text(app, "--periods", flags->periods, "LIST",
            "sample periods in s, comma-separated (default 0.1,0.5,1,2,5,10,20)");
-  add_text(*app, "--filters", flags->filters, "LIST", "filter ids, comma-separated (listed below; default: all but ekf-d1)");
-  add_integer(*app, "--threads", flags->threads, 1, most, "N", "worker threads (default 2)");
-  app->add_flag("--no-plots", flags->no_plots, "write fig9.csv and summary.md only");
-  add_text(*app, "--python", flags->python, "PATH", "Python with matplotlib for the plot (default /usr/bin/python3)");
-  add_text(*app, "--plot-script", flags->plot_script, "PATH",
+  add_text(app, "--filters", flags->filters, "LIST", "filter ids, comma-separated (listed below; default: all but ekf-d1)");
+  add_integer(app, "--threads", flags->threads, 1, most, "N", "worker threads (default 2)");
+  add_switch(app, "--no-plots", flags->no_plots, "write fig9.csv and summary.md only");
+  add_text(app, "--python", flags->python, "PATH", "Python with matplotlib for the plot (default /usr/bin/python3)");
+  add_text(app, "--plot-script", flags->plot_script, "PATH",
            "plotting script (default: tools/plots/fig9_plots.py of the source tree)");
   return {app, [flags] { return run(*flags); }};
 }

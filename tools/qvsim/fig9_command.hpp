@@ -15,6 +15,6 @@
 
 namespace qvsim::cli {
 
-Verb add_fig9_command(CLI::App& qvsim);
+Verb add_fig9_command(Command qvsim);
 
 }  // namespace qvsim::cli

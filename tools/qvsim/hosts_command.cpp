@@ -51,7 +51,7 @@ int run_script(const std::filesystem::path& script, const std::vector<std::strin
 int run(const Flags& flags, bool up) {
   const std::string prefix = flags.prefix.value_or("qvsim");
   if (!launch::is_plain_name(prefix, 8)) {
-    throw CLI::ValidationError("--prefix", "1..8 letters, digits or '-', got '" + prefix + "'");
+    throw UsageError("--prefix", "1..8 letters, digits or '-', got '" + prefix + "'");
   }
   std::vector<std::string> script_args;
   if (up) {
@@ -63,19 +63,19 @@ int run(const Flags& flags, bool up) {
 
 }  // namespace
 
-Verb add_hosts_command(CLI::App& qvsim) {
-  CLI::App* app = add_command(qvsim, "hosts", "emulated hosts (network namespaces) for run --deployment");
-  app->footer(kFooter);
-  app->require_subcommand(1);
+Verb add_hosts_command(Command qvsim) {
+  Command app = add_command(qvsim, "hosts", "emulated hosts (network namespaces) for run --deployment");
+  app.footer(kFooter);
+  app.require_subcommand();
   const auto flags = std::make_shared<Flags>();
-  add_text(*app, "--prefix", flags->prefix, "PREFIX",
+  add_text(app, "--prefix", flags->prefix, "PREFIX",
            "namespace prefix (default qvsim): hosts PREFIX-h1.., bridge PREFIX-br");
   // --prefix may also follow the subcommand ("hosts up 3 --prefix P"), so they pass it up.
-  CLI::App* up = add_command(*app, "up", "make N host namespaces P-h1..P-hN (10.77.0.1..N) on a bridge");
-  up->fallthrough();
-  add_integer(*up, "N", flags->hosts, 1, 250, "", "the number of hosts, at most 250 (10.77.0.1..250)")->required();
-  add_command(*app, "down", "remove them")->fallthrough();
-  return {app, [flags, up] { return run(*flags, up->parsed()); }};
+  Command up = add_command(app, "up", "make N host namespaces P-h1..P-hN (10.77.0.1..N) on a bridge");
+  up.fallthrough();
+  add_integer(up, "N", flags->hosts, 1, 250, "", "the number of hosts, at most 250 (10.77.0.1..250)").required();
+  add_command(app, "down", "remove them").fallthrough();
+  return {app, [flags, up] { return run(*flags, up.parsed()); }};
 }
 
 }  // namespace qvsim::cli

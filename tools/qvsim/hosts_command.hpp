@@ -7,6 +7,6 @@
 
 namespace qvsim::cli {
 
-Verb add_hosts_command(CLI::App& qvsim);
+Verb add_hosts_command(Command qvsim);
 
 }  // namespace qvsim::cli

@@ -42,20 +42,20 @@ int add(const Flags& flags) {
 
 }  // namespace
 
-Verb add_keystore_command(CLI::App& qvsim) {
-  CLI::App* app = add_command(qvsim, "keystore", "DDS Security keystore for run --secure: init DIR | add DIR NAME");
-  app->footer(kFooter);
-  app->require_subcommand(1);
+Verb add_keystore_command(Command qvsim) {
+  Command app = add_command(qvsim, "keystore", "DDS Security keystore for run --secure: init DIR | add DIR NAME");
+  app.footer(kFooter);
+  app.require_subcommand();
   const auto flags = std::make_shared<Flags>();
-  CLI::App* init_app = add_command(*app, "init", "a CA, signed governance and an identity for every service");
-  add_text(*init_app, "DIR", flags->dir, "", "the keystore to make")->required();
-  CLI::App* add_app = add_command(*app, "add", "one more identity NAME with role ROLE's permissions");
-  add_text(*add_app, "DIR", flags->dir, "", "the keystore")->required();
-  add_text(*add_app, "NAME", flags->name, "", "the new identity")->required();
-  add_text(*add_app, "--role", flags->role, "ROLE", "the grant the new identity gets (default: NAME itself)");
+  Command init_app = add_command(app, "init", "a CA, signed governance and an identity for every service");
+  add_text(init_app, "DIR", flags->dir, "", "the keystore to make").required();
+  Command add_app = add_command(app, "add", "one more identity NAME with role ROLE's permissions");
+  add_text(add_app, "DIR", flags->dir, "", "the keystore").required();
+  add_text(add_app, "NAME", flags->name, "", "the new identity").required();
+  add_text(add_app, "--role", flags->role, "ROLE", "the grant the new identity gets (default: NAME itself)");
   return {app, [flags, init_app] {
             try {
-              return init_app->parsed() ? init(*flags) : add(*flags);
+              return init_app.parsed() ? init(*flags) : add(*flags);
             } catch (const bus::KeystoreError& e) {
               std::fprintf(stderr, "qvsim %s\n", e.what());  // what() starts with "keystore: "
               return kExitFailed;

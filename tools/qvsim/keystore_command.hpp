@@ -9,6 +9,6 @@
 
 namespace qvsim::cli {
 
-Verb add_keystore_command(CLI::App& qvsim);
+Verb add_keystore_command(Command qvsim);
 
 }  // namespace qvsim::cli

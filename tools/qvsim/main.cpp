@@ -1,6 +1,6 @@
-// qvsim: the user CLI. One CLI11 subcommand per verb, each declared in its own file; the verbs
+// qvsim: the user CLI. One subcommand per verb, each declared in its own file; the verbs
 // compose the libraries.
-#include <vector>
+#include <array>
 
 #include "fault_command.hpp"
 #include "fig9_command.hpp"
@@ -15,14 +15,12 @@
 
 int main(int argc, char** argv) {
   namespace cli = qvsim::cli;
-  CLI::App qvsim("qvsim: spacecraft attitude simulation, its services and their recordings", "qvsim");
-  cli::configure_app(qvsim);
-  const std::vector<cli::Verb> verbs = {
-      cli::add_propagate_command(qvsim), cli::add_paper_command(qvsim),  cli::add_fig9_command(qvsim),
-      cli::add_run_command(qvsim),       cli::add_hosts_command(qvsim),  cli::add_keystore_command(qvsim),
-      cli::add_report_command(qvsim),    cli::add_fault_command(qvsim),  cli::add_replay_command(qvsim),
-      cli::add_mcap_command(qvsim),
+  const std::array<cli::VerbFactory, 10> verbs = {
+      cli::add_propagate_command, cli::add_paper_command,  cli::add_fig9_command,   cli::add_run_command,
+      cli::add_hosts_command,     cli::add_keystore_command, cli::add_report_command, cli::add_fault_command,
+      cli::add_replay_command,    cli::add_mcap_command,
   };
-  qvsim.footer("Each command has its own --help. Exit codes: 0 ok, 1 the command failed, 2 bad input.");
-  return cli::run_command_line(qvsim, verbs, argc, argv);
+  return cli::run_command_line("qvsim: spacecraft attitude simulation, its services and their recordings",
+                               "Each command has its own --help. Exit codes: 0 ok, 1 the command failed, 2 bad input.",
+                               verbs, argc, argv);
 }

@@ -100,17 +100,17 @@ int run(const Flags& flags, bool info_asked) {
 
 }  // namespace
 
-Verb add_mcap_command(CLI::App& qvsim) {
-  CLI::App* app = add_command(qvsim, "mcap", "inspect or recover a recording: mcap info FILE | mcap recover FILE");
-  app->footer(kFooter);
-  app->require_subcommand(1);
+Verb add_mcap_command(Command qvsim) {
+  Command app = add_command(qvsim, "mcap", "inspect or recover a recording: mcap info FILE | mcap recover FILE");
+  app.footer(kFooter);
+  app.require_subcommand();
   const auto flags = std::make_shared<Flags>();
-  CLI::App* info_app = add_command(*app, "info", "what a recording holds: complete or cut, channels, metadata");
-  add_text(*info_app, "FILE.mcap", flags->file, "", "the recording")->required();
-  CLI::App* recover_app = add_command(*app, "recover", "rewrite a recording cut short as a complete file");
-  add_text(*recover_app, "FILE.mcap", flags->file, "", "the recording")->required();
-  add_text(*recover_app, "--out", flags->out, "FILE", "the recovered file (default: FILE with .recovered.mcap)");
-  return {app, [flags, info_app] { return run(*flags, info_app->parsed()); }};
+  Command info_app = add_command(app, "info", "what a recording holds: complete or cut, channels, metadata");
+  add_text(info_app, "FILE.mcap", flags->file, "", "the recording").required();
+  Command recover_app = add_command(app, "recover", "rewrite a recording cut short as a complete file");
+  add_text(recover_app, "FILE.mcap", flags->file, "", "the recording").required();
+  add_text(recover_app, "--out", flags->out, "FILE", "the recovered file (default: FILE with .recovered.mcap)");
+  return {app, [flags, info_app] { return run(*flags, info_app.parsed()); }};
 }
 
 }  // namespace qvsim::cli

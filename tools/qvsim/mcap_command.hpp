@@ -11,6 +11,6 @@
 
 namespace qvsim::cli {
 
-Verb add_mcap_command(CLI::App& qvsim);
+Verb add_mcap_command(Command qvsim);
 
 }  // namespace qvsim::cli

@@ -98,7 +98,7 @@ int run(const Flags& flags) {
   std::error_code ec;
   fs::create_directories(s.out_dir, ec);
   if (ec || !fs::is_directory(s.out_dir)) {
-    throw CLI::ValidationError("--out", "cannot create the directory '" + s.out_dir.string() + "': " + ec.message());
+    throw UsageError("--out", "cannot create the directory '" + s.out_dir.string() + "': " + ec.message());
   }
 
   const Clock::time_point start = Clock::now();
@@ -141,15 +141,15 @@ int run(const Flags& flags) {
 
 }  // namespace
 
-Verb add_paper_command(CLI::App& qvsim) {
-  CLI::App* app = add_command(qvsim, "paper", "reproduce the paper's numerical examples 9A/9B: CSVs, plots, summary.md");
-  app->footer(kFooter);
+Verb add_paper_command(Command qvsim) {
+  Command app = add_command(qvsim, "paper", "reproduce the paper's numerical examples 9A/9B: CSVs, plots, summary.md");
+  app.footer(kFooter);
   const auto flags = std::make_shared<Flags>();
-  add_text(*app, "--out", flags->out, "DIR", "output directory, created if missing")->required();
-  app->add_flag("--quick", flags->quick, "short run for tests: 1e5 free-body steps (2e4 s) instead of 1e6");
-  app->add_flag("--no-plots", flags->no_plots, "write the CSVs and summary.md only");
-  add_text(*app, "--python", flags->python, "PATH", "Python with matplotlib for the plots (default /usr/bin/python3)");
-  add_text(*app, "--plot-script", flags->plot_script, "PATH",
+  add_text(app, "--out", flags->out, "DIR", "output directory, created if missing").required();
+  add_switch(app, "--quick", flags->quick, "short run for tests: 1e5 free-body steps (2e4 s) instead of 1e6");
+  add_switch(app, "--no-plots", flags->no_plots, "write the CSVs and summary.md only");
+  add_text(app, "--python", flags->python, "PATH", "Python with matplotlib for the plots (default /usr/bin/python3)");
+  add_text(app, "--plot-script", flags->plot_script, "PATH",
            "plotting script (default: tools/plots/paper_plots.py of the source tree)");
   return {app, [flags] { return run(*flags); }};
 }

@@ -21,6 +21,6 @@
 
 namespace qvsim::cli {
 
-Verb add_paper_command(CLI::App& qvsim);
+Verb add_paper_command(Command qvsim);
 
 }  // namespace qvsim::cli

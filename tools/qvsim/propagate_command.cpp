@@ -72,7 +72,7 @@ physics::Quat initial_attitude(const Flags& flags, const core::PhysicsScenario& 
   const std::string where = origin(flags.q0.has_value(), "--q0", flags.scenario, "initial.q_BN");
   const double norm = xyzw.norm();
   if (!(norm > 0.0)) {
-    throw CLI::ValidationError(where, "must be a non-zero quaternion x,y,z,w");
+    throw UsageError(where, "must be a non-zero quaternion x,y,z,w");
   }
   if (std::abs(norm - 1.0) > 1e-6) {
     std::fprintf(stderr, "qvsim propagate: note: %s has norm %.17g; normalised to unit length\n", where.c_str(), norm);
@@ -95,12 +95,12 @@ Inputs resolve_inputs(const Flags& flags) {
   } else if (scenario.inertia_B) {
     inertia_B = *scenario.inertia_B;
   } else {
-    throw CLI::ValidationError("--inertia", "required (or spacecraft.inertia_kg_m2 in the --scenario file)");
+    throw UsageError("--inertia", "required (or spacecraft.inertia_kg_m2 in the --scenario file)");
   }
   try {
     in.model = core::make_model(scenario, inertia_B);
   } catch (const std::invalid_argument& e) {
-    throw CLI::ValidationError(origin(flags.inertia.has_value(), "--inertia", flags.scenario, "spacecraft"), e.what());
+    throw UsageError(origin(flags.inertia.has_value(), "--inertia", flags.scenario, "spacecraft"), e.what());
   }
 
   physics::Vector3d omega0_B;
@@ -109,14 +109,14 @@ Inputs resolve_inputs(const Flags& flags) {
   } else if (scenario.omega0_B) {
     omega0_B = *scenario.omega0_B;
   } else {
-    throw CLI::ValidationError("--omega0", "required (or initial.omega_BN_B_rad_s in the --scenario file)");
+    throw UsageError("--omega0", "required (or initial.omega_BN_B_rad_s in the --scenario file)");
   }
   in.initial = core::make_initial_state(scenario, initial_attitude(flags, scenario), omega0_B);
 
   if (const auto& name = flags.integrator) {
     const std::optional<core::IntegratorKind> kind = core::integrator_kind_from_name(*name);
     if (!kind) {
-      throw CLI::ValidationError("--integrator", "unknown method '" + *name + "' (known: vi, rk4, midpoint, rk45)");
+      throw UsageError("--integrator", "unknown method '" + *name + "' (known: vi, rk4, midpoint, rk45)");
     }
     in.kind = *kind;
   } else if (scenario.integrator.kind) {
@@ -128,7 +128,7 @@ Inputs resolve_inputs(const Flags& flags) {
   } else if (scenario.integrator.dt_s) {
     in.dt_s = *scenario.integrator.dt_s;
   } else {
-    throw CLI::ValidationError("--dt", "required (or integrator.dt_s in the --scenario file)");
+    throw UsageError("--dt", "required (or integrator.dt_s in the --scenario file)");
   }
 
   double duration_s = 0.0;
@@ -137,17 +137,17 @@ Inputs resolve_inputs(const Flags& flags) {
   } else if (scenario.integrator.duration_s) {
     duration_s = *scenario.integrator.duration_s;
   } else {
-    throw CLI::ValidationError("--duration", "required (or integrator.duration_s in the --scenario file)");
+    throw UsageError("--duration", "required (or integrator.duration_s in the --scenario file)");
   }
   // The tiny allowance makes e.g. 1/0.1 count as 10 steps despite rounding of the quotient.
   const double n = std::floor(duration_s / in.dt_s * (1.0 + 1e-12));
   const std::string duration_origin =
       origin(flags.duration.has_value(), "--duration", flags.scenario, "integrator.duration_s");
   if (n < 1.0) {
-    throw CLI::ValidationError(duration_origin, "shorter than one step of " + std::to_string(in.dt_s) + " s");
+    throw UsageError(duration_origin, "shorter than one step of " + std::to_string(in.dt_s) + " s");
   }
   if (n > 1e12) {
-    throw CLI::ValidationError(duration_origin, "more than 1e12 steps of " + std::to_string(in.dt_s) + " s");
+    throw UsageError(duration_origin, "more than 1e12 steps of " + std::to_string(in.dt_s) + " s");
   }
   in.steps = static_cast<long>(n);
 
@@ -175,7 +175,7 @@ int run(const Flags& flags) {
   if (flags.out) {
     file.reset(std::fopen(flags.out->c_str(), "w"));
     if (!file) {
-      throw CLI::ValidationError("--out", "cannot open '" + *flags.out + "' for writing: " + std::strerror(errno));
+      throw UsageError("--out", "cannot open '" + *flags.out + "' for writing: " + std::strerror(errno));
     }
   }
 
@@ -212,22 +212,22 @@ int run(const Flags& flags) {
 
 }  // namespace
 
-Verb add_propagate_command(CLI::App& qvsim) {
-  CLI::App* app = add_command(qvsim, "propagate", "integrate one attitude trajectory to CSV");
-  app->footer(kFooter);
+Verb add_propagate_command(Command qvsim) {
+  Command app = add_command(qvsim, "propagate", "integrate one attitude trajectory to CSV");
+  app.footer(kFooter);
   const auto flags = std::make_shared<Flags>();
-  add_numbers(*app, "--inertia", flags->inertia, {3, 6}, "Ixx,Iyy,Izz[,Ixy,Ixz,Iyz]",
+  add_numbers(app, "--inertia", flags->inertia, {3, 6}, "Ixx,Iyy,Izz[,Ixy,Ixz,Iyz]",
               "inertia matrix entries (kg m^2), symmetric positive definite");
-  add_numbers(*app, "--omega0", flags->omega0, {3}, "wx,wy,wz", "initial body rate omega_BN_B (rad/s, body frame)");
-  add_numbers(*app, "--q0", flags->q0, {4}, "x,y,z,w", "initial attitude q_BN, scalar last (default 0,0,0,1)");
-  add_text(*app, "--integrator", flags->integrator, "vi|rk4|midpoint|rk45", "method (default vi)");
-  add_number(*app, "--dt", flags->dt, core::Bound::positive, "SECONDS", "fixed step; for rk45 the output interval");
-  add_number(*app, "--duration", flags->duration, core::Bound::positive, "SECONDS",
+  add_numbers(app, "--omega0", flags->omega0, {3}, "wx,wy,wz", "initial body rate omega_BN_B (rad/s, body frame)");
+  add_numbers(app, "--q0", flags->q0, {4}, "x,y,z,w", "initial attitude q_BN, scalar last (default 0,0,0,1)");
+  add_text(app, "--integrator", flags->integrator, "vi|rk4|midpoint|rk45", "method (default vi)");
+  add_number(app, "--dt", flags->dt, core::Bound::positive, "SECONDS", "fixed step; for rk45 the output interval");
+  add_number(app, "--duration", flags->duration, core::Bound::positive, "SECONDS",
              "span; the run takes floor(duration/dt) steps");
-  add_integer(*app, "--every", flags->every, 1, std::numeric_limits<long>::max(), "N",
+  add_integer(app, "--every", flags->every, 1, std::numeric_limits<long>::max(), "N",
               "write every N-th step (default 1); row 0 is always written");
-  add_text(*app, "--out", flags->out, "FILE.csv", "output file (default stdout)");
-  add_text(*app, "--scenario", flags->scenario, "FILE.yaml",
+  add_text(app, "--out", flags->out, "FILE.csv", "output file (default stdout)");
+  add_text(app, "--scenario", flags->scenario, "FILE.yaml",
            "rotors, external torque, damper, defaults (see scenarios/README.md)");
   return {app, [flags] { return run(*flags); }};
 }

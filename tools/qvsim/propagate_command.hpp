@@ -9,6 +9,6 @@
 
 namespace qvsim::cli {
 
-Verb add_propagate_command(CLI::App& qvsim);
+Verb add_propagate_command(Command qvsim);
 
 }  // namespace qvsim::cli

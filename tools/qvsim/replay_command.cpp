@@ -52,7 +52,7 @@ bus::BusConfig bus_config(const Flags& flags) {
   if (flags.dds) {
     const auto kind = bus::backend_from_name(*flags.dds);
     if (!kind) {
-      throw CLI::ValidationError("--dds", "expected fastdds, cyclone or inproc, got '" + *flags.dds + "'");
+      throw UsageError("--dds", "expected fastdds, cyclone or inproc, got '" + *flags.dds + "'");
     }
     config.backend = *kind;
   } else {
@@ -67,14 +67,14 @@ bus::BusConfig bus_config(const Flags& flags) {
     // least privilege gives no identity every topic. The grant is checked when the writers are
     // made (a topic outside it: "cannot create a writer for ...").
     if (flags.secure->empty() || !flags.identity || flags.identity->empty()) {
-      throw CLI::ValidationError("--secure DIR needs --identity NAME (the identity whose topics are replayed)");
+      throw UsageError("--secure DIR needs --identity NAME (the identity whose topics are replayed)");
     }
     if (config.backend == bus::BackendKind::inproc) {
-      throw CLI::ValidationError("--secure", "the in-process bus has no wire to protect");
+      throw UsageError("--secure", "the in-process bus has no wire to protect");
     }
     config.security = bus::SecurityConfig{*flags.secure, *flags.identity};
   } else if (flags.identity) {
-    throw CLI::ValidationError("--identity", "only with --secure DIR");
+    throw UsageError("--identity", "only with --secure DIR");
   }
   return config;
 }
@@ -87,7 +87,7 @@ int run(const Flags& flags) {
     try {
       topics = services::parse_topic_list(*flags.topics);
     } catch (const std::invalid_argument& e) {
-      throw CLI::ValidationError("--topics", e.what());
+      throw UsageError("--topics", e.what());
     }
   }
   bus::BusConfig config = bus_config(flags);
@@ -148,25 +148,25 @@ int run(const Flags& flags) {
 
 }  // namespace
 
-Verb add_replay_command(CLI::App& qvsim) {
-  CLI::App* app = add_command(qvsim, "replay", "republish a recording's samples on the bus");
-  app->footer(kFooter);
+Verb add_replay_command(Command qvsim) {
+  Command app = add_command(qvsim, "replay", "republish a recording's samples on the bus");
+  app.footer(kFooter);
   const auto flags = std::make_shared<Flags>();
-  add_text(*app, "FILE.mcap", flags->file, "", "the recording")->required();
-  add_number(*app, "--rate", flags->rate, core::Bound::non_negative, "X",
+  add_text(app, "FILE.mcap", flags->file, "", "the recording").required();
+  add_number(app, "--rate", flags->rate, core::Bound::non_negative, "X",
              "speed relative to the recording (default 1; 0 = as fast as possible)");
-  add_text(*app, "--topics", flags->topics, "LIST",
+  add_text(app, "--topics", flags->topics, "LIST",
            "comma-separated topics (default: all; 'measurements' = both measurement topics)");
-  add_text(*app, "--dds", flags->dds, "fastdds|cyclone|inproc", "backend (default fastdds)");
-  add_integer(*app, "--domain", flags->domain, 0, std::numeric_limits<std::uint32_t>::max(), "N",
+  add_text(app, "--dds", flags->dds, "fastdds|cyclone|inproc", "backend (default fastdds)");
+  add_integer(app, "--domain", flags->domain, 0, std::numeric_limits<std::uint32_t>::max(), "N",
               "DDS domain id (default 0)");
-  add_text(*app, "--interfaces", flags->interfaces, "ADDR,...", "addresses to bind (default 127.0.0.1)");
-  add_integer(*app, "--wait-readers", flags->wait_readers, 1, std::numeric_limits<std::uint32_t>::max(), "N",
+  add_text(app, "--interfaces", flags->interfaces, "ADDR,...", "addresses to bind (default 127.0.0.1)");
+  add_integer(app, "--wait-readers", flags->wait_readers, 1, std::numeric_limits<std::uint32_t>::max(), "N",
               "first wait up to 30 s until each topic has N matched readers");
-  app->add_flag("--tolerant", flags->tolerant, "replay the readable prefix of a cut file (default: refuse it)");
-  add_text(*app, "--secure", flags->secure, "DIR",
+  add_switch(app, "--tolerant", flags->tolerant, "replay the readable prefix of a cut file (default: refuse it)");
+  add_text(app, "--secure", flags->secure, "DIR",
            "DDS Security with the keystore DIR (qvsim keystore init); needs --identity");
-  add_text(*app, "--identity", flags->identity, "NAME",
+  add_text(app, "--identity", flags->identity, "NAME",
            "the keystore identity to publish as: its grant must cover the topics (e.g. sensors with --topics "
            "measurements)");
   return {app, [flags] { return run(*flags); }};

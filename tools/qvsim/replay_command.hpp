@@ -11,6 +11,6 @@
 
 namespace qvsim::cli {
 
-Verb add_replay_command(CLI::App& qvsim);
+Verb add_replay_command(Command qvsim);
 
 }  // namespace qvsim::cli

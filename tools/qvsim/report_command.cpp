@@ -71,7 +71,7 @@ struct Flags final {
 
 Settings settings_of(const Flags& flags) {
   if (flags.out->empty()) {
-    throw CLI::ValidationError("--out", "required (the output directory)");
+    throw UsageError("--out", "required (the output directory)");
   }
   Settings s;
   s.input = *flags.input;
@@ -354,18 +354,18 @@ int make_report(const Settings& s) {
 
 }  // namespace
 
-Verb add_report_command(CLI::App& qvsim) {
-  CLI::App* app =
+Verb add_report_command(Command qvsim) {
+  Command app =
       add_command(qvsim, "report", "plots, index.html and summary.md of a recording (FILE.mcap or a run directory)");
-  app->footer(kFooter);
+  app.footer(kFooter);
   const auto flags = std::make_shared<Flags>();
-  add_text(*app, "FILE.mcap|RUNDIR", flags->input, "", "the recording, or a qvsim run directory (its run.mcap)")
-      ->required();
-  add_text(*app, "--out", flags->out, "DIR", "output directory, created if missing")->required();
-  app->add_flag("--tolerant", flags->tolerant, "report the valid prefix of a truncated or damaged file instead of failing");
-  app->add_flag("--no-plots", flags->no_plots, "write the CSVs, report.json and summary.md only");
-  add_text(*app, "--python", flags->python, "PATH", "Python with matplotlib for the plots (default /usr/bin/python3)");
-  add_text(*app, "--plot-script", flags->plot_script, "PATH",
+  add_text(app, "FILE.mcap|RUNDIR", flags->input, "", "the recording, or a qvsim run directory (its run.mcap)")
+      .required();
+  add_text(app, "--out", flags->out, "DIR", "output directory, created if missing").required();
+  add_switch(app, "--tolerant", flags->tolerant, "report the valid prefix of a truncated or damaged file instead of failing");
+  add_switch(app, "--no-plots", flags->no_plots, "write the CSVs, report.json and summary.md only");
+  add_text(app, "--python", flags->python, "PATH", "Python with matplotlib for the plots (default /usr/bin/python3)");
+  add_text(app, "--plot-script", flags->plot_script, "PATH",
            "plotting script (default: tools/plots/report_plots.py of the source tree)");
   return {app, [flags] { return make_report(settings_of(*flags)); }};
 }

@@ -20,6 +20,6 @@
 
 namespace qvsim::cli {
 
-Verb add_report_command(CLI::App& qvsim);
+Verb add_report_command(Command qvsim);
 
 }  // namespace qvsim::cli

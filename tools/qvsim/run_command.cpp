@@ -47,7 +47,7 @@ struct Flags final {
 bus::BackendKind parse_vendor(std::string_view flag, std::string_view text) {
   const std::optional<bus::BackendKind> kind = bus::backend_from_name(text);
   if (!kind || *kind == bus::BackendKind::inproc) {
-    throw CLI::ValidationError(std::string(flag), "expected fastdds or cyclone, got '" + std::string(text) + "'");
+    throw UsageError(std::string(flag), "expected fastdds or cyclone, got '" + std::string(text) + "'");
   }
   return *kind;
 }
@@ -72,7 +72,7 @@ void parse_dds(const std::string& text, LaunchOptions& out) {
   while (std::getline(items, item, ',')) {
     const std::size_t eq = item.find('=');
     if (eq == std::string::npos) {
-      throw CLI::ValidationError("--dds", "expected SERVICE=VENDOR, got '" + item + "'");
+      throw UsageError("--dds", "expected SERVICE=VENDOR, got '" + item + "'");
     }
     const std::string service = item.substr(0, eq);
     if (service == "recorder") {
@@ -80,7 +80,7 @@ void parse_dds(const std::string& text, LaunchOptions& out) {
       continue;
     }
     if (!out.backends.contains(service)) {
-      throw CLI::ValidationError("--dds", "unknown service '" + service + "' (dynamics, sensors, estimator, controller)");
+      throw UsageError("--dds", "unknown service '" + service + "' (dynamics, sensors, estimator, controller)");
     }
     out.backends[service] = parse_vendor("--dds " + service, std::string_view(item).substr(eq + 1));
   }
@@ -107,22 +107,22 @@ LaunchOptions launch_options(const Flags& flags) {
   out.timeout_s = flags.timeout;
   if (flags.deployment) {
     if (flags.dds) {
-      throw CLI::ValidationError("--dds", "not with --deployment (the deployment file names each service's vendor)");
+      throw UsageError("--dds", "not with --deployment (the deployment file names each service's vendor)");
     }
     try {
       out.deployment = launch::load_deployment(*flags.deployment, flags.hosts_prefix);
     } catch (const std::exception& e) {  // core::ConfigError: FILE:LINE: key ...: why
-      throw CLI::ValidationError("--deployment", e.what());
+      throw UsageError("--deployment", e.what());
     }
     for (auto& [name, backend] : out.backends) {
       backend = out.deployment->services.at(name).dds;
     }
   } else if (flags.hosts_prefix) {
-    throw CLI::ValidationError("--hosts-prefix", "only with --deployment");
+    throw UsageError("--hosts-prefix", "only with --deployment");
   }
   if (flags.secure) {
     if (out.inproc) {
-      throw CLI::ValidationError("--secure", "not with --dds inproc (the in-process bus has no wire to protect)");
+      throw UsageError("--secure", "not with --dds inproc (the in-process bus has no wire to protect)");
     }
     // Refused before anything starts: the vendors' plugins cannot talk to each other.
     std::set<bus::BackendKind> vendors;
@@ -133,7 +133,7 @@ LaunchOptions launch_options(const Flags& flags) {
       vendors.insert(*out.recorder_backend);
     }
     if (vendors.size() > 1) {
-      throw CLI::ValidationError(
+      throw UsageError(
           "--secure", "a mixed-vendor run cannot be secure: Fast DDS 2.9.1 and Cyclone 0.10.2 cannot complete the "
                       "security handshake with each other (docs/dds.md)");
     }
@@ -157,26 +157,26 @@ int run(const Flags& flags) {
 
 }  // namespace
 
-Verb add_run_command(CLI::App& qvsim) {
-  CLI::App* app =
+Verb add_run_command(Command qvsim) {
+  Command app =
       add_command(qvsim, "run", "run the four services (processes or in-process) on a scenario, summary.json");
-  app->footer(kFooter);
+  app.footer(kFooter);
   const auto flags = std::make_shared<Flags>();
-  add_text(*app, "SCENARIO.yaml", flags->scenario, "", "the scenario (default: the embedded scenarios/demo.yaml)");
-  add_number(*app, "--duration", flags->duration, core::Bound::positive, "SECONDS", "override the scenario's duration_s");
-  add_text(*app, "--dds", flags->dds, "fastdds|cyclone|inproc|SERVICE=VENDOR,...",
+  add_text(app, "SCENARIO.yaml", flags->scenario, "", "the scenario (default: the embedded scenarios/demo.yaml)");
+  add_number(app, "--duration", flags->duration, core::Bound::positive, "SECONDS", "override the scenario's duration_s");
+  add_text(app, "--dds", flags->dds, "fastdds|cyclone|inproc|SERVICE=VENDOR,...",
            "backend (default fastdds); per service for a mixed run, others fastdds");
-  add_integer(*app, "--domain", flags->domain, 0, bus::kMaxDomainId, "N", "DDS domain id (default 0; 0..232)");
-  add_text(*app, "--out", flags->out, "DIR", "output folder (default out/run-<timestamp>)");
-  app->add_flag("--no-record", flags->no_record, "do not record the run's traffic to DIR/run.mcap");
-  add_text(*app, "--log-level", flags->log_level, "trace|debug|info|warn|error", "services' log level (default info)");
-  add_number(*app, "--timeout", flags->timeout, core::Bound::positive, "SECONDS",
+  add_integer(app, "--domain", flags->domain, 0, bus::kMaxDomainId, "N", "DDS domain id (default 0; 0..232)");
+  add_text(app, "--out", flags->out, "DIR", "output folder (default out/run-<timestamp>)");
+  add_switch(app, "--no-record", flags->no_record, "do not record the run's traffic to DIR/run.mcap");
+  add_text(app, "--log-level", flags->log_level, "trace|debug|info|warn|error", "services' log level (default info)");
+  add_number(app, "--timeout", flags->timeout, core::Bound::positive, "SECONDS",
              "wall-clock bound on the whole run (default none): then stop and fail");
-  add_text(*app, "--deployment", flags->deployment, "FILE",
+  add_text(app, "--deployment", flags->deployment, "FILE",
            "run each service in its host's network namespace (deploy/examples/three-hosts.yaml)");
-  add_text(*app, "--hosts-prefix", flags->hosts_prefix, "PREFIX",
+  add_text(app, "--hosts-prefix", flags->hosts_prefix, "PREFIX",
            "with --deployment: namespace prefix instead of the file's (qvsim hosts up --prefix)");
-  add_text(*app, "--secure", flags->secure, "KEYSTORE_DIR",
+  add_text(app, "--secure", flags->secure, "KEYSTORE_DIR",
            "DDS Security: every service authenticates as itself (qvsim keystore init DIR)");
   return {app, [flags] { return run(*flags); }};
 }

@@ -17,6 +17,6 @@
 
 namespace qvsim::cli {
 
-Verb add_run_command(CLI::App& qvsim);
+Verb add_run_command(Command qvsim);
 
 }  // namespace qvsim::cli
