@@ -11,7 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
-  clang-14 libclang-rt-14-dev llvm-14  # preset asan: sanitizers and libFuzzer; llvm-14: llvm-symbolizer-14
+  clang-14 libclang-rt-14-dev llvm-14  # the compiler of both presets; asan: sanitizers, libFuzzer, llvm-symbolizer-14
   iproute2  # ip netns: deploy/hosts, qvsim run --deployment
   nftables  # packet loss and partitions between emulated hosts, multicast-free discovery tests
   openssl   # qvsim keystore: the DDS Security CA, identities and signed documents
