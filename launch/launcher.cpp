@@ -25,7 +25,6 @@
 #include <thread>
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include "bus/bus.hpp"
 #include "core/json_file.hpp"
@@ -60,53 +59,42 @@ constexpr auto kEndGrace = std::chrono::seconds(15);
 /// After SIGINT, how long a service gets before SIGKILL.
 constexpr auto kStopGrace = std::chrono::seconds(10);
 
-/// The scenario text as run: the file (or the embedded demo) with --duration and the monitor applied.
-std::string scenario_text(const LaunchOptions& options) {
-  std::string text;
+/// The scenario file's text (or the embedded demo's), as given.
+std::string scenario_file_text(const LaunchOptions& options) {
   if (options.scenario_path.empty()) {
-    text = std::string(demo_scenario_text());
-  } else {
-    std::ifstream in(options.scenario_path);
-    if (!in) {
-      throw core::ConfigError(options.scenario_path + ": cannot read the file");
-    }
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    text = buffer.str();
+    return std::string(demo_scenario_text());
   }
-  // The lockstep writers wait, before their first sample, for the readers outside the services:
-  // the monitor's (state, estimate) and the recorder's (every topic), on top of any the scenario
-  // itself counts (an external monitor, a test's probe). The typed parse comes first: a bad file
-  // is refused with its file:line reason.
-  const std::string origin = options.scenario_path.empty() ? std::string(kEmbeddedDemoName) : options.scenario_path;
-  const core::DynamicsConfig given = core::parse_sim_scenario(text, origin).dynamics;
+  std::ifstream in(options.scenario_path);
+  if (!in) {
+    throw core::ConfigError(options.scenario_path + ": cannot read the file");
+  }
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+/// What qvsim run changes in the scenario for this run: --duration, and the readers outside the
+/// services that the lockstep writers must wait for before their first sample: the monitor's
+/// (state, estimate) and the recorder's (every topic), on top of any the scenario itself counts
+/// (an external monitor, a test's probe).
+core::ScenarioOverrides run_overrides(const LaunchOptions& options) {
   const std::uint32_t recorder = options.record ? 1 : 0;
-  const std::pair<const char*, std::uint32_t> readers[] = {
-      {"monitor_state_readers", given.monitor_state_readers + 1 + recorder},
-      {"monitor_estimate_readers", given.monitor_estimate_readers + 1 + recorder},
-      {"monitor_measurement_readers", given.monitor_measurement_readers + recorder},
-      {"monitor_command_readers", given.monitor_command_readers + recorder},
-  };
-  YAML::Node root = YAML::Load(text);
-  std::string note;
-  for (const auto& [key, count] : readers) {
-    root["dynamics"][key] = count;
-    note += fmt::format("{}{} = {}", note.empty() ? "" : ", ", key, count);
+  core::ScenarioOverrides o;
+  o.duration_s = options.duration_s;
+  o.extra_readers = {.state = 1 + recorder, .estimate = 1 + recorder, .measurement = recorder, .command = recorder};
+  return o;
+}
+
+/// The service flags that carry run_overrides to every service process (service_main.hpp).
+std::vector<std::string> override_flags(const LaunchOptions& options) {
+  const core::ScenarioOverrides o = run_overrides(options);
+  const core::ExtraReaders& r = o.extra_readers;
+  std::vector<std::string> flags{"--extra-readers", fmt::format("state={},estimate={},measurement={},command={}",
+                                                                r.state, r.estimate, r.measurement, r.command)};
+  if (o.duration_s) {
+    flags.insert(flags.end(), {"--duration-s", fmt::format("{}", *o.duration_s)});  // shortest exact text
   }
-  note += options.record ? " (qvsim run's monitor and recorder" : " (qvsim run's monitor";
-  note += given.monitor_state_readers + given.monitor_estimate_readers + given.monitor_measurement_readers +
-                      given.monitor_command_readers >
-                  0
-              ? ", and the scenario's own)"
-              : ")";
-  if (options.duration_s) {
-    root["duration_s"] = *options.duration_s;
-    note += fmt::format(", duration_s = {} (qvsim run --duration)", *options.duration_s);
-  }
-  YAML::Emitter emitter;
-  emitter.SetDoublePrecision(17);
-  emitter << root;
-  return "# " + origin + " with " + note + "\n" + emitter.c_str() + "\n";
+  return flags;
 }
 
 /// Blocks SIGINT/SIGTERM in this thread (and every thread it creates later); they are then read
@@ -281,6 +269,8 @@ std::unique_ptr<process::ChildProcess> spawn_service(const LaunchOptions& option
                                 std::string(bus::backend_name(options.backends.at(name))), "--domain",
                                 std::to_string(options.domain_id), "--out", options.out_dir, "--log-level",
                                 options.log_level};
+  const std::vector<std::string> overrides = override_flags(options);
+  args.insert(args.end(), overrides.begin(), overrides.end());
   if (resume) {
     args.emplace_back("--resume");
   }
@@ -315,6 +305,8 @@ std::unique_ptr<process::ChildProcess> spawn_recorder(const LaunchOptions& optio
                                 "--domain", std::to_string(options.domain_id), "--out", options.out_dir,
                                 "--log-level", options.log_level, "--file", kRecordingFile, "--expect-writers",
                                 expected_writers(scenario)};
+  const std::vector<std::string> overrides = override_flags(options);
+  args.insert(args.end(), overrides.begin(), overrides.end());
   if (!options.secure_dir.empty()) {
     args.insert(args.end(), {"--secure", options.secure_dir});  // identity "recorder"
   }
@@ -608,9 +600,20 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
     if (options.inproc) {
       parse_level(options.log_level);
     }
-    text = scenario_text(options);
-    scenario = core::parse_sim_scenario(text, options.scenario_path.empty() ? std::string(kEmbeddedDemoName)
-                                                                          : options.scenario_path);
+    // Parsed once, with this run's overrides; the services parse the same file with the same
+    // overrides (their flags), so a bad file is refused here, with its file:line reason.
+    const std::string origin = options.scenario_path.empty() ? std::string(kEmbeddedDemoName) : options.scenario_path;
+    const core::ScenarioOverrides overrides = run_overrides(options);
+    const std::string file_text = scenario_file_text(options);
+    scenario = core::parse_sim_scenario(file_text, origin, overrides);
+    // DIR/scenario.yaml, which the service processes read: the file as given (so that
+    // `qvsim run DIR/scenario.yaml` runs it again), and in a comment what this run overrode.
+    std::string flags;
+    for (const std::string& f : override_flags(options)) {
+      flags += " " + f;
+    }
+    text = "# " + origin + " as given; qvsim run's overrides for this run: " + core::describe(overrides) +
+           " (every service got:" + flags + ")\n" + file_text;
     if (options.inproc && !scenario.faults.empty()) {
       throw std::invalid_argument("--dds inproc: the scenario's faults need service processes");
     }

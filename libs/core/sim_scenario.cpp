@@ -104,17 +104,25 @@ double seconds_or(const ConfigMap& map, std::string_view key, double fallback, B
                  "s, the longest simulation time a sample may carry");
 }
 
-/// A period that must be a whole number (≥ 1) of ticks.
-double period_or(const ConfigMap& map, std::string_view key, double fallback, double tick_s) {
-  const double period = seconds_or(map, key, fallback);
+/// Why `period` is no usable number of ticks (at least one, at most 2^53); nullopt if it is one.
+std::optional<std::string> not_whole_ticks(double period, double tick_s) {
   const double ratio = period / tick_s;
   const double whole = std::round(ratio);
   if (whole > kMaxTicks) {
-    map.fail(key, "is more than 2^53 ticks of dynamics.tick_s = " + num(tick_s) + " s (tick counts would be inexact)");
+    return "is more than 2^53 ticks of dynamics.tick_s = " + num(tick_s) + " s (tick counts would be inexact)";
   }
   if (whole < 1.0 || std::abs(ratio - whole) > 1e-9 * whole) {
-    map.fail(key, "must be a whole multiple of dynamics.tick_s = " + num(tick_s) + " s (got " + num(period) +
-                      " s = " + num(ratio) + " ticks)");
+    return "must be a whole multiple of dynamics.tick_s = " + num(tick_s) + " s (got " + num(period) + " s = " +
+           num(ratio) + " ticks)";
+  }
+  return std::nullopt;
+}
+
+/// A period that must be a whole number (≥ 1) of ticks.
+double period_or(const ConfigMap& map, std::string_view key, double fallback, double tick_s) {
+  const double period = seconds_or(map, key, fallback);
+  if (const std::optional<std::string> why = not_whole_ticks(period, tick_s)) {
+    map.fail(key, *why);
   }
   return period;
 }
@@ -554,7 +562,8 @@ void check_faults_in_lockstep(const ConfigMap& root, const SimScenario& s) {
   }
 }
 
-SimScenario read_scenario(const ConfigMap& root, const std::string& text, const std::string& source) {
+SimScenario read_scenario(const ConfigMap& root, const std::string& text, const std::string& source,
+                          const ScenarioOverrides& overrides) {
   root.allow_only({"seed", "duration_s", "spacecraft", "initial", "dynamics", "sensors", "estimator", "controller",
                    "faults", "supervision"});
   SimScenario s;
@@ -564,8 +573,27 @@ SimScenario read_scenario(const ConfigMap& root, const std::string& text, const 
   if (const auto dyn = root.optional_map("dynamics")) {
     read_dynamics(*dyn, s.dynamics);
   }
+  s.dynamics.monitor_state_readers += overrides.extra_readers.state;
+  s.dynamics.monitor_estimate_readers += overrides.extra_readers.estimate;
+  s.dynamics.monitor_measurement_readers += overrides.extra_readers.measurement;
+  s.dynamics.monitor_command_readers += overrides.extra_readers.command;
   const double h = s.dynamics.tick_s;
   s.duration_s = period_or(root, "duration_s", s.duration_s, h);
+  if (overrides.duration_s) {
+    const double d = *overrides.duration_s;
+    std::optional<std::string> why;
+    if (!std::isfinite(d) || d <= 0.0) {
+      why = "must be > 0";
+    } else if (d > kMaxTime_s) {
+      why = "must be at most " + num(kMaxTime_s) + " (s, the longest simulation time a sample may carry)";
+    } else {
+      why = not_whole_ticks(d, h);
+    }
+    if (why) {
+      throw ConfigError(source + ": duration_s = " + num(d) + " (override): " + *why);
+    }
+    s.duration_s = d;
+  }
   read_spacecraft(root.map("spacecraft"), s.spacecraft);
   if (const auto init = root.optional_map("initial")) {
     read_initial(*init, s.spacecraft, h, s.initial);
@@ -592,18 +620,33 @@ SimScenario read_scenario(const ConfigMap& root, const std::string& text, const 
 
 }  // namespace
 
-SimScenario load_sim_scenario(const std::string& path) {
+std::string describe(const ScenarioOverrides& o) {
+  std::string out;
+  if (o.duration_s) {
+    out = "duration_s = " + num(*o.duration_s);
+  }
+  if (o.extra_readers != ExtraReaders{}) {
+    const ExtraReaders& r = o.extra_readers;
+    out += (out.empty() ? "" : ", ") + std::string("extra readers state ") + std::to_string(r.state) + ", estimate " +
+           std::to_string(r.estimate) + ", measurement " + std::to_string(r.measurement) + ", command " +
+           std::to_string(r.command);
+  }
+  return out.empty() ? "none" : out;
+}
+
+SimScenario load_sim_scenario(const std::string& path, const ScenarioOverrides& overrides) {
   std::ifstream file(path);
   if (!file) {
     throw ConfigError(path + ": cannot open the file");
   }
   std::ostringstream text;
   text << file.rdbuf();
-  return parse_sim_scenario(text.str(), path);
+  return parse_sim_scenario(text.str(), path, overrides);
 }
 
-SimScenario parse_sim_scenario(const std::string& yaml_text, const std::string& source_name) {
-  return read_scenario(ConfigMap::parse(yaml_text, source_name), yaml_text, source_name);
+SimScenario parse_sim_scenario(const std::string& yaml_text, const std::string& source_name,
+                               const ScenarioOverrides& overrides) {
+  return read_scenario(ConfigMap::parse(yaml_text, source_name), yaml_text, source_name, overrides);
 }
 
 std::uint64_t ticks_per(double period_s, double tick_s) {

@@ -174,9 +174,36 @@ struct SimScenario final {
   SupervisionConfig supervision;
 };
 
-/// Throws ConfigError ("FILE:LINE: key 'a.b': reason") for anything unusable.
-SimScenario load_sim_scenario(const std::string& path);
-SimScenario parse_sim_scenario(const std::string& yaml_text, const std::string& source_name);
+/// Readers outside the services that the lockstep writers wait for, per topic (DynamicsConfig's
+/// monitor_*_readers).
+struct ExtraReaders final {
+  std::uint32_t state = 0;
+  std::uint32_t estimate = 0;
+  std::uint32_t measurement = 0;
+  std::uint32_t command = 0;
+
+  bool operator==(const ExtraReaders&) const = default;
+};
+
+/// What a launcher changes in a scenario for one run, applied while the file is parsed (so that
+/// every check sees it) rather than by editing the file's text. `qvsim run` passes the same
+/// overrides to each service process as flags (services/common/service_main.hpp), so that every
+/// process runs the one scenario.
+struct ScenarioOverrides final {
+  std::optional<double> duration_s;  ///< replaces duration_s (qvsim run --duration)
+  ExtraReaders extra_readers;        ///< added to dynamics.monitor_*_readers (qvsim run's monitor, recorder)
+
+  bool operator==(const ScenarioOverrides&) const = default;
+};
+
+/// "duration_s = 150, extra readers state 2, estimate 2, measurement 1, command 1"; "none".
+std::string describe(const ScenarioOverrides& overrides);
+
+/// Throws ConfigError ("FILE:LINE: key 'a.b': reason") for anything unusable; an override that
+/// makes the scenario unusable names itself ("FILE: duration_s = 0.005 (override): reason").
+SimScenario load_sim_scenario(const std::string& path, const ScenarioOverrides& overrides = {});
+SimScenario parse_sim_scenario(const std::string& yaml_text, const std::string& source_name,
+                               const ScenarioOverrides& overrides = {});
 
 /// Ticks per period; the loader guarantees periods are whole multiples of the tick.
 std::uint64_t ticks_per(double period_s, double tick_s);

@@ -3,7 +3,9 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -17,6 +19,9 @@
 
 namespace qvsim::services {
 namespace {
+
+/// --extra-readers: more would make a lockstep start wait for readers that never come.
+constexpr std::uint32_t kMaxExtraReaders = 64;
 
 std::vector<std::string> split_commas(std::string_view text) {
   std::vector<std::string> out;
@@ -59,6 +64,38 @@ bus::Discovery parse_server(std::string_view text) {
   d.server_address = std::string(text.substr(0, colon));
   d.server_port = static_cast<std::uint16_t>(port);
   return d;
+}
+
+double parse_duration(std::string_view text) {
+  double x = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+  if (ec != std::errc() || end != text.data() + text.size() || text.empty() || !std::isfinite(x) || x <= 0.0) {
+    throw UsageError("--duration-s: expected a number of seconds > 0, got '" + std::string(text) + "'");
+  }
+  return x;
+}
+
+/// "state=2,estimate=2,measurement=1,command=1" (any of them; the others stay 0).
+core::ExtraReaders parse_extra_readers(std::string_view text) {
+  core::ExtraReaders out;
+  const std::pair<std::string_view, std::uint32_t*> topics[] = {
+      {"state", &out.state}, {"estimate", &out.estimate}, {"measurement", &out.measurement}, {"command", &out.command}};
+  for (const std::string& item : split_commas(text)) {
+    const std::size_t eq = item.find('=');
+    const std::string_view name = std::string_view(item).substr(0, eq);
+    const auto topic = std::find_if(std::begin(topics), std::end(topics), [&](const auto& t) { return t.first == name; });
+    std::uint32_t n = 0;
+    const char* first = item.data() + (eq == std::string::npos ? item.size() : eq + 1);
+    const char* last = item.data() + item.size();
+    const auto [end, ec] = std::from_chars(first, last, n);
+    if (topic == std::end(topics) || eq == std::string::npos || ec != std::errc() || end != last || first == last ||
+        n > kMaxExtraReaders) {
+      throw UsageError("--extra-readers: expected TOPIC=N items (state, estimate, measurement, command; N 0.." +
+                       std::to_string(kMaxExtraReaders) + "), got '" + item + "'");
+    }
+    *topic->second = n;
+  }
+  return out;
 }
 
 spdlog::level::level_enum parse_level(std::string_view text) {
@@ -177,6 +214,10 @@ ServiceOptions parse_service_options(int argc, const char* const* argv) {
         throw UsageError("--rejoin-tick: expected a tick number, got '" + text + "'");
       }
       out.rejoin_tick = k;
+    } else if (key == "--duration-s") {
+      out.overrides.duration_s = parse_duration(*value);
+    } else if (key == "--extra-readers") {
+      out.overrides.extra_readers = parse_extra_readers(*value);
     } else if (key == "--secure") {
       out.secure_dir = *value;  // checked by the bus, which names a missing file
       if (out.secure_dir.empty()) {
@@ -201,6 +242,7 @@ std::string usage_text(std::string_view service) {
   return "usage: qvsim-" + std::string(service) +
          " --scenario FILE.yaml [--dds fastdds|cyclone] [--domain N] [--out DIR]\n"
          "       [--log-level trace|debug|info|warn|error] [--interfaces ADDR,...] [--resume] [--rejoin-tick K]\n"
+         "       [--duration-s SECONDS] [--extra-readers state=N,estimate=N,measurement=N,command=N]\n"
          "       [--peers ADDR,... | --discovery-server ADDR:PORT]\n"
          "       [--secure KEYSTORE_DIR [--identity NAME]]   DDS Security (default identity: the service)\n";
 }
@@ -246,7 +288,7 @@ int run_service_main(int argc, const char* const* argv, std::string_view service
   const std::shared_ptr<spdlog::logger> log = make_service_logger(service, options.log_level);
   core::SimScenario scenario;
   try {
-    scenario = core::load_sim_scenario(options.scenario_path);
+    scenario = core::load_sim_scenario(options.scenario_path, options.overrides);
   } catch (const std::exception& e) {
     log->error("{}", e.what());
     return 2;

@@ -64,6 +64,10 @@ struct ServiceOptions final {
   /// whatever durable history its inputs' writers still hold, so the rejoin does not depend on
   /// the vendor's history depth.
   std::optional<std::uint64_t> rejoin_tick;
+  /// --duration-s SECONDS and --extra-readers state=N,estimate=N,measurement=N,command=N: what
+  /// `qvsim run` changes in the scenario for this run (its --duration; its monitor and
+  /// recorder), applied while the scenario file is parsed, the same in every process.
+  core::ScenarioOverrides overrides;
   bool help = false;                                          ///< --help / -h: print usage_text, run nothing
 };
 

@@ -365,6 +365,42 @@ TEST(SimScenario, ReadsTheReadersOutsideTheServicesEachWriterWaitsFor) {
             0u);
 }
 
+// What a launcher changes for one run is applied while the file is parsed, so every rule sees
+// it, and the file's own values are kept where the override says nothing.
+TEST(SimScenario, OverridesApplyWhileTheFileIsParsed) {
+  const std::string file = with("  status_period_s: 1\n", "  status_period_s: 1\n  monitor_state_readers: 1\n");
+  ScenarioOverrides o;
+  o.duration_s = 42.5;
+  o.extra_readers = {.state = 2, .estimate = 2, .measurement = 1, .command = 1};
+  const SimScenario s = parse_sim_scenario(file, "test.yaml", o);
+  EXPECT_EQ(s.duration_s, 42.5);
+  EXPECT_EQ(s.dynamics.monitor_state_readers, 3u);  // the file's 1 and the launcher's 2
+  EXPECT_EQ(s.dynamics.monitor_estimate_readers, 2u);
+  EXPECT_EQ(s.dynamics.monitor_measurement_readers, 1u);
+  EXPECT_EQ(s.dynamics.monitor_command_readers, 1u);
+  EXPECT_EQ(s.text, file);  // the file as given: no edited copy
+  EXPECT_EQ(parse_sim_scenario(file, "test.yaml").duration_s, 300.0);
+  EXPECT_EQ(describe(o), "duration_s = 42.5, extra readers state 2, estimate 2, measurement 1, command 1");
+  EXPECT_EQ(describe(ScenarioOverrides{}), "none");
+
+  const auto refused = [&](double duration, const std::string& reason, const std::string& yaml) {
+    ScenarioOverrides bad;
+    bad.duration_s = duration;
+    try {
+      parse_sim_scenario(yaml, "test.yaml", bad);
+      ADD_FAILURE() << "accepted duration_s = " << duration;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << e.what();
+    }
+  };
+  refused(0.005, "test.yaml: duration_s = 0.005 (override): must be a whole multiple of dynamics.tick_s", kGood);
+  refused(-1.0, "(override): must be > 0", kGood);
+  refused(2e9, "(override): must be at most", kGood);
+  // A later rule sees the overridden duration: a real-time run of 1e9 s at half speed is 2e9 s
+  // of wall clock.
+  refused(1e9, "dynamics.real_time_factor", with("real_time_factor: 0", "real_time_factor: 0.5"));
+}
+
 TEST(SimScenario, StatePublishingMustDivideEveryConsumersPeriod) {
   const auto dyn = [](const std::string& keys, const std::string& base = kGood) {
     return with("  status_period_s: 1\n", "  status_period_s: 1\n" + keys, base);

@@ -36,6 +36,24 @@ TEST(ServiceOptions, ReadsEveryOptionInBothSpellings) {
   EXPECT_TRUE(parse({"--help"}).help);
 }
 
+// qvsim run's overrides of the scenario (core::ScenarioOverrides) as flags.
+TEST(ServiceOptions, ReadsTheScenarioOverrides) {
+  EXPECT_EQ(parse({"--scenario", "s.yaml"}).overrides, core::ScenarioOverrides{});
+  const ServiceOptions o =
+      parse({"--scenario", "s.yaml", "--duration-s", "12.5", "--extra-readers", "state=2,estimate=2,measurement=1,command=1"});
+  EXPECT_EQ(o.overrides.duration_s, 12.5);
+  EXPECT_EQ(o.overrides.extra_readers,
+            (core::ExtraReaders{.state = 2, .estimate = 2, .measurement = 1, .command = 1}));
+  EXPECT_EQ(parse({"--scenario", "s.yaml", "--extra-readers=command=3"}).overrides.extra_readers,
+            (core::ExtraReaders{.state = 0, .estimate = 0, .measurement = 0, .command = 3}));
+  for (const char* bad : {"0", "-1", "inf", "nan", "1s", ""}) {
+    EXPECT_THROW(parse({"--scenario", "s.yaml", "--duration-s", bad}), UsageError) << bad;
+  }
+  for (const char* bad : {"truth=1", "state", "state=", "state=-1", "state=65", "state=1x"}) {
+    EXPECT_THROW(parse({"--scenario", "s.yaml", "--extra-readers", bad}), UsageError) << bad;
+  }
+}
+
 TEST(ServiceOptions, RefusesWhatTheContractDoesNotAllow) {
   EXPECT_THROW(parse({}), UsageError);                                           // no scenario
   EXPECT_THROW(parse({"--scenario", "s.yaml", "--dds", "inproc"}), UsageError);  // processes need DDS

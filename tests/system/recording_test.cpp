@@ -262,9 +262,11 @@ TEST(QvsimRecording, ReplayedMeasurementsReproduceTheRecordedEstimates) {
   const fs::path first = fresh_dir("replay_source");
   ASSERT_EQ(run_qvsim(first, "inproc", 227, 20.0), 0) << qvsim::testing::see(first / "log.txt");
   const fs::path again = fresh_dir("replay_again");
-  // A fresh estimator and a recorder of its output, then the replay of the measurements only.
+  // A fresh estimator and a recorder of its output, then the replay of the measurements only. The
+  // run's scenario.yaml is the file as given: its --duration comes as the services' own flag.
   const std::string common = " --scenario '" + (first / "scenario.yaml").string() +
-                             "' --dds fastdds --domain 228 --out '" + again.string() + "' --log-level warn";
+                             "' --duration-s 20 --dds fastdds --domain 228 --out '" + again.string() +
+                             "' --log-level warn";
   const std::string start_estimator = "'" + bin("qvsim-estimator").string() + "'" + common + " & echo $! >'" +
                                       (again / "estimator.pid").string() + "'";
   const std::string start_recorder = "'" + bin("qvsim-recorder").string() + "'" + common +
