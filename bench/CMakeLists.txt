@@ -23,6 +23,11 @@ if(TARGET pipeline_bench)
   add_dependencies(pipeline_bench qvsim)
 endif()
 
+# estimation_bench: the filters on the Fig. 9 scenario (libs/experiments).
+if(TARGET estimation_bench)
+  target_link_libraries(estimation_bench PRIVATE qvsim_experiments)
+endif()
+
 # recorder_bench (docs/performance.md, "Recording"): RecorderService against a plain reader.
 if(TARGET recorder_bench)
   target_link_libraries(recorder_bench PRIVATE qvsim_bus qvsim_recorder_service)

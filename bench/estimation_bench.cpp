@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "estimation/fig9_experiment.hpp"
 #include "estimation/filter_registry.hpp"
 #include "estimation/mekf.hpp"
 #include "estimation/triad.hpp"
 #include "estimation/vector_sensor.hpp"
+#include "experiments/fig9_experiment.hpp"
 #include "physics/rk4_integrator.hpp"
 #include "physics/variational_integrator.hpp"
 
@@ -25,7 +25,7 @@ namespace {
 using namespace qvsim;
 using estimation::FilterId;
 
-const estimation::Fig9Scenario kScenario;
+const experiments::Fig9Scenario kScenario;
 
 physics::SpacecraftModel body() {
   physics::SpacecraftModel m;

@@ -1,4 +1,4 @@
-#include "estimation/fig9_experiment.hpp"
+#include "experiments/fig9_experiment.hpp"
 
 #include <array>
 #include <atomic>
@@ -18,8 +18,26 @@
 #include "estimation/vector_sensor.hpp"
 #include "physics/rk4_integrator.hpp"
 
-namespace qvsim::estimation {
+namespace qvsim::experiments {
 namespace {
+
+using estimation::derive_seed;
+using estimation::make_propagator;
+using estimation::Matrix6d;
+using estimation::Mekf;
+using estimation::MekfOptions;
+using estimation::MekfState;
+using estimation::PredictStatus;
+using estimation::RandomStream;
+using estimation::substep_count;
+using estimation::TorqueFreeModel;
+using estimation::triad;
+using estimation::TriadSolution;
+using estimation::UpdateStatus;
+using estimation::Vector6d;
+using estimation::VectorMeasurement;
+using estimation::VectorSensor;
+using estimation::VectorSensorConfig;
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
@@ -238,4 +256,4 @@ std::vector<Fig9Cell> run_fig9(const Fig9Config& config, const Fig9Progress& pro
   return cells;
 }
 
-}  // namespace qvsim::estimation
+}  // namespace qvsim::experiments

@@ -27,7 +27,10 @@
 #include "estimation/filter_registry.hpp"
 #include "estimation/mekf_update.hpp"
 
-namespace qvsim::estimation {
+namespace qvsim::experiments {
+
+using estimation::FilterId;
+using estimation::UpdateMode;
 
 /// ekf-eu, ekf-e1, ekf-es, ekf-ds, vi-1, vi-s (the comparison set; filter_registry.hpp).
 std::vector<FilterId> fig9_default_filters();
@@ -74,4 +77,4 @@ using Fig9Progress = std::function<void(int done, int total)>;
 /// configuration (no filters or periods, period ≤ 0 or > duration, seeds < 1, threads < 1).
 std::vector<Fig9Cell> run_fig9(const Fig9Config& config, const Fig9Progress& progress = {});
 
-}  // namespace qvsim::estimation
+}  // namespace qvsim::experiments

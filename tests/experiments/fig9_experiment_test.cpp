@@ -1,4 +1,4 @@
-#include "estimation/fig9_experiment.hpp"
+#include "experiments/fig9_experiment.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -7,40 +7,10 @@
 
 #include <gtest/gtest.h>
 
-namespace qvsim::estimation {
-namespace {
+#include "experiments/fig9_reference.hpp"
 
-// mekf_spec §9.1: the independent numpy reference (20 seeds, q_w = 1e-10), as printed there.
-// rms < 0: every run diverged ("div (20)"); nees = 0: not listed. `fragile` marks the cells on the
-// edge of divergence (EKF-Es at 10 s, and at 20 s where 6 of 20 runs diverged): heavy-tailed
-// across seeds, so they get a wider band and may contain diverged runs.
-struct Reference {
-  FilterId filter;
-  double period_s, rms_deg, nees;
-  bool fragile = false;
-};
-const std::vector<Reference> kSpec = {
-    {FilterId::ekf_eu, 0.1, 1.0458, 1.8e3}, {FilterId::ekf_eu, 0.5, -1, 0}, {FilterId::ekf_eu, 1, -1, 0},
-    {FilterId::ekf_eu, 2, -1, 0},           {FilterId::ekf_eu, 5, -1, 0},   {FilterId::ekf_eu, 10, -1, 0},
-    {FilterId::ekf_eu, 20, -1, 0},          {FilterId::ekf_e1, 0.1, 0.0523, 2.88},
-    {FilterId::ekf_e1, 0.5, 0.1030, 0},     {FilterId::ekf_e1, 1, 0.1463, 2.70},
-    {FilterId::ekf_e1, 2, 0.2659, 3.66},    {FilterId::ekf_e1, 5, 0.5296, 7.62},
-    {FilterId::ekf_e1, 10, 1.1306, 467},    {FilterId::ekf_e1, 20, -1, 0},
-    {FilterId::ekf_es, 0.1, 0.0523, 0},     {FilterId::ekf_es, 0.5, 0.1030, 0},
-    {FilterId::ekf_es, 1, 0.1463, 0},       {FilterId::ekf_es, 2, 0.2660, 0},
-    {FilterId::ekf_es, 5, 0.5266, 0},       {FilterId::ekf_es, 10, 1.1055, 0, true},
-    {FilterId::ekf_es, 20, 1.6025, 0, true}, {FilterId::ekf_ds, 0.1, 0.0518, 2.91},
-    {FilterId::ekf_ds, 0.5, 0.0952, 0},     {FilterId::ekf_ds, 1, 0.1211, 3.08},
-    {FilterId::ekf_ds, 2, 0.1871, 4.31},    {FilterId::ekf_ds, 5, 0.2306, 3.64},
-    {FilterId::ekf_ds, 10, 0.3357, 4.36},   {FilterId::ekf_ds, 20, 0.4214, 5.17},
-    {FilterId::vi_1, 0.1, 0.0518, 2.91},    {FilterId::vi_1, 0.5, 0.0977, 0},
-    {FilterId::vi_1, 1, 0.1699, 135},       {FilterId::vi_1, 2, 0.5248, 1.78e3},
-    {FilterId::vi_1, 5, 3.4859, 6.08e4},    {FilterId::vi_1, 10, 3.6731, 5.07e4},
-    {FilterId::vi_1, 20, 4.0646, 4.3e4},    {FilterId::vi_s, 0.1, 0.0518, 2.91},
-    {FilterId::vi_s, 0.5, 0.0951, 0},       {FilterId::vi_s, 1, 0.1211, 3.08},
-    {FilterId::vi_s, 2, 0.1871, 4.29},      {FilterId::vi_s, 5, 0.2306, 3.65},
-    {FilterId::vi_s, 10, 0.3357, 4.35},     {FilterId::vi_s, 20, 0.4214, 5.20},
-};
+namespace qvsim::experiments {
+namespace {
 
 const Fig9Cell& cell(const std::vector<Fig9Cell>& cells, FilterId f, double period) {
   for (const Fig9Cell& c : cells) {
@@ -55,7 +25,10 @@ const Fig9Cell& cell(const std::vector<Fig9Cell>& cells, FilterId f, double peri
 // are the allowed factors either way. Over twelve disjoint 3-seed batches the pooled RMS of the
 // non-fragile cells spread by about ±40 % and the NEES by up to 3× around the 20-seed values.
 void expect_within_spec(const std::vector<Fig9Cell>& cells, double rms_band, double nees_band) {
-  for (const Reference& r : kSpec) {
+  for (const Fig9Reference& r : fig9_reference()) {
+    if (r.filter == FilterId::ekf_d1) {
+      continue;  // not in the comparison set the tests run (fig9_default_filters)
+    }
     const Fig9Cell& c = cell(cells, r.filter, r.period_s);
     const std::string where = std::string(filter_name(r.filter)) + " at " + std::to_string(r.period_s) + " s";
     if (r.rms_deg < 0.0) {
@@ -156,4 +129,4 @@ TEST(SlowFig9Experiment, TwentySeedsReproduceTheSpecTable) {
 }
 
 }  // namespace
-}  // namespace qvsim::estimation
+}  // namespace qvsim::experiments
