@@ -1,6 +1,5 @@
 #include "launch/service_reports.hpp"
 
-#include <stdexcept>
 #include <string_view>
 
 #include "launch/launch_options.hpp"
@@ -8,10 +7,12 @@
 namespace qvsim::launch {
 namespace {
 
-/// The member at `pointer` converted to T, if the document has one; a member of another type
-/// is an error (a service and the launcher disagree on the format), not a silent zero.
+/// The member at `pointer` converted to T, if the document has one. A member of another type (a
+/// service and the launcher disagree on the format) is not read as a silent zero: it stays empty
+/// and the reason goes to `unreadable`, which summary.json shows under the service.
 template <class T>
-std::optional<T> member(const std::optional<core::Json>& doc, std::string_view service, const char* pointer) {
+std::optional<T> member(const std::optional<core::Json>& doc, std::string_view service, const char* pointer,
+                        std::string& unreadable) {
   if (!doc) {
     return std::nullopt;
   }
@@ -22,7 +23,8 @@ std::optional<T> member(const std::optional<core::Json>& doc, std::string_view s
   try {
     return doc->at(at).get<T>();
   } catch (const core::Json::exception& e) {
-    throw std::runtime_error(std::string(service) + ".json " + pointer + ": " + e.what());
+    unreadable += (unreadable.empty() ? "" : "; ") + std::string(service) + ".json " + pointer + ": " + e.what();
+    return std::nullopt;
   }
 }
 
@@ -47,6 +49,27 @@ std::uint64_t count_rejections(const core::Json& node) {
   return total;
 }
 
+/// The figures of the services' files by (service, member); a member of the wrong type is noted
+/// in that service's report.
+class Figures final {
+ public:
+  Figures(const std::map<std::string, std::optional<core::Json>, std::less<>>& files, ServiceReports& reports)
+      : files_(files), reports_(reports) {}
+
+  template <class T>
+  std::optional<T> get(std::string_view service, const char* pointer) const {
+    const auto file = files_.find(service);
+    if (file == files_.end()) {
+      return std::nullopt;
+    }
+    return member<T>(file->second, service, pointer, reports_.services[file->first].unreadable);
+  }
+
+ private:
+  const std::map<std::string, std::optional<core::Json>, std::less<>>& files_;
+  ServiceReports& reports_;
+};
+
 }  // namespace
 
 std::uint64_t ServiceReports::rejected_samples() const {
@@ -65,45 +88,38 @@ const ServiceReport& ServiceReports::of(std::string_view service) const {
 
 ServiceReports parse_service_reports(const std::map<std::string, std::optional<core::Json>, std::less<>>& files) {
   ServiceReports r;
-  const auto file = [&files](std::string_view name) -> const std::optional<core::Json>& {
-    static const std::optional<core::Json> none;
-    const auto it = files.find(name);
-    return it == files.end() ? none : it->second;
-  };
   for (const auto& [name, doc] : files) {
     ServiceReport& s = r.services[name];
     s.written = doc.has_value();
-    s.ok = member<bool>(doc, name, "/ok").value_or(false);
-    s.failure = member<std::string>(doc, name, "/failure").value_or("");
+    s.ok = member<bool>(doc, name, "/ok", s.unreadable).value_or(false);
+    s.failure = member<std::string>(doc, name, "/failure", s.unreadable).value_or("");
     s.rejected_samples = doc ? count_rejections(*doc) : 0;
   }
-  const auto& dynamics = file("dynamics");
-  const auto& controller = file("controller");
-  r.last_tick = member<std::uint64_t>(dynamics, "dynamics", "/last_tick");
-  r.truth_sha256 = member<std::string>(dynamics, "dynamics", "/truth_sha256").value_or("");
-  r.commands_applied = member<std::uint64_t>(dynamics, "dynamics", "/commands_applied").value_or(0);
-  r.stale_command_ticks = member<std::uint64_t>(dynamics, "dynamics", "/stale_command_ticks").value_or(0);
-  r.tick_jitter_p50_s = member<double>(dynamics, "dynamics", "/tick_jitter_p50_s");
-  r.tick_jitter_p99_s = member<double>(dynamics, "dynamics", "/tick_jitter_p99_s");
-  r.resumed_from_tick = member<std::int64_t>(dynamics, "dynamics", "/resumed_from_tick");
-  r.pointing_start_s = member<double>(controller, "controller", "/pointing_start_s");
-  r.stale_inputs = member<std::uint64_t>(controller, "controller", "/stale_inputs").value_or(0);
-  r.estimator_updates = member<std::uint64_t>(file("estimator"), "estimator", "/counters/updates").value_or(0);
-  const auto& recorder = file("recorder");
-  r.recorder.messages = member<std::uint64_t>(recorder, "recorder", "/messages").value_or(0);
-  r.recorder.bytes = member<std::uint64_t>(recorder, "recorder", "/bytes").value_or(0);
-  r.recorder.lost = member<std::uint64_t>(recorder, "recorder", "/lost").value_or(0);
-  r.recorder.missing_allowed = member<std::uint64_t>(recorder, "recorder", "/missing_allowed").value_or(0);
-  r.recorder.chunks = member<std::uint64_t>(recorder, "recorder", "/chunks").value_or(0);
+  const Figures figure(files, r);
+  r.last_tick = figure.get<std::uint64_t>("dynamics", "/last_tick");
+  r.truth_sha256 = figure.get<std::string>("dynamics", "/truth_sha256").value_or("");
+  r.commands_applied = figure.get<std::uint64_t>("dynamics", "/commands_applied").value_or(0);
+  r.stale_command_ticks = figure.get<std::uint64_t>("dynamics", "/stale_command_ticks").value_or(0);
+  r.tick_jitter_p50_s = figure.get<double>("dynamics", "/tick_jitter_p50_s");
+  r.tick_jitter_p99_s = figure.get<double>("dynamics", "/tick_jitter_p99_s");
+  r.resumed_from_tick = figure.get<std::int64_t>("dynamics", "/resumed_from_tick");
+  r.pointing_start_s = figure.get<double>("controller", "/pointing_start_s");
+  r.stale_inputs = figure.get<std::uint64_t>("controller", "/stale_inputs").value_or(0);
+  r.estimator_updates = figure.get<std::uint64_t>("estimator", "/counters/updates").value_or(0);
+  r.recorder.messages = figure.get<std::uint64_t>("recorder", "/messages").value_or(0);
+  r.recorder.bytes = figure.get<std::uint64_t>("recorder", "/bytes").value_or(0);
+  r.recorder.lost = figure.get<std::uint64_t>("recorder", "/lost").value_or(0);
+  r.recorder.missing_allowed = figure.get<std::uint64_t>("recorder", "/missing_allowed").value_or(0);
+  r.recorder.chunks = figure.get<std::uint64_t>("recorder", "/chunks").value_or(0);
   // Input checks the services count outside the "*_rejected" objects.
   if (r.services.contains("controller")) {
     r.services["controller"].rejected_samples +=
-        member<std::uint64_t>(controller, "controller", "/inputs_out_of_order").value_or(0) +
-        member<std::uint64_t>(controller, "controller", "/inputs_bad_time").value_or(0);
+        figure.get<std::uint64_t>("controller", "/inputs_out_of_order").value_or(0) +
+        figure.get<std::uint64_t>("controller", "/inputs_bad_time").value_or(0);
   }
   if (r.services.contains("dynamics")) {
     r.services["dynamics"].rejected_samples +=
-        member<std::uint64_t>(dynamics, "dynamics", "/commands_bad_wheel_count").value_or(0);
+        figure.get<std::uint64_t>("dynamics", "/commands_bad_wheel_count").value_or(0);
   }
   return r;
 }

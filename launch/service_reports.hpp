@@ -16,7 +16,7 @@ namespace qvsim::launch {
 
 struct ServiceReport final {
   bool written = false;  ///< the file exists and is JSON
-  std::string unreadable;  ///< why an existing file could not be read; empty otherwise
+  std::string unreadable;  ///< why an existing file, or a member of it, could not be read; empty otherwise
   bool ok = false;
   /// Why the service gave up, in its own words: names the barrier and the tick in lockstep
   /// ("lockstep: no command for tick 1234 within 10 s"). Empty when it did not.
@@ -64,8 +64,9 @@ struct ServiceReports final {
   const ServiceReport& of(std::string_view service) const;
 };
 
-/// The reports from the summary files' contents, by service name (none: the file is absent).
-/// Throws std::runtime_error naming the service and the member when a member has the wrong type.
+/// The reports from the summary files' contents, by service name (none: the file is absent). A
+/// member of the wrong type leaves its figure empty and says so in the service's `unreadable`
+/// ("dynamics.json /last_tick: ..."), so that the run's summary is still written.
 ServiceReports parse_service_reports(const std::map<std::string, std::optional<core::Json>, std::less<>>& files);
 
 /// Reads OUT/<name>.json of the four services and the recorder, then parse_service_reports.

@@ -64,17 +64,20 @@ TEST(ServiceReports, AServiceThatWroteNothingHasEmptyFigures) {
   EXPECT_FALSE(r.of("sensors").written);  // not in the files at all
 }
 
-TEST(ServiceReports, AMemberOfTheWrongTypeIsAnErrorNamingServiceAndMember) {
+TEST(ServiceReports, AMemberOfTheWrongTypeIsLeftEmptyAndNamedWithItsService) {
   Files files;
   core::Json d = dynamics_json();
   d["last_tick"] = "30000";
+  d["commands_applied"] = "many";
   files["dynamics"] = d;
-  try {
-    parse_service_reports(files);
-    FAIL() << "a text last_tick was read as a number";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("dynamics.json /last_tick"), std::string::npos) << e.what();
-  }
+  const ServiceReports r = parse_service_reports(files);
+  EXPECT_FALSE(r.last_tick.has_value()) << "a text last_tick was read as a number";
+  EXPECT_EQ(r.commands_applied, 0u);
+  EXPECT_EQ(r.truth_sha256, d["truth_sha256"].get<std::string>());  // the other figures still read
+  const std::string& why = r.of("dynamics").unreadable;
+  EXPECT_NE(why.find("dynamics.json /last_tick: "), std::string::npos) << why;
+  EXPECT_NE(why.find("; dynamics.json /commands_applied: "), std::string::npos) << why;
+  EXPECT_TRUE(r.of("dynamics").written);
 }
 
 TEST(ServiceReports, ReadsTheFilesOfARunDirectoryAndKeepsWhyABrokenOneWasSkipped) {
