@@ -94,4 +94,10 @@ TEST(Layering, TheMathCoreIncludesOnlyItself) {
   EXPECT_EQ(violations("libs/estimation", others), "");
 }
 
+TEST(Layering, TheExperimentsUseNoDds) {
+  // The paper's reproductions run on the math core and the scenario types alone.
+  EXPECT_EQ(violations("libs/experiments", with(kServiceRoots, {"launch", "tools", "bus", "mcap", "report", "process"})),
+            "");
+}
+
 }  // namespace
