@@ -38,7 +38,7 @@ std::optional<BackendKind> backend_from_name(std::string_view name);
 /// Highest DDS domain id whose RTPS UDP ports (7400 + 250·id + ...) fit in 16 bits.
 inline constexpr std::uint32_t kMaxDomainId = 232;
 
-/// How participants find each other (docs/dds.md "Discovery").
+/// How participants find each other (docs/dds.md "Multi-host (opt-in)").
 ///   multicast: SPDP multicast on the configured interfaces (the vendors' default protocol).
 ///   peers:     SPDP by unicast only, to the listed IPv4 addresses (the other hosts; 127.0.0.1 for
 ///              this host), multicast off. Both vendors; no port is named: each side probes the

@@ -1,6 +1,6 @@
 #pragma once
-// Counters a Reader/Writer reports (architecture.md: invalid samples are counted per topic and
-// reason and reported in ServiceStatus and the run summary).
+// Counters a Reader/Writer reports (docs/design/architecture.md, "Errors and bad input": invalid
+// samples are counted per topic and reason and reported in ServiceStatus and the run summary).
 #include <cstdint>
 #include <numeric>
 

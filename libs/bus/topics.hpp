@@ -1,6 +1,7 @@
 #pragma once
-// The closed set of qvsim topics (architecture.md, "Topics"; the names in messages/topology.hpp), their domain
-// types, and a compile-time map from type to topic, so Writer<T>/Reader<T> exist only for topic types.
+// The closed set of qvsim topics (docs/design/architecture.md, "Topics"; the names in
+// messages/topology.hpp), their domain types, and a compile-time map from type to topic, so
+// Writer<T>/Reader<T> exist only for topic types.
 #include <array>
 #include <cstddef>
 #include <cstdint>

@@ -2,7 +2,8 @@
 // The one scenario file every service of a run reads (`qvsim run SCENARIO`): the spacecraft, the
 // initial state, each service's rate and settings, and the seed. Every service derives the whole
 // run's schedule from it (which ticks carry a measurement, an estimate, a command), which is what
-// makes the lockstep barrier possible without a coordinator (docs/architecture.md, "Lockstep").
+// makes the lockstep barrier possible without a coordinator (docs/services.md, "Lockstep
+// (deterministic) schedule"; docs/design/architecture.md, "Data flow per tick (lockstep)").
 //
 // Schema: see scenarios/README.md ("Simulation scenarios"); every key is declared with type and
 // range in sim_scenario.cpp, unknown keys are errors, messages are "FILE:LINE: key 'a.b': reason".

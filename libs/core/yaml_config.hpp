@@ -1,7 +1,7 @@
 #pragma once
-// A small typed reader over yaml-cpp for qvsim's configuration files (architecture.md, "Errors and
-// bad input"): every key is declared where it is read, with its type and range; keys nobody
-// declared are errors; and every error names the place, as
+// A small typed reader over yaml-cpp for qvsim's configuration files (docs/design/architecture.md,
+// "Errors and bad input"): every key is declared where it is read, with its type and range; keys
+// nobody declared are errors; and every error names the place, as
 //
 //   FILE:LINE: key 'a.b.c': reason
 //

@@ -1,5 +1,5 @@
 #pragma once
-// The pluggable prediction of the dynamics-driven MEKF (mekf_spec §6, §10.1): one call maps the
+// The pluggable prediction of the dynamics-driven MEKF (mekf_spec §6, §10 item 1): one call maps the
 // mean (q̂, ω̂) over an interval Δt and returns the error-state transition matrix Φ of
 // x = [δθ; δω] (q_true = q̂ ⊗ exp(δθ), body axes) over the same interval. Process noise is the
 // filter's business, not the propagator's (it is added once per interval).

@@ -16,7 +16,7 @@ struct AttitudeEstimate final {
   Eigen::Vector3d gyro_bias_B = Eigen::Vector3d::Zero();  ///< estimated gyro bias (rad/s)
   /// Error-state covariance, n × n with n = 6 or 9: [δθ_B (rad), δω or δβ (rad/s), ...].
   Eigen::MatrixXd covariance = Eigen::MatrixXd::Identity(6, 6);
-  bool is_prediction = false;  ///< predict-only output between updates (mekf_spec §8.4)
+  bool is_prediction = false;  ///< predict-only output between updates (mekf_spec §8 item 4)
   double last_nis = 0.0;       ///< normalised innovation squared of the last update
   std::uint32_t nis_dof = 0;   ///< its degrees of freedom; 0 before the first update
   std::uint64_t updates = 0;

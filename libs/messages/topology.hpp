@@ -1,5 +1,5 @@
 #pragma once
-// Who is who on the bus (architecture.md, "Topics"): the four services, the topics, and which
+// Who is who on the bus (docs/design/architecture.md, "Topics"): the four services, the topics, and which
 // service publishes which topic. Defined once here; the scenario loader (which topic a fault may
 // name), the services' fault listeners (which writers a fault can reach), the bus (topic names),
 // the deployment files and the launcher all take them from this table.

@@ -1,6 +1,6 @@
 #pragma once
-// What every topic validator returns (architecture.md, "Errors and bad input"): the bus hands a
-// service only samples whose validator said ok, and counts the rest per topic and Reason.
+// What every topic validator returns (docs/design/architecture.md, "Errors and bad input"): the
+// bus hands a service only samples whose validator said ok, and counts the rest per topic and Reason.
 //
 // A verdict names the first failed check: a reason (a small closed set, so counters are a fixed
 // array) and the field it concerns (a static string, so validating never allocates).

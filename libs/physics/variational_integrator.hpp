@@ -1,6 +1,6 @@
 #pragma once
 // Quaternion variational integrator (Manchester & Peck, JGCD 39(1), 2016), as corrected in
-// shared/design/vi_spec.md. Conventions: quaternion.hpp. h = step, c(x) = √(1 − x·x).
+// docs/design/vi_spec.md. Conventions: quaternion.hpp. h = step, c(x) = √(1 − x·x).
 //
 // State carried between steps: q_k, the body momentum p_k = I_G ω_k + ρ(t_k) and the damper
 // momentum π_k = I_D ω_D,k (body axes). One step (kick–drift–kick, vi_spec §4–§5):

@@ -1,5 +1,5 @@
 #pragma once
-// How a Cyclone DDS domain discovers the others (BusConfig.discovery, docs/dds.md "Discovery"):
+// How a Cyclone DDS domain discovers the others (BusConfig.discovery, docs/dds.md "Multi-host (opt-in)"):
 // a second configuration fragment that cyclone_domain_config() appends to its own (Cyclone reads
 // consecutive <CycloneDDS> documents in one configuration string, later ones adding to earlier).
 //

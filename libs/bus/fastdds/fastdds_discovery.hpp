@@ -1,5 +1,5 @@
 #pragma once
-// How a Fast DDS participant discovers the others (BusConfig.discovery, docs/dds.md "Discovery").
+// How a Fast DDS participant discovers the others (BusConfig.discovery, docs/dds.md "Multi-host (opt-in)").
 //
 //   multicast: left as it is: SPDP to 239.255.0.1 on the whitelisted interfaces — except for a
 //              secure participant on loopback only, which discovers as peers of 127.0.0.1 instead
