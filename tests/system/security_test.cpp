@@ -30,6 +30,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -127,22 +128,43 @@ void expect_converged(const RunResult& r) {
 }
 
 /// An open participant on the run's domain, from this process: publishes a full-torque command
-/// for every tick number every 2 ms and counts the truth samples it hears.
+/// every 2 ms, aimed at a tick the run will reach once it hears the run's truth (before that at
+/// every tick number in turn), and counts the truth samples it hears.
 class Intruder final {
  public:
-  Intruder(BackendKind backend, std::uint32_t domain) {
+  /// command_readers > 0: its truth reader, which the control run's dynamics waits for before
+  /// tick 0, is made only once that many readers have taken its command writer (at most 15 s).
+  /// Matching is one-sided: the dynamics' command reader took a Fast DDS writer made before the
+  /// run up to 1-2 s after it appeared, and a lockstep run of 20 sim s is over in well under a
+  /// second, so without this the control run was undisturbed in 4 of 10 tries.
+  Intruder(BackendKind backend, std::uint32_t domain, std::uint32_t command_readers = 0) {
     qvsim::bus::BusConfig config;
     config.backend = backend;
     config.domain_id = domain;
     config.service = "controller";  // pretends to be the controller
     config.qos_set = qvsim::bus::QosSet::lockstep;
-    thread_ = std::jthread([this, config](std::stop_token stop) {
+    thread_ = std::jthread([this, config, command_readers](std::stop_token stop) {
       const qvsim::bus::Bus bus(config);
       auto out = bus.writer<qvsim::messages::ActuatorCommand>();
-      auto truth_in = bus.reader<qvsim::messages::TruthState>(
-          {[this](const qvsim::messages::TruthState&) { ++truth_heard_; }, {}});
-      std::uint64_t tick = 0;
+      std::optional<qvsim::bus::Reader<qvsim::messages::TruthState>> truth_in;
+      const auto listen = [&] {
+        truth_in.emplace(bus.reader<qvsim::messages::TruthState>({.on_sample = [this](const qvsim::messages::TruthState& t) {
+          ++truth_heard_;
+          last_truth_tick_ = t.header.tick;
+        }}));
+      };
+      const auto give_up = std::chrono::steady_clock::now() + 15s;
+      std::uint64_t blind_tick = 0;
       while (!stop.stop_requested()) {
+        if (!truth_in && (out.stats().matched_readers >= command_readers || std::chrono::steady_clock::now() > give_up)) {
+          listen();
+        }
+        // Hearing the run, it aims at a tick the run has not reached yet (kLead ahead of the
+        // truth it heard: the loop moves a few ticks per write), so its command is due while the
+        // run lasts and arrives before the controller's, which needs that tick's truth first
+        // (the dynamics applies the newest command due). Hearing nothing, it tries every tick.
+        const bool hearing = truth_heard_ > 0;
+        const std::uint64_t tick = hearing ? last_truth_tick_.load() + kLead : blind_tick;
         qvsim::messages::ActuatorCommand c;
         c.header.tick = tick;
         c.header.sim_time_s = static_cast<double>(tick) * 0.01;
@@ -153,7 +175,7 @@ class Intruder final {
           ++written_;
         }
         matched_readers_ = std::max(matched_readers_.load(), out.stats().matched_readers);
-        tick = (tick + 10) % 20000;
+        blind_tick = (blind_tick + 10) % 20000;
         std::this_thread::sleep_for(2ms);
       }
     });
@@ -174,7 +196,9 @@ class Intruder final {
  private:
   std::atomic<std::uint64_t> written_{0};
   std::atomic<std::uint32_t> matched_readers_{0};
+  static constexpr std::uint64_t kLead = 50;  // ticks (0.5 sim s)
   std::atomic<std::uint64_t> truth_heard_{0};
+  std::atomic<std::uint64_t> last_truth_tick_{0};
   std::jthread thread_;
 };
 
@@ -209,26 +233,34 @@ TEST(SecureRun, FastddsConvergesAndAnIntruderChangesNothing) { check_secure_run(
 TEST(SecureRun, CycloneConvergesAndAnIntruderChangesNothing) { check_secure_run(BackendKind::cyclone, 105); }
 
 /// The demo scenario whose dynamics also waits, before tick 0, for one truth reader outside the run
-/// (dynamics.monitor_state_readers counts readers beyond qvsim run's own): the intruder's.
+/// (dynamics.monitor_state_readers counts readers beyond qvsim run's own): the intruder's. Paced at
+/// 4× real time (20 sim s in 5 s): the dynamics' command reader takes the intruder's writer on its
+/// own schedule (Fast DDS: up to 1-2 s after the run starts, "Late matching"), and a run as fast
+/// as possible is over in under a second.
 fs::path demo_waiting_for_one_more_reader(const std::string& label) {
   std::string text = read_text(fs::path(QVSIM_SOURCE_DIR) / "scenarios/demo.yaml");
   const std::string anchor = "  lockstep_timeout_s: 10\n";
   const std::size_t at = text.find(anchor);
   EXPECT_NE(at, std::string::npos) << "scenarios/demo.yaml has no '" << anchor << "'";
   text.insert(at + anchor.size(), "  monitor_state_readers: 1\n");
+  const std::string pace = "  real_time_factor: 0 ";
+  const std::size_t rtf = text.find(pace);
+  EXPECT_NE(rtf, std::string::npos) << "scenarios/demo.yaml has no '" << pace << "'";
+  text.replace(rtf, pace.size(), "  real_time_factor: 4 ");
   const fs::path path = test_dir(label) / "demo_with_a_probe.yaml";
   std::ofstream(path) << text;
   return path;
 }
 
 TEST(SecureRun, TheIntruderDoesDisturbAnOpenRun) {
-  // The control: the same intruder against an OPEN run gets in. A Fast DDS participant created
-  // before the run may be matched by the run's endpoints only 1-2 s after they appear
-  // (docs/performance.md, "Late matching"), longer than a 20 sim s lockstep run lasts. So the run's
-  // dynamics waits for the intruder's truth reader before tick 0 (at most lockstep_timeout_s: then
-  // the run fails at start-up, and so does this test), and the test checks that the intruder's
-  // command writer was matched before it judges the disturbance.
-  Intruder intruder(BackendKind::fastdds, 106);
+  // The control: the same intruder against an OPEN run gets in. The run's dynamics waits for the
+  // intruder's truth reader before tick 0 (at most lockstep_timeout_s: then the run fails at
+  // start-up, and so does this test); the intruder makes that reader only once its command writer
+  // has matched the dynamics' command reader; the run is paced so that the reader's own side of
+  // that match (Fast DDS: up to 1-2 s late, docs/performance.md "Late matching") comes while it
+  // runs (demo_waiting_for_one_more_reader). The test then checks from the run's own files that
+  // the intruder's commands reached the dynamics before it judges the disturbance.
+  Intruder intruder(BackendKind::fastdds, 106, 1);  // the dynamics' command reader (no recorder)
   intruder.wait_until_publishing();
   const RunResult r = run_qvsim("open_intruded", "--dds fastdds --domain 106", "",
                                 demo_waiting_for_one_more_reader("open_intruded_scenario"));
@@ -237,6 +269,11 @@ TEST(SecureRun, TheIntruderDoesDisturbAnOpenRun) {
   ASSERT_GT(r.summary["sim_time_s"].as<double>(), 0.0) << "the run did not start: " << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_GT(intruder.truth_heard(), 0u) << "the intruder heard nothing of an open run";
   ASSERT_GE(intruder.matched_readers(), 1u) << "the run's dynamics never matched the intruder's command writer";
+  // From what the run recorded: the dynamics took more commands than the controller published.
+  const YAML::Node dynamics = YAML::LoadFile((r.dir / "dynamics.json").string());
+  const YAML::Node controller = YAML::LoadFile((r.dir / "controller.json").string());
+  EXPECT_GT(dynamics["commands_accepted"].as<std::uint64_t>(), controller["commands_published"].as<std::uint64_t>())
+      << "no command of the intruder reached the dynamics";
   EXPECT_NE(sha(r), reference_sha()) << "an open run was not disturbed by the intruder";
   std::printf("[measured] open intruded run: exit %d, %.2f sim s, %llu truth samples heard by the intruder\n",
               r.exit_code, r.summary["sim_time_s"].as<double>(),
