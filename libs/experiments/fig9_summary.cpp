@@ -32,23 +32,21 @@ const Fig9Cell* find(const std::vector<Fig9Cell>& cells, FilterId f, double peri
   return nullptr;
 }
 
-std::string rms_text(const Fig9Cell& c) {
-  if (c.diverged == c.runs) {
-    return "div (" + std::to_string(c.diverged) + ")";
+/// "0.4214"; "1.6025 (6)" when 6 runs diverged; "div (20)" when all did. The spec's table and
+/// this run's cells are written alike.
+std::string pooled_rms_text(double rms_deg, int diverged, bool all_diverged) {
+  if (all_diverged) {
+    return "div (" + std::to_string(diverged) + ")";
   }
-  std::string s = number(c.rms_deg, "%.4f");
-  return c.diverged > 0 ? s + " (" + std::to_string(c.diverged) + ")" : s;
+  const std::string s = number(rms_deg, "%.4f");
+  return diverged > 0 ? s + " (" + std::to_string(diverged) + ")" : s;
 }
+
+std::string rms_text(const Fig9Cell& c) { return pooled_rms_text(c.rms_deg, c.diverged, c.diverged == c.runs); }
 
 std::string nees_text(const Fig9Cell& c) { return c.diverged == c.runs ? "div" : number(c.nees, "%.3g"); }
 
-std::string reference_rms_text(const Fig9Reference& r) {
-  if (r.rms_deg < 0.0) {
-    return "div (" + std::to_string(r.diverged) + ")";
-  }
-  const std::string s = number(r.rms_deg, "%.4f");
-  return r.diverged > 0 ? s + " (" + std::to_string(r.diverged) + ")" : s;
-}
+std::string reference_rms_text(const Fig9Reference& r) { return pooled_rms_text(r.rms_deg, r.diverged, r.rms_deg < 0.0); }
 
 std::string reference_nees_text(const Fig9Reference& r) {
   if (r.rms_deg < 0.0) {
