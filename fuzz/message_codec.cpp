@@ -232,8 +232,11 @@ messages::FaultCommand read(FieldReader& in) {
   m.fault_id = in.u64();
   m.target = in.text();
   m.topic = in.text();
+  m.peer = in.text();
   m.kind = static_cast<messages::FaultKind>(in.u32());
-  m.magnitude = in.real();
+  m.probability = in.real();
+  m.delay_s = in.real();
+  m.restart_after_s = in.real();
   m.start_tick = in.u64();
   m.duration_ticks = in.u64();
   return m;
@@ -244,8 +247,11 @@ void write(FieldWriter& out, const messages::FaultCommand& m) {
   out.u64(m.fault_id);
   out.text(m.target);
   out.text(m.topic);
+  out.text(m.peer);
   out.u32(static_cast<std::uint32_t>(m.kind));
-  out.real(m.magnitude);
+  out.real(m.probability);
+  out.real(m.delay_s);
+  out.real(m.restart_after_s);
   out.u64(m.start_tick);
   out.u64(m.duration_ticks);
 }

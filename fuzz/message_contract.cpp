@@ -208,25 +208,19 @@ std::string contract_violation(const messages::FaultCommand& m, const Validation
   r.require(!m.target.empty() && m.target.size() <= messages::kMaxTargetChars && printable(m.target),
             "target is not 1..32 printable characters");
   r.require(m.topic.size() <= messages::kMaxTopicChars && printable(m.topic), "topic is not <= 64 printable characters");
+  r.require(m.peer.size() <= messages::kMaxTargetChars && printable(m.peer), "peer is not <= 32 printable characters");
   const std::uint32_t kind = static_cast<std::uint32_t>(m.kind);
   r.require(kind < 1 || kind > 4 || !m.topic.empty(), "a topic fault without a topic");
-  switch (kind) {
-    case 1:  // drop
-    case 3:  // duplicate
-    case 4:  // reorder
-    case 7:  // loss
-      r.require(in_range(m.magnitude, 0.0L, 1.0L), "probability outside [0, 1]");
-      break;
-    case 2:  // delay
-      r.require(in_range(m.magnitude, 0.0L, 60.0L), "delay outside [0, 60] s");
-      break;
-    case 5:  // kill: restart after
-      r.require(in_range(m.magnitude, 0.0L, kDoubleMax), "restart delay negative or not finite");
-      break;
-    default:
-      r.require(std::isfinite(m.magnitude), "magnitude not finite");
-      break;
-  }
+  r.require(kind <= 4 || m.topic.empty(), "a topic on a kind that is not clear or a topic fault");
+  r.require(kind != 7 || !m.peer.empty(), "a loss without a peer");
+  r.require(kind == 7 || m.peer.empty(), "a peer on a kind that is not loss");
+  const bool probability = kind == 1 || kind == 3 || kind == 4 || kind == 7;  // drop, duplicate, reorder, loss
+  r.require(probability ? in_range(m.probability, 0.0L, 1.0L) : m.probability == 0.0,
+            "probability outside [0, 1], or not 0 for a kind without one");
+  r.require(kind == 2 ? in_range(m.delay_s, 0.0L, 60.0L) : m.delay_s == 0.0,
+            "delay outside [0, 60] s, or not 0 for a kind other than delay");
+  r.require(kind == 5 ? in_range(m.restart_after_s, 0.0L, kDoubleMax) : m.restart_after_s == 0.0,
+            "restart delay negative or not finite, or not 0 for a kind other than kill");
   return r.result();
 }
 

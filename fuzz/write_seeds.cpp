@@ -162,14 +162,22 @@ void message_seeds(const fs::path& root) {
   fault.target = "sensors";
   fault.topic = "qvsim/measurement/vector";
   fault.kind = msg::FaultKind::drop;
-  fault.magnitude = 0.25;
+  fault.probability = 0.25;
   fault.start_tick = 1000;
   fault.duration_ticks = 500;
   const fs::path f = root / "fault_command_validator";
   save_message(f, "valid", fault);
   msg::FaultCommand fbad = fault;
-  fbad.magnitude = 1.5;
+  fbad.probability = 1.5;
   save_message(f, "probability_above_one", fbad);
+  fbad = fault;
+  fbad.delay_s = 0.5;  // a number the kind does not read
+  save_message(f, "delay_on_a_drop", fbad);
+  msg::FaultCommand loss = fault;
+  loss.kind = msg::FaultKind::loss;
+  loss.topic.clear();
+  loss.peer = "estimator";
+  save_message(f, "valid_loss", loss);
 }
 
 std::vector<std::uint8_t> read_all(const fs::path& path) {

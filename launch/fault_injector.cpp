@@ -217,7 +217,11 @@ messages::FaultCommand FaultInjector::topic_command(const FaultRecord& f, double
   c.target = f.spec.target;
   c.topic = f.spec.topic;
   c.kind = f.spec.type;
-  c.magnitude = f.spec.type == messages::FaultKind::delay ? f.spec.delay_s : f.spec.probability;
+  if (f.spec.type == messages::FaultKind::delay) {
+    c.delay_s = f.spec.delay_s;
+  } else {
+    c.probability = f.spec.probability;
+  }
   c.start_tick = core::ticks_per(f.spec.at_s, tick_s);
   c.duration_ticks = core::ticks_per(f.spec.duration_s, tick_s);
   if (c.start_tick == 0) {
@@ -255,8 +259,8 @@ std::optional<FaultRecord> FaultInjector::runtime_fault(const messages::FaultCom
   switch (c.kind) {
     case messages::FaultKind::kill:
       f.spec.type = messages::FaultKind::kill;
-      if (c.magnitude > 0.0) {
-        f.spec.restart_after_s = c.magnitude;
+      if (c.restart_after_s > 0.0) {
+        f.spec.restart_after_s = c.restart_after_s;
       }
       break;
     case messages::FaultKind::pause:
@@ -265,10 +269,10 @@ std::optional<FaultRecord> FaultInjector::runtime_fault(const messages::FaultCom
       break;
     case messages::FaultKind::loss:
       f.spec.type = messages::FaultKind::loss;
-      f.spec.peer = c.topic;  // loss: FaultCommand.topic carries the peer service
-      f.spec.probability = c.magnitude;
+      f.spec.peer = c.peer;
+      f.spec.probability = c.probability;
       f.spec.duration_s = duration_s;
-      ok = ok && is_service(c.topic) && c.topic != c.target;
+      ok = ok && is_service(c.peer) && c.peer != c.target;
       break;
     case messages::FaultKind::partition:
       f.spec.type = messages::FaultKind::partition;
@@ -305,7 +309,7 @@ void FaultInjector::take_commands(const std::vector<messages::FaultCommand>& com
     if (!f) {
       sink.publish(messages::EventKind::info, messages::EventCode::skipped,
                    fmt::format("qvsim/fault {}: {} for '{}'/'{}' refused (target and peer must be services)",
-                               c.fault_id, kind, c.target, c.topic));
+                               c.fault_id, kind, c.target, c.peer));
       continue;
     }
     sink.log(fmt::format("qvsim/fault from {}: {} {} (fault {})", c.header.source, kind, c.target, c.fault_id));

@@ -19,21 +19,22 @@ inline constexpr std::size_t kMaxTopicChars = 64;   ///< IDL string<64>
 /// samples in memory for that long).
 inline constexpr double kMaxFaultDelay_s = 60.0;
 
-/// What the fault does, and what `magnitude` means:
+/// What the fault does, and which of FaultCommand's fields it reads:
 ///   topic faults, on `topic` in the publishing path of `target` (a service or "*"), for samples
 ///   with header.tick in [start_tick, start_tick + duration_ticks) (start_tick 0: from the first
 ///   sample written after the command arrives; duration_ticks 0: until cleared):
-///     drop — probability in [0, 1];  delay — wall-clock seconds in [0, kMaxFaultDelay_s];
-///     duplicate — probability in [0, 1] (the sample is sent twice, same seq);
-///     reorder — probability in [0, 1] (the sample is held back behind the next one);
+///     drop — `probability`;  delay — `delay_s` of wall clock, in [0, kMaxFaultDelay_s];
+///     duplicate — `probability` (the sample is sent twice, same seq);
+///     reorder — `probability` (the sample is held back behind the next one);
 ///   launcher faults (durations: duration_ticks × dynamics.tick_s of wall clock, like the
 ///   scenario's kill and pause):
-///     kill — `target` service, SIGKILL; magnitude ≥ 0: restart after that many seconds (0: the
-///            restart policy decides); pause — SIGSTOP for the duration (magnitude unused);
-///     loss — packet loss probability in [0, 1] between the hosts of services `target` and
-///            `topic` (a deployment only); partition — the host of service `target` cut off from
-///            the others (magnitude unused);
-///   clear — ends the faults of `fault_id` (0: every fault) at `target` (magnitude unused).
+///     kill — `target` service, SIGKILL; `restart_after_s` ≥ 0 (0: the restart policy decides);
+///     pause — SIGSTOP for the duration;
+///     loss — packet loss `probability` between the hosts of services `target` and `peer` (a
+///            deployment only); partition — the host of service `target` cut off from the others;
+///   clear — ends the faults of `fault_id` (0: every fault) at `target` (and `topic`, if given).
+/// Every field a kind does not read is 0 or "": one meaning per field (the wire message once
+/// carried the loss peer in `topic` and a probability, a delay or a restart time in one number).
 enum class FaultKind : std::uint32_t {
   clear = 0,
   drop = 1,
@@ -65,16 +66,20 @@ struct FaultCommand final {
   Header header;
   std::uint64_t fault_id = 0;  ///< operator-chosen, echoed in events
   std::string target;          ///< service name, or "*" for every service
-  std::string topic;           ///< topic name, or "" for the service itself
+  std::string topic;           ///< topic faults and clear: topic name ("" for the service itself)
+  std::string peer;            ///< loss: the other service
   FaultKind kind = FaultKind::clear;
-  double magnitude = 0.0;
+  double probability = 0.0;      ///< drop, duplicate, reorder, loss
+  double delay_s = 0.0;          ///< delay
+  double restart_after_s = 0.0;  ///< kill
   std::uint64_t start_tick = 0;
   std::uint64_t duration_ticks = 0;  ///< 0 = until cleared
 };
 
-/// Header; known kind (unknown_code); target 1..32 and topic ≤ 64 printable characters
-/// (bad_text); a topic fault names its topic (bad_text); finite magnitude in the kind's range
-/// (non_finite / out_of_range).
+/// Header; known kind (unknown_code); target 1..32, topic ≤ 64 and peer ≤ 32 printable characters
+/// (bad_text); a topic fault names its topic and a loss its peer, and no other kind gives either
+/// (bad_text); each number finite (non_finite), in its range for a kind that reads it and 0 for one
+/// that does not (out_of_range).
 Verdict validate(const FaultCommand& f, const ValidationLimits& limits = {});
 
 }  // namespace qvsim::messages

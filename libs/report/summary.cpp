@@ -279,13 +279,13 @@ void write_summary_md(const fs::path& dir, const Recording& r, const Series& s, 
   }
   md += fmt::format("\n## Fault commands ({})\n\n", r.faults.size());
   if (!r.faults.empty()) {
-    md += "| t [s] | tick | fault id | target | topic | kind | magnitude | start tick | ticks |\n"
-          "|---|---|---|---|---|---|---|---|---|\n";
+    md += "| t [s] | tick | fault id | target | topic | peer | kind | parameter | start tick | ticks |\n"
+          "|---|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < std::min(r.faults.size(), kMaxListedEvents); ++i) {
       const messages::FaultCommand& x = r.faults[i].sample;
-      md += fmt::format("| {:.3f} | {} | {} | {} | {} | {} | {} | {} | {} |\n", x.header.sim_time_s, x.header.tick,
-                        x.fault_id, cell(x.target), cell(x.topic), report::fault_kind_name(x.kind), num(x.magnitude),
-                        x.start_tick, x.duration_ticks);
+      md += fmt::format("| {:.3f} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", x.header.sim_time_s,
+                        x.header.tick, x.fault_id, cell(x.target), cell(x.topic), cell(x.peer),
+                        report::fault_kind_name(x.kind), fault_parameter(x), x.start_tick, x.duration_ticks);
     }
   }
 

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <fmt/format.h>
+
 namespace qvsim::report {
 namespace {
 
@@ -159,13 +161,15 @@ void write_events(const fs::path& dir, const Recording& r) {
 }
 
 void write_faults(const fs::path& dir, const Recording& r) {
-  Csv csv(dir / "faults.csv", "t_s,tick,source,fault_id,target,topic,kind,magnitude,start_tick,duration_ticks");
+  Csv csv(dir / "faults.csv",
+          "t_s,tick,source,fault_id,target,topic,peer,kind,probability,delay_s,restart_after_s,start_tick,"
+          "duration_ticks");
   for (const auto& f : r.faults) {
     const messages::FaultCommand& x = f.sample;
     csv << x.header.sim_time_s << x.header.tick;
     csv.text(x.header.source) << x.fault_id;
-    csv.text(x.target).text(x.topic).text(report::fault_kind_name(x.kind)) << x.magnitude << x.start_tick
-                                                                      << x.duration_ticks;
+    csv.text(x.target).text(x.topic).text(x.peer).text(report::fault_kind_name(x.kind));
+    csv << x.probability << x.delay_s << x.restart_after_s << x.start_tick << x.duration_ticks;
     csv.end_row();
   }
   csv.close();
@@ -184,6 +188,19 @@ std::string mode_name(messages::ServiceMode mode) {
 }
 std::string fault_kind_name(messages::FaultKind kind) {
   return name_of(kind, std::array{"clear", "drop", "delay", "duplicate", "reorder", "kill", "pause", "loss", "partition"});
+}
+
+std::string fault_parameter(const messages::FaultCommand& c) {
+  switch (c.kind) {
+    case messages::FaultKind::drop:
+    case messages::FaultKind::duplicate:
+    case messages::FaultKind::reorder:
+    case messages::FaultKind::loss: return fmt::format("p = {:g}", c.probability);
+    case messages::FaultKind::delay: return fmt::format("{:g} s", c.delay_s);
+    case messages::FaultKind::kill:
+      return c.restart_after_s > 0.0 ? fmt::format("restart after {:g} s", c.restart_after_s) : "restart by policy";
+    default: return "";
+  }
 }
 
 void write_tables(const fs::path& dir, const Recording& recording, const Series& series) {

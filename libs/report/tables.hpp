@@ -11,7 +11,8 @@
 //   residuals.csv       tick,t_s,sensor_id,rx,ry,rz,norm,sigma
 //   latency.csv         topic,latency_ms (every message of every channel, file order)
 //   events.csv          t_s,tick,source,kind,severity,code,old_mode,new_mode,text
-//   faults.csv          t_s,tick,source,fault_id,target,topic,kind,magnitude,start_tick,duration_ticks
+//   faults.csv          t_s,tick,source,fault_id,target,topic,peer,kind,probability,delay_s,restart_after_s,
+//                       start_tick,duration_ticks
 //
 // Text fields are quoted as RFC 4180 says (Python's csv module reads them back).
 #include <filesystem>
@@ -32,5 +33,8 @@ std::string event_kind_name(messages::EventKind kind);
 std::string severity_name(messages::Severity severity);
 std::string mode_name(messages::ServiceMode mode);
 std::string fault_kind_name(messages::FaultKind kind);
+/// The number a fault command's kind reads, as text: "p = 0.25", "0.2 s", "restart after 3 s"
+/// (kill with restart_after_s 0: "restart by policy"), or "" for a kind that reads none.
+std::string fault_parameter(const messages::FaultCommand& command);
 
 }  // namespace qvsim::report

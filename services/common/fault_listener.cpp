@@ -145,7 +145,7 @@ void FaultListener::apply(const messages::FaultCommand& c) {
   }
   bus::TopicFault f;
   f.kind = c.kind;
-  f.magnitude = c.magnitude;
+  f.magnitude = c.kind == FaultKind::delay ? c.delay_s : c.probability;  // the shim's one number
   f.start_tick = c.start_tick;
   f.duration_ticks = c.duration_ticks;
   f.fault_id = c.fault_id;

@@ -14,13 +14,13 @@ Eigen::Vector3d mrp_error(const physics::Quat& q_BN, const physics::Quat& q_RN) 
 }
 
 AttitudeControlLaw::AttitudeControlLaw(const core::ControllerConfig& config, const Eigen::Matrix3d& inertia_B,
-                                       const std::vector<core::WheelConfig>& wheels)
+                                       const std::vector<physics::ReactionWheel>& wheels)
     : config_(config),
       inertia_B_(inertia_B),
       axes_B_(3, static_cast<Eigen::Index>(wheels.size())),
       max_torque_N_m_(static_cast<Eigen::Index>(wheels.size())) {
   for (std::size_t i = 0; i < wheels.size(); ++i) {
-    axes_B_.col(static_cast<Eigen::Index>(i)) = wheels[i].axis_B;
+    axes_B_.col(static_cast<Eigen::Index>(i)) = wheels[i].spin_axis_B;
     max_torque_N_m_[static_cast<Eigen::Index>(i)] = wheels[i].max_torque_N_m;
   }
   const Eigen::Matrix3d gram = axes_B_ * axes_B_.transpose();

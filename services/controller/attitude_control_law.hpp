@@ -24,6 +24,7 @@
 
 #include "core/sim_scenario.hpp"
 #include "physics/quaternion.hpp"
+#include "physics/reaction_wheels.hpp"
 
 namespace qvsim::services {
 
@@ -34,7 +35,7 @@ class AttitudeControlLaw final {
  public:
   /// Throws std::invalid_argument if the wheel axes do not span space.
   AttitudeControlLaw(const core::ControllerConfig& config, const Eigen::Matrix3d& inertia_B,
-                     const std::vector<core::WheelConfig>& wheels);
+                     const std::vector<physics::ReactionWheel>& wheels);
 
   /// u = −K_d ω (N m, body).
   Eigen::Vector3d detumble_torque(const Eigen::Vector3d& omega_BN_B) const;

@@ -109,7 +109,7 @@ class ControllerService::Run final {
         control_every_(schedule_.control_every()),
         estimate_every_(schedule_.estimate_every()),
         status_every_(std::max<std::uint64_t>(1, schedule_.status_every() / control_every_)),
-        law_(s.controller, s.spacecraft.inertia_B, s.spacecraft.wheels),
+        law_(s.controller, s.spacecraft.inertia_B, wheel_models(s)),
         wheels_(scenario_wheels(s)),
         rejoin_tick_(options.rejoin_tick),
         heard_input_(options.rejoin_tick.has_value()) {}
@@ -449,7 +449,7 @@ ControllerService::ControllerService(const core::SimScenario& scenario, const bu
                                      std::shared_ptr<spdlog::logger> log, ControllerOptions options)
     : scenario_(scenario), log_(std::move(log)), options_(options) {
   // Fails early (std::invalid_argument) if the wheels cannot control three axes.
-  const AttitudeControlLaw probe(scenario_.controller, scenario_.spacecraft.inertia_B, scenario_.spacecraft.wheels);
+  const AttitudeControlLaw probe(scenario_.controller, scenario_.spacecraft.inertia_B, wheel_models(scenario_));
   endpoints_ = std::make_unique<Endpoints>(Endpoints{
       bus.writer<ActuatorCommand>(), bus.writer<messages::ServiceStatus>(), bus.writer<messages::Event>(),
       bus.reader<messages::Event>(warn_on_reject<messages::Event>(log_, "qvsim/event")), std::nullopt, std::nullopt});

@@ -52,6 +52,20 @@ TYPED_TEST(CdrCodecRoundTrip, EveryTruncationIsRejected) {
   EXPECT_EQ(rejected, cdr.size() - 7) << "a truncated stream decoded";
 }
 
+// The codec does not validate, so every member of FaultCommand can hold a distinct value at once:
+// a swap of two members of one type (probability, delay_s, restart_after_s; topic, peer) shows.
+TEST(CdrCodec, FaultCommandKeepsEveryMemberApart) {
+  messages::FaultCommand sent = valid_sample<messages::FaultCommand>(1);
+  sent.topic = "qvsim/measurement/vector";
+  sent.peer = "estimator";
+  sent.probability = 0.125;
+  sent.delay_s = 0.5;
+  sent.restart_after_s = 3.0;
+  const auto got = decode_cdr<messages::FaultCommand>(encode_cdr(sent));
+  ASSERT_TRUE(got.has_value());
+  EXPECT_TRUE(same(*got, sent));
+}
+
 TEST(CdrCodec, UnknownEncapsulationIsRejected) {
   CdrBytes cdr = encode_cdr(valid_sample<messages::Event>(2));
   cdr[1] = 0x07;  // not CDR_BE/CDR_LE (e.g. PL_CDR2 would be 0x0a / 0x0b)

@@ -54,16 +54,19 @@ Deployment three_hosts() {
   return d;
 }
 
+/// `value`: the number the kind reads (restart_after_s, probability, delay_s); `other`: a loss's
+/// peer, or a topic fault's topic.
 messages::FaultCommand command(messages::FaultKind kind, const std::string& target, std::uint64_t id,
-                               double magnitude = 0.0, std::uint64_t duration_ticks = 0, const std::string& topic = "") {
+                               double value = 0.0, std::uint64_t duration_ticks = 0, const std::string& other = "") {
+  using messages::FaultKind;
   messages::FaultCommand c;
   c.header.source = "operator";
   c.kind = kind;
   c.target = target;
   c.fault_id = id;
-  c.magnitude = magnitude;
+  (kind == FaultKind::kill ? c.restart_after_s : kind == FaultKind::delay ? c.delay_s : c.probability) = value;
   c.duration_ticks = duration_ticks;
-  c.topic = topic;
+  (kind == FaultKind::loss ? c.peer : c.topic) = other;
   return c;
 }
 
@@ -263,7 +266,8 @@ TEST(FaultInjector, ATopicFaultIsSentOnceTheRunHasStartedWithItsWindowInTicks) {
   EXPECT_EQ(holes.fault_id, 1u);
   EXPECT_EQ(holes.start_tick, 1u);  // tick 0 has passed: "0" would mean "from the next sample"
   EXPECT_EQ(holes.duration_ticks, 50u);
-  EXPECT_DOUBLE_EQ(holes.magnitude, 0.25);
+  EXPECT_DOUBLE_EQ(holes.probability, 0.25);
+  EXPECT_DOUBLE_EQ(holes.delay_s, 0.0);
   const messages::FaultCommand& late = sink.sent[1];
   EXPECT_EQ(late.kind, messages::FaultKind::delay);
   EXPECT_EQ(late.fault_id, 2u);
@@ -271,7 +275,8 @@ TEST(FaultInjector, ATopicFaultIsSentOnceTheRunHasStartedWithItsWindowInTicks) {
   EXPECT_EQ(late.topic, "qvsim/measurement/vector");
   EXPECT_EQ(late.start_tick, 1230u);
   EXPECT_EQ(late.duration_ticks, 200u);  // [1230, 1430): 2 s of sim time
-  EXPECT_DOUBLE_EQ(late.magnitude, 0.2);
+  EXPECT_DOUBLE_EQ(late.delay_s, 0.2);
+  EXPECT_DOUBLE_EQ(late.probability, 0.0);
   EXPECT_EQ(late.header.tick, 3u);  // stamped with the run's newest tick
   EXPECT_TRUE(injector.faults()[1].armed);
   // The shim applies it by tick; the launcher's own "injected" comes when the sim time gets there.
@@ -379,13 +384,13 @@ TEST(FaultInjector, RuntimeCommandsBecomeFaultsOfTheRunOrAreRefused) {
   EXPECT_DOUBLE_EQ(kill->spec.at_s, 42.0);
   EXPECT_TRUE(kill->runtime);
   EXPECT_FALSE(kill->hold_tick);
-  // magnitude 0: the restart policy decides.
+  // restart_after_s 0: the restart policy decides.
   EXPECT_FALSE(FaultInjector::runtime_fault(command(messages::FaultKind::kill, "estimator", 5), 0, kTick)->spec.restart_after_s);
   const auto pause = FaultInjector::runtime_fault(command(messages::FaultKind::pause, "sensors", 6, 0, 300), 0, kTick);
   EXPECT_DOUBLE_EQ(pause->spec.duration_s, 3.0);  // ticks × tick_s, of wall clock
   const auto loss =
       FaultInjector::runtime_fault(command(messages::FaultKind::loss, "controller", 7, 0.3, 600, "dynamics"), 0, kTick);
-  EXPECT_EQ(loss->spec.peer, "dynamics");  // FaultCommand.topic carries the peer
+  EXPECT_EQ(loss->spec.peer, "dynamics");
   EXPECT_DOUBLE_EQ(loss->spec.probability, 0.3);
   EXPECT_DOUBLE_EQ(loss->spec.duration_s, 6.0);
   // Refused: not a service ('*' is for the services' shims and for clear), a loss to itself,

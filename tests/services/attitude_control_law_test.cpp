@@ -15,20 +15,20 @@ namespace {
 using Eigen::Vector3d;
 constexpr double kPi = std::numbers::pi;
 
-std::vector<core::WheelConfig> orthogonal_wheels(double max_torque = 0.05) {
-  std::vector<core::WheelConfig> w(3);
+std::vector<physics::ReactionWheel> orthogonal_wheels(double max_torque = 0.05) {
+  std::vector<physics::ReactionWheel> w(3);
   for (int i = 0; i < 3; ++i) {
-    w[static_cast<std::size_t>(i)] = core::WheelConfig{Vector3d::Unit(i), max_torque, 10.0};
+    w[static_cast<std::size_t>(i)] = physics::ReactionWheel{Vector3d::Unit(i), max_torque, 10.0};
   }
   return w;
 }
 
 Eigen::Matrix3d inertia() { return Vector3d(10, 12, 8).asDiagonal(); }
 
-Eigen::Matrix3Xd axes_of(const std::vector<core::WheelConfig>& wheels) {
+Eigen::Matrix3Xd axes_of(const std::vector<physics::ReactionWheel>& wheels) {
   Eigen::Matrix3Xd g(3, static_cast<Eigen::Index>(wheels.size()));
   for (std::size_t i = 0; i < wheels.size(); ++i) {
-    g.col(static_cast<Eigen::Index>(i)) = wheels[i].axis_B;
+    g.col(static_cast<Eigen::Index>(i)) = wheels[i].spin_axis_B;
   }
   return g;
 }
@@ -84,13 +84,13 @@ TEST(AttitudeControlLaw, AllocationDeliversTheTorqueOrScalesItWhole) {
 
   // Four skewed wheels: the least-norm solution still delivers the torque exactly.
   const double c = 1.0 / std::sqrt(3.0);
-  std::vector<core::WheelConfig> skew = {
+  std::vector<physics::ReactionWheel> skew = {
       {{c, c, c}, 1.0, 1.0}, {{-c, c, c}, 1.0, 1.0}, {{c, -c, c}, 1.0, 1.0}, {{c, c, -c}, 1.0, 1.0}};
   const AttitudeControlLaw law4(config, inertia(), skew);
   a = law4.allocate(small);
   EXPECT_TRUE((-(axes_of(skew) * a.wheel_torques_N_m)).isApprox(small, 1e-14));
-  std::vector<core::WheelConfig> flat = orthogonal_wheels();
-  flat[2].axis_B = Vector3d(1, 1, 0).normalized();
+  std::vector<physics::ReactionWheel> flat = orthogonal_wheels();
+  flat[2].spin_axis_B = Vector3d(1, 1, 0).normalized();
   EXPECT_THROW(AttitudeControlLaw(config, inertia(), flat), std::invalid_argument);
 }
 

@@ -18,14 +18,15 @@ using namespace std::chrono_literals;
 using bus::TopicId;
 using messages::FaultKind;
 
-messages::FaultCommand command(std::string target, std::string topic, FaultKind kind, double magnitude,
+/// `value`: the delay of a delay, the probability of the other topic faults (0 for the rest).
+messages::FaultCommand command(std::string target, std::string topic, FaultKind kind, double value,
                                std::uint64_t id) {
   messages::FaultCommand c;
   c.fault_id = id;
   c.target = std::move(target);
   c.topic = std::move(topic);
   c.kind = kind;
-  c.magnitude = magnitude;
+  (kind == FaultKind::delay ? c.delay_s : c.probability) = value;
   c.header.sim_time_s = 0.0;
   return c;
 }

@@ -255,7 +255,7 @@ inline void write_synthetic(const std::filesystem::path& path, const Synthetic& 
       f.target = "sensors";
       f.topic = "qvsim/measurement/vector";
       f.kind = messages::FaultKind::drop;
-      f.magnitude = 0.5;
+      f.probability = 0.5;
       f.start_tick = 600;
       f.duration_ticks = 100;
       out.put(f, log + 200'000);

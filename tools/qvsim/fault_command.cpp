@@ -109,18 +109,18 @@ Request request_of(const Flags& flags) {
     return *value;
   };
   switch (*kind) {
-    case FaultKind::delay: c.magnitude = required("--delay-s", flags.delay_s); break;
+    case FaultKind::delay: c.delay_s = required("--delay-s", flags.delay_s); break;
     case FaultKind::drop:
     case FaultKind::duplicate:
-    case FaultKind::reorder: c.magnitude = required("--probability", flags.probability); break;
+    case FaultKind::reorder: c.probability = required("--probability", flags.probability); break;
     case FaultKind::loss:
-      c.magnitude = required("--percent", flags.percent) / 100.0;
-      c.topic = flags.peer.value_or("");
-      if (c.topic.empty()) {
+      c.probability = required("--percent", flags.percent) / 100.0;
+      c.peer = flags.peer.value_or("");
+      if (c.peer.empty()) {
         throw UsageError("--peer", "required for loss");
       }
       break;
-    case FaultKind::kill: c.magnitude = flags.restart_after_s.value_or(c.magnitude); break;
+    case FaultKind::kill: c.restart_after_s = flags.restart_after_s.value_or(0.0); break;
     default: break;
   }
   r.duration_s = flags.duration_s;

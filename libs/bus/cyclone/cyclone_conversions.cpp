@@ -12,6 +12,7 @@ static_assert(sizeof(qvsim_Header::source) == messages::kMaxSourceChars + 1);
 static_assert(sizeof(qvsim_Event::text) == messages::kMaxEventTextChars + 1);
 static_assert(sizeof(qvsim_FaultCommand::target) == messages::kMaxTargetChars + 1);
 static_assert(sizeof(qvsim_FaultCommand::topic) == messages::kMaxTopicChars + 1);
+static_assert(sizeof(qvsim_FaultCommand::peer) == messages::kMaxTargetChars + 1);
 
 template <std::size_t N>
 void put_text(const std::string& s, char (&out)[N]) {
@@ -199,8 +200,11 @@ void to_wire(const messages::FaultCommand& in, qvsim_FaultCommand& out) {
   out.fault_id = in.fault_id;
   put_text(in.target, out.target);
   put_text(in.topic, out.topic);
+  put_text(in.peer, out.peer);
   out.kind = static_cast<std::uint32_t>(in.kind);
-  out.magnitude = in.magnitude;
+  out.probability = in.probability;
+  out.delay_s = in.delay_s;
+  out.restart_after_s = in.restart_after_s;
   out.start_tick = in.start_tick;
   out.duration_ticks = in.duration_ticks;
 }
@@ -210,8 +214,11 @@ void from_wire(const qvsim_FaultCommand& in, messages::FaultCommand& out) {
   out.fault_id = in.fault_id;
   out.target = in.target;
   out.topic = in.topic;
+  out.peer = in.peer;
   out.kind = static_cast<messages::FaultKind>(in.kind);
-  out.magnitude = in.magnitude;
+  out.probability = in.probability;
+  out.delay_s = in.delay_s;
+  out.restart_after_s = in.restart_after_s;
   out.start_tick = in.start_tick;
   out.duration_ticks = in.duration_ticks;
 }

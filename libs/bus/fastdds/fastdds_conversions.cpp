@@ -19,6 +19,8 @@ static_assert(std::remove_cvref_t<decltype(std::declval<::qvsim::FaultCommand>()
               messages::kMaxTargetChars);
 static_assert(std::remove_cvref_t<decltype(std::declval<::qvsim::FaultCommand>().topic())>::max_size ==
               messages::kMaxTopicChars);
+static_assert(std::remove_cvref_t<decltype(std::declval<::qvsim::FaultCommand>().peer())>::max_size ==
+              messages::kMaxTargetChars);
 
 void to_wire(const messages::Header& in, ::qvsim::Header& out) {
   out.seq(in.seq);
@@ -191,8 +193,11 @@ void to_wire(const messages::FaultCommand& in, ::qvsim::FaultCommand& out) {
   out.fault_id(in.fault_id);
   out.target(in.target);
   out.topic(in.topic);
+  out.peer(in.peer);
   out.kind(static_cast<std::uint32_t>(in.kind));
-  out.magnitude(in.magnitude);
+  out.probability(in.probability);
+  out.delay_s(in.delay_s);
+  out.restart_after_s(in.restart_after_s);
   out.start_tick(in.start_tick);
   out.duration_ticks(in.duration_ticks);
 }
@@ -202,8 +207,11 @@ void from_wire(const ::qvsim::FaultCommand& in, messages::FaultCommand& out) {
   out.fault_id = in.fault_id();
   out.target = in.target().to_string();
   out.topic = in.topic().to_string();
+  out.peer = in.peer().to_string();
   out.kind = static_cast<messages::FaultKind>(in.kind());
-  out.magnitude = in.magnitude();
+  out.probability = in.probability();
+  out.delay_s = in.delay_s();
+  out.restart_after_s = in.restart_after_s();
   out.start_tick = in.start_tick();
   out.duration_ticks = in.duration_ticks();
 }

@@ -188,9 +188,22 @@ messages::FaultCommand valid_sample(std::uint64_t seed) {
   f.header = header(seed);
   f.fault_id = 900 + seed;
   f.target = "sensors";
-  f.topic = "qvsim/measurement/vector";
-  f.kind = messages::FaultKind::drop;
-  f.magnitude = 0.25 + 0.1 * value(seed, 0);
+  switch (seed % 3) {  // the seeds the round trips use (3, 7, 11) carry each number field once
+    case 0:
+      f.kind = messages::FaultKind::delay;
+      f.topic = "qvsim/measurement/vector";
+      f.delay_s = 0.25 + 0.1 * value(seed, 0);
+      break;
+    case 1:
+      f.kind = messages::FaultKind::loss;
+      f.peer = "estimator";
+      f.probability = 0.25 + 0.1 * value(seed, 0);
+      break;
+    default:
+      f.kind = messages::FaultKind::kill;
+      f.restart_after_s = 1.5 + value(seed, 0);
+      break;
+  }
   f.start_tick = 1200 + seed;
   f.duration_ticks = 30 + seed;
   return f;
@@ -289,8 +302,11 @@ messages::FaultCommand valid_sample(std::uint64_t seed) {
   d("fault_id", a.fault_id, b.fault_id);
   d("target", a.target, b.target);
   d("topic", a.topic, b.topic);
+  d("peer", a.peer, b.peer);
   d("kind", a.kind, b.kind);
-  d("magnitude", a.magnitude, b.magnitude);
+  d("probability", a.probability, b.probability);
+  d("delay_s", a.delay_s, b.delay_s);
+  d("restart_after_s", a.restart_after_s, b.restart_after_s);
   d("start_tick", a.start_tick, b.start_tick);
   d("duration_ticks", a.duration_ticks, b.duration_ticks);
   return d.result();
@@ -457,9 +473,12 @@ std::vector<BadSample<messages::FaultCommand>> bad_samples() {
   s = valid_sample<messages::FaultCommand>(2);
   s.target = "";
   out.push_back(bad("no target", s, Reason::bad_text));
-  s = valid_sample<messages::FaultCommand>(2);
-  s.magnitude = 1.5;
-  out.push_back(bad("drop probability 1.5", s, Reason::out_of_range));
+  s = valid_sample<messages::FaultCommand>(1);  // a loss
+  s.probability = 1.5;
+  out.push_back(bad("loss probability 1.5", s, Reason::out_of_range));
+  s = valid_sample<messages::FaultCommand>(2);  // a kill
+  s.delay_s = 0.5;
+  out.push_back(bad("a delay on a kill", s, Reason::out_of_range));
   return out;
 }
 
