@@ -7,14 +7,15 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <ctime>
 #include <exception>
+#include <limits>
 #include <optional>
 #include <thread>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 
+#include "cli/cli_args.hpp"
 #include "common/fault_listener.hpp"
 
 namespace qvsim::services {
@@ -37,16 +38,6 @@ std::vector<std::string> split_commas(std::string_view text) {
   return out;
 }
 
-std::uint32_t parse_domain(std::string_view text) {
-  std::uint32_t n = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
-  if (ec != std::errc() || end != text.data() + text.size() || text.empty() || n > bus::kMaxDomainId) {
-    throw UsageError("--domain: expected an integer 0.." + std::to_string(bus::kMaxDomainId) + ", got '" +
-                     std::string(text) + "'");
-  }
-  return n;
-}
-
 /// "ADDR:PORT" of --discovery-server; the address is checked by the bus.
 bus::Discovery parse_server(std::string_view text) {
   const std::size_t colon = text.rfind(':');
@@ -57,22 +48,13 @@ bus::Discovery parse_server(std::string_view text) {
     return ec == std::errc() && ptr == end;
   }();
   if (!parsed || port == 0 || port > 65535) {
-    throw UsageError("--discovery-server: expected ADDR:PORT (port 1..65535), got '" + std::string(text) + "'");
+    throw UsageError("--discovery-server", "expected ADDR:PORT (port 1..65535), got '" + std::string(text) + "'");
   }
   bus::Discovery d;
   d.mode = bus::DiscoveryMode::server;
   d.server_address = std::string(text.substr(0, colon));
   d.server_port = static_cast<std::uint16_t>(port);
   return d;
-}
-
-double parse_duration(std::string_view text) {
-  double x = 0.0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
-  if (ec != std::errc() || end != text.data() + text.size() || text.empty() || !std::isfinite(x) || x <= 0.0) {
-    throw UsageError("--duration-s: expected a number of seconds > 0, got '" + std::string(text) + "'");
-  }
-  return x;
 }
 
 /// "state=2,estimate=2,measurement=1,command=1" (any of them; the others stay 0).
@@ -90,8 +72,8 @@ core::ExtraReaders parse_extra_readers(std::string_view text) {
     const auto [end, ec] = std::from_chars(first, last, n);
     if (topic == std::end(topics) || eq == std::string::npos || ec != std::errc() || end != last || first == last ||
         n > kMaxExtraReaders) {
-      throw UsageError("--extra-readers: expected TOPIC=N items (state, estimate, measurement, command; N 0.." +
-                       std::to_string(kMaxExtraReaders) + "), got '" + item + "'");
+      throw UsageError("--extra-readers", "expected TOPIC=N items (state, estimate, measurement, command; N 0.." +
+                                              std::to_string(kMaxExtraReaders) + "), got '" + item + "'");
     }
     *topic->second = n;
   }
@@ -108,7 +90,93 @@ spdlog::level::level_enum parse_level(std::string_view text) {
       return level;
     }
   }
-  throw UsageError("--log-level: expected trace, debug, info, warn or error, got '" + std::string(text) + "'");
+  throw UsageError("--log-level", "expected trace, debug, info, warn or error, got '" + std::string(text) + "'");
+}
+
+/// The shared flags as given, before resolve() checks them against each other.
+struct ServiceFlags final {
+  std::optional<std::string> scenario, dds, out, log_level, interfaces, peers, discovery_server, extra_readers,
+      secure, identity;
+  std::optional<long> domain, rejoin_tick;
+  std::optional<double> duration_s;
+  bool resume = false;
+};
+
+void declare_service_flags(cli::Command app, ServiceFlags& f) {
+  cli::add_text(app, "--scenario", f.scenario, "FILE.yaml", "the run's scenario").required();
+  cli::add_text(app, "--dds", f.dds, "fastdds|cyclone", "DDS vendor (default fastdds)");
+  cli::add_integer(app, "--domain", f.domain, 0, bus::kMaxDomainId, "N", "DDS domain (default 0)");
+  cli::add_text(app, "--out", f.out, "DIR", "where <service>.json goes (default .)");
+  cli::add_text(app, "--log-level", f.log_level, "LEVEL", "trace, debug, info (default), warn or error");
+  cli::add_text(app, "--interfaces", f.interfaces, "ADDR,...", "the addresses DDS binds to (default 127.0.0.1)");
+  cli::add_text(app, "--peers", f.peers, "ADDR,...", "static unicast discovery peers (instead of multicast)");
+  cli::add_text(app, "--discovery-server", f.discovery_server, "ADDR:PORT",
+                "Fast DDS discovery server (instead of multicast)");
+  cli::add_switch(app, "--resume", f.resume, "continue from the saved state (a restarted dynamics)");
+  cli::add_integer(app, "--rejoin-tick", f.rejoin_tick, 0, std::numeric_limits<long>::max(), "K",
+                   "lockstep: a restarted service joins at tick K and takes no earlier input");
+  cli::add_number(app, "--duration-s", f.duration_s, core::Bound::positive, "SECONDS",
+                  "the run's duration instead of the scenario's (qvsim run --duration)");
+  cli::add_text(app, "--extra-readers", f.extra_readers, "TOPIC=N,...",
+                "readers beyond the services' (state, estimate, measurement, command): qvsim run's monitor and "
+                "recorder");
+  cli::add_text(app, "--secure", f.secure, "KEYSTORE_DIR", "DDS Security with this keystore (qvsim keystore init)");
+  cli::add_text(app, "--identity", f.identity, "NAME", "the keystore identity (default: the service's name)");
+}
+
+void resolve(const ServiceFlags& f, ServiceOptions& out) {
+  out.scenario_path = *f.scenario;
+  if (out.scenario_path.empty()) {
+    throw UsageError("--scenario", "expected FILE.yaml, got ''");
+  }
+  if (f.dds) {
+    const std::optional<bus::BackendKind> kind = bus::backend_from_name(*f.dds);
+    if (!kind || *kind == bus::BackendKind::inproc) {
+      throw UsageError("--dds", "expected fastdds or cyclone, got '" + *f.dds +
+                                    "' (inproc is in-process only: use qvsim run --dds inproc)");
+    }
+    out.backend = *kind;
+  }
+  out.domain_id = static_cast<std::uint32_t>(f.domain.value_or(0));
+  out.out_dir = f.out.value_or(out.out_dir);
+  if (f.log_level) {
+    out.log_level = parse_level(*f.log_level);
+  }
+  if (f.interfaces) {
+    out.interfaces = split_commas(*f.interfaces);
+    if (out.interfaces.empty()) {
+      throw UsageError("--interfaces", "expected ADDR[,ADDR...]");
+    }
+  }
+  if (f.peers && f.discovery_server) {
+    throw UsageError("--peers and --discovery-server: only one of them");
+  }
+  if (f.peers) {
+    out.discovery.mode = bus::DiscoveryMode::peers;
+    out.discovery.peers = split_commas(*f.peers);
+    if (out.discovery.peers.empty()) {
+      throw UsageError("--peers", "expected ADDR[,ADDR...]");
+    }
+  }
+  if (f.discovery_server) {
+    out.discovery = parse_server(*f.discovery_server);
+  }
+  out.resume = f.resume;
+  if (f.rejoin_tick) {
+    out.rejoin_tick = static_cast<std::uint64_t>(*f.rejoin_tick);
+  }
+  out.overrides.duration_s = f.duration_s;
+  if (f.extra_readers) {
+    out.overrides.extra_readers = parse_extra_readers(*f.extra_readers);
+  }
+  out.secure_dir = f.secure.value_or("");  // checked by the bus, which names a missing file
+  if (f.secure && out.secure_dir.empty()) {
+    throw UsageError("--secure", "expected the keystore folder");
+  }
+  out.identity = f.identity.value_or("");
+  if (f.identity && out.secure_dir.empty()) {
+    throw UsageError("--identity", "only with --secure DIR");
+  }
 }
 
 /// Waits for SIGINT/SIGTERM (blocked in every thread, so only this one sees them) and requests
@@ -145,106 +213,30 @@ void block_stop_signals() {
 
 }  // namespace
 
-ServiceOptions parse_service_options(int argc, const char* const* argv) {
+ServiceOptions parse_service_options(int argc, const char* const* argv, std::string_view service,
+                                     const ExtraFlags& extra) {
+  ServiceFlags f;
+  const std::string program = "qvsim-" + std::string(service);
   ServiceOptions out;
-  bool have_scenario = false;
-  for (int i = 1; i < argc; ++i) {
-    std::string_view arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      out.help = true;
-      return out;
-    }
-    if (!arg.starts_with("--")) {
-      throw UsageError("unexpected argument '" + std::string(arg) + "'");
-    }
-    if (arg == "--resume") {
-      out.resume = true;
-      continue;
-    }
-    std::string_view key = arg;
-    std::optional<std::string_view> value;
-    if (const std::size_t eq = arg.find('='); eq != std::string_view::npos) {
-      key = arg.substr(0, eq);
-      value = arg.substr(eq + 1);
-    } else if (i + 1 < argc) {
-      value = argv[++i];
-    }
-    if (!value) {
-      throw UsageError(std::string(key) + ": a value is required");
-    }
-    if (key == "--scenario") {
-      out.scenario_path = *value;
-      have_scenario = true;
-    } else if (key == "--dds") {
-      const std::optional<bus::BackendKind> kind = bus::backend_from_name(*value);
-      if (!kind || *kind == bus::BackendKind::inproc) {
-        throw UsageError("--dds: expected fastdds or cyclone, got '" + std::string(*value) +
-                         "' (inproc is in-process only: use qvsim run --dds inproc)");
-      }
-      out.backend = *kind;
-    } else if (key == "--domain") {
-      out.domain_id = parse_domain(*value);
-    } else if (key == "--out") {
-      out.out_dir = *value;
-    } else if (key == "--log-level") {
-      out.log_level = parse_level(*value);
-    } else if (key == "--interfaces") {
-      out.interfaces = split_commas(*value);
-      if (out.interfaces.empty()) {
-        throw UsageError("--interfaces: expected ADDR[,ADDR...]");
-      }
-    } else if (key == "--peers" || key == "--discovery-server") {
-      if (out.discovery.mode != bus::DiscoveryMode::multicast) {
-        throw UsageError(std::string(key) + ": only one of --peers and --discovery-server");
-      }
-      if (key == "--peers") {
-        out.discovery.mode = bus::DiscoveryMode::peers;
-        out.discovery.peers = split_commas(*value);
-        if (out.discovery.peers.empty()) {
-          throw UsageError("--peers: expected ADDR[,ADDR...]");
+  out.help_text = cli::parse_program(
+      program, program + ": the " + std::string(service) + " service of a qvsim run (docs/services.md)",
+      "Exit codes: 0 ok (also after SIGINT/SIGTERM), 1 the service failed, 2 bad command line or scenario.",
+      [&](cli::Command app) {
+        declare_service_flags(app, f);
+        if (extra.declare) {
+          extra.declare(app);
         }
-      } else {
-        out.discovery = parse_server(*value);
-      }
-    } else if (key == "--rejoin-tick") {
-      char* end = nullptr;
-      const std::string text(*value);
-      const unsigned long long k = std::strtoull(text.c_str(), &end, 10);
-      if (text.empty() || *end != '\0' || text.front() == '-') {
-        throw UsageError("--rejoin-tick: expected a tick number, got '" + text + "'");
-      }
-      out.rejoin_tick = k;
-    } else if (key == "--duration-s") {
-      out.overrides.duration_s = parse_duration(*value);
-    } else if (key == "--extra-readers") {
-      out.overrides.extra_readers = parse_extra_readers(*value);
-    } else if (key == "--secure") {
-      out.secure_dir = *value;  // checked by the bus, which names a missing file
-      if (out.secure_dir.empty()) {
-        throw UsageError("--secure: expected the keystore folder");
-      }
-    } else if (key == "--identity") {
-      out.identity = *value;
-    } else {
-      throw UsageError("unknown option '" + std::string(key) + "'");
-    }
+      },
+      argc, argv);
+  out.help = !out.help_text.empty();
+  if (out.help) {
+    return out;
   }
-  if (!out.identity.empty() && out.secure_dir.empty()) {
-    throw UsageError("--identity: only with --secure DIR");
-  }
-  if (!have_scenario || out.scenario_path.empty()) {
-    throw UsageError("--scenario FILE.yaml is required");
+  resolve(f, out);
+  if (extra.check) {
+    extra.check();
   }
   return out;
-}
-
-std::string usage_text(std::string_view service) {
-  return "usage: qvsim-" + std::string(service) +
-         " --scenario FILE.yaml [--dds fastdds|cyclone] [--domain N] [--out DIR]\n"
-         "       [--log-level trace|debug|info|warn|error] [--interfaces ADDR,...] [--resume] [--rejoin-tick K]\n"
-         "       [--duration-s SECONDS] [--extra-readers state=N,estimate=N,measurement=N,command=N]\n"
-         "       [--peers ADDR,... | --discovery-server ADDR:PORT]\n"
-         "       [--secure KEYSTORE_DIR [--identity NAME]]   DDS Security (default identity: the service)\n";
 }
 
 std::shared_ptr<spdlog::logger> make_service_logger(std::string_view service, spdlog::level::level_enum level) {
@@ -271,19 +263,17 @@ bus::BusConfig service_bus_config(const ServiceOptions& options, std::string_vie
 }
 
 int run_service_main(int argc, const char* const* argv, std::string_view service,
-                     const std::function<ServiceResult(const ServiceContext&)>& body) {
+                     const std::function<ServiceResult(const ServiceContext&)>& body, const ExtraFlags& extra) {
   block_stop_signals();  // first: every thread created later inherits the mask
   ServiceOptions options;
   try {
-    options = parse_service_options(argc, argv);
+    options = parse_service_options(argc, argv, service, extra);
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "qvsim-%.*s: %s\n%s", static_cast<int>(service.size()), service.data(), e.what(),
-                 usage_text(service).c_str());
-    return 2;
+    return cli::report_usage_error("qvsim-" + std::string(service), e);
   }
   if (options.help) {
-    std::fputs(usage_text(service).c_str(), stdout);
-    return 0;
+    std::fputs(options.help_text.c_str(), stdout);
+    return cli::kExitOk;
   }
   const std::shared_ptr<spdlog::logger> log = make_service_logger(service, options.log_level);
   core::SimScenario scenario;

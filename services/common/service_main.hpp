@@ -12,7 +12,8 @@
 //   }
 //
 // run_service_main: blocks SIGINT/SIGTERM in every thread (before any is created) and watches them
-// on its own thread, which requests ctx.stop; parses the options; makes the logger; loads the
+// on its own thread, which requests ctx.stop; parses the options (libs/cli: `qvsim-<service>
+// --help` is generated, a usage error names the flag and the reason); makes the logger; loads the
 // scenario; makes the bus (lockstep QoS set when scenario.dynamics.lockstep); for a service that
 // publishes (published_topics), subscribes to qvsim/fault (fault_listener.hpp); calls the body;
 // writes OUT/<service>.json: {"service", "ok", "stopped_by_signal", then the body's summary
@@ -23,7 +24,6 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <stdexcept>
 #include <stop_token>
 #include <optional>
 #include <string>
@@ -33,16 +33,14 @@
 #include <spdlog/spdlog.h>
 
 #include "bus/bus.hpp"
+#include "cli/cli_args.hpp"
 #include "core/sim_scenario.hpp"
 #include "core/json_file.hpp"
 
 namespace qvsim::services {
 
-/// A command line that cannot be used; what() says why.
-class UsageError final : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+/// A command line that cannot be used; what() says "FLAG: reason".
+using UsageError = cli::UsageError;
 
 struct ServiceOptions final {
   std::string scenario_path;                                  ///< --scenario FILE.yaml (required)
@@ -68,12 +66,22 @@ struct ServiceOptions final {
   /// `qvsim run` changes in the scenario for this run (its --duration; its monitor and
   /// recorder), applied while the scenario file is parsed, the same in every process.
   core::ScenarioOverrides overrides;
-  bool help = false;                                          ///< --help / -h: print usage_text, run nothing
+  bool help = false;      ///< --help / -h: print help_text, run nothing
+  std::string help_text;  ///< the generated help of qvsim-<service>
 };
 
-/// Parses argv[1..argc) ("--key value" or "--key=value"). Throws UsageError.
-ServiceOptions parse_service_options(int argc, const char* const* argv);
-std::string usage_text(std::string_view service);
+/// A service binary's own flags beside the shared ones (the recorder's): `declare` adds them to
+/// the command line, `check` runs once it is parsed (and the shared flags are sound) and throws
+/// UsageError for a value it cannot use.
+struct ExtraFlags final {
+  std::function<void(cli::Command)> declare;
+  std::function<void()> check;
+};
+
+/// Parses argv[1..argc) ("--key value" or "--key=value") as qvsim-<service>'s command line.
+/// Throws UsageError.
+ServiceOptions parse_service_options(int argc, const char* const* argv, std::string_view service = "service",
+                                     const ExtraFlags& extra = {});
 
 /// A logger named `service` writing to stderr, not registered with spdlog (so tests may make
 /// several of the same name). Pattern: "[time] [service] [level] text".
@@ -99,6 +107,6 @@ struct ServiceResult final {
 };
 
 int run_service_main(int argc, const char* const* argv, std::string_view service,
-                     const std::function<ServiceResult(const ServiceContext&)>& body);
+                     const std::function<ServiceResult(const ServiceContext&)>& body, const ExtraFlags& extra = {});
 
 }  // namespace qvsim::services

@@ -1,60 +1,44 @@
 #include "recorder/recorder_flags.hpp"
 
-#include <charconv>
-#include <cmath>
-#include <string_view>
+#include <stdexcept>
 
-#include "common/service_main.hpp"
+#include "recorder/replayer.hpp"
 
 namespace qvsim::services {
-namespace {
 
-double positive_number(std::string_view key, std::string_view text) {
-  double v = 0.0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v) || v <= 0.0) {
-    throw UsageError(std::string(key) + ": expected a positive number, got '" + std::string(text) + "'");
-  }
-  return v;
-}
-
-}  // namespace
-
-RecorderFlags take_recorder_flags(int argc, const char* const* argv) {
-  RecorderFlags out;
-  for (int i = 0; i < argc; ++i) {
-    const std::string_view arg = argv[i];
-    std::string_view key = arg;
-    std::optional<std::string_view> value;
-    if (const std::size_t eq = arg.find('='); eq != std::string_view::npos) {
-      key = arg.substr(0, eq);
-      value = arg.substr(eq + 1);
-    }
-    if (i == 0 || (key != "--file" && key != "--split-size-mb" && key != "--split-duration-s" &&
-                   key != "--expect-writers")) {
-      out.rest.emplace_back(arg);
-      continue;
-    }
-    if (!value) {
-      if (i + 1 >= argc) {
-        throw UsageError(std::string(key) + ": a value is required");
+ExtraFlags recorder_flags(RecorderFlags& flags) {
+  ExtraFlags extra;
+  extra.declare = [&flags](cli::Command app) {
+    cli::add_text(app, "--file", flags.file_given, "NAME", "recording file name inside --out (default run.mcap)");
+    cli::add_number(app, "--split-size-mb", flags.split_size_mb_given, core::Bound::positive, "N",
+                    "continue in NAME_001.mcap, ... after N MB");
+    cli::add_number(app, "--split-duration-s", flags.split_duration_s_given, core::Bound::positive, "S",
+                    "continue in a new file after S s of log time");
+    cli::add_text(app, "--expect-writers", flags.expect_writers_given, "LIST",
+                  "write OUT/recorder.matched once these topics have matched writers");
+  };
+  extra.check = [&flags] {
+    if (flags.file_given) {
+      if (flags.file_given->empty() || flags.file_given->find('/') != std::string::npos) {
+        throw UsageError("--file", "a plain file name (it goes into --out), got '" + *flags.file_given + "'");
       }
-      value = argv[++i];
+      flags.file = *flags.file_given;
     }
-    if (key == "--file") {
-      if (value->empty() || value->find('/') != std::string_view::npos) {
-        throw UsageError("--file: a plain file name (it goes into --out), got '" + std::string(*value) + "'");
+    if (flags.split_size_mb_given) {
+      flags.split_size_bytes = static_cast<std::uint64_t>(*flags.split_size_mb_given * 1e6);
+    }
+    if (flags.split_duration_s_given) {
+      flags.split_duration_ns = static_cast<std::uint64_t>(*flags.split_duration_s_given * 1e9);
+    }
+    if (flags.expect_writers_given && !flags.expect_writers_given->empty()) {
+      try {
+        flags.expect_writers = parse_topic_list(*flags.expect_writers_given);
+      } catch (const std::invalid_argument& e) {
+        throw UsageError("--expect-writers", e.what());
       }
-      out.file = *value;
-    } else if (key == "--expect-writers") {
-      out.expect_writers = *value;
-    } else if (key == "--split-size-mb") {
-      out.split_size_bytes = static_cast<std::uint64_t>(positive_number(key, *value) * 1e6);
-    } else {
-      out.split_duration_ns = static_cast<std::uint64_t>(positive_number(key, *value) * 1e9);
     }
-  }
-  return out;
+  };
+  return extra;
 }
 
 }  // namespace qvsim::services

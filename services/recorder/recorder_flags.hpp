@@ -1,6 +1,6 @@
 #pragma once
-// The recorder binary's own flags, taken out of argv before the flags every service shares
-// (common/service_main.hpp) are parsed:
+// The recorder binary's own flags, declared beside the flags every service shares
+// (common/service_main.hpp, ExtraFlags), so `qvsim-recorder --help` lists them all:
 //   --file NAME            file name inside --out (default run.mcap)
 //   --split-size-mb N      start a new file (NAME_001.mcap, ...) after N MB (default: never)
 //   --split-duration-s S   start a new file after S seconds of log time (default: never)
@@ -8,27 +8,28 @@
 //                          writer before it writes OUT/recorder.matched (qvsim run waits for
 //                          that file before it starts the dynamics, so no start-up sample is missed)
 #include <cstdint>
+#include <optional>
+#include <set>
 #include <string>
-#include <vector>
+
+#include "bus/topics.hpp"
+#include "common/service_main.hpp"
 
 namespace qvsim::services {
 
 struct RecorderFlags final {
   std::string file = "run.mcap";
-  std::uint64_t split_size_bytes = 0;
-  std::uint64_t split_duration_ns = 0;
-  std::string expect_writers;  ///< unparsed; empty = none
-  std::vector<std::string> rest;  ///< argv[0] and every other argument, in order
+  std::uint64_t split_size_bytes = 0;      ///< 0: never
+  std::uint64_t split_duration_ns = 0;     ///< 0: never
+  std::set<bus::TopicId> expect_writers;  ///< empty: none
+
+  /// As given (recorder_flags fills them while parsing, then the values above from them).
+  std::optional<std::string> file_given, expect_writers_given;
+  std::optional<double> split_size_mb_given, split_duration_s_given;
 };
 
-/// Throws UsageError (common/service_main.hpp) for a bad value or a file name with a '/'.
-RecorderFlags take_recorder_flags(int argc, const char* const* argv);
-
-inline constexpr const char* kRecorderFlagsUsage =
-    "recorder flags:\n"
-    "  --file NAME            file name inside --out (default run.mcap)\n"
-    "  --split-size-mb N      continue in NAME_001.mcap, ... after N MB\n"
-    "  --split-duration-s S   continue in a new file after S s of log time\n"
-    "  --expect-writers LIST  write OUT/recorder.matched once these topics have matched writers\n";
+/// The flags above for run_service_main / parse_service_options, parsed into `flags` (which must
+/// outlive the parse). The check throws UsageError for a file name with a '/' or an unknown topic.
+ExtraFlags recorder_flags(RecorderFlags& flags);
 
 }  // namespace qvsim::services

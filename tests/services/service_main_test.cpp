@@ -1,6 +1,9 @@
 // The command line every service binary shares (docs/services.md) and the bus it leads to.
 #include "common/service_main.hpp"
 
+#include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -63,6 +66,65 @@ TEST(ServiceOptions, RefusesWhatTheContractDoesNotAllow) {
   EXPECT_THROW(parse({"--scenario", "s.yaml", "--verbose", "1"}), UsageError);
   EXPECT_THROW(parse({"--scenario"}), UsageError);  // a value is required
   EXPECT_THROW(parse({"s.yaml"}), UsageError);
+}
+
+/// The UsageError parse() throws, as text ("" if it did not throw).
+std::string refusal(std::vector<const char*> args) {
+  try {
+    parse(std::move(args));
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The words a person reads (libs/cli, the same as every qvsim verb): the flag, then the reason.
+TEST(ServiceOptions, AUsageErrorNamesTheFlagAndTheReason) {
+  EXPECT_EQ(refusal({}), "--scenario: required");
+  EXPECT_EQ(refusal({"--scenario", "s.yaml", "--domain", "233"}), "--domain: must be <= 232, got '233'");
+  EXPECT_EQ(refusal({"--scenario", "s.yaml", "--verbose"}), "--verbose: unknown flag");
+  EXPECT_EQ(refusal({"--scenario", "s.yaml", "extra"}), "unexpected argument 'extra'");
+  EXPECT_EQ(refusal({"--scenario", "s.yaml", "--out"}), "--out: missing value DIR");
+  EXPECT_EQ(refusal({"--scenario", "s.yaml", "--out", "--resume"}), "--out: missing value DIR");
+  EXPECT_EQ(refusal({"--scenario", "a.yaml", "--scenario", "b.yaml"}), "--scenario: given more than once");
+  EXPECT_EQ(refusal({"--scenario", "s.yaml", "--dds", "inproc"}),
+            "--dds: expected fastdds or cyclone, got 'inproc' (inproc is in-process only: use qvsim run --dds inproc)");
+  EXPECT_EQ(refusal({"--scenario", "s.yaml", "--identity", "x"}), "--identity: only with --secure DIR");
+  EXPECT_EQ(refusal({"--scenario", "s.yaml", "--rejoin-tick", "-1"}), "--rejoin-tick: must be >= 0, got '-1'");
+}
+
+TEST(ServiceOptions, TheHelpIsGeneratedFromTheFlags) {
+  const ServiceOptions o = parse({"--scenario", "s.yaml", "-h"});
+  ASSERT_TRUE(o.help);
+  for (const char* flag : {"--scenario", "--dds", "--domain", "--out", "--log-level", "--interfaces", "--peers",
+                           "--discovery-server", "--resume", "--rejoin-tick", "--duration-s", "--extra-readers",
+                           "--secure", "--identity"}) {
+    EXPECT_NE(o.help_text.find(flag), std::string::npos) << flag;
+  }
+  EXPECT_NE(o.help_text.find("qvsim-service"), std::string::npos);
+}
+
+// A binary's own flags (the recorder's) join the shared ones on one command line.
+TEST(ServiceOptions, ExtraFlagsAreParsedAndCheckedWithTheSharedOnes) {
+  std::optional<std::string> file;
+  bool checked = false;
+  ExtraFlags extra;
+  extra.declare = [&](cli::Command app) { cli::add_text(app, "--file", file, "NAME", "a file"); };
+  extra.check = [&] {
+    checked = true;
+    if (file && file->find('/') != std::string::npos) {
+      throw UsageError("--file", "a plain file name");
+    }
+  };
+  std::vector<const char*> args = {"qvsim-recorder", "--scenario", "s.yaml", "--file", "x.mcap", "--domain", "3"};
+  const ServiceOptions o = parse_service_options(static_cast<int>(args.size()), args.data(), "recorder", extra);
+  EXPECT_EQ(file, std::optional<std::string>("x.mcap"));
+  EXPECT_EQ(o.domain_id, 3u);
+  EXPECT_TRUE(checked);
+  args[4] = "a/x.mcap";
+  EXPECT_THROW(parse_service_options(static_cast<int>(args.size()), args.data(), "recorder", extra), UsageError);
+  args[3] = "--fil";
+  EXPECT_THROW(parse_service_options(static_cast<int>(args.size()), args.data(), "recorder", extra), UsageError);
 }
 
 TEST(ServiceOptions, TheBusUsesTheLockstepQosSetOnlyInLockstep) {

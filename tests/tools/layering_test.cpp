@@ -54,8 +54,8 @@ std::string root_of(const std::string& target) {
 std::string violations(const fs::path& dir, const std::set<std::string>& forbidden) {
   std::string out;
   for (const Include& i : includes_under(dir)) {
-    // The CLI's own headers have no folder ("run_command.hpp", "cli_args.hpp").
-    const bool cli_header = root_of(i.target).empty() && (i.target.ends_with("_command.hpp") || i.target == "cli_args.hpp");
+    // The CLI's own headers have no folder ("run_command.hpp").
+    const bool cli_header = root_of(i.target).empty() && i.target.ends_with("_command.hpp");
     if (forbidden.contains(root_of(i.target)) || cli_header) {
       out += i.file + ":" + std::to_string(i.line) + ": " + i.target + "\n";
     }

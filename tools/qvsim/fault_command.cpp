@@ -15,7 +15,7 @@
 #include <fmt/format.h>
 
 #include "bus/bus.hpp"
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 #include "launch/run_control.hpp"
 
 namespace qvsim::cli {

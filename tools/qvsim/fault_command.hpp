@@ -14,7 +14,7 @@
 // cleared. It then prints the run's events for --wait-s seconds (default 2), where the
 // services' shims and the launcher acknowledge the fault. Exit codes: 0 published (and
 // matched by at least one reader), 1 no run to join or nobody listening, 2 bad input.
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 
 namespace qvsim::cli {
 

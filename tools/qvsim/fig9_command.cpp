@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 #include "plot_script.hpp"
 #include "estimation/filter_registry.hpp"
 #include "experiments/fig9_experiment.hpp"

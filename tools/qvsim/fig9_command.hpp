@@ -11,7 +11,7 @@
 // paper's claim. Progress goes to stderr; the runs use --threads workers (default 2).
 // Exit 0 on success (also when the plot was skipped), 1 if an output could not be written or the
 // plot script failed, 2 for bad flags.
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 
 namespace qvsim::cli {
 

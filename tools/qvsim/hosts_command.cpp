@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 #include "launch/deployment.hpp"
 
 namespace qvsim::cli {

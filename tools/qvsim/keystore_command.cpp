@@ -7,7 +7,7 @@
 
 #include "bus/keystore.hpp"
 #include "bus/security.hpp"
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 
 namespace qvsim::cli {
 namespace {

@@ -5,7 +5,7 @@
 //
 // Exit codes: 0 done, 1 refused or failed (a keystore already there, an identity that exists, an
 // unknown role, openssl or the file system failing; the message says which), 2 bad command line.
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 
 namespace qvsim::cli {
 

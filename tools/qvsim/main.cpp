@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
       cli::add_hosts_command,     cli::add_keystore_command, cli::add_report_command, cli::add_fault_command,
       cli::add_replay_command,    cli::add_mcap_command,
   };
-  return cli::run_command_line("qvsim: spacecraft attitude simulation, its services and their recordings",
+  return cli::run_command_line("qvsim", "qvsim: spacecraft attitude simulation, its services and their recordings",
                                "Each command has its own --help. Exit codes: 0 ok, 1 the command failed, 2 bad input.",
                                verbs, argc, argv);
 }

@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 #include "mcap/mcap_reader.hpp"
 #include "mcap/mcap_recover.hpp"
 

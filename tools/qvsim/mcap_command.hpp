@@ -7,7 +7,7 @@
 //            byte (libs/mcap/mcap_recover.hpp). Default output: FILE with ".recovered.mcap".
 // Exit codes: 0 done, 1 the file is damaged beyond its valid prefix (info on a cut file also says 1),
 // 2 bad input (flags, not an MCAP file).
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 
 namespace qvsim::cli {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 #include "plot_script.hpp"
 #include "experiments/paper_runs.hpp"
 #include "experiments/paper_summary.hpp"

@@ -17,7 +17,7 @@
 // numbers next to vi_spec §10.3/§10.4's numpy reference values. Exit 0 on success (also when
 // plots were skipped), 1 if an output could not be written or the plot script crashed, 2 for bad
 // flags.
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 
 namespace qvsim::cli {
 

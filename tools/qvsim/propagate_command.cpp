@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 #include "core/physics_scenario.hpp"
 #include "core/yaml_config.hpp"
 #include "experiments/trajectory_run.hpp"

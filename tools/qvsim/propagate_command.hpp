@@ -5,7 +5,7 @@
 // Exit codes: 0 done; 1 the integration failed mid-run (the rows computed so far are written) or
 // the output could not be written; 2 bad input (flags or scenario file), with a message naming
 // the flag or FILE:LINE and the reason.
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 
 namespace qvsim::cli {
 

@@ -14,7 +14,7 @@
 #include <thread>
 
 #include "bus/bus.hpp"
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 #include "common/service_main.hpp"
 #include "recorder/replayer.hpp"
 

@@ -7,7 +7,7 @@
 //   build/bin/qvsim replay run/run.mcap --topics measurements --rate 0 --domain 7 --wait-readers 1
 // The bus uses the recording's QoS set, so the writers match the original run's readers.
 // Exit codes: 0 done, 1 stopped or a sample was refused, 2 bad input (flags, damaged file).
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 
 namespace qvsim::cli {
 

@@ -14,7 +14,7 @@
 #include <system_error>
 #include <vector>
 
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 #include "plot_script.hpp"
 #include "core/json_file.hpp"
 #include "core/sim_scenario.hpp"

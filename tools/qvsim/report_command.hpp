@@ -16,7 +16,7 @@
 //
 // Exit 0 on success (also when the plots were skipped), 1 if an output could not be written or
 // the plot script failed, 2 for bad flags or an unreadable recording.
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 
 namespace qvsim::cli {
 

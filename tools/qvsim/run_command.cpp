@@ -12,7 +12,7 @@
 #include <string>
 
 #include "bus/bus_config.hpp"
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 #include "launch/deployment.hpp"
 #include "launch/launcher.hpp"
 

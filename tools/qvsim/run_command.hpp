@@ -13,7 +13,7 @@
 //
 // Exit codes: 0 every service exited 0 and the run reached its last tick; 1 otherwise (a service
 // failed, was killed, or the run was stopped or timed out); 2 bad input (flags or scenario).
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 
 namespace qvsim::cli {
 

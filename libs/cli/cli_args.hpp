@@ -1,11 +1,13 @@
 #pragma once
-// The command line of qvsim: one CLI11 App, one subcommand per verb. Each *_command.cpp declares
-// its verb's flags with the helpers below; run_command_line() parses, prints the help CLI11
-// generates (`qvsim --help`, `qvsim VERB --help`) and reports every usage error the same way,
-// naming the flag and the reason, then runs the verb:
+// qvsim's command lines, one CLI11 App each: the qvsim CLI (one subcommand per verb; each
+// tools/qvsim/*_command.cpp declares its verb's flags with the helpers below) and each service
+// binary (flags only, services/common/service_main.hpp). run_command_line() and parse_program()
+// parse, give the help CLI11 generates (`qvsim --help`, `qvsim VERB --help`, `qvsim-dynamics
+// --help`) and report every usage error the same way, naming the flag and the reason:
 //   qvsim propagate: --dt: must be > 0, got '-1'
 //   qvsim propagate: --omega0: expected 3 comma-separated numbers, got 2 in '1,2'
 //   (see qvsim propagate --help)
+//   qvsim-dynamics: --domain: must be <= 232, got '233'
 // Exit codes: --help 0; a usage error 2; otherwise the verb's own.
 #include <cstddef>
 #include <functional>
@@ -52,7 +54,8 @@ class Flag final {
   CLI::Option* option_;
 };
 
-/// A command of the qvsim command line (qvsim itself, a verb, or a verb's own, as `hosts up`).
+/// A command of a command line (qvsim itself, a verb, a verb's own, as `hosts up`, or a service
+/// binary).
 class Command final {
  public:
   explicit Command(CLI::App* app) : app_(app) {}
@@ -85,10 +88,22 @@ using VerbFactory = Verb (*)(Command qvsim);
 /// A subcommand of `parent` (a verb of qvsim, or a verb's own, as `hosts up`).
 Command add_command(Command parent, const std::string& name, const std::string& description);
 
-/// qvsim's command line: declares the verbs on `qvsim` (with `description` and `footer` in its
-/// --help), parses argv, then runs the verb it names; the process's exit code.
-int run_command_line(const std::string& description, const std::string& footer, std::span<const VerbFactory> verbs,
-                     int argc, const char* const* argv);
+/// A command line of verbs (`program` is qvsim): declares the verbs on `program` (with
+/// `description` and `footer` in its --help), parses argv, then runs the verb it names; the
+/// process's exit code.
+int run_command_line(const std::string& program, const std::string& description, const std::string& footer,
+                     std::span<const VerbFactory> verbs, int argc, const char* const* argv);
+
+/// A command line without verbs (a service binary): `declare` declares the flags on the
+/// program's command, then argv is parsed into them. Returns the --help text if help was asked
+/// for (the flags are then not to be used), "" otherwise; throws UsageError "FLAG: reason" for a
+/// command line that cannot be used (the same words run_command_line prints).
+std::string parse_program(const std::string& program, const std::string& description, const std::string& footer,
+                          const std::function<void(Command)>& declare, int argc, const char* const* argv);
+
+/// How a program reports a UsageError from parse_program or its own later checks, on stderr:
+/// "PROGRAM: FLAG: reason" and "(see PROGRAM --help)"; returns kExitBadInput.
+int report_usage_error(const std::string& program, const UsageError& e);
 
 // Value flags (and positionals, named without dashes). Each stores the parsed value in `out`,
 // left empty when the flag is not given; a value that is itself a flag ("--dt --duration 1") is

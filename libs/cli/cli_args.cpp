@@ -1,4 +1,4 @@
-#include "cli_args.hpp"
+#include "cli/cli_args.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -146,7 +146,8 @@ std::string describe(std::span<const CLI::App* const> chain, const CLI::ParseErr
     }
     const std::string& word = left.front();
     const bool command_expected = has_commands(*chain[i]) && i + 1 == chain.size();
-    if (i == 0 || (command_expected && !word.starts_with("-"))) {
+    const bool top_of_verbs = i == 0 && has_commands(*chain[0]);  // a service binary has no commands
+    if (top_of_verbs || (command_expected && !word.starts_with("-"))) {
       return "unknown command " + single_quoted(word) + (i == 0 ? "" : " (" + command_names(*chain[i]) + ")");
     }
     if (word.starts_with("-")) {
@@ -182,42 +183,48 @@ std::string describe(std::span<const CLI::App* const> chain, const CLI::ParseErr
 }
 
 int usage_error(std::span<const CLI::App* const> chain, const std::string& message) {
+  const std::string& program = chain.front()->get_name();
   if (chain.size() == 1) {
-    std::fprintf(stderr, "qvsim: %s\n%s", message.c_str(), chain.front()->help().c_str());
+    std::fprintf(stderr, "%s: %s\n%s", program.c_str(), message.c_str(), chain.front()->help().c_str());
     return kExitBadInput;
   }
-  std::string command = "qvsim";
+  std::string command = program;
   for (const CLI::App* app : chain.subspan(1)) {
     command += " " + app->get_name();
   }
-  std::fprintf(stderr, "qvsim %s: %s\n(see %s --help)\n", chain[1]->get_name().c_str(), message.c_str(),
+  std::fprintf(stderr, "%s %s: %s\n(see %s --help)\n", program.c_str(), chain[1]->get_name().c_str(), message.c_str(),
                command.c_str());
   return kExitBadInput;
 }
 
-void configure_app(CLI::App& qvsim) {
-  qvsim.require_subcommand(1);
-  qvsim.group("commands");  // the heading the subcommands inherit
-  const std::shared_ptr<CLI::FormatterBase> formatter = qvsim.get_formatter();
+/// The help's headings and layout, the same for every program.
+void configure_help(CLI::App& program) {
+  const std::shared_ptr<CLI::FormatterBase> formatter = program.get_formatter();
   formatter->label("Usage", "usage");
   formatter->label("OPTIONS", "flags");
   formatter->label("SUBCOMMAND", "COMMAND");
   formatter->label("Positionals", "arguments");
   formatter->label("REQUIRED", "(required)");
   formatter->column_width(34);
-  qvsim.option_defaults()->group("flags");
-  qvsim.set_help_flag("-h,--help", "this text");
+  program.option_defaults()->group("flags");
+  program.set_help_flag("-h,--help", "this text");
+}
+
+void configure_verbs(CLI::App& program) {
+  program.require_subcommand(1);
+  program.group("commands");  // the heading the subcommands inherit
+  configure_help(program);
   // `qvsim help` is `qvsim --help`: unlisted, and silent (not a selected subcommand) so that the
   // help printed is qvsim's, not its own.
-  qvsim.add_subcommand("help")->group("")->silent()->parse_complete_callback([] { throw CLI::CallForHelp(); });
+  program.add_subcommand("help")->group("")->silent()->parse_complete_callback([] { throw CLI::CallForHelp(); });
 }
 
 }  // namespace
 
-int run_command_line(const std::string& description, const std::string& footer, std::span<const VerbFactory> factories,
-                     int argc, const char* const* argv) {
-  CLI::App qvsim(description, "qvsim");
-  configure_app(qvsim);
+int run_command_line(const std::string& program, const std::string& description, const std::string& footer,
+                     std::span<const VerbFactory> factories, int argc, const char* const* argv) {
+  CLI::App qvsim(description, program);
+  configure_verbs(qvsim);
   std::vector<Verb> verbs;
   for (const VerbFactory factory : factories) {
     verbs.push_back(factory(Command(&qvsim)));
@@ -244,9 +251,35 @@ int run_command_line(const std::string& description, const std::string& footer, 
     return usage_error(chain, e.what());
   } catch (const std::exception& e) {
     // The verbs report expected failures themselves; this is the last line of defence.
-    std::fprintf(stderr, "qvsim %s: unexpected error: %s\n", verb->command.name().c_str(), e.what());
+    std::fprintf(stderr, "%s %s: unexpected error: %s\n", program.c_str(), verb->command.name().c_str(), e.what());
     return kExitFailed;
   }
+}
+
+std::string parse_program(const std::string& program, const std::string& description, const std::string& footer,
+                          const std::function<void(Command)>& declare, int argc, const char* const* argv) {
+  CLI::App app(description, program);
+  configure_help(app);
+  declare(Command(&app));
+  app.footer(footer);
+  const std::string_view last_arg = argc > 1 ? argv[argc - 1] : "";
+  const std::vector<const CLI::App*> chain{&app};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    return app.help();
+  } catch (const CLI::ParseError& e) {
+    throw UsageError(describe(chain, e, last_arg));
+  }
+  if (const CLI::Option* opt = repeated(chain)) {
+    throw UsageError(opt->get_name(), "given more than once");
+  }
+  return "";
+}
+
+int report_usage_error(const std::string& program, const UsageError& e) {
+  std::fprintf(stderr, "%s: %s\n(see %s --help)\n", program.c_str(), e.what(), program.c_str());
+  return kExitBadInput;
 }
 
 Flag& Flag::required() {
