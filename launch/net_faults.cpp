@@ -1,17 +1,15 @@
 #include "launch/net_faults.hpp"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <regex>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "process/child_process.hpp"
+#include "process/run_to_end.hpp"
 
 namespace qvsim::launch {
 namespace {
@@ -25,35 +23,19 @@ std::string ip_path() {
   throw std::runtime_error("network faults: iproute2's ip not found (tools/install-deps.sh installs it)");
 }
 
-/// 'text' for sh (every argument is quoted: nft rules hold '<', '{' and ';').
-std::string quoted(const std::string& text) {
-  std::string out = "'";
-  for (const char c : text) {
-    out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  }
-  return out + "'";
-}
-
 }  // namespace
 
 int run_nft(const std::string& netns, const std::vector<std::string>& args, std::string& output) {
-  std::string cmd = quoted(ip_path()) + " netns exec " + quoted(netns) + " nft";
-  for (const std::string& a : args) {
-    cmd += " " + quoted(a);
-  }
-  cmd += " 2>&1";
-  output.clear();
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) {
-    output = "popen failed";
+  std::vector<std::string> argv{"netns", "exec", netns, "nft"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  try {
+    const process::Finished run = process::run_to_end(process::Tool{.program = ip_path(), .args = argv});
+    output = run.out + run.err;
+    return run.exit_code;
+  } catch (const std::runtime_error& e) {
+    output = e.what();
     return -1;
   }
-  std::array<char, 512> buffer{};
-  while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr) {
-    output += buffer.data();
-  }
-  const int status = ::pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 NetFaults::NetFaults(const Deployment& deployment) : deployment_(deployment) {}

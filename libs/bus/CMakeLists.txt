@@ -31,5 +31,5 @@ target_compile_definitions(qvsim_bus PRIVATE QVSIM_VERSION="${PROJECT_VERSION}")
 target_include_directories(qvsim_bus PUBLIC ${PROJECT_SOURCE_DIR}/libs)
 find_package(Threads REQUIRED)
 target_link_libraries(qvsim_bus PUBLIC qvsim_messages qvsim_core Threads::Threads
-                      PRIVATE qvsim_bus_fastdds qvsim_bus_cyclone qvsim_idl_fastdds qvsim_idl_cyclone
+                      PRIVATE qvsim_process qvsim_bus_fastdds qvsim_bus_cyclone qvsim_idl_fastdds qvsim_idl_cyclone
                               qvsim_warnings)

@@ -1,19 +1,18 @@
 #include "bus/keystore.hpp"
 
 #include <fcntl.h>
-#include <poll.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
 #include <vector>
 
 #include "bus/security.hpp"
+#include "process/run_to_end.hpp"
 
 namespace qvsim::bus {
 namespace {
@@ -22,86 +21,17 @@ namespace fs = std::filesystem;
 
 constexpr int kValidityYears = 10;
 
-/// Closes a file descriptor.
-class Fd final {
- public:
-  Fd() = default;
-  explicit Fd(int fd) : fd_(fd) {}
-  ~Fd() { reset(); }
-  Fd(const Fd&) = delete;
-  Fd& operator=(const Fd&) = delete;
-  int get() const { return fd_; }
-  void reset() {
-    if (fd_ >= 0) {
-      ::close(fd_);
-    }
-    fd_ = -1;
-  }
-
- private:
-  int fd_ = -1;
-};
-
 /// Runs `openssl ARGS...` (found on PATH) and returns its standard output. Throws KeystoreError with
 /// its standard error when it cannot be run or exits non-zero.
 std::string openssl(const std::vector<std::string>& args) {
-  std::array<int, 2> out_pipe{};
-  std::array<int, 2> err_pipe{};
-  if (::pipe2(out_pipe.data(), O_CLOEXEC) != 0 || ::pipe2(err_pipe.data(), O_CLOEXEC) != 0) {
-    throw KeystoreError(std::string("keystore: cannot make a pipe: ") + std::strerror(errno));
+  process::Finished run;
+  try {
+    run = process::run_to_end(process::Tool{.program = "openssl", .args = args, .search_path = true});
+  } catch (const std::runtime_error& e) {
+    throw KeystoreError(std::string("keystore: ") + e.what() + " (is it installed and on PATH?)");
   }
-  Fd out_read(out_pipe[0]), out_write(out_pipe[1]), err_read(err_pipe[0]), err_write(err_pipe[1]);
-  std::vector<std::string> text{"openssl"};
-  text.insert(text.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : text) {
-    argv.push_back(a.data());
-  }
-  argv.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    throw KeystoreError(std::string("keystore: cannot fork: ") + std::strerror(errno));
-  }
-  if (pid == 0) {
-    const int null_in = ::open("/dev/null", O_RDONLY);
-    ::dup2(null_in, STDIN_FILENO);
-    ::dup2(out_pipe[1], STDOUT_FILENO);
-    ::dup2(err_pipe[1], STDERR_FILENO);
-    ::execvp(argv[0], argv.data());
-    constexpr char kMessage[] = "cannot run openssl (is it installed and on PATH?)\n";
-    [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
-    ::_exit(127);
-  }
-  out_write.reset();
-  err_write.reset();
-  std::string out, err;
-  std::array<pollfd, 2> fds{pollfd{out_read.get(), POLLIN, 0}, pollfd{err_read.get(), POLLIN, 0}};
-  std::array<std::string*, 2> sinks{&out, &err};
-  int open_pipes = 2;
-  while (open_pipes > 0) {
-    if (::poll(fds.data(), fds.size(), -1) < 0) {
-      if (errno == EINTR) {
-        continue;
-      }
-      break;
-    }
-    for (std::size_t i = 0; i < fds.size(); ++i) {
-      if (fds[i].fd >= 0 && (fds[i].revents & (POLLIN | POLLHUP | POLLERR)) != 0) {
-        std::array<char, 4096> buffer{};
-        const ssize_t n = ::read(fds[i].fd, buffer.data(), buffer.size());
-        if (n > 0) {
-          sinks[i]->append(buffer.data(), static_cast<std::size_t>(n));
-        } else if (n == 0 || errno != EINTR) {
-          fds[i].fd = -1;
-          --open_pipes;
-        }
-      }
-    }
-  }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+  if (run.exit_code != 0) {
+    std::string& err = run.err;
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) {
       err.pop_back();
     }
@@ -109,11 +39,10 @@ std::string openssl(const std::vector<std::string>& args) {
     for (const std::string& a : args) {
       command += " " + a;
     }
-    throw KeystoreError("keystore: `" + command + "` failed" +
-                        (WIFEXITED(status) ? " (exit code " + std::to_string(WEXITSTATUS(status)) + ")" : "") +
+    throw KeystoreError("keystore: `" + command + "` failed (exit code " + std::to_string(run.exit_code) + ")" +
                         (err.empty() ? std::string() : ": " + err));
   }
-  return out;
+  return run.out;
 }
 
 void write_text(const fs::path& path, const std::string& text) {

@@ -1,18 +1,16 @@
 #include "process/child_process.hpp"
 
-#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
 #include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <mutex>
-#include <stdexcept>
+
+#include "process/spawn.hpp"
 
 namespace qvsim::process {
 namespace {
@@ -20,16 +18,6 @@ namespace {
 std::mutex& output_mutex() {
   static std::mutex m;
   return m;
-}
-
-int exit_code_of(int status) {
-  if (WIFEXITED(status)) {
-    return WEXITSTATUS(status);
-  }
-  if (WIFSIGNALED(status)) {
-    return 128 + WTERMSIG(status);
-  }
-  return 255;
 }
 
 /// Reads both pipes until both reach EOF; every complete line (and a final partial one) is
@@ -89,54 +77,9 @@ void print_line(std::string_view line) {
 
 ChildProcess::ChildProcess(std::string name, const std::string& path, const std::vector<std::string>& args)
     : name_(std::move(name)) {
-  // Everything the child needs is prepared before fork: after it, only async-signal-safe calls.
-  std::vector<std::string> argv_text;
-  argv_text.push_back(path);
-  argv_text.insert(argv_text.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : argv_text) {
-    argv.push_back(a.data());
-  }
-  argv.push_back(nullptr);
-
-  int out_pipe[2];
-  int err_pipe[2];
-  if (::pipe2(out_pipe, O_CLOEXEC) != 0) {
-    throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
-  }
-  if (::pipe2(err_pipe, O_CLOEXEC) != 0) {
-    ::close(out_pipe[0]);
-    ::close(out_pipe[1]);
-    throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
-  }
-  const pid_t parent = ::getpid();
-  pid_ = ::fork();
-  if (pid_ < 0) {
-    for (const int fd : {out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1]}) {
-      ::close(fd);
-    }
-    throw std::runtime_error("fork: " + std::string(std::strerror(errno)));
-  }
-  if (pid_ == 0) {
-    ::setpgid(0, 0);
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) {  // the launcher died before prctl took effect
-      ::_exit(1);
-    }
-    sigset_t none;
-    sigemptyset(&none);
-    ::sigprocmask(SIG_SETMASK, &none, nullptr);  // the launcher blocks SIGINT/SIGTERM; exec keeps masks
-    ::dup2(out_pipe[1], STDOUT_FILENO);
-    ::dup2(err_pipe[1], STDERR_FILENO);
-    ::close_range(3, ~0U, 0);
-    ::execv(path.c_str(), argv.data());
-    static constexpr char kMessage[] = "exec failed\n";
-    [[maybe_unused]] const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
-    ::_exit(127);
-  }
-  ::close(out_pipe[1]);
-  ::close(err_pipe[1]);
-  pump_ = std::jthread([prefix = "[" + name_ + "] ", fds = std::array<int, 2>{out_pipe[0], err_pipe[0]}] {
+  const Spawned child = spawn(SpawnSpec{.program = path, .args = args, .capture = true, .service = true});
+  pid_ = child.pid;
+  pump_ = std::jthread([prefix = "[" + name_ + "] ", fds = std::array<int, 2>{child.out_fd, child.err_fd}] {
     pump_lines(prefix, fds);
   });
 }

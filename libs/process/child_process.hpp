@@ -3,13 +3,10 @@
 // stdout/stderr line by line to our stderr with a "[name] " prefix, forwards signals, and waits
 // with a bound.
 //
-// Why this shape:
-//  * each child gets its own process group, so a terminal's Ctrl-C reaches only the launcher,
-//    which then stops the services in a controlled way (SIGINT to each, wait, SIGKILL the rest);
-//  * PR_SET_PDEATHSIG(SIGTERM): if the launcher dies without cleaning up (a test killed on a
-//    timeout), the services do not linger on the bus;
-//  * every descriptor above 2 is closed in the child before exec, so a child holds neither the
-//    other children's pipes (their EOF would never come) nor the launcher's DDS sockets.
+// The child is started by spawn.hpp as a service: its own process group (a terminal's Ctrl-C
+// reaches only the launcher, which then stops the services in order: SIGINT to each, wait,
+// SIGKILL the rest), SIGTERM when the launcher dies without cleaning up (a test killed on a
+// timeout), so no service lingers on the bus, and no descriptor above 2 inherited.
 #include <sys/types.h>
 
 #include <chrono>
@@ -26,8 +23,8 @@ void print_line(std::string_view line);
 
 class ChildProcess final {
  public:
-  /// fork + execv(path, {path, args...}). Throws std::runtime_error if the pipes or the fork fail
-  /// (an exec failure shows as exit code 127 with a logged line).
+  /// execv(path, {path, args...}) in a new child. Throws std::runtime_error if the pipes or the
+  /// fork fail, or "cannot run PATH: reason" if exec does.
   ChildProcess(std::string name, const std::string& path, const std::vector<std::string>& args);
   /// Kills the child if it still runs (SIGKILL), reaps it and joins the log pump.
   ~ChildProcess();

@@ -1,17 +1,16 @@
 #include "hosts_command.hpp"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "cli/cli_args.hpp"
 #include "launch/deployment.hpp"
+#include "process/run_to_end.hpp"
 
 namespace qvsim::cli {
 namespace {
@@ -25,27 +24,17 @@ struct Flags final {
   std::optional<long> hosts;  // up N
 };
 
-/// bash SCRIPT ARGS..., waited for; its exit code (127 when it could not be run).
+/// bash SCRIPT ARGS..., waited for, its output the user's; its exit code.
 int run_script(const std::filesystem::path& script, const std::vector<std::string>& args) {
-  std::vector<std::string> text{"/bin/bash", script.string()};
-  text.insert(text.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : text) {
-    argv.push_back(a.data());
+  std::vector<std::string> argv{script.string()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  try {
+    return process::run_to_end(process::Tool{.program = "/bin/bash", .args = argv, .output = process::Output::inherit})
+        .exit_code;
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "qvsim hosts: %s\n", e.what());
+    return kExitFailed;
   }
-  argv.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    std::perror("qvsim hosts: fork");
-    return 1;
-  }
-  if (pid == 0) {
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
 }
 
 int run(const Flags& flags, bool up) {

@@ -1,16 +1,13 @@
 #include "plot_script.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <vector>
+#include <stdexcept>
 
-extern char** environ;
+#include "process/run_to_end.hpp"
 
 namespace qvsim::cli {
 namespace {
@@ -40,24 +37,14 @@ PlotScriptResult run_plot_script(const std::string& python, const std::string& s
     return skipped("cannot read the plot script " + script + " (" + std::strerror(errno) + ")");
   }
   const std::filesystem::path log = out_dir / "plots.log";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::string python_arg = python;
-  std::string script_arg = script;
-  std::string dir_arg = out_dir.string();
-  std::vector<char*> argv = {python_arg.data(), script_arg.data(), dir_arg.data(), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    return skipped("cannot start " + python + " (" + std::strerror(rc) + ")");
+  process::Finished run;
+  try {
+    run = process::run_to_end(process::Tool{.program = python, .args = {script, out_dir.string()}});
+  } catch (const std::runtime_error& e) {
+    return skipped(e.what());
   }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ofstream(log, std::ios::trunc) << run.out << run.err;
+  const int code = run.exit_code;
   if (code == 0) {
     return {PlotScriptResult::Outcome::written, ""};
   }

@@ -2,7 +2,7 @@
 // Runs one of the Python plot scripts (tools/plots/) for `qvsim paper`, `fig9` and `report`. The
 // scripts' contract: `PYTHON SCRIPT OUT_DIR`, exit 0 when the plots are written, 3 when a plotting
 // library (matplotlib, numpy) cannot be imported (a skip, not a failure), anything else a failure.
-// Their stdout and stderr go to OUT_DIR/plots.log.
+// Their stdout, then their stderr, go to OUT_DIR/plots.log (libs/process runs them).
 #include <filesystem>
 #include <string>
 

@@ -1,0 +1,40 @@
+#include "process/child_process.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+namespace qvsim::process {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(ChildProcess, GivesTheExitCodeAndRunsInItsOwnProcessGroup) {
+  ChildProcess child("t", "/bin/sh", {"-c", "echo a line; sleep 0.2; exit 5"});
+  EXPECT_EQ(::getpgid(child.pid()), child.pid());  // a terminal's Ctrl-C reaches only the launcher
+  EXPECT_FALSE(child.poll());
+  EXPECT_EQ(child.wait_for(5s), 5);
+  EXPECT_EQ(child.poll(), std::optional<int>(5));
+}
+
+TEST(ChildProcess, IsKilledWhenTheBoundPasses) {
+  ChildProcess child("t", "/bin/sh", {"-c", "sleep 30"});
+  EXPECT_EQ(child.wait_for(100ms), 128 + SIGKILL);
+}
+
+TEST(ChildProcess, ASignalReachesIt) {
+  ChildProcess child("t", "/bin/sh", {"-c", "sleep 30"});
+  child.signal(SIGTERM);
+  EXPECT_EQ(child.wait_for(5s), 128 + SIGTERM);
+}
+
+TEST(ChildProcess, AProgramThatCannotRunIsAnError) {
+  EXPECT_THROW(ChildProcess("t", "/nonexistent/service", {}), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace qvsim::process
