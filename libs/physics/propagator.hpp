@@ -19,7 +19,11 @@ class IntegrationError final : public std::runtime_error {
 
 /// Newton settings shared by the implicit methods.
 struct NewtonOptions final {
-  double tolerance = 1e-14;       ///< ‖r‖∞ ≤ tolerance · max(1, scale); scale = ‖g‖∞ (VI), ‖x‖∞ (midpoint)
+  /// Relative residual: VI ‖r‖∞ ≤ tolerance · S with S the momentum scale of its residual (no
+  /// absolute floor, so that the result does not depend on the unit of mass:
+  /// variational_integrator.hpp); midpoint ‖r‖∞ ≤ tolerance · max(1, ‖x‖∞), x = [q; ω; ω_D], in
+  /// which no mass appears.
+  double tolerance = 1e-14;
   int max_iterations = 20;
   int max_subdivision_depth = 8;  ///< a failed step is split in 2 recursively, at most this deep
 };

@@ -16,8 +16,8 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
-// A Newton update this small (relative) is the round-off floor: accept it (vi_spec §7 item 7),
-// provided the residual is still within kFloorResidual of its scale.
+// A Newton update this small relative to the iterate is the round-off floor: accept it (vi_spec
+// §7 item 7), provided the residual is still within kFloorResidual of its scale.
 constexpr double kNegligibleUpdate = 8.0 * kEps;
 constexpr double kFloorResidual = 1e-9;
 // More than 90° per step (φ·φ > ½) is past the accuracy regime and near the fold (vi_spec §7).
@@ -184,7 +184,9 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
     // iterations, vi_spec §2.3), and the same algebra through Eigen's 3-vector expressions
     // compiled to shuffles and register spills that made the whole step ~15% slower
     // (bench/physics_bench.cpp). The iterate is written to `inc` only at the end.
-    const double scale = std::max(1.0, g.lpNorm<Eigen::Infinity>());
+    // The residual's own scale (header): every term of r is (h/2)·momentum; at the solution
+    // |y| ≤ |g|/c and I φ = y − (h/2)ρ*, so r is formed from terms no larger than this.
+    const double scale = std::max(g.lpNorm<Eigen::Infinity>(), rho_term.lpNorm<Eigen::Infinity>());
     const double tol_abs = tol * scale;
     const double floor_abs = kFloorResidual * scale;
     const double i00 = inertia(0, 0), i01 = inertia(0, 1), i02 = inertia(0, 2);
@@ -259,7 +261,7 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
       p2 -= d2;
       ++iterations;
       negligible_update = std::max({std::abs(d0), std::abs(d1), std::abs(d2)}) <=
-                          kNegligibleUpdate * std::max({1.0, std::abs(p0), std::abs(p1), std::abs(p2)});
+                          kNegligibleUpdate * std::max({std::abs(p0), std::abs(p1), std::abs(p2)});
     }
     inc.phi = Vector3d(p0, p1, p2);
     inc.y = Vector3d(y0, y1, y2);
@@ -276,7 +278,8 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
     const double i_d = model_.damper->inertia_kg_m2;
     const double hc = h * model_.damper->damping_N_m_s;
     const Vector3d g_gamma = 0.5 * h * pi_B_;
-    const double scale = std::max({1.0, g.lpNorm<Eigen::Infinity>(), g_gamma.lpNorm<Eigen::Infinity>()});
+    const double scale = std::max({g.lpNorm<Eigen::Infinity>(), g_gamma.lpNorm<Eigen::Infinity>(),
+                                   rho_term.lpNorm<Eigen::Infinity>()});
     bool negligible_update = false;
     double det = 0.0;
     bool have_jacobian = false;
@@ -336,7 +339,7 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
       inc.phi -= delta_phi;
       inc.gamma -= delta_gamma;
       ++inc.iterations;
-      const double x_norm = std::max({1.0, inc.phi.lpNorm<Eigen::Infinity>(), inc.gamma.lpNorm<Eigen::Infinity>()});
+      const double x_norm = std::max(inc.phi.lpNorm<Eigen::Infinity>(), inc.gamma.lpNorm<Eigen::Infinity>());
       negligible_update = delta.lpNorm<Eigen::Infinity>() <= kNegligibleUpdate * x_norm;
     }
     if (!have_jacobian) {

@@ -19,6 +19,17 @@
 //   equal by the key identity P_A = R(f)ᵀ P_L, so momentum is exact whatever the Newton residual.
 //   ω_{k+1} = I_G⁻¹(p_{k+1} − ρ(t_{k+1})),  ω_D = π / I_D
 //
+// Newton's stopping test (vi_spec §2.2, §7 item 7) is relative to the problem's own scale: stop when
+//   ‖r‖∞ ≤ tol · S,   S = max(‖g‖∞, ‖(h/2)ρ*‖∞ [, ‖(h/2)π_k‖∞ with damper])
+// (tol = NewtonOptions::tolerance, 1e-14), or at the round-off floor, when the last update is
+// ≤ 8ε‖φ‖∞ (‖(φ, γ)‖∞ with damper) and ‖r‖∞ ≤ 1e-9 S. S is the largest momentum term that r is
+// formed from, in r's own units ((h/2)·momentum), so the rounding of r is a few ε·S and the test
+// takes the same decisions in every unit of mass: scaling I, ρ, τ, I_D and C by s leaves ω(t)
+// and q(t) unchanged, and by a power of 2 bit for bit. The spec's max(1, ‖g‖∞) is absolute below
+// ‖g‖∞ = 1: it stopped Newton at a relative 1e-14/‖g‖ for small bodies (a CubeSat's energy drifted
+// 1000× faster than the paper's body with the same rates, and below I ~ 1e-14 Newton did not
+// iterate at all; issue 15). The singularity test is relative to det I_G for the same reason.
+//
 // Exact properties: the inertial momentum R(q)(p + π) obeys the discrete balance
 // H_{k+1} − H_k = (h/2)(R_k τ_k + R_{k+1} τ_{k+1}) (so it is conserved to round-off without torque);
 // the free body also conserves ½ p·I⁻¹p exactly. Feasibility (vi_spec §7): a step is accepted only

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -497,6 +498,160 @@ TEST(VariationalIntegrator, KaneDamperIsFirstOrderAccurate) {
   }
   EXPECT_GT(fitted_order(err[0], err[1]), 0.8);
   EXPECT_LT(fitted_order(err[0], err[1]), 1.5);
+}
+
+// ---------------------------------------------------------------- the unit of mass (issue 15)
+
+// The same motion at every mass scale: I → sI, ρ → sρ, τ → sτ, I_D → sI_D, C → sC leave ω(t),
+// ω_D(t) and q(t) unchanged and multiply every momentum and energy by s. The VI's results must not
+// depend on the unit of mass, so its Newton stopping tests are relative to the problem's own
+// momentum scale (variational_integrator.hpp); an absolute floor would stop Newton early for small
+// bodies. Test state of vi_spec §10 (free body; §10.4's damper with C = 1). The inputs are
+// §10.2's ρ(t) with a fiftieth of its oscillation and §10.2's τ(t) at 0.3 %: at full size the
+// forced motion is chaotic (a change of ω₀ by one ulp grows to 6e-7 with ρ(t) and to O(1) with
+// τ(t) over these 2·10⁴ steps), so no floating-point computation could agree to 1e-8; at these
+// sizes one ulp grows to ~1e-10. The full §10.2 problem is checked bit for bit at powers of 2
+// below.
+enum class ScaledSystem { rigid, gyrostat, torque, damper };
+
+const char* system_name(ScaledSystem system) {
+  switch (system) {
+    case ScaledSystem::rigid:
+      return "rigid";
+    case ScaledSystem::gyrostat:
+      return "gyrostat";
+    case ScaledSystem::torque:
+      return "torque";
+    case ScaledSystem::damper:
+      return "damper";
+  }
+  return "?";
+}
+
+SpacecraftModel scaled_model(ScaledSystem system, double s) {
+  const SpacecraftModel forced = forced_gyrostat();
+  SpacecraftModel m = rigid_body(Matrix3d((s * kPrincipal).asDiagonal()));
+  if (system == ScaledSystem::gyrostat) {
+    m.rotor_momentum_B = forced.rotor_momentum_B;
+    m.rotor_momentum_B.offset *= s;
+    m.rotor_momentum_B.amplitude *= 0.02 * s;
+  } else if (system == ScaledSystem::torque) {
+    m.torque_ext_B = forced.torque_ext_B;
+    m.torque_ext_B.amplitude *= 0.003 * s;
+  } else if (system == ScaledSystem::damper) {
+    m.damper = KaneDamper{0.2 * s, 1.0 * s};
+  }
+  return m;
+}
+
+struct ScaledRun {
+  std::vector<Vector3d> omega;
+  std::vector<Quat> q;
+  std::vector<double> energy_per_s;  // E / s: the s = 1 energy at every scale
+  double h_drift = 0.0;       // max ||H_k| − |H_0|| / |H_0|; with torque, of the momentum balance's sum
+  double energy_drift = 0.0;  // max |E_k − E_0| / E_0 (an invariant of the free body only)
+  int max_substeps = 0;
+};
+
+constexpr double kScaleStep = 0.2;
+constexpr int kScaleSteps = 20000;
+
+ScaledRun scaled_run(ScaledSystem system, double s) {
+  const SpacecraftModel model = scaled_model(system, s);
+  VariationalIntegrator vi(model);
+  vi.reset(initial(kOmega0, Quat::Identity(), kOmega0));  // damper co-rotating at the start
+  ScaledRun r;
+  const Vector3d h0 = vi.angular_momentum_N();
+  const double e0 = vi.energy();
+  // With torque H is not constant: H_k − H_0 − Σ (h/2)(R_j τ_j + R_{j+1} τ_{j+1}) is, exactly.
+  Vector3d balance = Vector3d::Zero();
+  Vector3d impulse_prev = dcm(vi.state().q_BN) * model.torque_ext_B.value(0.0);
+  double h_max = h0.norm();
+  for (int k = 1; k <= kScaleSteps; ++k) {
+    r.max_substeps = std::max(r.max_substeps, vi.advance(kScaleStep).substeps);
+    const Vector3d hk = vi.angular_momentum_N();
+    r.omega.push_back(vi.state().omega_BN_B);
+    r.q.push_back(vi.state().q_BN);
+    r.energy_per_s.push_back(vi.energy() / s);
+    if (system == ScaledSystem::torque) {
+      const Vector3d impulse = dcm(vi.state().q_BN) * model.torque_ext_B.value(vi.state().t_s);
+      balance += 0.5 * kScaleStep * (impulse_prev + impulse);
+      impulse_prev = impulse;
+      h_max = std::max(h_max, hk.norm());
+      r.h_drift = std::max(r.h_drift, (hk - h0 - balance).norm() / h_max);
+    } else {
+      r.h_drift = std::max(r.h_drift, std::abs(hk.norm() - h0.norm()) / h0.norm());
+    }
+    r.energy_drift = std::max(r.energy_drift, std::abs(vi.energy() - e0) / e0);
+  }
+  return r;
+}
+
+TEST(VariationalIntegrator, TrajectoryDoesNotDependOnTheUnitOfMass) {
+  for (const ScaledSystem system :
+       {ScaledSystem::rigid, ScaledSystem::gyrostat, ScaledSystem::torque, ScaledSystem::damper}) {
+    const ScaledRun unit = scaled_run(system, 1.0);
+    for (const double s : {1e-9, 1e-6, 1e-3, 1e-2, 1.0, 3.7, 1e3, 1e6, 1e9}) {
+      SCOPED_TRACE(std::string(system_name(system)) + ", s = " + std::to_string(s));
+      const ScaledRun run = s == 1.0 ? unit : scaled_run(system, s);
+      double omega = 0.0;   // max |ω_s − ω_1| / |ω_1|
+      double q = 0.0;       // max |q_s − q_1|
+      double energy = 0.0;  // max |E_s/s − E_1| / E_1(0): the energy's departure from the s = 1 run
+      for (std::size_t k = 0; k < run.omega.size(); ++k) {
+        omega = std::max(omega, (run.omega[k] - unit.omega[k]).norm() / unit.omega[k].norm());
+        q = std::max(q, (run.q[k].coeffs() - unit.q[k].coeffs()).norm());
+        energy = std::max(energy, std::abs(run.energy_per_s[k] - unit.energy_per_s[k]) / unit.energy_per_s[0]);
+      }
+      std::printf("scale %-8s s = %-6.2g  omega %.1e  q %.1e  energy vs s=1 %.1e  |H| drift %.1e  energy drift %.1e\n",
+                  system_name(system), s, omega, q, energy, run.h_drift, run.energy_drift);
+      EXPECT_EQ(run.max_substeps, 1);
+      EXPECT_LE(omega, 1e-8);
+      EXPECT_LE(q, 1e-8);
+      EXPECT_LE(energy, 1e-12);
+      EXPECT_LE(run.h_drift, 1e-12);
+      if (system == ScaledSystem::rigid) {
+        EXPECT_LE(run.energy_drift, 1e-12);
+      }
+    }
+  }
+}
+
+TEST(VariationalIntegrator, PowerOfTwoMassScaleGivesTheSameBits) {
+  // Multiplying every mass by 2^k is exact in floating point, so every operation of a step scales
+  // exactly and a stopping test relative to the problem's scale takes the same decisions: the
+  // trajectory is the s = 1 one bit for bit, chaotic or not (the full §10.2 forcing, with and
+  // without the damper). An absolute term in any test would change the iteration count somewhere.
+  const auto scaled = [](bool damper, double s) {
+    SpacecraftModel m = forced_gyrostat();
+    m.inertia_B *= s;
+    m.rotor_momentum_B.offset *= s;
+    m.rotor_momentum_B.amplitude *= s;
+    m.torque_ext_B.amplitude *= s;
+    if (damper) {
+      m.damper = KaneDamper{0.2 * s, 1.0 * s};
+    }
+    return m;
+  };
+  for (const bool damper : {false, true}) {
+    VariationalIntegrator unit(scaled(damper, 1.0));
+    unit.reset(initial(kOmega0, Quat::Identity(), kOmega0));
+    std::vector<AttitudeState> states;
+    for (int k = 0; k < 5000; ++k) {
+      unit.advance(kScaleStep);
+      states.push_back(unit.state());
+    }
+    for (const double s : {0x1p-30, 0x1p-7, 0x1p20}) {
+      SCOPED_TRACE(std::string(damper ? "damper" : "forced gyrostat") + ", s = " + std::to_string(s));
+      VariationalIntegrator vi(scaled(damper, s));
+      vi.reset(initial(kOmega0, Quat::Identity(), kOmega0));
+      for (std::size_t k = 0; k < states.size(); ++k) {
+        vi.advance(kScaleStep);
+        ASSERT_EQ(std::memcmp(vi.state().omega_BN_B.data(), states[k].omega_BN_B.data(), sizeof(Vector3d)), 0) << k;
+        ASSERT_EQ(std::memcmp(vi.state().q_BN.coeffs().data(), states[k].q_BN.coeffs().data(), 4 * sizeof(double)), 0)
+            << k;
+      }
+    }
+  }
 }
 
 // ---------------------------------------------------------------- step-size limit and failures
