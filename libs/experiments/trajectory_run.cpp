@@ -2,8 +2,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <stdexcept>
+#include <string>
 #include <utility>
+
+#include "physics/result_guard.hpp"
 
 namespace qvsim::experiments {
 namespace {
@@ -55,37 +60,89 @@ void write_csv_header(std::FILE* out) {
   std::fprintf(out, "%.*s\n", static_cast<int>(kTrajectoryCsvHeader.size()), kTrajectoryCsvHeader.data());
 }
 
-void write_csv_row(std::FILE* out, const physics::Propagator& propagator, int newton_iterations) {
-  const physics::AttitudeState& s = propagator.state();
+CsvRow csv_row(const physics::Propagator& propagator, int newton_iterations) {
+  return {propagator.state(), propagator.energy(), propagator.angular_momentum_N(), newton_iterations};
+}
+
+void write_csv_row(std::FILE* out, const CsvRow& row) {
+  const physics::AttitudeState& s = row.state;
   const physics::Vector4d q = physics::quat_to_xyzw(s.q_BN);
-  const physics::Vector3d h = propagator.angular_momentum_N();
+  const physics::Vector3d& h = row.h_N;
   std::fprintf(out, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", s.t_s, q[0], q[1],
-               q[2], q[3], s.omega_BN_B[0], s.omega_BN_B[1], s.omega_BN_B[2], propagator.energy(), h[0], h[1], h[2],
-               newton_iterations);
+               q[2], q[3], s.omega_BN_B[0], s.omega_BN_B[1], s.omega_BN_B[2], row.energy, h[0], h[1], h[2],
+               row.newton_iterations);
 }
 
 RunOutcome run_trajectory(physics::Propagator& propagator, const RunPlan& plan, const StepObserver& observer) {
+  if (!(plan.dt_s > 0.0) || plan.steps < 1 || plan.steps > kMaxTrajectorySteps) {
+    throw std::invalid_argument("run_trajectory: need dt > 0 and 1 to " + std::to_string(kMaxTrajectorySteps) +
+                                " steps");
+  }
   const Clock::time_point start = Clock::now();
-  Progress progress(plan.progress_label, plan.steps);
   RunOutcome outcome;
+  if (plan.check_results) {
+    if (std::optional<std::string> reason = physics::unusable_state(propagator)) {
+      outcome.failure = "the initial state is not usable: " + *reason;
+      outcome.initial_state_refused = true;
+      return outcome;
+    }
+  }
+  Progress progress(plan.progress_label, plan.steps);
+  std::vector<long> last_written(plan.sinks.size(), 0);
   for (const CsvSink& sink : plan.sinks) {
     write_csv_header(sink.file);
-    write_csv_row(sink.file, propagator, 0);
+    write_csv_row(sink.file, csv_row(propagator, 0));
   }
+  const double t0 = propagator.state().t_s;
+  // Kept only with check_results: a refused result has replaced it in the propagator.
+  CsvRow last_usable = plan.check_results ? csv_row(propagator, 0) : CsvRow{};
+  bool refused = false;
+  int last_newton_iterations = 0;
   for (long step = 1; step <= plan.steps; ++step) {
+    const physics::AttitudeState before = propagator.state();
+    const double dt = (t0 + static_cast<double>(step) * plan.dt_s) - before.t_s;
+    if (!(dt > 0.0)) {
+      outcome.failure = "the step is below the resolution of t: t + dt == t at t = " + std::to_string(before.t_s) + " s";
+      outcome.failure_t_s = before.t_s;
+      break;
+    }
     physics::StepReport report;
     try {
-      report = propagator.advance(plan.dt_s);
+      report = propagator.advance(dt);
     } catch (const physics::IntegrationError& e) {
       outcome.failure = e.what();
-      outcome.failure_t_s = propagator.state().t_s;
+      outcome.failure_t_s = before.t_s;
       break;
+    }
+    if (plan.check_results) {
+      if (std::optional<std::string> reason = physics::unusable_step(before, propagator, report)) {
+        outcome.failure = "result refused: " + *reason;
+        outcome.failure_t_s = before.t_s;
+        refused = true;
+        break;
+      }
+      last_usable = csv_row(propagator, report.newton_iterations);
     }
     outcome.steps_done = step;
     outcome.newton_iterations += report.newton_iterations;
-    for (const CsvSink& sink : plan.sinks) {
+    last_newton_iterations = report.newton_iterations;
+    if (!propagator.adaptive() && report.substeps > 1) {
+      if (outcome.split_steps == 0) {
+        std::fprintf(stderr,
+                     "%s: note: step %ld (from t = %.17g s, h*|omega| = %.3g rad) was split into %d substeps: the "
+                     "whole step failed (for the VI: past the fold of its step equation, h*|omega| ~ 1-1.22 rad, "
+                     "vi_spec 7); the summary counts the split steps\n",
+                     plan.progress_label.empty() ? "run_trajectory" : plan.progress_label.c_str(), step, before.t_s,
+                     dt * before.omega_BN_B.norm(), report.substeps);
+      }
+      ++outcome.split_steps;
+      outcome.max_substeps = std::max(outcome.max_substeps, report.substeps);
+    }
+    for (std::size_t i = 0; i < plan.sinks.size(); ++i) {
+      const CsvSink& sink = plan.sinks[i];
       if (step % sink.every == 0 && step <= sink.last_step) {
-        write_csv_row(sink.file, propagator, report.newton_iterations);
+        write_csv_row(sink.file, csv_row(propagator, report.newton_iterations));
+        last_written[i] = step;
       }
     }
     if (observer && !observer(step, propagator, report)) {
@@ -94,6 +151,14 @@ RunOutcome run_trajectory(physics::Propagator& propagator, const RunPlan& plan, 
     }
     if ((step & 255) == 0) {
       progress.update(step, propagator.state().t_s);
+    }
+  }
+  // The last state computed, wherever the run ended: a refused result is not written, and the
+  // propagator holds the last usable one in every other case.
+  const CsvRow last = refused ? last_usable : csv_row(propagator, last_newton_iterations);
+  for (std::size_t i = 0; i < plan.sinks.size(); ++i) {
+    if (outcome.steps_done > last_written[i] && outcome.steps_done <= plan.sinks[i].last_step) {
+      write_csv_row(plan.sinks[i].file, last);
     }
   }
   outcome.wall_s = seconds_since(start);

@@ -37,6 +37,11 @@ class DormandPrinceIntegrator final : public Propagator {
   StepReport advance(double dt_s) override;
   const AttitudeState& state() const override { return state_; }
   const SpacecraftModel& model() const override { return ode_.model(); }
+  /// q is not renormalised; as for RK4, beyond 10 % the attitude is no longer a result (at
+  /// ode45's default tolerances the free body gets there after a few thousand seconds:
+  /// vi_spec §10.3, norm(q) ended at 0.0095).
+  double quaternion_norm_tolerance() const override { return 0.1; }
+  bool adaptive() const override { return true; }
 
   /// Totals since the last reset().
   long accepted_steps() const { return internal_.accepted_steps; }

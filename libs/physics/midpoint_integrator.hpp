@@ -26,6 +26,10 @@ class MidpointIntegrator final : public Propagator {
   StepReport advance(double dt_s) override;
   const AttitudeState& state() const override { return state_; }
   const SpacecraftModel& model() const override { return ode_.model(); }
+  /// |q|² is a quadratic invariant of the midpoint rule: it leaves 1 by round-off only (1.1e-10
+  /// after 1e6 steps, vi_spec §10.3). 1e-6 is the bound a published TruthState must keep
+  /// (messages::ValidationLimits).
+  double quaternion_norm_tolerance() const override { return 1e-6; }
 
  private:
   RigidBodyOde ode_;

@@ -51,6 +51,14 @@ class Propagator {
   virtual const AttitudeState& state() const = 0;
   virtual const SpacecraftModel& model() const = 0;
 
+  /// How far |q| may leave 1 before a result is nonsense (physics/result_guard.hpp): a bound on
+  /// round-off for the methods that keep |q| (VI, midpoint), on truncation error for those that
+  /// integrate q as four free components (RK4, RK45).
+  virtual double quaternion_norm_tolerance() const = 0;
+  /// True when advance(dt) covers an output interval with internal steps of the method's own
+  /// choice (RK45); false when it is one step of size dt (split only if that step fails).
+  virtual bool adaptive() const { return false; }
+
   /// Diagnostics; the VI overrides the momentum with its exact internal momenta.
   virtual double energy() const { return kinetic_energy(model(), state()); }
   virtual Vector3d angular_momentum_N() const { return physics::angular_momentum_N(model(), state()); }

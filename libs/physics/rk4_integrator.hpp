@@ -15,6 +15,10 @@ class Rk4Integrator final : public Propagator {
   StepReport advance(double dt_s) override;
   const AttitudeState& state() const override { return state_; }
   const SpacecraftModel& model() const override { return ode_.model(); }
+  /// q is not renormalised, so |q| drifts with the truncation error (2.0e-3 after 1e5 and 1.9e-2
+  /// after 1e6 steps of h = 0.2, vi_spec §10.3: runs the spec compares against). Beyond 10 % the
+  /// attitude is no longer a result.
+  double quaternion_norm_tolerance() const override { return 0.1; }
 
  private:
   RigidBodyOde ode_;

@@ -65,6 +65,9 @@ class VariationalIntegrator final : public Propagator {
   StepReport advance(double dt_s) override;
   const AttitudeState& state() const override { return state_; }
   const SpacecraftModel& model() const override { return model_; }
+  /// f is unit by construction: |q| leaves 1 by round-off only (6.5e-14 after 1e6 steps, vi_spec
+  /// §2.2). 1e-6 is the bound a published TruthState must keep (messages::ValidationLimits).
+  double quaternion_norm_tolerance() const override { return 1e-6; }
 
   /// R(q)(p + π) from the carried momenta (no round trip through ω).
   Vector3d angular_momentum_N() const override;

@@ -163,19 +163,148 @@ TEST_F(QvsimPropagate, RowCountFollowsDurationDtAndEvery) {
     const char* args;
     std::size_t rows;
   };
-  // steps = floor(duration/dt); rows = 1 + floor(steps/every).
-  for (const Case& c : {Case{"--dt 0.1 --duration 2 --every 3", 1 + 20 / 3}, Case{"--dt 0.1 --duration 1.05", 11},
-                        Case{"--dt 0.25 --duration 10 --every 8", 1 + 40 / 8}, Case{"--dt 1 --duration 1", 2}}) {
+  // steps = floor(duration/dt); rows = 1 + ceil(steps/every): every `every`-th step and the last.
+  for (const Case& c : {Case{"--dt 0.1 --duration 2 --every 3", 1 + 7}, Case{"--dt 0.1 --duration 1.05", 11},
+                        Case{"--dt 0.25 --duration 10 --every 8", 1 + 40 / 8}, Case{"--dt 1 --duration 1", 2},
+                        Case{"--dt 0.1 --duration 1 --every 20", 2}}) {
     const ProcessResult run = qvsim(std::string("propagate --inertia 1,2,3 --omega0 0.1,0.2,0.3 ") + c.args);
     ASSERT_EQ(run.exit_code, 0) << run.err;
     const std::vector<std::vector<double>> rows = rows_of(run.out);
     EXPECT_EQ(rows.size(), c.rows) << c.args;
   }
+  // Steps 0, 3, ..., 18 and the last state, step 20, which --every 3 does not divide.
   const ProcessResult run = qvsim("propagate --inertia 1,2,3 --omega0 0.1,0.2,0.3 --dt 0.1 --duration 2 --every 3");
   const std::vector<std::vector<double>> rows = rows_of(run.out);
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    EXPECT_NEAR(rows[k][T], 0.3 * static_cast<double>(k), 1e-12);
+  ASSERT_EQ(rows.size(), 8u);
+  for (std::size_t k = 0; k + 1 < rows.size(); ++k) {
+    EXPECT_EQ(rows[k][T], static_cast<double>(3 * k) * 0.1);
   }
+  EXPECT_EQ(rows.back()[T], 20 * 0.1);
+  EXPECT_GT(rows.back()[NEWTON], 0.0);  // a step's row, with its Newton count
+}
+
+TEST_F(QvsimPropagate, TimeIsTheStepCountTimesDtNotAnAccumulatedSum) {
+  // Row k is at t = k·dt exactly (one rounding), where t += dt would be off by k roundings.
+  const ProcessResult run = qvsim("propagate --inertia 1,2,3 --omega0 0.1,0.2,0.3 --dt 0.1 --duration 100");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::vector<std::vector<double>> rows = rows_of(run.out);
+  ASSERT_EQ(rows.size(), 1001u);
+  double sum = 0.0;
+  int sum_differs = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    EXPECT_EQ(rows[k][T], static_cast<double>(k) * 0.1) << "row " << k;
+    sum_differs += sum != static_cast<double>(k) * 0.1 ? 1 : 0;
+    sum += 0.1;
+  }
+  EXPECT_GT(sum_differs, 900);  // the accumulated sum would have been wrong in most rows
+}
+
+// Every number of a CSV is finite, and the text holds no inf or nan.
+void expect_all_finite(const std::string& csv, const std::string& what) {
+  EXPECT_EQ(csv.find("inf"), std::string::npos) << what;
+  EXPECT_EQ(csv.find("nan"), std::string::npos) << what;
+  for (const std::vector<double>& row : rows_of(csv)) {
+    for (double x : row) {
+      EXPECT_TRUE(std::isfinite(x)) << what;
+    }
+  }
+}
+
+TEST_F(QvsimPropagate, AnInitialStateWithInfiniteEnergyIsRefusedBeforeAnyRow) {
+  // ω₀ ≈ 1e154 is finite, but ½ ω·I ω overflows: no integrator may write that first row.
+  for (const std::string method : {"vi", "rk4", "midpoint", "rk45"}) {
+    const ProcessResult run =
+        qvsim("propagate --inertia 1,2,3 --omega0 1e154,1e154,1e154 --dt 0.1 --duration 1 --integrator " + method);
+    EXPECT_EQ(run.exit_code, 2) << method;
+    EXPECT_TRUE(run.out.empty()) << method;
+    EXPECT_TRUE(has_substr(run.err, "--omega0 and --inertia")) << method;
+    EXPECT_TRUE(has_substr(run.err, "the kinetic energy is not finite")) << method;
+  }
+}
+
+TEST_F(QvsimPropagate, HostileNumbersStopTheRunWithAReasonAndNeverReachTheCsv) {
+  struct Case {
+    std::string args;
+    std::string reason;
+  };
+  const std::string huge = "--inertia 1,2,3 --omega0 1e150,1e150,1e150 --dt 0.1 --duration 1 --integrator ";
+  // Far past the stability limits: h|ω| = 10 (RK4's limit for the rotation is h|ω| ≈ 5.7; the
+  // midpoint rule stays stable but turns by 4 atan(h|ω|/4), here 273° instead of 573°).
+  const std::string past = "--inertia 1,2,3 --omega0 10,1,0 --dt 1 --duration 100 --integrator ";
+  const std::vector<Case> cases = {
+      {huge + "vi", "after 8 subdivisions"},
+      {huge + "rk4", "rk4: state became non-finite"},
+      {huge + "midpoint", "Newton did not converge"},
+      {past + "rk4", "rk4: |q| = "},
+      {past + "midpoint", "midpoint: a step of h*|omega| = 10.1 rad"},
+  };
+  for (const Case& c : cases) {
+    const ProcessResult run = qvsim("propagate " + c.args);
+    EXPECT_EQ(run.exit_code, 1) << c.args;
+    EXPECT_TRUE(has_substr(run.err, "integration failed in step 1 of")) << c.args;
+    EXPECT_TRUE(has_substr(run.err, c.reason)) << c.args;
+    EXPECT_TRUE(has_substr(run.err, "the CSV ends with the last usable state, step 0 at t = 0 s")) << c.args;
+    expect_all_finite(run.out, c.args);
+    EXPECT_EQ(rows_of(run.out).size(), 1u) << c.args;
+  }
+}
+
+TEST_F(QvsimPropagate, ARunThatLeavesTheAccuracyLimitMidwayEndsWithItsLastUsableState) {
+  // Spin-up about the z axis of a spherical body: ω_z = t/2, so at dt = 0.5 the step passes
+  // h|ω| = π/2 after t = 2π, in step 13. RK4 and the midpoint rule stop there; --every 5 still
+  // writes the last usable state, step 12.
+  const fs::path yaml = write_file("spinup.yaml",
+                                   "spacecraft:\n"
+                                   "  inertia_kg_m2: [2, 2, 2]\n"
+                                   "  torque_ext_N_m: [0, 0, 1]\n"
+                                   "initial: {omega_BN_B_rad_s: [0, 0, 0]}\n");
+  for (const std::string method : {"rk4", "midpoint"}) {
+    const ProcessResult run = qvsim("propagate --scenario '" + yaml.string() +
+                                    "' --dt 0.5 --duration 20 --every 5 --integrator " + method);
+    EXPECT_EQ(run.exit_code, 1) << method;
+    EXPECT_TRUE(has_substr(run.err, "integration failed in step 13 of 40")) << method << run.err;
+    EXPECT_TRUE(has_substr(run.err, "more than 90 deg per step")) << method;
+    const std::vector<std::vector<double>> rows = rows_of(run.out);
+    ASSERT_EQ(rows.size(), 4u) << method;  // steps 0, 5, 10 and 12
+    EXPECT_EQ(rows.back()[T], 6.0) << method;
+    EXPECT_NEAR(rows.back()[WZ], 3.0, 1e-9) << method;
+    expect_all_finite(run.out, method);
+  }
+}
+
+TEST_F(QvsimPropagate, ATinyBodyMovesExactlyLikeTheUnitBody) {
+  // I = 1e-15·diag(1, 2, 3): the same ω(t) and q(t) as diag(1, 2, 3). With the old absolute Newton
+  // stop (1e-14 in units of (h/2)·momentum) Newton did not iterate at all at this size.
+  const std::string rest = " --omega0 " + kPaperOmega + " --dt 0.2 --duration 400";
+  const ProcessResult tiny = qvsim("propagate --inertia 1e-15,2e-15,3e-15" + rest);
+  const ProcessResult unit = qvsim("propagate --inertia 1,2,3" + rest);
+  ASSERT_EQ(tiny.exit_code, 0) << tiny.err;
+  ASSERT_EQ(unit.exit_code, 0) << unit.err;
+  const std::vector<std::vector<double>> a = rows_of(tiny.out);
+  const std::vector<std::vector<double>> b = rows_of(unit.out);
+  ASSERT_EQ(a.size(), 2001u);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 1; k < a.size(); ++k) {
+    ASSERT_GE(a[k][NEWTON], 2.0) << k;
+    EXPECT_LT((columns(a[k], WX) - columns(b[k], WX)).norm(), 1e-10) << k;
+    for (int c = QX; c <= QW; ++c) {
+      EXPECT_NEAR(a[k][c], b[k][c], 1e-10) << k;
+    }
+    EXPECT_NEAR(a[k][ENERGY] / b[k][ENERGY], 1e-15, 1e-25) << k;
+  }
+}
+
+TEST_F(QvsimPropagate, StepsSplitPastTheFoldAreReported) {
+  // h|ω| = 1.1 about a principal axis: past the VI's fold (sin θ = hω has no solution for hω > 1),
+  // so every step is taken as 2 substeps; the run is fine and says so.
+  const ProcessResult run = qvsim("propagate --inertia 1,2,3 --omega0 0,0,1.1 --dt 1 --duration 10");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_TRUE(has_substr(run.err, "note: step 1 (from t = 0 s, h*|omega| = 1.1 rad) was split into 2 substeps"));
+  EXPECT_TRUE(has_substr(run.err, "10 of 10 steps were split into substeps (at most 2 substeps per step)"));
+  EXPECT_EQ(rows_of(run.out).size(), 11u);
+  const ProcessResult calm = qvsim("propagate --inertia 1,2,3 --omega0 0,0,0.9 --dt 1 --duration 10");
+  ASSERT_EQ(calm.exit_code, 0) << calm.err;
+  EXPECT_FALSE(has_substr(calm.err, "split"));
 }
 
 TEST_F(QvsimPropagate, EveryIntegratorRunsAndAgreesWithTheOthers) {
@@ -250,6 +379,8 @@ TEST_F(QvsimPropagate, EachBadFlagExitsNonZeroNamingTheFlag) {
       {"--inertia 1,2,3 --omega0 1,2,3 --duration 1", "--dt", "required"},
       {"--inertia 1,2,3 --omega0 1,2,3 --dt 0.1 --duration 0", "--duration", "must be > 0"},
       {"--inertia 1,2,3 --omega0 1,2,3 --dt 0.1 --duration 0.05", "--duration", "shorter than one step"},
+      {"--inertia 1,2,3 --omega0 1,2,3 --dt 1e-6 --duration 1e4", "--duration",
+       "1e+10 steps of 9.9999999999999995e-07 s is more than the limit of 1000000000 steps"},
       {"--inertia 1,2,3 --omega0 1,2,3" + ok + " --every 0", "--every", "must be >= 1"},
       {"--inertia 1,2,3 --omega0 1,2,3" + ok + " --every 1.5", "--every", "not an integer"},
       {"--inertia 1,2,3 --omega0 1,2,3" + ok + " --out /nonexistent-dir/x.csv", "--out", "cannot open"},
@@ -276,6 +407,7 @@ TEST_F(QvsimPropagate, InfeasibleStepFailsAfterWritingWhatWasComputed) {
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_TRUE(has_substr(run.err, "integration failed in step 1 of 10"));
   EXPECT_TRUE(has_substr(run.err, "from t = 0 s"));
+  EXPECT_TRUE(has_substr(run.err, "Newton"));  // the step failed to converge, and says why
   const std::vector<std::vector<double>> rows = rows_of(qvsim::testing::read_text(out));
   ASSERT_EQ(rows.size(), 1u);  // the t = 0 row
   EXPECT_EQ(rows[0][WX], 10.0);

@@ -28,7 +28,12 @@ namespace {
 constexpr const char* kFooter =
     "Either --inertia, --omega0, --dt and --duration, or --scenario FILE.yaml (flags override the file).\n"
     "Writes t,qx,qy,qz,qw,wx,wy,wz,energy,hx,hy,hz,newton_iters (17 significant digits), first row\n"
-    "at t = 0; h is the total inertial angular momentum, energy the total kinetic energy.\n"
+    "at t = 0, row k at t = k*dt, and always the last state; h is the total inertial angular momentum,\n"
+    "energy the total kinetic energy. At most 1e9 steps. Every result is checked before it is written:\n"
+    "a non-finite value, |q| off 1 by more than the method's tolerance (1e-6 for vi and midpoint, 0.1\n"
+    "for rk4 and rk45) or a fixed step that turns the body by more than 90 degrees ends the run (exit\n"
+    "1); the CSV then ends with the last usable state. Steps the integrator split into substeps (vi\n"
+    "past h*|omega| ~ 1) are reported on stderr.\n"
     "Exit codes: 0 ok, 1 integration or output failure, 2 bad input.";
 
 struct Flags final {
@@ -146,8 +151,11 @@ Inputs resolve_inputs(const Flags& flags) {
   if (n < 1.0) {
     throw UsageError(duration_origin, "shorter than one step of " + std::to_string(in.dt_s) + " s");
   }
-  if (n > 1e12) {
-    throw UsageError(duration_origin, "more than 1e12 steps of " + std::to_string(in.dt_s) + " s");
+  if (n > static_cast<double>(experiments::kMaxTrajectorySteps)) {
+    char what[160];
+    std::snprintf(what, sizeof what, "%.4g steps of %.17g s is more than the limit of %ld steps", n, in.dt_s,
+                  experiments::kMaxTrajectorySteps);
+    throw UsageError(duration_origin, what);
   }
   in.steps = static_cast<long>(n);
 
@@ -188,7 +196,15 @@ int run(const Flags& flags) {
   plan.steps = in.steps;
   plan.sinks.push_back(CsvSink{out, in.every});
   plan.progress_label = "qvsim propagate (" + std::string(core::integrator_name(in.kind)) + ")";
+  plan.check_results = true;
   const RunOutcome outcome = run_trajectory(*propagator, plan);
+  if (outcome.initial_state_refused) {
+    const std::string inputs = flags.scenario ? "the initial rates and the inertia (--omega0, --inertia, " +
+                                                    *flags.scenario + ")"
+                                              : std::string("--omega0 and --inertia");
+    std::fprintf(stderr, "qvsim propagate: %s: %s\n", inputs.c_str(), outcome.failure->c_str());
+    return kExitBadInput;
+  }
 
   const bool write_failed = std::fflush(out) != 0 || std::ferror(out) != 0;
   if (file && std::fclose(file.release()) != 0) {
@@ -199,12 +215,16 @@ int run(const Flags& flags) {
     std::fprintf(stderr, "qvsim propagate: writing the CSV failed: %s\n", std::strerror(errno));
     return kExitFailed;
   }
+  if (outcome.split_steps > 0) {
+    std::fprintf(stderr, "qvsim propagate: %ld of %ld steps were split into substeps (at most %d substeps per step)\n",
+                 outcome.split_steps, outcome.steps_done, outcome.max_substeps);
+  }
   if (outcome.failure) {
     std::fprintf(stderr,
                  "qvsim propagate: integration failed in step %ld of %ld (from t = %.17g s, dt = %.17g s): %s\n"
-                 "qvsim propagate: the CSV holds the rows of the %ld steps computed before it\n",
+                 "qvsim propagate: the CSV ends with the last usable state, step %ld at t = %.17g s\n",
                  outcome.steps_done + 1, in.steps, outcome.failure_t_s, in.dt_s, outcome.failure->c_str(),
-                 outcome.steps_done);
+                 outcome.steps_done, outcome.failure_t_s);
     return kExitFailed;
   }
   return kExitOk;
@@ -225,7 +245,7 @@ Verb add_propagate_command(Command qvsim) {
   add_number(app, "--duration", flags->duration, core::Bound::positive, "SECONDS",
              "span; the run takes floor(duration/dt) steps");
   add_integer(app, "--every", flags->every, 1, std::numeric_limits<long>::max(), "N",
-              "write every N-th step (default 1); row 0 is always written");
+              "write every N-th step (default 1); row 0 and the last state are always written");
   add_text(app, "--out", flags->out, "FILE.csv", "output file (default stdout)");
   add_text(app, "--scenario", flags->scenario, "FILE.yaml",
            "rotors, external torque, damper, defaults (see scenarios/README.md)");
