@@ -3,11 +3,13 @@
 #include "core/sim_scenario.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "core/physics_scenario.hpp"
 #include "core/yaml_config.hpp"
 
 namespace qvsim::core {
@@ -86,6 +88,29 @@ void expect_refused(const std::string& yaml, const std::string& marker, const st
     EXPECT_EQ(msg.rfind(place, 0), 0u) << "message: " << msg << "\nexpected prefix: " << place;
     EXPECT_NE(msg.find(reason_part), std::string::npos) << "message: " << msg << "\nexpected: " << reason_part;
   }
+}
+
+TEST(SimScenario, EveryShippedScenarioLoads) {
+  // scenarios/*.yaml: each is a simulation scenario (qvsim run) or a physics scenario (qvsim
+  // propagate) and must load as one of them.
+  int simulations = 0;
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(QVSIM_SCENARIOS_DIR)) {
+    if (entry.path().extension() != ".yaml") {
+      continue;
+    }
+    ++files;
+    SCOPED_TRACE(entry.path().string());
+    try {
+      const SimScenario s = load_sim_scenario(entry.path().string());
+      EXPECT_GT(s.duration_s, 0.0);
+      ++simulations;
+    } catch (const ConfigError& as_simulation) {
+      EXPECT_NO_THROW(load_physics_scenario(entry.path().string())) << "as a simulation: " << as_simulation.what();
+    }
+  }
+  EXPECT_GE(files, 7);
+  EXPECT_GE(simulations, 4);  // demo, faults, faults_lockstep, cubesat_3u
 }
 
 TEST(SimScenario, ReadsEveryKeyOfAGoodFile) {

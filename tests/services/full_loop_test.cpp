@@ -1,9 +1,13 @@
-// The four services in one process on the in-process bus with the demo scenario as shipped
-// (controller on the estimate): the thresholds of the system test, estimate error < 1° from
-// 100 s on and final pointing error < 2°, hold with margin.
+// The four services in one process on the in-process bus with a scenario as shipped (controller
+// on the estimate), the demo and the 3U CubeSat: the thresholds of the system test, estimate error
+// < 1° from 100 s on and final pointing error < 2°, hold with margin.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <future>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -18,14 +22,24 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-TEST(FullLoop, DemoConvergesOnTheEstimate) {
-  const core::SimScenario s = core::load_sim_scenario(std::string(QVSIM_SCENARIOS_DIR) + "/demo.yaml");
-  ASSERT_FALSE(s.controller.use_truth);
-  constexpr std::uint32_t kDomain = 51;
-  const bus::Bus dynamics_bus = testing::make_bus(kDomain, "dynamics", true);
-  const bus::Bus sensors_bus = testing::make_bus(kDomain, "sensors", true);
-  const bus::Bus estimator_bus = testing::make_bus(kDomain, "estimator", true);
-  const bus::Bus controller_bus = testing::make_bus(kDomain, "controller", true);
+struct FullLoopRun final {
+  DynamicsSummary dynamics;
+  ControllerSummary controller;
+  EstimatorSummary estimator;
+  SensorsSummary sensors;
+  double worst_estimate_after_100 = 0.0;  // rad
+  double final_error = 0.0;               // rad, to the target
+};
+
+// The scenario as shipped, its four services on the in-process bus; the estimate is compared with
+// the truth of the same tick (the state is published on every estimator output tick).
+FullLoopRun run_full_loop(const std::string& name, std::uint32_t domain) {
+  const core::SimScenario s = core::load_sim_scenario(std::string(QVSIM_SCENARIOS_DIR) + "/" + name);
+  EXPECT_FALSE(s.controller.use_truth);
+  const bus::Bus dynamics_bus = testing::make_bus(domain, "dynamics", true);
+  const bus::Bus sensors_bus = testing::make_bus(domain, "sensors", true);
+  const bus::Bus estimator_bus = testing::make_bus(domain, "estimator", true);
+  const bus::Bus controller_bus = testing::make_bus(domain, "controller", true);
   testing::Recorder<messages::TruthState> truth(dynamics_bus);
   testing::Recorder<messages::AttitudeEstimate> estimates(dynamics_bus);
   DynamicsService dynamics(s, dynamics_bus, testing::quiet_logger("dynamics"));
@@ -35,33 +49,31 @@ TEST(FullLoop, DemoConvergesOnTheEstimate) {
   auto sensing = std::async(std::launch::async, [&] { return sensors.run(std::stop_token{}); });
   auto estimating = std::async(std::launch::async, [&] { return estimator.run(std::stop_token{}); });
   auto control = std::async(std::launch::async, [&] { return controller.run(std::stop_token{}); });
-  const DynamicsSummary d = dynamics.run(std::stop_token{});
-  const ControllerSummary c = control.get();
-  const EstimatorSummary e = estimating.get();
-  const SensorsSummary m = sensing.get();
-  ASSERT_TRUE(d.ok) << d.failure;
-  ASSERT_TRUE(c.ok) << c.failure;
-  EXPECT_TRUE(e.ok);
-  EXPECT_TRUE(m.ok);
-  EXPECT_EQ(c.safe_entries, 0u);
+  FullLoopRun run;
+  run.dynamics = dynamics.run(std::stop_token{});
+  run.controller = control.get();
+  run.estimator = estimating.get();
+  run.sensors = sensing.get();
 
-  // The demo publishes the state every state_publish_every_ticks (the estimator's output ticks
-  // among them): ticks 0, n, 2n, ..., 30000.
+  // State every state_publish_every_ticks (the estimator's output ticks among them).
   const std::vector<messages::TruthState> x = truth.samples();
   const std::uint64_t every = s.dynamics.state_publish_every_ticks;
-  ASSERT_EQ(x.size(), 30000u / every + 1);
-  double worst_estimate_after_100 = 0.0;
+  const auto ticks = static_cast<std::uint64_t>(std::llround(s.duration_s / s.dynamics.tick_s));
+  EXPECT_EQ(x.size(), ticks / every + 1);
+  if (x.size() != ticks / every + 1) {
+    return run;
+  }
   double worst_estimate_rate_after_100 = 0.0;
   for (const messages::AttitudeEstimate& est : estimates.samples()) {
-    ASSERT_EQ(est.header.tick % every, 0u);
+    EXPECT_EQ(est.header.tick % every, 0u);
     const messages::TruthState& t = x[est.header.tick / every];
-    ASSERT_EQ(t.header.tick, est.header.tick);
+    EXPECT_EQ(t.header.tick, est.header.tick);
     if (est.header.sim_time_s >= 100.0) {
-      worst_estimate_after_100 = std::max(worst_estimate_after_100, physics::angle_between(est.q_BN, t.q_BN));
+      run.worst_estimate_after_100 = std::max(run.worst_estimate_after_100, physics::angle_between(est.q_BN, t.q_BN));
       worst_estimate_rate_after_100 = std::max(worst_estimate_rate_after_100, (est.omega_BN_B - t.omega_BN_B).norm());
     }
   }
-  const double final_error = physics::angle_between(x.back().q_BN, s.controller.target_q_RN);
+  run.final_error = physics::angle_between(x.back().q_BN, s.controller.target_q_RN);
   double settled_s = 0.0;
   for (const auto& state : x) {
     if (physics::angle_between(state.q_BN, s.controller.target_q_RN) >= 2.0 * kDeg) {
@@ -69,12 +81,40 @@ TEST(FullLoop, DemoConvergesOnTheEstimate) {
     }
   }
   std::printf(
-      "full loop: pointing from %.1f s, within 2 deg from %.1f s, final pointing error %.4f deg; estimate "
+      "full loop, %s: pointing from %.1f s, within 2 deg from %.1f s, final pointing error %.4f deg; estimate "
       "error after 100 s at most %.4f deg, rate error %.2e rad/s\n",
-      c.pointing_start_s, settled_s, final_error / kDeg, worst_estimate_after_100 / kDeg,
-      worst_estimate_rate_after_100);
-  EXPECT_LT(worst_estimate_after_100, 0.8 * kDeg) << "threshold 1°, with margin";
-  EXPECT_LT(final_error, 1.0 * kDeg) << "threshold 2°, with margin";
+      name.c_str(), run.controller.pointing_start_s, settled_s, run.final_error / kDeg,
+      run.worst_estimate_after_100 / kDeg, worst_estimate_rate_after_100);
+  return run;
+}
+
+void expect_ok(const FullLoopRun& run) {
+  EXPECT_TRUE(run.dynamics.ok) << run.dynamics.failure;
+  EXPECT_TRUE(run.controller.ok) << run.controller.failure;
+  EXPECT_TRUE(run.estimator.ok);
+  EXPECT_TRUE(run.sensors.ok);
+  EXPECT_EQ(run.controller.safe_entries, 0u);
+  EXPECT_EQ(run.controller.final_mode, ControlMode::pointing);
+}
+
+TEST(FullLoop, DemoConvergesOnTheEstimate) {
+  const FullLoopRun run = run_full_loop("demo.yaml", 51);
+  expect_ok(run);
+  EXPECT_LT(run.worst_estimate_after_100, 0.8 * kDeg) << "threshold 1°, with margin";
+  EXPECT_LT(run.final_error, 1.0 * kDeg) << "threshold 2°, with margin";
+}
+
+TEST(FullLoop, CubeSat3uConvergesOnTheEstimate) {
+  // Inertia 0.01–0.04 kg m², 1 mN m / 5 mN m s wheels, sun sensor, magnetometer and gyro (the
+  // gyro-driven MEKF): the demo's thresholds, and the wheels never at a limit.
+  const FullLoopRun run = run_full_loop("cubesat_3u.yaml", 52);
+  expect_ok(run);
+  EXPECT_EQ(run.estimator.filter, "gyro");
+  EXPECT_LT(run.controller.pointing_start_s, 60.0);
+  EXPECT_EQ(run.dynamics.momentum_limited_ticks, 0u);
+  EXPECT_EQ(run.dynamics.torque_limited_ticks, 0u);
+  EXPECT_LT(run.worst_estimate_after_100, 0.8 * kDeg) << "threshold 1°, with margin";
+  EXPECT_LT(run.final_error, 1.0 * kDeg) << "threshold 2°, with margin";
 }
 
 }  // namespace
