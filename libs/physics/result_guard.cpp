@@ -12,7 +12,7 @@ namespace {
 constexpr double kMaxStepRotationRad = 0.5 * std::numbers::pi;
 
 std::string format_g(const char* format, double a, double b = 0.0) {
-  char text[160];
+  char text[320];  // the longest format below is ~150 characters
   std::snprintf(text, sizeof text, format, a, b);
   return text;
 }
