@@ -94,9 +94,9 @@ RunOutcome run_trajectory(physics::Propagator& propagator, const RunPlan& plan, 
     write_csv_row(sink.file, csv_row(propagator, 0));
   }
   const double t0 = propagator.state().t_s;
-  // Kept only with check_results: a refused result has replaced it in the propagator.
-  CsvRow last_usable = plan.check_results ? csv_row(propagator, 0) : CsvRow{};
-  bool refused = false;
+  // A refused result has replaced the last usable state in the propagator: its row is formed from
+  // the state before the refused step (what the step was given) and the model.
+  std::optional<CsvRow> last_usable;
   int last_newton_iterations = 0;
   for (long step = 1; step <= plan.steps; ++step) {
     const physics::AttitudeState before = propagator.state();
@@ -118,10 +118,10 @@ RunOutcome run_trajectory(physics::Propagator& propagator, const RunPlan& plan, 
       if (std::optional<std::string> reason = physics::unusable_step(before, propagator, report)) {
         outcome.failure = "result refused: " + *reason;
         outcome.failure_t_s = before.t_s;
-        refused = true;
+        last_usable = CsvRow{before, physics::kinetic_energy(propagator.model(), before),
+                             physics::angular_momentum_N(propagator.model(), before), last_newton_iterations};
         break;
       }
-      last_usable = csv_row(propagator, report.newton_iterations);
     }
     outcome.steps_done = step;
     outcome.newton_iterations += report.newton_iterations;
@@ -155,7 +155,7 @@ RunOutcome run_trajectory(physics::Propagator& propagator, const RunPlan& plan, 
   }
   // The last state computed, wherever the run ended: a refused result is not written, and the
   // propagator holds the last usable one in every other case.
-  const CsvRow last = refused ? last_usable : csv_row(propagator, last_newton_iterations);
+  const CsvRow last = last_usable ? *last_usable : csv_row(propagator, last_newton_iterations);
   for (std::size_t i = 0; i < plan.sinks.size(); ++i) {
     if (outcome.steps_done > last_written[i] && outcome.steps_done <= plan.sinks[i].last_step) {
       write_csv_row(plan.sinks[i].file, last);

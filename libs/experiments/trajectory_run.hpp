@@ -70,7 +70,8 @@ struct RunPlan final {
   std::string progress_label;  ///< prefix of the stderr lines; progress when the run takes over a second
   /// Check the initial state and every result with physics::unusable_state / unusable_step: the
   /// run ends as failed at the first unusable one, which is not written (the propagator then
-  /// holds it; the CSV ends with the last usable state).
+  /// holds it; the CSV ends with the last usable state, its energy and momentum from the model:
+  /// for the VI, whose momenta are its own, equal to the step's row to round-off).
   bool check_results = false;
 };
 

@@ -52,11 +52,14 @@ std::optional<std::string> unusable_step(const AttitudeState& before, const Prop
   if (propagator.adaptive() || report.substeps > 1) {
     return std::nullopt;
   }
+  // Checked on every step of a run, so without atan2: a turn of more than 90° is
+  // |q_a·q_b| < cos 45° |q_a||q_b| (the angle is computed only for the message).
   const AttitudeState& after = propagator.state();
-  const double h_omega =
-      (after.t_s - before.t_s) * std::max(before.omega_BN_B.stableNorm(), after.omega_BN_B.stableNorm());
-  const double turn = angle_between(before.q_BN.normalized(), after.q_BN.normalized());
-  if (h_omega > kMaxStepRotationRad || turn > kMaxStepRotationRad) {
+  const double h_omega = (after.t_s - before.t_s) * std::max(before.omega_BN_B.norm(), after.omega_BN_B.norm());
+  const bool turned_too_far = std::abs(before.q_BN.dot(after.q_BN)) <
+                              std::cos(0.5 * kMaxStepRotationRad) * before.q_BN.norm() * after.q_BN.norm();
+  if (h_omega > kMaxStepRotationRad || turned_too_far) {
+    const double turn = angle_between(before.q_BN.normalized(), after.q_BN.normalized());
     return std::string(propagator.name()) +
            format_g(": a step of h*|omega| = %.3g rad that turned the attitude by %.1f deg; more than 90 deg per step "
                     "is past the method's accuracy: use a smaller step",
