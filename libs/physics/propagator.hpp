@@ -19,7 +19,11 @@ class IntegrationError final : public std::runtime_error {
 
 /// Newton settings shared by the implicit methods.
 struct NewtonOptions final {
-  double tolerance = 1e-14;       ///< ‖r‖∞ ≤ tolerance · max(1, scale); scale = ‖g‖∞ (VI), ‖x‖∞ (midpoint)
+  /// Relative residual: VI ‖r‖∞ ≤ tolerance · S with S the momentum scale of its residual (no
+  /// absolute floor, so that the result does not depend on the unit of mass:
+  /// variational_integrator.hpp); midpoint ‖r‖∞ ≤ tolerance · max(1, ‖x‖∞), x = [q; ω; ω_D], in
+  /// which no mass appears.
+  double tolerance = 1e-14;
   int max_iterations = 20;
   int max_subdivision_depth = 8;  ///< a failed step is split in 2 recursively, at most this deep
 };
@@ -46,6 +50,14 @@ class Propagator {
   virtual StepReport advance(double dt_s) = 0;
   virtual const AttitudeState& state() const = 0;
   virtual const SpacecraftModel& model() const = 0;
+
+  /// How far |q| may leave 1 before a result is nonsense (physics/result_guard.hpp): a bound on
+  /// round-off for the methods that keep |q| (VI, midpoint), on truncation error for those that
+  /// integrate q as four free components (RK4, RK45).
+  virtual double quaternion_norm_tolerance() const = 0;
+  /// True when advance(dt) covers an output interval with internal steps of the method's own
+  /// choice (RK45); false when it is one step of size dt (split only if that step fails).
+  virtual bool adaptive() const { return false; }
 
   /// Diagnostics; the VI overrides the momentum with its exact internal momenta.
   virtual double energy() const { return kinetic_energy(model(), state()); }
