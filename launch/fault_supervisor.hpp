@@ -20,8 +20,9 @@
 //
 // Lockstep: every service waits for the others, so simulation time stands still while one is
 // down (the barrier). The scenario loader requires the lockstep bounds to exceed every fault's
-// outage (sim_scenario.cpp), so a fault costs wall time only; the restarted service catches up
-// from the transient-local history of its inputs (docs/services.md, "Faults").
+// outage (sim_scenario.cpp), so a fault costs wall time only; the restarted service rejoins at
+// the hold tick (--rejoin-tick) and takes none of its inputs' durable history before it
+// (docs/services.md, "Faults in lockstep").
 // Every injection, restart, resumption, detection and recovery is published as an Event on
 // qvsim/event by the launcher (codes: messages::EventCode, fault_injector.hpp) and logged.
 #include <cstdint>

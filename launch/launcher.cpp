@@ -695,6 +695,7 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
           options.deployment ? options.deployment->netns_of(options.deployment->launcher_host) : std::string();
       control.tick_s = scenario.dynamics.tick_s;
       control.lockstep = scenario.dynamics.lockstep;
+      control.fault_readers = run_fault_readers(options.record);
       write_run_control(control);
     }
     monitor.emplace(scenario, *state_bus, *bus);

@@ -3,8 +3,9 @@
 // (one DDS vendor per service) or all in this process on the in-process bus (one thread each),
 // with the recorder, the run monitor, the scenario's faults and the restart policy.
 //
-// It writes DIR/scenario.yaml (the scenario as run: --duration applied, since the service binaries
-// take no duration flag) and points every service at it; streams the services' logs with a
+// It writes DIR/scenario.yaml (the file as given, with the run's overrides named on its first
+// line) and passes the overrides (--duration; its monitor and recorder as readers) to every
+// service as flags (core::ScenarioOverrides); streams the services' logs with a
 // "[name] " prefix; prints progress about once a second of wall clock (sim time, real-time factor
 // = sim time / wall time, pointing and estimate errors from its own bus reader, run_monitor.hpp);
 // on SIGINT/SIGTERM stops every service (SIGINT, then SIGKILL after a grace period); and at the

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/json_file.hpp"
+#include "messages/topology.hpp"
 
 namespace qvsim::launch {
 namespace {
@@ -57,8 +58,17 @@ void write_run_control(const RunControl& c) {
   j["netns"] = c.netns;
   j["tick_s"] = c.tick_s;
   j["lockstep"] = c.lockstep;
+  j["fault_readers"] = c.fault_readers;
   core::write_json_file(c.out_dir, "control.json.tmp", j);
   fs::rename(fs::path(c.out_dir) / "control.json.tmp.json", fs::path(c.out_dir) / kControlFile);
+}
+
+std::uint32_t run_fault_readers(bool recording) {
+  std::uint32_t n = 1;  // the launcher's FaultSupervisor
+  for (const messages::ServiceId id : messages::kServiceIds) {
+    n += messages::published_topics(id).empty() ? 0 : 1;
+  }
+  return n + (recording ? 1 : 0);
 }
 
 bool run_is_live(const RunControl& control) {
@@ -101,6 +111,7 @@ RunControl read_run_control(const std::string& run_dir) {
     c.netns = n.at("netns").get<std::string>();
     c.tick_s = n.at("tick_s").get<double>();
     c.lockstep = n.at("lockstep").get<bool>();
+    c.fault_readers = n.at("fault_readers").get<std::uint32_t>();
   } catch (const std::exception& e) {
     throw std::runtime_error(file.string() + ": a member is missing or malformed: " + e.what());
   }

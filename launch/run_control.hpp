@@ -4,11 +4,13 @@
 // (write to a temporary file, then rename: never torn) and removes it when the run ends.
 //
 //   {"pid", "out_dir", "backend", "domain", "qos_set", "interfaces": "A,B", "discovery",
-//    "peers": "A,B", "server_address", "server_port", "keystore", "netns", "tick_s", "lockstep"}
+//    "peers": "A,B", "server_address", "server_port", "keystore", "netns", "tick_s", "lockstep",
+//    "fault_readers"}
 //
 // control_bus_config() rebuilds the launcher's BusConfig from it with another service name, and
 // with a keystore the security identity of that name ("operator" for qvsim fault): a joining
 // tool goes through the same BusConfig as every participant of the run.
+#include <cstdint>
 #include <string>
 
 #include "bus/bus_config.hpp"
@@ -24,7 +26,14 @@ struct RunControl final {
   std::string netns;    ///< the launcher's network namespace (a deployment), or empty
   double tick_s = 0.01;
   bool lockstep = true;
+  /// The readers of qvsim/fault the run has when every process is up (run_fault_readers):
+  /// `qvsim fault` publishes once all of them have matched, so a fault reaches the service it is
+  /// for and not only the ones that happened to be discovered first.
+  std::uint32_t fault_readers = 0;
 };
+
+/// The launcher's reader, each service's that publishes (its FaultListener) and the recorder's.
+std::uint32_t run_fault_readers(bool recording);
 
 void write_run_control(const RunControl& control);
 /// Throws std::runtime_error naming the file and the reason (missing, unreadable, a bad member).

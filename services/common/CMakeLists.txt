@@ -1,5 +1,5 @@
 # What the service binaries share (service_main.hpp: command line, logger, signals, JSON summary;
-# tick schedule, events, SHA-256 (libcrypto's), the scenario's wheels as the physics model takes them).
+# events, SHA-256 (libcrypto's), the scenario's wheels as the physics model takes them).
 find_package(spdlog REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 file(GLOB service_common_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

@@ -47,6 +47,7 @@ RunControl control_in(const fs::path& dir, long pid) {
   c.bus.interfaces = {"127.0.0.1"};
   c.tick_s = 0.02;
   c.lockstep = true;
+  c.fault_readers = 6;
   return c;
 }
 
@@ -61,8 +62,16 @@ TEST(RunControl, IsReadBackAsWritten) {
   EXPECT_EQ(c.bus.qos_set, bus::QosSet::lockstep);
   EXPECT_EQ(c.bus.interfaces, std::vector<std::string>{"127.0.0.1"});
   EXPECT_DOUBLE_EQ(c.tick_s, 0.02);
+  EXPECT_EQ(c.fault_readers, 6u);
   EXPECT_FALSE(fs::exists(dir / "control.json.tmp.json"));  // written by rename, never torn
   fs::remove_all(dir);
+}
+
+// What `qvsim fault` waits for: the launcher's reader, the four services' listeners (each
+// publishes a topic) and the recorder's.
+TEST(RunControl, TheRunHasOneFaultReaderPerParticipantThatListens) {
+  EXPECT_EQ(run_fault_readers(true), 6u);
+  EXPECT_EQ(run_fault_readers(false), 5u);
 }
 
 TEST(RunControl, ARunIsLiveOnlyWhileItsLauncherAndItsFileExist) {

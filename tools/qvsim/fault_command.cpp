@@ -22,13 +22,12 @@ namespace qvsim::cli {
 namespace {
 
 using messages::FaultKind;
-using Clock = std::chrono::steady_clock;
 
 constexpr const char* kFooter =
     "e.g. qvsim fault --run out/run-1 delay --target sensors --topic qvsim/measurement/vector --delay-s 0.2 "
     "--duration-s 5\n"
-    "Exit codes: 0 published (and matched by at least one reader), 1 no run to join or nobody listening,\n"
-    "2 bad input.";
+    "Exit codes: 0 published once every reader of the run's qvsim/fault had matched (the launcher's, each\n"
+    "service's, the recorder's), 1 no run to join, or not all of them matched within 10 s, 2 bad input.";
 
 constexpr std::pair<std::string_view, FaultKind> kKinds[] = {
     {"clear", FaultKind::clear}, {"drop", FaultKind::drop},   {"delay", FaultKind::delay},
@@ -174,22 +173,14 @@ int run(const Flags& flags) {
                                                },
                                                nullptr});
     auto out = bus.writer<messages::FaultCommand>();
-    // Discovery: wait until some readers match, then a little longer for the rest to.
-    if (!out.wait_for_readers(1, std::chrono::seconds(10))) {
-      std::fprintf(stderr, "qvsim fault: no reader of qvsim/fault matched within 10 s (domain %u)\n",
-                   control.bus.domain_id);
+    // Discovery: every reader the run has (control.json), so that the fault reaches the service it
+    // is for, not only the participants that happened to be discovered first.
+    if (!out.wait_for_readers(control.fault_readers, std::chrono::seconds(10))) {
+      std::fprintf(stderr,
+                   "qvsim fault: %u of the run's %u readers of qvsim/fault matched within 10 s (domain %u; a service "
+                   "restarting?): not published\n",
+                   out.stats().matched_readers, control.fault_readers, control.bus.domain_id);
       return kExitFailed;
-    }
-    std::uint32_t matched = 0;
-    const Clock::time_point settle_until = Clock::now() + std::chrono::seconds(3);
-    Clock::time_point stable_since = Clock::now();
-    while (Clock::now() < settle_until && Clock::now() - stable_since < std::chrono::milliseconds(700)) {
-      const std::uint32_t now_matched = out.stats().matched_readers;
-      if (now_matched != matched) {
-        matched = now_matched;
-        stable_since = Clock::now();
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     // The run may have ended while this process joined its bus: then no one is left to fault.
     if (!launch::run_is_live(control) || out.stats().matched_readers == 0) {
