@@ -1,14 +1,14 @@
 #include "pipeline_child.hpp"
 
 #include <fcntl.h>
-#include <sched.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <stdexcept>
 #include <thread>
+
+#include "process/spawn.hpp"
 
 namespace qvsim::bench {
 namespace {
@@ -37,53 +37,30 @@ ChildResult run_child(const std::string& path, const std::vector<std::string>& a
   if (log < 0) {
     throw std::runtime_error("cannot open " + log_path);
   }
-  std::vector<std::string> argv_text{path};
-  argv_text.insert(argv_text.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : argv_text) {
-    argv.push_back(a.data());
-  }
-  argv.push_back(nullptr);
-
-  const pid_t parent = ::getpid();
   const Clock::time_point start = Clock::now();
-  const pid_t pid = ::fork();
-  if (pid < 0) {
+  process::Spawned child;
+  try {
+    child = process::spawn(process::SpawnSpec{.program = path,
+                                              .args = args,
+                                              .capture = false,
+                                              .log_fd = log,
+                                              .service = true,
+                                              .timer_slack_ns = scheduling.timer_slack_ns,
+                                              .fifo_priority = scheduling.fifo_priority});
+  } catch (...) {
     ::close(log);
-    throw std::runtime_error("fork failed");
-  }
-  if (pid == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) {
-      ::_exit(127);
-    }
-    if (scheduling.timer_slack_ns > 0) {
-      ::prctl(PR_SET_TIMERSLACK, scheduling.timer_slack_ns);
-    }
-    if (scheduling.fifo_priority > 0) {
-      const sched_param param{scheduling.fifo_priority};
-      if (::sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
-        ::_exit(126);
-      }
-    }
-    const int null_in = ::open("/dev/null", O_RDONLY);
-    ::dup2(null_in, 0);
-    ::dup2(log, 1);
-    ::dup2(log, 2);
-    ::close_range(3, ~0U, 0);
-    ::execv(path.c_str(), argv.data());
-    ::_exit(127);
+    throw;
   }
   ::close(log);
 
   ChildResult result;
   int status = 0;
-  if (!reap_until(pid, start + bound, status)) {
+  if (!reap_until(child.pid, start + bound, status)) {
     result.timed_out = true;
-    ::kill(pid, SIGTERM);
-    if (!reap_until(pid, Clock::now() + std::chrono::seconds(15), status)) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
+    ::kill(child.pid, SIGTERM);
+    if (!reap_until(child.pid, Clock::now() + std::chrono::seconds(15), status)) {
+      ::kill(child.pid, SIGKILL);
+      ::waitpid(child.pid, &status, 0);
     }
   }
   result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();

@@ -1,9 +1,10 @@
 #pragma once
-// A child process with a wall-clock bound, for the pipeline bench: fork + execv, stdout and stderr
-// to a log file, every other descriptor closed before exec (the child must not hold the bench's
-// DDS sockets), PR_SET_PDEATHSIG(SIGTERM) so it never outlives the bench. Past the bound it gets
-// SIGTERM, then SIGKILL after a grace period. Only this pid is ever signalled. Optionally the child
-// runs with a smaller timer slack or under SCHED_FIFO (the jitter experiments).
+// A child process with a wall-clock bound, for the pipeline bench, started by libs/process's spawn:
+// stdout and stderr to a log file, no inherited descriptor (the child must not hold the bench's
+// DDS sockets), its own process group and SIGTERM when the bench dies, so it never outlives the
+// bench. Past the bound it gets SIGTERM, then SIGKILL after a grace period. Only this pid is ever
+// signalled. Optionally the child runs with a smaller timer slack or under SCHED_FIFO (the jitter
+// experiments).
 #include <chrono>
 #include <string>
 #include <vector>
@@ -22,8 +23,8 @@ struct ChildResult final {
   double wall_s = 0.0;     ///< fork to reap, as seen by the bench
 };
 
-/// Runs path with args to completion (or the bound). Throws std::runtime_error if fork fails or
-/// the log cannot be opened.
+/// Runs path with args to completion (or the bound). Throws std::runtime_error if the child cannot
+/// be started (fork, exec, SCHED_FIFO refused) or the log cannot be opened.
 ChildResult run_child(const std::string& path, const std::vector<std::string>& args, const std::string& log_path,
                       std::chrono::seconds bound, const ChildScheduling& scheduling = {});
 

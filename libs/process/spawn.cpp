@@ -1,6 +1,7 @@
 #include "process/spawn.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -13,6 +14,10 @@
 
 namespace qvsim::process {
 namespace {
+
+// What the child writes to the status pipe before it gives up: {stage, errno}.
+constexpr int kExecFailed = 1;
+constexpr int kSchedulingFailed = 2;
 
 void close_all(std::initializer_list<int> fds) {
   for (const int fd : fds) {
@@ -44,8 +49,8 @@ Spawned spawn(const SpawnSpec& spec) {
   }
   argv.push_back(nullptr);
 
-  // exec_status: the child writes exec's errno to it; a successful exec closes it (O_CLOEXEC),
-  // so the parent reads EOF.
+  // exec_status: the child writes {stage, errno} to it when it gives up; a successful exec closes
+  // it (O_CLOEXEC), so the parent reads EOF.
   int out_pipe[2] = {-1, -1};
   int err_pipe[2] = {-1, -1};
   int exec_status[2] = {-1, -1};
@@ -84,6 +89,20 @@ Spawned spawn(const SpawnSpec& spec) {
     if (spec.capture) {
       ::dup2(out_pipe[1], STDOUT_FILENO);
       ::dup2(err_pipe[1], STDERR_FILENO);
+    } else if (spec.log_fd >= 0) {
+      ::dup2(spec.log_fd, STDOUT_FILENO);
+      ::dup2(spec.log_fd, STDERR_FILENO);
+    }
+    if (spec.timer_slack_ns > 0) {
+      ::prctl(PR_SET_TIMERSLACK, spec.timer_slack_ns);
+    }
+    if (spec.fifo_priority > 0) {
+      const sched_param param{spec.fifo_priority};
+      if (::sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
+        const int failure[2] = {kSchedulingFailed, errno};
+        [[maybe_unused]] const ssize_t n = ::write(exec_status[1], failure, sizeof failure);
+        ::_exit(126);
+      }
     }
     // Every descriptor above 2 closes at exec, exec_status[1] among them: the status pipe stays
     // open until then. (Before Linux 5.11 there is no CLOSE_RANGE_CLOEXEC: close all but it.)
@@ -96,22 +115,23 @@ Spawned spawn(const SpawnSpec& spec) {
     } else {
       ::execv(argv[0], argv.data());
     }
-    const int error = errno;
-    [[maybe_unused]] const ssize_t n = ::write(exec_status[1], &error, sizeof error);
+    const int failure[2] = {kExecFailed, errno};
+    [[maybe_unused]] const ssize_t n = ::write(exec_status[1], failure, sizeof failure);
     ::_exit(127);
   }
   close_all({out_pipe[1], err_pipe[1], exec_status[1], null_in});
-  int error = 0;
+  int failure[2] = {0, 0};
   ssize_t n = 0;
   do {
-    n = ::read(exec_status[0], &error, sizeof error);
+    n = ::read(exec_status[0], failure, sizeof failure);
   } while (n < 0 && errno == EINTR);
   ::close(exec_status[0]);
-  if (n == static_cast<ssize_t>(sizeof error)) {
+  if (n == static_cast<ssize_t>(sizeof failure)) {
     int status = 0;
     ::waitpid(pid, &status, 0);
     close_all({out_pipe[0], err_pipe[0]});
-    throw std::runtime_error("cannot run " + spec.program + ": " + std::strerror(error));
+    throw std::runtime_error("cannot run " + spec.program +
+                             (failure[0] == kSchedulingFailed ? " under SCHED_FIFO: " : ": ") + std::strerror(failure[1]));
   }
   return Spawned{pid, out_pipe[0], err_pipe[0]};
 }

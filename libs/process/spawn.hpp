@@ -14,11 +14,15 @@ struct SpawnSpec final {
   std::string program;            ///< a path; or, with search_path, a name looked up on PATH
   std::vector<std::string> args;  ///< after argv[0] (= program)
   bool search_path = false;       ///< execvp instead of execv
-  bool capture = true;            ///< stdout and stderr to pipes; false: the parent's own
+  bool capture = true;            ///< stdout and stderr to pipes; false: the parent's own, or log_fd
+  int log_fd = -1;                ///< without capture, >= 0: stdout and stderr go to it (a log file)
   /// A service of a run: its own process group (a terminal's Ctrl-C reaches only the launcher,
   /// which stops the services in order) and SIGTERM when the parent dies (PR_SET_PDEATHSIG), so
   /// a launcher killed on a timeout leaves no service on the bus.
   bool service = false;
+  /// The pipeline bench's jitter experiments; both are inherited by everything the child starts.
+  unsigned long timer_slack_ns = 0;  ///< > 0: PR_SET_TIMERSLACK (Linux default 50 µs)
+  int fifo_priority = 0;             ///< > 0: SCHED_FIFO at this priority (needs root)
 };
 
 struct Spawned final {
@@ -28,8 +32,8 @@ struct Spawned final {
 };
 
 /// Starts the program and returns once it runs (exec succeeded). Throws std::runtime_error
-/// "cannot run PROGRAM: reason" if exec fails (no such file, not executable), and if no pipe or
-/// process can be made.
+/// "cannot run PROGRAM: reason" if exec fails (no such file, not executable) or the scheduling
+/// cannot be set, and if no pipe or process can be made.
 Spawned spawn(const SpawnSpec& spec);
 
 /// The exit code of a waitpid status: the program's own, or 128 + N when signal N ended it.
