@@ -52,7 +52,7 @@ class FaultSupervisor::Sink final : public FaultSink {
   MonitorProgress progress() override { return s_.monitor_.progress(); }
   bool running(const std::string& service) override {
     ServiceSlot* slot = slot_of(slots_, service);
-    return !(slot == nullptr || !slot->child || slot->child->poll() || s_.pending(*slot));
+    return !(slot == nullptr || !slot->runner || slot->runner->poll() || s_.pending(*slot));
   }
   void injected(std::size_t index, const FaultRecord& record) override {
     s_.metrics_.start(index, record, *s_.observed_);
@@ -88,8 +88,8 @@ class FaultSupervisor::Sink final : public FaultSink {
 
  private:
   void signal(const std::string& service, int sig) {
-    if (ServiceSlot* slot = slot_of(slots_, service); slot && slot->child) {
-      slot->child->signal(sig);
+    if (ServiceSlot* slot = slot_of(slots_, service); slot && slot->runner) {
+      slot->runner->signal(sig);
     }
   }
   NetFaults& net() {
@@ -182,10 +182,10 @@ bool FaultSupervisor::on_exit(ServiceSlot& slot, int code, bool run_over) {
 }
 
 void FaultSupervisor::restart(ServiceSlot& slot, std::optional<std::size_t> fault) {
-  slot.child.reset();  // reaped already; joins its log pump
+  slot.runner.reset();  // reaped already; joins its log pump
   const RestartArgs args =
       RestartPolicy::restart_args(slot.name, fault ? injector_.faults().at(*fault).hold_tick : std::nullopt);
-  slot.child = slot.spawn(args.resume, args.rejoin_tick);
+  slot.runner = slot.spawn(args.resume, args.rejoin_tick);
   ++slot.restarts;
   if (fault) {
     injector_.service_back(*fault, Clock::now(), monitor_.progress().sim_time_s);

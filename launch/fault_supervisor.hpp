@@ -43,17 +43,17 @@
 #include "launch/net_faults.hpp"
 #include "launch/restart_policy.hpp"
 #include "launch/run_monitor.hpp"
-#include "process/child_process.hpp"
+#include "launch/service_runner.hpp"
 
 namespace qvsim::launch {
 
-/// One service process slot: the current process and how to start another.
+/// One service of the run: how it runs now (a process or a thread) and how to start it again.
 struct ServiceSlot final {
   std::string name;
   /// resume: the dynamics continues from its checkpoint; rejoin_tick: a lockstep restart joins
-  /// the run where the loop stands (--rejoin-tick).
-  std::function<std::unique_ptr<process::ChildProcess>(bool resume, std::optional<std::uint64_t> rejoin_tick)> spawn;
-  std::unique_ptr<process::ChildProcess> child;
+  /// the run where the loop stands (--rejoin-tick). Empty for an in-process service (no restarts).
+  std::function<std::unique_ptr<ServiceRunner>(bool resume, std::optional<std::uint64_t> rejoin_tick)> spawn;
+  std::unique_ptr<ServiceRunner> runner;
   std::uint32_t restarts = 0;
   std::optional<int> last_exit_code;
 };

@@ -44,6 +44,8 @@
 #include "launch/run_recording.hpp"
 #include "launch/run_summary.hpp"
 #include "launch/service_reports.hpp"
+#include "launch/service_runner.hpp"
+#include "launch/supervision.hpp"
 #include "sensors/sensors_service.hpp"
 
 namespace qvsim::launch {
@@ -54,10 +56,6 @@ using Clock = std::chrono::steady_clock;
 
 /// Estimate error below which the estimate counts as converged (the requirement's 1°).
 constexpr double kConvergedDeg = 1.0;
-/// After dynamics has ended, how long the other services get to finish on their own.
-constexpr auto kEndGrace = std::chrono::seconds(15);
-/// After SIGINT, how long a service gets before SIGKILL.
-constexpr auto kStopGrace = std::chrono::seconds(10);
 
 /// The scenario file's text (or the embedded demo's), as given.
 std::string scenario_file_text(const LaunchOptions& options) {
@@ -109,12 +107,6 @@ sigset_t block_stop_signals() {
 }
 
 /// Waits up to `timeout` for SIGINT/SIGTERM; the signal number or 0.
-int wait_signal(const sigset_t& set, std::chrono::milliseconds timeout) {
-  const timespec ts{static_cast<time_t>(timeout.count() / 1000), static_cast<long>(timeout.count() % 1000) * 1'000'000};
-  const int sig = sigtimedwait(&set, nullptr, &ts);
-  return sig > 0 ? sig : 0;
-}
-
 fs::path binary_dir() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
@@ -322,141 +314,6 @@ std::unique_ptr<process::ChildProcess> spawn_recorder(const LaunchOptions& optio
   return start_recorder_process(ip_binary(), wrapped, options.out_dir);
 }
 
-/// Returns whether the run was stopped (signal or timeout).
-bool supervise_processes(const LaunchOptions& options, const fs::path& scenario_file, const core::SimScenario& scenario,
-                         const RunMonitor& monitor, const bus::Bus& bus, const sigset_t& signals,
-                         std::vector<ServiceOutcome>& outcomes, core::Json& faults_json,
-                         core::Json& resources_json) {
-  const bus::BackendKind recorder_backend = options.recorder_backend.value_or(bus.config().backend);
-  std::unique_ptr<process::ChildProcess> recorder;
-  if (options.record) {
-    recorder = spawn_recorder(options, scenario_file, scenario, recorder_backend);  // before any writer exists
-  }
-  std::vector<ServiceSlot> slots;
-  for (const char* name : kServices) {
-    if (std::string_view(name) == "dynamics") {  // the clock starts last, once everyone listens
-      if (recorder) {
-        wait_for_recorder_match(fs::path(options.out_dir));
-      }
-      if (!monitor.wait_for_estimate_writers(1, std::chrono::seconds(10))) {
-        process::print_line("[qvsim run] warning: the estimator's estimate writer not matched within 10 s; the "
-                   "summary's accuracy figures may miss the start");
-      }
-    }
-    outcomes.push_back(ServiceOutcome{name, options.backends.at(name), -1});
-    ServiceSlot slot;
-    slot.name = name;
-    slot.spawn = [&options, scenario_file, name](bool resume, std::optional<std::uint64_t> rejoin_tick) {
-      return spawn_service(options, scenario_file, name, resume, rejoin_tick);
-    };
-    slot.child = slot.spawn(false, std::nullopt);
-    slots.push_back(std::move(slot));
-  }
-  FaultSupervisor faults(scenario, bus, monitor, options.deployment ? &*options.deployment : nullptr, options.out_dir);
-  ResourceMonitor resources;  // RSS and descriptors of every process, once a second
-  // Which process of each slot has had its exit dealt with: restarts + 1 (0: none yet).
-  std::vector<std::uint32_t> handled(slots.size(), 0);
-  const Clock::time_point start = Clock::now();
-  Clock::time_point last_progress = start;
-  std::optional<Clock::time_point> dynamics_done;
-  bool stopped = false;
-  bool stopping = false;
-  const auto stop_all = [&](const char* why) {
-    process::print_line(std::string("[qvsim run] ") + why + ": stopping the services");
-    faults.heal_all();  // a partitioned service could not hear its peers say goodbye
-    for (auto& slot : slots) {
-      slot.child->signal(SIGCONT);  // a paused service could not act on SIGINT
-      slot.child->signal(SIGINT);
-    }
-    stopping = true;
-  };
-  while (true) {
-    bool all_done = true;
-    for (std::size_t i = 0; i < slots.size(); ++i) {
-      ServiceSlot& slot = slots[i];
-      if (handled[i] == slot.restarts + 1) {
-        all_done = all_done && !faults.pending(slot);
-        continue;
-      }
-      const std::optional<int> code = slot.child->poll();
-      if (!code) {
-        all_done = false;
-        continue;
-      }
-      handled[i] = slot.restarts + 1;
-      outcomes[i].exit_code = *code;
-      process::print_line(fmt::format("[qvsim run] {} exited with code {}", slot.name, *code));
-      const bool dealt_with = !stopping && faults.on_exit(slot, *code, dynamics_done.has_value());
-      if (faults.pending(slot)) {
-        all_done = false;
-        continue;
-      }
-      if (slot.name == "dynamics") {
-        dynamics_done = Clock::now();
-      }
-      if (*code != 0 && !stopping && !dealt_with) {
-        stop_all("a service failed");
-      }
-    }
-    if (all_done) {
-      break;
-    }
-    if (stopping) {
-      // Bounded: SIGKILL whatever is left after the grace period.
-      for (std::size_t i = 0; i < slots.size(); ++i) {
-        if (!slots[i].child->poll()) {
-          outcomes[i].exit_code = slots[i].child->wait_for(kStopGrace);
-          process::print_line(fmt::format("[qvsim run] {} exited with code {}", slots[i].name, outcomes[i].exit_code));
-        }
-      }
-      break;
-    }
-    faults.step(slots, dynamics_done.has_value());
-    if (const int sig = wait_signal(signals, std::chrono::milliseconds(100)); sig != 0) {
-      stopped = true;
-      stop_all(sig == SIGINT ? "SIGINT" : "SIGTERM");
-      continue;
-    }
-    const Clock::time_point now = Clock::now();
-    if (options.timeout_s && now - start > std::chrono::duration<double>(*options.timeout_s)) {
-      stopped = true;
-      stop_all("--timeout passed");
-      continue;
-    }
-    if (dynamics_done && now - *dynamics_done > kEndGrace) {
-      std::string running;
-      for (const ServiceSlot& slot : slots) {
-        if (!slot.child->poll()) {
-          running += (running.empty() ? "" : ", ") + slot.name;
-        }
-      }
-      stop_all(fmt::format("the run is over {} s ago but {} still running", kEndGrace.count(), running).c_str());
-      continue;
-    }
-    if (now - last_progress >= std::chrono::seconds(1)) {
-      print_progress(monitor, scenario.duration_s, start);
-      last_progress = now;
-      for (const ServiceSlot& slot : slots) {
-        resources.sample(slot.name, slot.child->pid(), now);
-      }
-      if (recorder) {
-        resources.sample("recorder", recorder->pid(), now);
-      }
-      resources.sample("launcher", ::getpid(), now);
-    }
-  }
-  faults.heal_all();  // network faults never outlive the run (a throw unwinds through NetFaults too)
-  for (std::size_t i = 0; i < slots.size(); ++i) {
-    outcomes[i].restarts = slots[i].restarts;
-  }
-  if (recorder) {
-    outcomes.push_back(ServiceOutcome{"recorder", recorder_backend, stop_recorder_process(*recorder)});
-  }
-  faults_json = faults.to_json();  // reads the summaries the services and the recorder wrote
-  resources_json = resources.to_json();
-  return stopped;
-}
-
 spdlog::level::level_enum parse_level(const std::string& text) {
   if (text == "error") {
     return spdlog::level::err;
@@ -468,13 +325,12 @@ spdlog::level::level_enum parse_level(const std::string& text) {
   return level;
 }
 
-/// One service on its own thread: constructs nothing (the service exists already), runs, writes
-/// DIR/<name>.json as the binary would.
+/// A service thread of an in-process run: runs the service (made already), then writes
+/// DIR/<name>.json as the binary would; 0 if it ended ok.
 template <class Service>
-std::jthread run_service_thread(Service& service, std::string name, std::string out_dir, std::atomic<int>& exit_code,
-                                std::shared_ptr<spdlog::logger> log) {
-  return std::jthread([&service, name = std::move(name), out_dir = std::move(out_dir), &exit_code,
-                       log = std::move(log)](std::stop_token stop) {
+std::function<int(std::stop_token)> service_thread_body(Service& service, std::string name, std::string out_dir,
+                                                        std::shared_ptr<spdlog::logger> log) {
+  return [&service, name = std::move(name), out_dir = std::move(out_dir), log = std::move(log)](std::stop_token stop) {
     core::Json summary = core::Json::object();
     bool ok = false;
     try {
@@ -496,95 +352,162 @@ std::jthread run_service_thread(Service& service, std::string name, std::string 
       log->error("{}", e.what());
       ok = false;
     }
-    exit_code = ok ? 0 : 1;
-  });
+    return ok ? 0 : 1;
+  };
 }
 
-bool supervise_inproc(const LaunchOptions& options, const core::SimScenario& scenario, const std::string& scenario_yaml,
-                      const RunMonitor& monitor, const sigset_t& signals, std::vector<ServiceOutcome>& outcomes) {
-  const spdlog::level::level_enum level = parse_level(options.log_level);
-  services::ServiceOptions service_options;
-  service_options.backend = bus::BackendKind::inproc;
-  service_options.domain_id = options.domain_id;
-  const auto bus_for = [&](const char* name) { return bus::Bus(services::service_bus_config(service_options, name, scenario)); };
-  const auto log_for = [&](const char* name) { return services::make_service_logger(name, level); };
+/// The four services of an in-process run on their buses, all made before any runs (every
+/// endpoint exists before the first sample, so none is lost); the recorder subscribes before
+/// them.
+class InprocServices final {
+ public:
+  InprocServices(const LaunchOptions& options, const core::SimScenario& scenario, const std::string& scenario_yaml)
+      : level_(parse_level(options.log_level)),
+        service_options_(inproc_options(options)),
+        recording_(options.record ? std::make_optional<InprocRecording>(
+                                        services::service_bus_config(service_options_, "recorder", scenario),
+                                        options.out_dir, options.scenario_path, scenario_yaml, level_)
+                                  : std::nullopt),
+        estimator_bus_(bus_for("estimator", scenario)),
+        controller_bus_(bus_for("controller", scenario)),
+        sensors_bus_(bus_for("sensors", scenario)),
+        dynamics_bus_(bus_for("dynamics", scenario)),
+        estimator_(scenario, estimator_bus_, log_for("estimator")),
+        controller_(scenario, controller_bus_, log_for("controller")),
+        sensors_(scenario, sensors_bus_, log_for("sensors")),
+        dynamics_(scenario, dynamics_bus_, log_for("dynamics")) {}
 
-  // The recorder subscribes first, then every service exists (endpoints created) before any runs,
-  // so no sample is lost.
-  std::optional<InprocRecording> recording;
-  if (options.record) {
-    recording.emplace(services::service_bus_config(service_options, "recorder", scenario), options.out_dir,
-                      options.scenario_path, scenario_yaml, level);
+  /// The slot of service `name` (kServices), its thread started.
+  ServiceSlot start(const std::string& name, const std::string& out_dir) {
+    ServiceSlot slot;
+    slot.name = name;
+    const auto body = [&]() -> std::function<int(std::stop_token)> {
+      if (name == "estimator") {
+        return service_thread_body(estimator_, name, out_dir, log_for("estimator"));
+      }
+      if (name == "controller") {
+        return service_thread_body(controller_, name, out_dir, log_for("controller"));
+      }
+      if (name == "sensors") {
+        return service_thread_body(sensors_, name, out_dir, log_for("sensors"));
+      }
+      return service_thread_body(dynamics_, name, out_dir, log_for("dynamics"));
+    }();
+    slot.runner = std::make_unique<ThreadRunner>(body);
+    return slot;
   }
-  const bus::Bus estimator_bus = bus_for("estimator");
-  const bus::Bus controller_bus = bus_for("controller");
-  const bus::Bus sensors_bus = bus_for("sensors");
-  const bus::Bus dynamics_bus = bus_for("dynamics");
-  services::EstimatorService estimator(scenario, estimator_bus, log_for("estimator"));
-  services::ControllerService controller(scenario, controller_bus, log_for("controller"));
-  services::SensorsService sensors(scenario, sensors_bus, log_for("sensors"));
-  services::DynamicsService dynamics(scenario, dynamics_bus, log_for("dynamics"));
 
-  std::array<std::atomic<int>, 4> codes;
-  for (auto& c : codes) {
-    c = -1;
+  /// The recording's exit code (0: complete), if there is one.
+  std::optional<int> finish_recording() { return recording_ ? std::optional<int>(recording_->finish()) : std::nullopt; }
+
+ private:
+  static services::ServiceOptions inproc_options(const LaunchOptions& options) {
+    services::ServiceOptions o;
+    o.backend = bus::BackendKind::inproc;
+    o.domain_id = options.domain_id;
+    return o;
   }
-  std::vector<std::jthread> threads;
-  threads.push_back(run_service_thread(estimator, "estimator", options.out_dir, codes[0], log_for("estimator")));
-  threads.push_back(run_service_thread(controller, "controller", options.out_dir, codes[1], log_for("controller")));
-  threads.push_back(run_service_thread(sensors, "sensors", options.out_dir, codes[2], log_for("sensors")));
-  threads.push_back(run_service_thread(dynamics, "dynamics", options.out_dir, codes[3], log_for("dynamics")));
+  bus::Bus bus_for(const char* name, const core::SimScenario& scenario) const {
+    return bus::Bus(services::service_bus_config(service_options_, name, scenario));
+  }
+  std::shared_ptr<spdlog::logger> log_for(const char* name) const { return services::make_service_logger(name, level_); }
 
+  spdlog::level::level_enum level_;
+  services::ServiceOptions service_options_;
+  std::optional<InprocRecording> recording_;
+  bus::Bus estimator_bus_, controller_bus_, sensors_bus_, dynamics_bus_;
+  services::EstimatorService estimator_;
+  services::ControllerService controller_;
+  services::SensorsService sensors_;
+  services::DynamicsService dynamics_;
+};
+
+/// The services of a process run, started in kServices order (the clock, dynamics, last, once the
+/// recorder and the monitor listen), each in its slot with the way to restart it.
+std::vector<ServiceSlot> start_processes(const LaunchOptions& options, const fs::path& scenario_file,
+                                         const RunMonitor& monitor, bool recording) {
+  std::vector<ServiceSlot> slots;
+  for (const char* name : kServices) {
+    if (std::string_view(name) == "dynamics") {
+      if (recording) {
+        wait_for_recorder_match(fs::path(options.out_dir));
+      }
+      if (!monitor.wait_for_estimate_writers(1, std::chrono::seconds(10))) {
+        process::print_line("[qvsim run] warning: the estimator's estimate writer not matched within 10 s; the "
+                            "summary's accuracy figures may miss the start");
+      }
+    }
+    ServiceSlot slot;
+    slot.name = name;
+    slot.spawn = [&options, scenario_file, name](bool resume, std::optional<std::uint64_t> rejoin_tick) {
+      return std::make_unique<ProcessRunner>(spawn_service(options, scenario_file, name, resume, rejoin_tick));
+    };
+    slot.runner = slot.spawn(false, std::nullopt);
+    slots.push_back(std::move(slot));
+  }
+  return slots;
+}
+
+/// The loop (supervision.hpp) over `slots`, its result as the summary's outcomes.
+bool supervise_run(const LaunchOptions& options, const core::SimScenario& scenario, const RunMonitor& monitor,
+                   const sigset_t& signals, std::vector<ServiceSlot>& slots, const SupervisionHooks& hooks,
+                   std::vector<ServiceOutcome>& outcomes) {
+  SupervisionLimits limits;  // the default graces: 15 s after the dynamics ended, 10 s after a stop
+  limits.timeout_s = options.timeout_s;
+  SupervisionHooks with_progress = hooks;
   const Clock::time_point start = Clock::now();
-  Clock::time_point last_progress = start;
-  std::optional<Clock::time_point> dynamics_done;
-  bool stopped = false;
-  bool stopping = false;
-  while (true) {
-    bool all_done = true;
-    for (std::size_t i = 0; i < codes.size(); ++i) {
-      const int code = codes[i];
-      all_done = all_done && code >= 0;
-      if (code > 0 && !stopping) {
-        process::print_line(fmt::format("[qvsim run] {} failed: stopping the services", kServices[i]));
-        stopping = true;
-      }
-    }
-    if (codes[3] >= 0 && !dynamics_done) {
-      dynamics_done = Clock::now();
-    }
-    if (all_done) {
-      break;
-    }
-    if (const int sig = wait_signal(signals, std::chrono::milliseconds(100)); sig != 0) {
-      process::print_line(std::string("[qvsim run] ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") + ": stopping the services");
-      stopped = stopping = true;
-    }
-    const Clock::time_point now = Clock::now();
-    if (options.timeout_s && now - start > std::chrono::duration<double>(*options.timeout_s) && !stopping) {
-      process::print_line("[qvsim run] --timeout passed: stopping the services");
-      stopped = stopping = true;
-    }
-    if (dynamics_done && now - *dynamics_done > kEndGrace && !stopping) {
-      process::print_line("[qvsim run] the run is over but services are still running: stopping them");
-      stopping = true;
-    }
-    if (stopping) {
-      for (auto& t : threads) {
-        t.request_stop();
-      }
-    }
-    if (now - last_progress >= std::chrono::seconds(1)) {
-      print_progress(monitor, scenario.duration_s, start);
-      last_progress = now;
-    }
+  with_progress.progress = [&] { print_progress(monitor, scenario.duration_s, start); };
+  const SupervisionResult r = supervise(slots, signals, limits, with_progress);
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    outcomes.push_back(ServiceOutcome{slots[i].name,
+                                      options.inproc ? bus::BackendKind::inproc : options.backends.at(slots[i].name),
+                                      r.exit_codes[i], slots[i].restarts});
   }
-  threads.clear();  // joins
-  for (std::size_t i = 0; i < codes.size(); ++i) {
-    outcomes.push_back(ServiceOutcome{kServices[i], bus::BackendKind::inproc, codes[i]});
+  return r.stopped;
+}
+
+/// A run of service processes: the recorder first (before any writer exists), the services, the
+/// fault supervision, the loop; then the recorder is stopped and the faults' figures read.
+bool run_processes(const LaunchOptions& options, const fs::path& scenario_file, const core::SimScenario& scenario,
+                   const RunMonitor& monitor, const bus::Bus& bus, const sigset_t& signals,
+                   std::vector<ServiceOutcome>& outcomes, core::Json& faults_json, core::Json& resources_json) {
+  const bus::BackendKind recorder_backend = options.recorder_backend.value_or(bus.config().backend);
+  std::unique_ptr<process::ChildProcess> recorder;
+  if (options.record) {
+    recorder = spawn_recorder(options, scenario_file, scenario, recorder_backend);
   }
-  if (recording) {
-    outcomes.push_back(ServiceOutcome{"recorder", bus::BackendKind::inproc, recording->finish()});
+  std::vector<ServiceSlot> slots = start_processes(options, scenario_file, monitor, recorder != nullptr);
+  FaultSupervisor faults(scenario, bus, monitor, options.deployment ? &*options.deployment : nullptr, options.out_dir);
+  ResourceMonitor resources;  // RSS and descriptors of every process, once a second
+  std::vector<std::pair<std::string, pid_t>> extra_pids;
+  if (recorder) {
+    extra_pids.emplace_back("recorder", recorder->pid());
+  }
+  extra_pids.emplace_back("launcher", ::getpid());
+  const bool stopped = supervise_run(options, scenario, monitor, signals, slots,
+                                     SupervisionHooks{.faults = &faults, .resources = &resources, .extra_pids = extra_pids},
+                                     outcomes);
+  if (recorder) {
+    outcomes.push_back(ServiceOutcome{"recorder", recorder_backend, stop_recorder_process(*recorder)});
+  }
+  faults_json = faults.to_json();  // reads the summaries the services and the recorder wrote
+  resources_json = resources.to_json();
+  return stopped;
+}
+
+/// A run of service threads on the in-process bus: the same loop, no faults (refused before),
+/// nothing sampled (every service is this process).
+bool run_threads(const LaunchOptions& options, const core::SimScenario& scenario, const std::string& scenario_yaml,
+                 const RunMonitor& monitor, const sigset_t& signals, std::vector<ServiceOutcome>& outcomes) {
+  InprocServices services(options, scenario, scenario_yaml);
+  std::vector<ServiceSlot> slots;
+  for (const char* name : kServices) {
+    slots.push_back(services.start(name, options.out_dir));
+  }
+  const bool stopped = supervise_run(options, scenario, monitor, signals, slots, SupervisionHooks{}, outcomes);
+  slots.clear();  // joins the threads
+  if (const std::optional<int> code = services.finish_recording()) {
+    outcomes.push_back(ServiceOutcome{"recorder", bus::BackendKind::inproc, *code});
   }
   return stopped;
 }
@@ -716,10 +639,9 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
   core::Json resources = core::Json::object();
   bool stopped = false;
   try {
-    stopped = options.inproc
-                  ? supervise_inproc(options, scenario, text, *monitor, signals, outcomes)
-                  : supervise_processes(options, scenario_file, scenario, *monitor, *bus, signals, outcomes, faults,
-                                        resources);
+    stopped = options.inproc ? run_threads(options, scenario, text, *monitor, signals, outcomes)
+                             : run_processes(options, scenario_file, scenario, *monitor, *bus, signals, outcomes,
+                                             faults, resources);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim run: %s\n", e.what());
     std::error_code ignored;
