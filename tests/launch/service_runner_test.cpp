@@ -34,7 +34,7 @@ TEST(ThreadRunner, AStopRequestReachesTheBody) {
 }
 
 TEST(ProcessRunner, StopsWithSigintAndWakesAPausedProcessFirst) {
-  ProcessRunner runner(std::make_unique<process::ChildProcess>("t", "/bin/sh", std::vector<std::string>{"-c", "sleep 30"}));
+  ProcessRunner runner(std::make_unique<process::ChildProcess>("t", "/bin/sh", std::vector<std::string>{"-c", "exec sleep 30"}));
   ASSERT_TRUE(runner.pid());
   EXPECT_TRUE(runner.signal(SIGSTOP));
   runner.request_stop();  // SIGCONT, then SIGINT: a stopped process would not act on SIGINT

@@ -118,7 +118,7 @@ TEST(Supervision, AProcessThatIgnoresTheStopIsKilledAfterTheStopGrace) {
   ServiceSlot stubborn;
   stubborn.name = "dynamics";
   stubborn.runner = std::make_unique<ProcessRunner>(
-      std::make_unique<process::ChildProcess>("stubborn", "/bin/sh", std::vector<std::string>{"-c", "trap '' INT; sleep 30"}));
+      std::make_unique<process::ChildProcess>("stubborn", "/bin/sh", std::vector<std::string>{"-c", "trap '' INT; exec sleep 30"}));
   slots.push_back(std::move(stubborn));
   const SupervisionResult r = supervise(slots, stop_signals(), fast(), {});
   EXPECT_EQ(r.exit_codes, (std::vector<int>{1, 128 + SIGKILL}));

@@ -22,12 +22,13 @@ TEST(ChildProcess, GivesTheExitCodeAndRunsInItsOwnProcessGroup) {
 }
 
 TEST(ChildProcess, IsKilledWhenTheBoundPasses) {
-  ChildProcess child("t", "/bin/sh", {"-c", "sleep 30"});
+  // exec: a grandchild would hold the output pipes open, and wait_for joins their reader.
+  ChildProcess child("t", "/bin/sh", {"-c", "exec sleep 30"});
   EXPECT_EQ(child.wait_for(100ms), 128 + SIGKILL);
 }
 
 TEST(ChildProcess, ASignalReachesIt) {
-  ChildProcess child("t", "/bin/sh", {"-c", "sleep 30"});
+  ChildProcess child("t", "/bin/sh", {"-c", "exec sleep 30"});
   child.signal(SIGTERM);
   EXPECT_EQ(child.wait_for(5s), 128 + SIGTERM);
 }
