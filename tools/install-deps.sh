@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libcli11-dev  # summaries and service reports as JSON; the CLI's flags
   libssl-dev zlib1g-dev  # libcrypto's SHA-256 (truth_sha256), zlib's CRC-32 (MCAP)
+  libzstd-dev liblz4-dev  # MCAP chunk compression: what the mcap CLI and Foxglove write
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools

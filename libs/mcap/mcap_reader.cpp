@@ -1,5 +1,7 @@
 #include "mcap/mcap_reader.hpp"
 
+#include "mcap/chunk_compression.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -71,7 +73,7 @@ void for_each_record(std::span<const std::uint8_t> bytes, std::uint64_t base, Fn
                                      " are left in the enclosing block");
     }
     const auto content = bytes.subspan(at + kRecordPrefixBytes, static_cast<std::size_t>(length));
-    fn(RecordAt{base + at, kRecordPrefixBytes + length, false,
+    fn(RecordAt{base + at, kRecordPrefixBytes + length, false, false,
                 decode_record(opcode, content, base + at + kRecordPrefixBytes)});
     at += static_cast<std::size_t>(kRecordPrefixBytes + length);
   }
@@ -83,17 +85,41 @@ std::uint64_t chunk_records_offset(std::uint64_t chunk_offset, const Chunk& c) {
   return chunk_offset + kRecordPrefixBytes + 8 + 8 + 8 + 4 + 4 + c.compression.size() + 8;
 }
 
-void check_chunk_payload(const Chunk& c, std::uint64_t chunk_offset) {
-  if (!c.compression.empty()) {
-    throw McapError(chunk_offset, "chunk compression '" + c.compression +
-                                      "' is not supported (this reader reads uncompressed chunks only)");
+// A chunk's uncompressed records: its records field itself, or that field decompressed into
+// `storage` (chunk_compression.hpp bounds the size before anything is allocated); either way
+// checked against the declared uncompressed size and CRC.
+std::span<const std::uint8_t> chunk_records(const Chunk& c, std::uint64_t chunk_offset, Bytes& storage) {
+  std::span<const std::uint8_t> records = c.records;
+  if (c.compression.empty()) {
+    if (c.uncompressed_size != c.records.size()) {
+      throw McapError(chunk_offset, "chunk uncompressed_size " + std::to_string(c.uncompressed_size) +
+                                        " differs from its " + std::to_string(c.records.size()) + " record bytes");
+    }
+  } else {
+    storage = decompress_records(c.compression, c.records, c.uncompressed_size, chunk_offset);
+    records = storage;
   }
-  if (c.uncompressed_size != c.records.size()) {
-    throw McapError(chunk_offset, "chunk uncompressed_size " + std::to_string(c.uncompressed_size) +
-                                      " differs from its " + std::to_string(c.records.size()) + " record bytes");
+  if (c.uncompressed_crc != 0 && crc32(records) != c.uncompressed_crc) {
+    throw McapError(chunk_offset, c.compression.empty() ? "chunk CRC mismatch (records damaged)"
+                                                        : "chunk CRC mismatch (uncompressed records damaged)");
   }
-  if (c.uncompressed_crc != 0 && crc32(c.records) != c.uncompressed_crc) {
-    throw McapError(chunk_offset, "chunk CRC mismatch (records damaged)");
+  return records;
+}
+
+// Splits a chunk's uncompressed records. In an uncompressed chunk every record has its file
+// offset; in a compressed one it has none, so each record and each problem is placed at the
+// Chunk, a problem's reason saying where in the uncompressed records it lies.
+template <typename Fn>
+void for_each_chunk_record(const Chunk& c, std::uint64_t chunk_offset, std::span<const std::uint8_t> records, Fn&& fn) {
+  if (c.compression.empty()) {
+    for_each_record(records, chunk_records_offset(chunk_offset, c), fn);
+    return;
+  }
+  try {
+    for_each_record(records, 0, fn);
+  } catch (const McapError& e) {
+    throw McapError(chunk_offset, "in the chunk's " + c.compression + "-compressed records, at uncompressed byte " +
+                                      std::to_string(e.offset()) + ": " + e.reason());
   }
 }
 
@@ -204,7 +230,7 @@ RecordAt McapReader::step() {
                               " after its prefix (truncated or corrupt)");
   }
   const Bytes content = read_at(pos_ + kRecordPrefixBytes, length);
-  RecordAt r{pos_, kRecordPrefixBytes + length, false, decode_record(opcode, content, pos_ + kRecordPrefixBytes)};
+  RecordAt r{pos_, kRecordPrefixBytes + length, false, false, decode_record(opcode, content, pos_ + kRecordPrefixBytes)};
 
   switch (section_) {
     case Section::header:
@@ -314,16 +340,18 @@ void McapReader::check(RecordAt& r) {
                                           ", which no earlier Channel record defines");
           }
         } else if constexpr (std::is_same_v<T, Chunk>) {
-          check_chunk_payload(rec, r.offset);
-          unpack_chunk(rec, chunk_records_offset(r.offset, rec));
+          unpack_chunk(rec, r.offset);
         }
       },
       r.record);
 }
 
-void McapReader::unpack_chunk(const Chunk& chunk, std::uint64_t records_offset) {
+void McapReader::unpack_chunk(const Chunk& chunk, std::uint64_t chunk_offset) {
+  Bytes storage;
+  const std::span<const std::uint8_t> records = chunk_records(chunk, chunk_offset, storage);
+  const bool compressed = !chunk.compression.empty();
   std::deque<RecordAt> inner;
-  for_each_record(chunk.records, records_offset, [&](RecordAt&& r) {
+  for_each_chunk_record(chunk, chunk_offset, records, [&](RecordAt&& r) {
     const std::uint8_t o = opcode_of(r.record);
     if (!allowed_in_chunk(o)) {
       throw McapError(r.offset, "record " + hex(o) + " is not allowed inside a chunk");
@@ -335,6 +363,10 @@ void McapReader::unpack_chunk(const Chunk& chunk, std::uint64_t records_offset) 
     }
     r.in_chunk = true;
     check(r);
+    if (compressed) {
+      r.offset = chunk_offset;
+      r.compressed = true;
+    }
     inner.push_back(std::move(r));
   });
   pending_ = std::move(inner);
@@ -440,9 +472,10 @@ std::vector<Message> McapReader::read_chunk_messages(const ChunkIndex& index) co
   }
   const Chunk c =
       std::get<Chunk>(decode_record(b[0], std::span(b).subspan(kRecordPrefixBytes), at + kRecordPrefixBytes));
-  check_chunk_payload(c, at);
+  Bytes storage;
+  const std::span<const std::uint8_t> records = chunk_records(c, at, storage);
   std::vector<Message> messages;
-  for_each_record(c.records, chunk_records_offset(at, c), [&](RecordAt&& r) {
+  for_each_chunk_record(c, at, records, [&](RecordAt&& r) {
     if (auto* m = std::get_if<Message>(&r.record)) {
       messages.push_back(std::move(*m));
     }

@@ -9,10 +9,12 @@
 //   lengths    every record, string, map and array length against the bytes really present, so a
 //              hostile length can neither overrun a buffer nor make the reader allocate more than
 //              the file's size;
-//   checksums  chunk CRC, data section CRC (in DataEnd), summary CRC (in Footer), when nonzero;
+//   checksums  chunk CRC (of the uncompressed records), data section CRC (in DataEnd), summary
+//              CRC (in Footer), when nonzero;
+//   chunks     compression "", "zstd" or "lz4" (chunk_compression.hpp: the declared uncompressed
+//              size is bounded before anything is allocated, and must be what the data decodes to);
 //   meaning    a Channel's schema and a Message's channel defined earlier in the file, ids never
-//              redefined differently, message log times inside their chunk's time range, only
-//              uncompressed chunks (what qvsim writes: compression "").
+//              redefined differently, message log times inside their chunk's time range.
 // A chunk is all or nothing: its inner records are returned only after the whole chunk has been
 // read and checked.
 //
@@ -37,9 +39,12 @@ enum class ReadMode { strict, tolerant };
 
 /// One record of the linear scan.
 struct RecordAt final {
-  std::uint64_t offset = 0;  ///< file offset of the record's opcode byte
+  /// File offset of the record's opcode byte; in a compressed chunk, where a record has no bytes
+  /// of its own in the file, the offset of its Chunk record.
+  std::uint64_t offset = 0;
   std::uint64_t length = 0;  ///< whole record, prefix included
   bool in_chunk = false;     ///< unpacked from the Chunk returned just before it
+  bool compressed = false;   ///< in_chunk, and that chunk is compressed (offset is the Chunk's)
   Record record;
 };
 
@@ -93,7 +98,7 @@ class McapReader final {
   RecordAt step();
   void check(RecordAt& r);
   void check_footer(const Footer& footer, std::span<const std::uint8_t> prefix, std::span<const std::uint8_t> content);
-  void unpack_chunk(const Chunk& chunk, std::uint64_t records_offset);
+  void unpack_chunk(const Chunk& chunk, std::uint64_t chunk_offset);
   Bytes read_at(std::uint64_t offset, std::uint64_t n) const;
 
   int fd_ = -1;

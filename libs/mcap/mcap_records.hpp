@@ -87,8 +87,9 @@ struct Message final {
   bool operator==(const Message&) const = default;
 };
 
-/// A batch of Schema, Channel and Message records. qvsim writes compression "" (none), so
-/// `records` is the raw record run and uncompressed_size == records.size().
+/// A batch of Schema, Channel and Message records. With compression "" `records` is the raw
+/// record run and uncompressed_size == records.size(); with "zstd" or "lz4" it is that run
+/// compressed (chunk_compression.hpp), and uncompressed_size and the CRC are the run's.
 struct Chunk final {
   std::uint64_t message_start_time_ns = 0;  ///< earliest log time inside, 0 if no messages
   std::uint64_t message_end_time_ns = 0;    ///< latest log time inside, 0 if no messages

@@ -13,8 +13,8 @@ namespace qvsim::mcap {
 namespace {
 
 // The Chunk record's prefix and fixed fields, filled in when the chunk is closed:
-// opcode, content length, start time, end time, uncompressed size, CRC, empty compression
-// string (its uint32 length), records length.
+// opcode, content length, start time, end time, uncompressed size, CRC, compression string
+// length (its bytes follow when compressed), records length.
 constexpr std::size_t kChunkPrefixBytes = 1 + 8 + 8 + 8 + 8 + 4 + 4 + 8;
 
 void put_at(Bytes& b, std::size_t at, std::uint64_t value, std::size_t width) {
@@ -249,33 +249,57 @@ void McapWriter::flush() {
     return;
   }
   Bytes& b = chunk_.buffer;
-  const std::uint64_t records_size = b.size() - kChunkPrefixBytes;
-  const std::uint32_t records_crc =
-      crc32(std::span<const std::uint8_t>(b).subspan(kChunkPrefixBytes));
-  b[0] = static_cast<std::uint8_t>(Opcode::chunk);
-  put_at(b, 1, kChunkPrefixBytes - kRecordPrefixBytes + records_size, 8);
-  put_at(b, 9, chunk_.start_time_ns, 8);
-  put_at(b, 17, chunk_.end_time_ns, 8);
-  put_at(b, 25, records_size, 8);
-  put_at(b, 33, records_crc, 4);
-  put_at(b, 37, 0, 4);  // compression "" (uncompressed)
-  put_at(b, 41, records_size, 8);
+  const std::span<const std::uint8_t> records = std::span<const std::uint8_t>(b).subspan(kChunkPrefixBytes);
+  const std::uint64_t records_size = records.size();
+  const std::uint32_t records_crc = crc32(records);
+  // Uncompressed, the Chunk is written from the buffer itself, its reserved prefix filled in;
+  // compressed, from `packed_`: the same fields, the compression name, the compressed records.
+  Bytes* out = &b;
+  std::uint64_t stored_size = records_size;
+  const std::string_view compression = compression_name(options_.compression);
+  if (options_.compression == Compression::none) {
+    b[0] = static_cast<std::uint8_t>(Opcode::chunk);
+    put_at(b, 1, kChunkPrefixBytes - kRecordPrefixBytes + records_size, 8);
+    put_at(b, 9, chunk_.start_time_ns, 8);
+    put_at(b, 17, chunk_.end_time_ns, 8);
+    put_at(b, 25, records_size, 8);
+    put_at(b, 33, records_crc, 4);
+    put_at(b, 37, 0, 4);  // compression "" (uncompressed)
+    put_at(b, 41, records_size, 8);
+  } else {
+    const Bytes compressed = compress_records(options_.compression, records);
+    stored_size = compressed.size();
+    const std::size_t prefix = kChunkPrefixBytes + compression.size();
+    packed_.assign(prefix, 0);
+    packed_[0] = static_cast<std::uint8_t>(Opcode::chunk);
+    put_at(packed_, 1, prefix - kRecordPrefixBytes + stored_size, 8);
+    put_at(packed_, 9, chunk_.start_time_ns, 8);
+    put_at(packed_, 17, chunk_.end_time_ns, 8);
+    put_at(packed_, 25, records_size, 8);
+    put_at(packed_, 33, records_crc, 4);
+    put_at(packed_, 37, compression.size(), 4);
+    std::copy(compression.begin(), compression.end(), packed_.begin() + 41);
+    put_at(packed_, 41 + compression.size(), stored_size, 8);
+    packed_.insert(packed_.end(), compressed.begin(), compressed.end());
+    out = &packed_;
+  }
 
   ChunkIndex ci;
   ci.message_start_time_ns = chunk_.start_time_ns;
   ci.message_end_time_ns = chunk_.end_time_ns;
   ci.chunk_start_offset = file_.bytes;
-  ci.chunk_length = b.size();
-  ci.compressed_size = records_size;
+  ci.chunk_length = out->size();
+  ci.compression = std::string(compression);
+  ci.compressed_size = stored_size;
   ci.uncompressed_size = records_size;
   // The message indexes travel in the same write as their chunk: a chunk on disk always has them.
   for (auto& [channel_id, entries] : chunk_.index) {
-    ci.message_index_offsets[channel_id] = file_.bytes + b.size();
-    append_record(b, MessageIndex{channel_id, std::move(entries)});
+    ci.message_index_offsets[channel_id] = file_.bytes + out->size();
+    append_record(*out, MessageIndex{channel_id, std::move(entries)});
   }
-  ci.message_index_length = b.size() - ci.chunk_length;
+  ci.message_index_length = out->size() - ci.chunk_length;
 
-  write_out(b);
+  write_out(*out);
   if (options_.fsync && ::fsync(file_.fd) != 0) {
     fail_io();
   }

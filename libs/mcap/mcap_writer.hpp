@@ -1,6 +1,6 @@
 #pragma once
 // Crash-safe MCAP writer: one file (or a numbered series when splitting), messages batched into
-// uncompressed chunks, a full summary on close.
+// chunks (uncompressed, or zstd / lz4 as WriterOptions::compression asks), a full summary on close.
 //
 // File layout written:
 //   magic, Header,
@@ -25,7 +25,8 @@
 // chunk: flush_period of traffic, or chunk_size_bytes, whichever is smaller.
 //
 // Memory. The open chunk (about chunk_size_bytes, or one message if larger) plus its message
-// index (16 bytes per message in it) is the only thing that grows with traffic. The summary
+// index (16 bytes per message in it), and when compressing its compressed copy (at most its
+// size), is the only thing that grows with traffic. The summary
 // bookkeeping grows with the number of chunks only: each closed chunk leaves its encoded Chunk
 // Index record, 73 bytes + 10 per channel present in it (1 s chunks of 10 topics for 24 h:
 // about 15 MB), plus 16 bytes of Statistics per channel; it is reset with each split file.
@@ -47,6 +48,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mcap/chunk_compression.hpp"
 #include "mcap/crc32.hpp"
 #include "mcap/mcap_records.hpp"
 
@@ -60,6 +62,9 @@ struct WriterOptions final {
   bool fsync = true;                    ///< fsync(2) every chunk (survive power loss, not only kill -9)
   std::uint64_t split_size_bytes = 0;   ///< 0 = never split by size
   std::uint64_t split_duration_ns = 0;  ///< 0 = never split by log-time span
+  /// Each chunk's records compressed when the chunk is closed (chunk_compression.hpp); the
+  /// flush triggers and crash safety are the same, chunk_size_bytes counts uncompressed bytes.
+  Compression compression = Compression::none;
 };
 
 /// Counters since the writer was opened, over all split files.
@@ -152,6 +157,7 @@ class McapWriter final {
   std::vector<Metadata> metadata_;
   FileState file_;
   ChunkState chunk_;
+  Bytes packed_;  ///< a compressed chunk as written (reused: no allocation per chunk)
   bool roll_pending_ = false;
   bool closed_ = false;
   bool failed_ = false;

@@ -25,13 +25,28 @@ Bytes file_start() {
   return b;
 }
 
+WriterOptions compressed_options(std::uint64_t chunk_size_bytes, Compression c) {
+  WriterOptions o = test::fast_options(chunk_size_bytes);
+  o.compression = c;
+  return o;
+}
+
 // A small multi-chunk recording, written once per test.
 struct SmallFile final {
+  explicit SmallFile(Compression c = Compression::none) : sample(test::write_sample(path, compressed_options(300, c), 30)) {}
   TempDir dir;
   std::filesystem::path path = dir / "small.mcap";
-  test::Sample sample = test::write_sample(path, test::fast_options(300), 30);
+  test::Sample sample;
   Bytes bytes = test::read_bytes(path);
 };
+
+// The tests that hold for every chunk compression the writer can use.
+class McapReaderEachCompression : public testing::TestWithParam<Compression> {};
+INSTANTIATE_TEST_SUITE_P(Compressions, McapReaderEachCompression,
+                         testing::Values(Compression::none, Compression::zstd, Compression::lz4),
+                         [](const testing::TestParamInfo<Compression>& p) {
+                           return std::string(compression_config_name(p.param));
+                         });
 
 TEST(McapReader, LinearScanVisitsEveryRecordInFileOrder) {
   const SmallFile f;
@@ -78,8 +93,8 @@ TEST(McapReader, LinearScanVisitsEveryRecordInFileOrder) {
 
 // Cuts the file at every byte offset. Expected results come from the file's own index (chunk
 // extents, read by random access) and the sample the test wrote, not from the linear scan.
-TEST(McapReader, TruncationAtEveryByteGivesTheCompleteChunksPrefix) {
-  const SmallFile f;
+TEST_P(McapReaderEachCompression, TruncationAtEveryByteGivesTheCompleteChunksPrefix) {
+  const SmallFile f(GetParam());
   McapReader full(f.path);
   const Summary summary = full.read_summary().value();
   std::vector<std::pair<std::uint64_t, std::size_t>> chunk_ends;  // (end offset, messages so far)
@@ -127,8 +142,8 @@ TEST(McapReader, TruncationAtEveryByteGivesTheCompleteChunksPrefix) {
 // throws past the magic, and every message it returns is one that was written, intact and in
 // order (a subsequence: a chunk opcode corrupted into an unknown one is skipped as an unknown
 // record, which the spec tells readers to do; the data section CRC then ends the scan).
-TEST(McapReader, EverySingleByteCorruptionIsDetected) {
-  const SmallFile f;
+TEST_P(McapReaderEachCompression, EverySingleByteCorruptionIsDetected) {
+  const SmallFile f(GetParam());
   const auto bad = f.dir / "bad.mcap";
   for (std::size_t at = 0; at < f.bytes.size(); ++at) {
     Bytes b = f.bytes;
@@ -148,6 +163,95 @@ TEST(McapReader, EverySingleByteCorruptionIsDetected) {
       ASSERT_LT(next, f.sample.messages.size()) << "byte " << at << ": a message that was never written";
       ++next;
     }
+  }
+}
+
+// Compressed, the same records come back, in the same order, as from the uncompressed file;
+// those of a chunk carry the Chunk's offset (they have none of their own in the file).
+TEST(McapReader, CompressedChunksReadLikeUncompressedOnes) {
+  const SmallFile plain;
+  const FileContents expected = read_file(plain.path);
+  for (Compression c : {Compression::zstd, Compression::lz4}) {
+    const SmallFile f(c);
+    McapReader reader(f.path);
+    std::uint64_t chunk_at = 0;
+    std::size_t inner = 0;
+    while (std::optional<RecordAt> r = reader.next()) {
+      if (r->in_chunk) {
+        EXPECT_TRUE(r->compressed);
+        EXPECT_EQ(r->offset, chunk_at);
+        ++inner;
+      } else if (const auto* chunk = std::get_if<Chunk>(&r->record)) {
+        EXPECT_EQ(chunk->compression, compression_name(c));
+        EXPECT_LT(chunk->records.size(), chunk->uncompressed_size);  // the sample's payloads compress
+        chunk_at = r->offset;
+      }
+    }
+    EXPECT_EQ(inner, 30u);
+    const FileContents got = read_file(f.path);
+    EXPECT_EQ(got.messages, expected.messages);
+    EXPECT_EQ(got.schemas, expected.schemas);
+    EXPECT_EQ(got.channels, expected.channels);
+    EXPECT_EQ(got.metadata, expected.metadata);
+    EXPECT_EQ(got.chunk_count, expected.chunk_count);
+    EXPECT_EQ(got.statistics, expected.statistics);
+    const Summary summary = reader.read_summary().value();
+    std::vector<Message> indexed;
+    for (const ChunkIndex& ci : summary.chunk_indexes) {
+      EXPECT_EQ(ci.compression, compression_name(c));
+      const std::vector<Message> m = reader.read_chunk_messages(ci);
+      indexed.insert(indexed.end(), m.begin(), m.end());
+    }
+    EXPECT_EQ(indexed, expected.messages);
+  }
+}
+
+// Hand-made compressed chunks: the CRC is of the uncompressed records, a problem inside them is
+// placed at the Chunk and says where in the records it lies, a wrong size is refused.
+TEST(McapReader, CompressedChunkProblemsAreCaught) {
+  TempDir dir;
+  const auto path = dir / "c.mcap";
+  auto reason_of = [&](const Bytes& b) -> std::pair<std::uint64_t, std::string> {
+    test::write_bytes(path, b);
+    try {
+      read_file(path, ReadMode::strict);
+    } catch (const McapError& e) {
+      return {e.offset(), e.reason()};
+    }
+    return {0, "accepted"};
+  };
+  Bytes records;
+  append_record(records, Schema{1, "a", "omgidl", {'x'}});
+  append_record(records, Channel{1, 1, "/a", "cdr", {}});
+  const std::uint64_t message_at = records.size();
+  append_record(records, Message{1, 0, 10, 9, {1, 2, 3}});
+  for (Compression c : {Compression::zstd, Compression::lz4}) {
+    const std::string name(compression_name(c));
+    const Bytes packed = compress_records(c, records);
+    Bytes b = file_start();
+    const std::uint64_t chunk_at = b.size();
+    append_record(b, Chunk{10, 10, records.size(), crc32(records), name, packed});
+    append_record(b, DataEnd{0});
+    append_record(b, Footer{0, 0, 0});
+    b.insert(b.end(), kMagic.begin(), kMagic.end());
+    EXPECT_EQ(reason_of(b).second, "accepted") << name;
+
+    b = file_start();
+    append_record(b, Chunk{10, 10, records.size(), crc32(records) ^ 1u, name, packed});
+    EXPECT_EQ(reason_of(b), std::pair(chunk_at, std::string("chunk CRC mismatch (uncompressed records damaged)")));
+
+    b = file_start();
+    append_record(b, Chunk{10, 10, records.size() + 1, 0, name, packed});
+    EXPECT_NE(reason_of(b).second.find("not the declared uncompressed_size"), std::string::npos) << name;
+
+    b = file_start();
+    append_record(b, Chunk{11, 12, records.size(), 0, name, packed});  // the message's log time 10 is outside
+    const auto [at, reason] = reason_of(b);
+    EXPECT_EQ(at, chunk_at);
+    EXPECT_NE(reason.find("in the chunk's " + name + "-compressed records, at uncompressed byte " +
+                          std::to_string(message_at) + ": message log time 10 outside"),
+              std::string::npos)
+        << reason;
   }
 }
 
@@ -306,8 +410,8 @@ TEST(McapReader, RejectsWhatTheSpecForbids) {
   EXPECT_NE(reason_of(b).find("no earlier Schema"), std::string::npos);
 
   b = file_start();
-  append_record(b, Chunk{0, 0, 3, 0, "zstd", {1, 2, 3}});
-  EXPECT_NE(reason_of(b).find("zstd"), std::string::npos);
+  append_record(b, Chunk{0, 0, 3, 0, "brotli", {1, 2, 3}});
+  EXPECT_NE(reason_of(b).find("'brotli': not a compression this reader knows"), std::string::npos);
 
   b = file_start();
   Bytes records;

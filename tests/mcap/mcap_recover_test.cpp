@@ -126,6 +126,38 @@ TEST(McapRecover, GarbageAfterACutIsDropped) {
   EXPECT_EQ(read_file(dir / "out.mcap").messages, first_n(s.messages, expected));
 }
 
+// A compressed recording cut inside its third chunk: the first two come back, into a file
+// compressed as asked (or not).
+TEST(McapRecover, RecoversACompressedFileCutShort) {
+  for (Compression in_c : {Compression::zstd, Compression::lz4}) {
+    for (Compression out_c : {Compression::none, Compression::zstd}) {
+      TempDir dir;
+      WriterOptions o = test::fast_options(1000);
+      o.compression = in_c;
+      const test::Sample s = test::write_sample(dir / "in.mcap", o, 300);
+      McapReader full(dir / "in.mcap");
+      const Summary summary = full.read_summary().value();
+      const ChunkIndex& third = summary.chunk_indexes.at(2);
+      Bytes b = test::read_bytes(dir / "in.mcap");
+      b.resize(third.chunk_start_offset + third.chunk_length / 2);
+      test::write_bytes(dir / "cut.mcap", b);
+      WriterOptions out_options = test::fast_options(1 << 20);
+      out_options.compression = out_c;
+      const RecoverResult r = recover(dir / "cut.mcap", dir / "out.mcap", out_options);
+      const std::size_t expected = full.read_chunk_messages(summary.chunk_indexes[0]).size() +
+                                   full.read_chunk_messages(summary.chunk_indexes[1]).size();
+      EXPECT_EQ(r.messages_kept, expected);
+      EXPECT_EQ(r.chunks_kept, 2u);
+      EXPECT_EQ(r.stop->offset(), third.chunk_start_offset);
+      const FileContents got = read_file(dir / "out.mcap");
+      EXPECT_EQ(got.messages, first_n(s.messages, expected));
+      for (const ChunkIndex& ci : McapReader(dir / "out.mcap").read_summary()->chunk_indexes) {
+        EXPECT_EQ(ci.compression, compression_name(out_c));
+      }
+    }
+  }
+}
+
 TEST(McapRecover, RefusesToOverwriteItsInput) {
   TempDir dir;
   test::write_sample(dir / "in.mcap", test::fast_options(1000), 10);

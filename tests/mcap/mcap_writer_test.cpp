@@ -1,6 +1,8 @@
 #include "mcap/mcap_writer.hpp"
 
 #include <gtest/gtest.h>
+#include <lz4frame.h>
+#include <zstd.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -158,6 +160,66 @@ TEST(McapWriter, IndexesAndSummaryOffsetsPointAtTheirRecords) {
     EXPECT_EQ(at, so.group_start + so.group_length);
   }
   EXPECT_EQ(groups, (std::map<std::uint8_t, int>{{0x03, 1}, {0x04, 1}, {0x08, 1}, {0x0B, 1}, {0x0D, 1}}));
+}
+
+// Compressed chunks: the Chunk's fields and its index say what is stored and what it decodes to,
+// checked with the libraries' own one-shot decoders; the message indexes point into the
+// uncompressed records, as the spec has them.
+TEST(McapWriter, CompressedChunksAreIndexedByWhatTheyStore) {
+  for (Compression c : {Compression::zstd, Compression::lz4}) {
+    TempDir dir;
+    const auto path = dir / "run.mcap";
+    WriterOptions o = fast_options(1500);
+    o.compression = c;
+    const Sample s = test::write_sample(path, o, 200);
+    const Bytes file = test::read_bytes(path);
+    McapReader reader(path);
+    const Summary summary = reader.read_summary().value();
+    ASSERT_GE(summary.chunk_indexes.size(), 5u);
+    const std::string name(compression_name(c));
+    std::uint64_t stored_total = 0;
+    std::uint64_t uncompressed_total = 0;
+    for (const ChunkIndex& ci : summary.chunk_indexes) {
+      const std::uint64_t at = ci.chunk_start_offset + kRecordPrefixBytes;
+      EXPECT_EQ(ci.compression, name);
+      EXPECT_EQ(le_at(file, at + 16, 8), ci.uncompressed_size);
+      ASSERT_EQ(le_at(file, at + 28, 4), name.size());
+      EXPECT_EQ(std::string(file.begin() + static_cast<std::ptrdiff_t>(at + 32),
+                            file.begin() + static_cast<std::ptrdiff_t>(at + 32 + name.size())),
+                name);
+      const std::uint64_t stored_at = at + 32 + name.size() + 8;
+      EXPECT_EQ(le_at(file, stored_at - 8, 8), ci.compressed_size);
+      EXPECT_EQ(stored_at + ci.compressed_size, ci.chunk_start_offset + ci.chunk_length);
+      Bytes records(ci.uncompressed_size + 1);
+      const std::uint8_t* stored = file.data() + stored_at;
+      std::size_t produced = 0;
+      if (c == Compression::zstd) {
+        produced = ZSTD_decompress(records.data(), records.size(), stored, ci.compressed_size);
+      } else {
+        LZ4F_dctx* dctx = nullptr;
+        ASSERT_FALSE(LZ4F_isError(LZ4F_createDecompressionContext(&dctx, LZ4F_VERSION)));
+        produced = records.size();
+        std::size_t in = ci.compressed_size;
+        EXPECT_EQ(LZ4F_decompress(dctx, records.data(), &produced, stored, &in, nullptr), 0u);
+        LZ4F_freeDecompressionContext(dctx);
+      }
+      ASSERT_EQ(produced, ci.uncompressed_size);
+      EXPECT_EQ(crc32(std::span(records).first(produced)), le_at(file, at + 24, 4));
+      for (const auto& [channel_id, offset] : ci.message_index_offsets) {
+        const std::uint64_t entries = le_at(file, offset + 11, 4) / 16;
+        for (std::uint64_t e = 0; e < entries; ++e) {
+          const std::uint64_t message_at = le_at(file, offset + 15 + 16 * e + 8, 8);
+          ASSERT_EQ(records[message_at], 0x05);
+          EXPECT_EQ(le_at(records, message_at + 9, 2), channel_id);
+          EXPECT_EQ(le_at(records, message_at + 15, 8), le_at(file, offset + 15 + 16 * e, 8));
+        }
+      }
+      stored_total += ci.compressed_size;
+      uncompressed_total += ci.uncompressed_size;
+    }
+    EXPECT_LT(stored_total, uncompressed_total) << name;
+    expect_contents(read_file(path), s);
+  }
 }
 
 TEST(McapWriter, SizeTriggerBoundsTheBufferedChunk) {
