@@ -10,6 +10,7 @@
 
 #include "bus/bus_config.hpp"
 #include "launch/deployment.hpp"
+#include "mcap/chunk_compression.hpp"
 
 namespace qvsim::launch {
 
@@ -31,6 +32,7 @@ struct LaunchOptions final {
   std::optional<Deployment> deployment;
   bool record = true;
   std::optional<bus::BackendKind> recorder_backend;  // --dds recorder=VENDOR
+  std::optional<mcap::Compression> compression;      // --compression: replaces recording.compression
   std::string secure_dir;  // --secure, made absolute; empty: open participants
 };
 

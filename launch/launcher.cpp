@@ -79,6 +79,7 @@ core::ScenarioOverrides run_overrides(const LaunchOptions& options) {
   const std::uint32_t recorder = options.record ? 1 : 0;
   core::ScenarioOverrides o;
   o.duration_s = options.duration_s;
+  o.recording_compression = options.compression;
   o.extra_readers = {.state = 1 + recorder, .estimate = 1 + recorder, .measurement = recorder, .command = recorder};
   return o;
 }
@@ -296,7 +297,8 @@ std::unique_ptr<process::ChildProcess> spawn_recorder(const LaunchOptions& optio
   std::vector<std::string> args{"--scenario", scenario_file.string(), "--dds", std::string(bus::backend_name(backend)),
                                 "--domain", std::to_string(options.domain_id), "--out", options.out_dir,
                                 "--log-level", options.log_level, "--file", kRecordingFile, "--expect-writers",
-                                expected_writers(scenario)};
+                                expected_writers(scenario), "--compression",
+                                std::string(mcap::compression_config_name(scenario.recording.compression))};
   const std::vector<std::string> overrides = override_flags(options);
   args.insert(args.end(), overrides.begin(), overrides.end());
   if (!options.secure_dir.empty()) {
@@ -366,7 +368,8 @@ class InprocServices final {
         service_options_(inproc_options(options)),
         recording_(options.record ? std::make_optional<InprocRecording>(
                                         services::service_bus_config(service_options_, "recorder", scenario),
-                                        options.out_dir, options.scenario_path, scenario_yaml, level_)
+                                        options.out_dir, options.scenario_path, scenario_yaml,
+                                        scenario.recording.compression, level_)
                                   : std::nullopt),
         estimator_bus_(bus_for("estimator", scenario)),
         controller_bus_(bus_for("controller", scenario)),

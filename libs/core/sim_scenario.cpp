@@ -451,6 +451,13 @@ void read_supervision(const ConfigMap& sup, SupervisionConfig& out) {
   }
 }
 
+void read_recording(const ConfigMap& rec, RecordingConfig& out) {
+  rec.allow_only({"compression"});
+  if (const auto c = rec.optional_choice("compression", {"none", "zstd", "lz4"})) {
+    out.compression = *mcap::compression_from_config_name(*c);
+  }
+}
+
 /// Fails at section.key, or at the section's place in the root when the file leaves it out.
 [[noreturn]] void fail_in(const ConfigMap& root, std::string_view section, std::string_view key,
                           const std::string& reason) {
@@ -565,7 +572,7 @@ void check_faults_in_lockstep(const ConfigMap& root, const SimScenario& s) {
 SimScenario read_scenario(const ConfigMap& root, const std::string& text, const std::string& source,
                           const ScenarioOverrides& overrides) {
   root.allow_only({"seed", "duration_s", "spacecraft", "initial", "dynamics", "sensors", "estimator", "controller",
-                   "faults", "supervision"});
+                   "faults", "supervision", "recording"});
   SimScenario s;
   s.source_path = source;
   s.text = text;
@@ -613,6 +620,12 @@ SimScenario read_scenario(const ConfigMap& root, const std::string& text, const 
   if (const auto faults = root.optional_map("faults")) {
     read_faults(*faults, h, s.faults);
   }
+  if (const auto rec = root.optional_map("recording")) {
+    read_recording(*rec, s.recording);
+  }
+  if (overrides.recording_compression) {
+    s.recording.compression = *overrides.recording_compression;
+  }
   check_consistency(root, s);
   check_faults_in_lockstep(root, s);
   return s;
@@ -630,6 +643,10 @@ std::string describe(const ScenarioOverrides& o) {
     out += (out.empty() ? "" : ", ") + std::string("extra readers state ") + std::to_string(r.state) + ", estimate " +
            std::to_string(r.estimate) + ", measurement " + std::to_string(r.measurement) + ", command " +
            std::to_string(r.command);
+  }
+  if (o.recording_compression) {
+    out += (out.empty() ? "" : ", ") + std::string("recording.compression = ") +
+           std::string(mcap::compression_config_name(*o.recording_compression));
   }
   return out.empty() ? "none" : out;
 }

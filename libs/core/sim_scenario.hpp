@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "estimation/filter_registry.hpp"
+#include "mcap/chunk_compression.hpp"
 #include "messages/fault_command.hpp"
 #include "physics/quaternion.hpp"
 #include "physics/spacecraft_model.hpp"
@@ -160,6 +161,13 @@ struct SupervisionConfig final {
   double backoff_max_s = 8.0;       ///< ... up to this
 };
 
+/// How the recorder writes the run's MCAP file (docs/recording.md, "Compression").
+struct RecordingConfig final {
+  /// Each chunk's compression: none | zstd | lz4. The default is the one docs/recording.md
+  /// chose from recorder_bench's measurements.
+  mcap::Compression compression = mcap::Compression::none;
+};
+
 struct SimScenario final {
   std::string source_path;   ///< the file it came from
   std::string text;          ///< its full text (recorded as metadata)
@@ -173,6 +181,7 @@ struct SimScenario final {
   ControllerConfig controller;
   std::vector<FaultSpec> faults;  ///< in injection order (by at_s)
   SupervisionConfig supervision;
+  RecordingConfig recording;
 };
 
 /// Readers outside the services that the lockstep writers wait for, per topic (DynamicsConfig's
@@ -193,11 +202,13 @@ struct ExtraReaders final {
 struct ScenarioOverrides final {
   std::optional<double> duration_s;  ///< replaces duration_s (qvsim run --duration)
   ExtraReaders extra_readers;        ///< added to dynamics.monitor_*_readers (qvsim run's monitor, recorder)
+  std::optional<mcap::Compression> recording_compression;  ///< replaces recording.compression (qvsim run --compression)
 
   bool operator==(const ScenarioOverrides&) const = default;
 };
 
-/// "duration_s = 150, extra readers state 2, estimate 2, measurement 1, command 1"; "none".
+/// "duration_s = 150, extra readers state 2, estimate 2, measurement 1, command 1,
+/// recording.compression = zstd"; "none".
 std::string describe(const ScenarioOverrides& overrides);
 
 /// Throws ConfigError ("FILE:LINE: key 'a.b': reason") for anything unusable; an override that

@@ -426,6 +426,23 @@ TEST(SimScenario, OverridesApplyWhileTheFileIsParsed) {
   refused(1e9, "dynamics.real_time_factor", with("real_time_factor: 0", "real_time_factor: 0.5"));
 }
 
+TEST(SimScenario, ReadsTheRecordingsCompressionAndRefusesOthers) {
+  EXPECT_EQ(parse_sim_scenario(kGood, "good.yaml").recording.compression, RecordingConfig{}.compression);
+  for (const auto& [text, c] : {std::pair{"none", mcap::Compression::none}, std::pair{"zstd", mcap::Compression::zstd},
+                                std::pair{"lz4", mcap::Compression::lz4}}) {
+    const SimScenario s = parse_sim_scenario(kGood + "recording:\n  compression: " + text + "\n", "good.yaml");
+    EXPECT_EQ(s.recording.compression, c) << text;
+    ScenarioOverrides o;
+    o.recording_compression = mcap::Compression::lz4;  // qvsim run --compression replaces the file's
+    EXPECT_EQ(parse_sim_scenario(kGood + "recording: {compression: " + text + "}\n", "good.yaml", o).recording.compression,
+              mcap::Compression::lz4);
+    EXPECT_EQ(describe(o), "recording.compression = lz4");
+  }
+  expect_refused(kGood + "recording:\n  compression: gzip\n", "compression: gzip", "recording.compression", "gzip");
+  expect_refused(kGood + "recording:\n  compression: zstd\n  level: 3\n", "level: 3", "recording.level", "");
+  expect_refused(kGood + "recording:\n  compression: 3\n", "compression: 3", "recording.compression", "");
+}
+
 TEST(SimScenario, StatePublishingMustDivideEveryConsumersPeriod) {
   const auto dyn = [](const std::string& keys, const std::string& base = kGood) {
     return with("  status_period_s: 1\n", "  status_period_s: 1\n" + keys, base);

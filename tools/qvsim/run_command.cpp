@@ -42,6 +42,7 @@ struct Flags final {
   std::optional<std::string> deployment;
   std::optional<std::string> hosts_prefix;
   std::optional<std::string> secure;
+  std::optional<std::string> compression;
 };
 
 bus::BackendKind parse_vendor(std::string_view flag, std::string_view text) {
@@ -103,6 +104,15 @@ LaunchOptions launch_options(const Flags& flags) {
   out.domain_id = static_cast<std::uint32_t>(flags.domain.value_or(0));
   out.out_dir = flags.out.value_or(default_out_dir());
   out.record = !flags.no_record;
+  if (flags.compression) {
+    out.compression = mcap::compression_from_config_name(*flags.compression);
+    if (!out.compression) {
+      throw UsageError("--compression", "expected none, zstd or lz4, got '" + *flags.compression + "'");
+    }
+    if (flags.no_record) {
+      throw UsageError("--compression", "not with --no-record (nothing is recorded)");
+    }
+  }
   out.log_level = flags.log_level.value_or(out.log_level);  // checked by the services; in-process too
   out.timeout_s = flags.timeout;
   if (flags.deployment) {
@@ -169,6 +179,8 @@ Verb add_run_command(Command qvsim) {
   add_integer(app, "--domain", flags->domain, 0, bus::kMaxDomainId, "N", "DDS domain id (default 0; 0..232)");
   add_text(app, "--out", flags->out, "DIR", "output folder (default out/run-<timestamp>)");
   add_switch(app, "--no-record", flags->no_record, "do not record the run's traffic to DIR/run.mcap");
+  add_text(app, "--compression", flags->compression, "none|zstd|lz4",
+           "DIR/run.mcap's chunk compression (default: the scenario's recording.compression)");
   add_text(app, "--log-level", flags->log_level, "trace|debug|info|warn|error", "services' log level (default info)");
   add_number(app, "--timeout", flags->timeout, core::Bound::positive, "SECONDS",
              "wall-clock bound on the whole run (default none): then stop and fail");
