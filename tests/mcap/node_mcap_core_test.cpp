@@ -27,8 +27,10 @@ std::string skip_reason() {
   if (std::string(QVSIM_NODE_EXECUTABLE).empty()) {
     return "node was not found when CMake configured the build (install nodejs and re-run cmake)";
   }
-  if (!std::filesystem::exists(std::filesystem::path(QVSIM_MCAP_NODE_DIR) / "node_modules" / "@mcap" / "core")) {
-    return std::string("@mcap/core is not installed: run `npm ci` in ") + QVSIM_MCAP_NODE_DIR;
+  for (const char* package : {"@mcap/core", "@foxglove/wasm-zstd", "@foxglove/wasm-lz4", "lz4js"}) {
+    if (!std::filesystem::exists(std::filesystem::path(QVSIM_MCAP_NODE_DIR) / "node_modules" / package)) {
+      return std::string(package) + " is not installed: run `npm ci` in " + QVSIM_MCAP_NODE_DIR;
+    }
   }
   return "";
 }
@@ -95,7 +97,29 @@ std::map<std::string, PerTopic> per_topic(const test::Sample& s, std::size_t n_m
   return out;
 }
 
+/// Writes the sample with `compression` and checks everything @mcap/core finds in it, linearly
+/// and through the index, against what was written.
+void expect_foxglove_reads_sample(Compression compression);
+
+// Uncompressed and with each compression: @mcap/core (with Foxglove's wasm zstd and lz4
+// decoders) gets every message, payload byte for byte, on the right topics.
 TEST(NodeMcapCore, FoxgloveReaderDecodesOurFile) {
+  if (const std::string why = skip_reason(); !why.empty()) {
+    if (qvsim::testing::tooling_promised()) {
+      FAIL() << why << " (CI=true: tools/test.sh installs it)";
+    }
+    GTEST_SKIP() << why;
+  }
+  for (Compression compression : {Compression::none, Compression::zstd, Compression::lz4}) {
+    SCOPED_TRACE(std::string("chunk compression ") + std::string(compression_config_name(compression)));
+    expect_foxglove_reads_sample(compression);
+  }
+}
+
+// What @mcap/core re-wrote with zstd and with lz4 (its McapWriter, chunks compressed by the
+// npm codecs in tests/mcap/node/codecs.mjs) our reader reads as the original: the same records
+// in every chunk compressed as asked, through the linear scan and through the index.
+TEST(NodeMcapCore, OurReaderReadsWhatFoxgloveRewroteCompressed) {
   if (const std::string why = skip_reason(); !why.empty()) {
     if (qvsim::testing::tooling_promised()) {
       FAIL() << why << " (CI=true: tools/test.sh installs it)";
@@ -104,7 +128,44 @@ TEST(NodeMcapCore, FoxgloveReaderDecodesOurFile) {
   }
   TempDir dir;
   const auto path = dir / "run.mcap";
-  const test::Sample s = test::write_sample(path, test::fast_options(2000), 600);
+  const test::Sample s = test::write_sample(path, test::fast_options(2000), 3000);
+  const FileContents original = read_file(path);
+  for (const char* compression : {"zstd", "lz4"}) {
+    SCOPED_TRACE(compression);
+    const auto out = dir / (std::string(compression) + ".mcap");
+    const std::string cmd = std::string("'") + QVSIM_NODE_EXECUTABLE + "' '" + QVSIM_MCAP_NODE_DIR +
+                            "/rewrite_mcap.mjs' '" + path.string() + "' '" + out.string() + "' " + compression;
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const FileContents got = read_file(out);
+    ASSERT_TRUE(got.status.complete);
+    EXPECT_EQ(got.header->library, "qvsim_mcap; rewritten by @mcap/core");
+    EXPECT_EQ(got.messages, original.messages);  // ids too: both number from 1 in order of appearance
+    EXPECT_EQ(got.channels, original.channels);
+    EXPECT_EQ(got.schemas, original.schemas);
+    EXPECT_EQ(got.metadata, original.metadata);
+    ASSERT_TRUE(got.statistics.has_value());
+    EXPECT_EQ(got.statistics->message_count, 3000u);
+    EXPECT_EQ(got.statistics->channel_message_counts, original.statistics->channel_message_counts);
+    McapReader reader(out);
+    const Summary summary = reader.read_summary().value();
+    ASSERT_GE(summary.chunk_indexes.size(), 1u);
+    std::vector<Message> indexed;
+    for (const ChunkIndex& ci : summary.chunk_indexes) {
+      EXPECT_EQ(ci.compression, compression);
+      EXPECT_LT(ci.compressed_size, ci.uncompressed_size);
+      const std::vector<Message> m = reader.read_chunk_messages(ci);
+      indexed.insert(indexed.end(), m.begin(), m.end());
+    }
+    EXPECT_EQ(indexed.size(), s.messages.size());
+  }
+}
+
+void expect_foxglove_reads_sample(Compression compression) {
+  TempDir dir;
+  const auto path = dir / "run.mcap";
+  WriterOptions options = test::fast_options(2000);
+  options.compression = compression;
+  const test::Sample s = test::write_sample(path, options, 600);
   const NodeRun run = run_check(dir, path);
   ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
 

@@ -18,6 +18,8 @@ import { crc32 } from "node:zlib";
 
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 
+import { decompressHandlers } from "./codecs.mjs";
+
 const path = process.argv[2];
 if (!path) {
   console.error("usage: node check_mcap.mjs FILE");
@@ -27,7 +29,7 @@ if (!path) {
 const bytes = await readFile(path);
 
 // Linear pass: the stream reader validates chunk CRCs and that every message has a channel.
-const stream = new McapStreamReader({ validateCrcs: true });
+const stream = new McapStreamReader({ validateCrcs: true, decompressHandlers });
 stream.append(bytes);
 const channels = new Map(); // id -> { channel, count, crc }
 const schemas = new Map();
@@ -82,7 +84,7 @@ const readable = {
     return buffer;
   },
 };
-const indexed = await McapIndexedReader.Initialize({ readable });
+const indexed = await McapIndexedReader.Initialize({ readable, decompressHandlers });
 if (dataEnd === undefined || dataEnd.dataSectionCrc === 0) {
   console.log("stream data_section_crc absent");
 } else {

@@ -14,13 +14,15 @@ import { McapStreamReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
 
+import { decompressHandlers } from "./codecs.mjs";
+
 const path = process.argv[2];
 if (!path) {
   console.error("usage: node decode_recording.mjs FILE");
   process.exit(2);
 }
 
-const stream = new McapStreamReader({ validateCrcs: true });
+const stream = new McapStreamReader({ validateCrcs: true, decompressHandlers });
 stream.append(await readFile(path));
 const schemas = new Map();
 const channels = new Map(); // id -> { topic, schema, reader, count, last }
