@@ -8,7 +8,7 @@
 // (none, zstd, lz4) back to back, so a change of machine load hits them alike; the table gives
 // each compression's median ratio and the median size of its file.
 //
-//   build/bin/recorder_bench [--samples N] [--repeats R]
+//   build/bin/recorder_bench [--samples N] [--repeats R] [--vendor fastdds|cyclone]
 //
 // Network rule: every participant binds to loopback (the BusConfig default); domains 230–232.
 #include <spdlog/sinks/null_sink.h>
@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <thread>
@@ -140,12 +141,20 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   std::uint64_t n = 20000;
   int repeats = 3;
+  std::vector<bus::BackendKind> vendors = {bus::BackendKind::fastdds, bus::BackendKind::cyclone};
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--samples") {
       n = std::strtoull(argv[i + 1], nullptr, 10);
     } else if (flag == "--repeats") {
       repeats = std::atoi(argv[i + 1]);
+    } else if (flag == "--vendor") {  // one vendor only (e.g. under perf)
+      const std::optional<bus::BackendKind> kind = bus::backend_from_name(argv[i + 1]);
+      if (!kind || *kind == bus::BackendKind::inproc) {
+        std::fprintf(stderr, "recorder_bench: --vendor fastdds|cyclone\n");
+        return 2;
+      }
+      vendors = {*kind};
     }
   }
   const std::filesystem::path file = std::filesystem::temp_directory_path() / "qvsim_recorder_bench.mcap";
@@ -154,8 +163,8 @@ int main(int argc, char** argv) {
   std::printf("%-8s %-6s %14s %14s %10s %8s %12s %8s %8s\n", "vendor", "chunks", "plain [1/s]", "recorder [1/s]",
               "MB/s", "ratio", "file [bytes]", "lost", "refused");
   constexpr std::array kCompressions = {mcap::Compression::none, mcap::Compression::zstd, mcap::Compression::lz4};
-  std::uint32_t domain = 230;
-  for (const bus::BackendKind backend : {bus::BackendKind::fastdds, bus::BackendKind::cyclone}) {
+  for (const bus::BackendKind backend : vendors) {
+    const std::uint32_t domain = backend == bus::BackendKind::fastdds ? 230 : 231;
     std::vector<double> p;
     std::array<std::vector<double>, kCompressions.size()> r, mb, size;
     std::array<std::uint64_t, kCompressions.size()> lost{}, refused{};
@@ -177,7 +186,6 @@ int main(int argc, char** argv) {
                   median(mb[c]), median(r[c]) / median(p), median(size[c]), static_cast<unsigned long long>(lost[c]),
                   static_cast<unsigned long long>(refused[c]));
     }
-    ++domain;
   }
   std::filesystem::remove(file);
   return 0;

@@ -10,12 +10,14 @@ foreach(src ${system_tests})
   add_dependencies(system_${name} qvsim qvsim-dynamics qvsim-sensors qvsim-estimator qvsim-controller
                    qvsim-recorder)
 endforeach()
-# The recording test decodes run.mcap with Foxglove's libraries too (tests/mcap/node).
+# The recording tests decode run.mcap with Foxglove's libraries too (tests/mcap/node).
 find_program(QVSIM_NODE_EXECUTABLE node)
 if(NOT QVSIM_NODE_EXECUTABLE)
   set(QVSIM_NODE_EXECUTABLE "")
 endif()
-target_compile_definitions(system_recording_test PRIVATE QVSIM_NODE_EXECUTABLE="${QVSIM_NODE_EXECUTABLE}"
-                                                         QVSIM_MCAP_NODE_DIR="${PROJECT_SOURCE_DIR}/tests/mcap/node")
+foreach(node_test system_recording_test system_compressed_recording_test)
+  target_compile_definitions(${node_test} PRIVATE QVSIM_NODE_EXECUTABLE="${QVSIM_NODE_EXECUTABLE}"
+                                                  QVSIM_MCAP_NODE_DIR="${PROJECT_SOURCE_DIR}/tests/mcap/node")
+endforeach()
 # The lockstep campaign test judges the runs from their recordings with libs/report.
 target_link_libraries(system_lockstep_campaign_test PRIVATE qvsim_report)

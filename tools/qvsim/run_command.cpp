@@ -98,12 +98,6 @@ std::string default_out_dir() {
 
 LaunchOptions launch_options(const Flags& flags) {
   LaunchOptions out;
-  out.scenario_path = flags.scenario.value_or("");
-  out.duration_s = flags.duration;
-  parse_dds(flags.dds.value_or("fastdds"), out);
-  out.domain_id = static_cast<std::uint32_t>(flags.domain.value_or(0));
-  out.out_dir = flags.out.value_or(default_out_dir());
-  out.record = !flags.no_record;
   if (flags.compression) {
     out.compression = mcap::compression_from_config_name(*flags.compression);
     if (!out.compression) {
@@ -113,6 +107,12 @@ LaunchOptions launch_options(const Flags& flags) {
       throw UsageError("--compression", "not with --no-record (nothing is recorded)");
     }
   }
+  out.scenario_path = flags.scenario.value_or("");
+  out.duration_s = flags.duration;
+  parse_dds(flags.dds.value_or("fastdds"), out);
+  out.domain_id = static_cast<std::uint32_t>(flags.domain.value_or(0));
+  out.out_dir = flags.out.value_or(default_out_dir());
+  out.record = !flags.no_record;
   out.log_level = flags.log_level.value_or(out.log_level);  // checked by the services; in-process too
   out.timeout_s = flags.timeout;
   if (flags.deployment) {
