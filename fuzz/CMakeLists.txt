@@ -36,6 +36,7 @@ qvsim_add_fuzzer(sim_scenario_fuzzer sim_scenario_fuzzer.cpp)
 qvsim_add_fuzzer(physics_scenario_fuzzer physics_scenario_fuzzer.cpp)
 qvsim_add_fuzzer(mcap_reader_fuzzer mcap_reader_fuzzer.cpp)
 qvsim_add_fuzzer(mcap_recover_fuzzer mcap_recover_fuzzer.cpp)
+qvsim_add_fuzzer(mcap_chunk_fuzzer mcap_chunk_fuzzer.cpp)
 foreach(pair truth_state:TruthState vector_measurement:VectorMeasurement gyro_measurement:GyroMeasurement
              attitude_estimate:AttitudeEstimate actuator_command:ActuatorCommand service_status:ServiceStatus
              event:Event fault_command:FaultCommand)

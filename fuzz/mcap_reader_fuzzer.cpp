@@ -3,8 +3,8 @@
 // -malloc_limit_mb catching any allocation the file's few bytes cannot justify), it checks what
 // mcap_reader.hpp promises:
 //   * only an input that does not start with (a prefix of) the magic is refused outright;
-//   * tolerant mode returns records inside [0, valid_bytes) ⊆ the file, and ends either complete
-//     or with the reason it stopped;
+//   * tolerant mode returns records inside [0, valid_bytes) ⊆ the file (those of a compressed
+//     chunk at their Chunk's offset), and ends either complete or with the reason it stopped;
 //   * strict mode succeeds exactly when tolerant mode is complete, with the same records, and
 //     otherwise fails with the error tolerant mode stopped at.
 #include <algorithm>
@@ -33,6 +33,7 @@ struct Seen final {
   std::uint64_t offset;
   std::uint64_t length;
   bool in_chunk;
+  bool compressed;
   std::uint8_t opcode;
   bool operator==(const Seen&) const = default;
 };
@@ -40,7 +41,7 @@ struct Seen final {
 std::vector<Seen> scan(McapReader& reader) {
   std::vector<Seen> seen;
   while (std::optional<RecordAt> r = reader.next()) {
-    seen.push_back({r->offset, r->length, r->in_chunk, qvsim::mcap::opcode_of(r->record)});
+    seen.push_back({r->offset, r->length, r->in_chunk, r->compressed, qvsim::mcap::opcode_of(r->record)});
   }
   return seen;
 }
@@ -90,7 +91,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   require(status.complete != status.stop.has_value(), "tolerant scan neither complete nor stopped with a reason");
   require(!status.complete || status.valid_bytes == size, "a complete scan with unreadable bytes");
   for (const Seen& r : records) {
-    require(r.offset + r.length <= status.valid_bytes, "a record returned beyond the valid prefix");
+    // A compressed chunk's records have no bytes in the file: they carry their Chunk's offset.
+    require(r.compressed ? r.in_chunk && r.offset < status.valid_bytes : r.offset + r.length <= status.valid_bytes,
+            "a record returned beyond the valid prefix");
   }
   random_access(*tolerant);
 

@@ -10,12 +10,15 @@
 #include <iterator>
 #include <limits>
 #include <stdexcept>
+#include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
 
 #include "message_codec.hpp"
+#include "mcap/chunk_compression.hpp"
 #include "mcap/mcap_reader.hpp"
 #include "mcap/mcap_writer.hpp"
 
@@ -187,9 +190,11 @@ std::vector<std::uint8_t> read_all(const fs::path& path) {
 
 /// Two topics, a metadata record, messages in three small chunks; `close` false leaves the
 /// file as a killed recorder would (no summary, no footer).
-std::vector<std::uint8_t> recording(const fs::path& scratch, bool close) {
+std::vector<std::uint8_t> recording(const fs::path& scratch, bool close,
+                                    qvsim::mcap::Compression compression = qvsim::mcap::Compression::none) {
   using namespace qvsim::mcap;
   WriterOptions o;
+  o.compression = compression;
   o.chunk_size_bytes = 120;
   o.flush_period = std::chrono::hours(1);
   o.fsync = false;
@@ -236,17 +241,58 @@ std::vector<std::uint8_t> without_crcs(const fs::path& scratch) {
   return out;
 }
 
+/// mcap_chunk_fuzzer's input (mcap_chunk_fuzzer.cpp): codec byte, declared size, stored bytes.
+std::vector<std::uint8_t> chunk_input(std::uint8_t codec, std::uint64_t declared, std::span<const std::uint8_t> stored) {
+  std::vector<std::uint8_t> out{codec};
+  for (int i = 0; i < 8; ++i) {
+    out.push_back(static_cast<std::uint8_t>(declared >> (8 * i)));
+  }
+  out.insert(out.end(), stored.begin(), stored.end());
+  return out;
+}
+
+/// Each codec's frame of a small chunk's records, with its true size, one too small, and one
+/// far beyond the bound.
+void chunk_seeds(const fs::path& dir) {
+  using namespace qvsim::mcap;
+  Bytes records;
+  append_record(records, Schema{1, "qvsim::msg::Tick", "omgidl", Bytes(40, 'x')});
+  append_record(records, Channel{1, 1, "qvsim/state", "cdr", {{"qos", "reliable"}}});
+  for (std::uint32_t i = 0; i < 8; ++i) {
+    append_record(records, Message{1, i, 1000 + i, 999 + i, Bytes(16, static_cast<std::uint8_t>(i))});
+  }
+  for (const auto& [codec, c] : {std::pair{std::uint8_t{0}, Compression::zstd}, std::pair{std::uint8_t{1}, Compression::lz4}}) {
+    const std::string name(compression_name(c));
+    const Bytes packed = compress_records(c, records);
+    save(dir / (name + "_valid"), chunk_input(codec, records.size(), packed));
+    save(dir / (name + "_short"), chunk_input(codec, records.size() - 1, packed));
+    save(dir / (name + "_huge"), chunk_input(codec, std::uint64_t{1} << 40, packed));
+  }
+}
+
 void mcap_seeds(const fs::path& root) {
   const fs::path scratch = fs::temp_directory_path() / ("qvsim_fuzz_seed_" + std::to_string(::getpid()) + ".mcap");
   const std::vector<std::uint8_t> unfinished = recording(scratch, false);
   const std::vector<std::uint8_t> closed = recording(scratch, true);
   const std::vector<std::uint8_t> no_crc = without_crcs(scratch);
+  using namespace qvsim::mcap;
+  std::vector<std::pair<std::string, std::vector<std::uint8_t>>> compressed;
+  for (const Compression c : {Compression::zstd, Compression::lz4}) {
+    const std::string name(compression_name(c));
+    compressed.emplace_back(name + "_unfinished.mcap", recording(scratch, false, c));
+    compressed.emplace_back(name + "_closed.mcap", recording(scratch, true, c));
+    compressed.emplace_back(name + "_no_crc.mcap", without_crcs(scratch));
+  }
   fs::remove(scratch);
   for (const char* target : {"mcap_reader", "mcap_recover"}) {
     save(root / target / "closed.mcap", closed);
     save(root / target / "unfinished.mcap", unfinished);
     save(root / target / "no_crc.mcap", no_crc);
+    for (const auto& [name, bytes] : compressed) {
+      save(root / target / name, bytes);
+    }
   }
+  chunk_seeds(root / "mcap_chunk");
 }
 
 }  // namespace
