@@ -163,9 +163,9 @@ struct SupervisionConfig final {
 
 /// How the recorder writes the run's MCAP file (docs/recording.md, "Compression").
 struct RecordingConfig final {
-  /// Each chunk's compression: none | zstd | lz4. The default is the one docs/recording.md
-  /// chose from recorder_bench's measurements.
-  mcap::Compression compression = mcap::Compression::none;
+  /// Each chunk's compression: none | zstd | lz4. zstd by default: the smallest files and, in
+  /// recorder_bench, no slower than none on either vendor (docs/recording.md, "Compression").
+  mcap::Compression compression = mcap::Compression::zstd;
 };
 
 struct SimScenario final {
