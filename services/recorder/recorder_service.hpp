@@ -12,7 +12,9 @@
 //  * metadata "qvsim.scenario" {path, yaml} and "qvsim.versions" at the start, "qvsim.recorder"
 //    (the counts below) at a clean close.
 // Chunks are closed at least every flush_period (1 s) — also when traffic stops, since the
-// writer thread wakes every 100 ms — so a kill -9 loses at most the last second.
+// writer thread wakes every 100 ms — so a kill -9 loses at most the last second; each is
+// compressed as options.writer.compression says (the process: the scenario's
+// recording.compression, or --compression).
 //
 // Loss accounting: one SequenceTracker per (topic, source): seqs missing between the first and
 // last seen of each writer incarnation, late arrivals subtracted — `lost` on topics whose QoS
