@@ -56,10 +56,12 @@ struct Recorded final {
 
 /// Starts a recorder, runs `publish`, stops the recorder and reads the file back (strict).
 template <class Publish>
-Recorded record(std::uint32_t domain, const fs::path& file, Publish publish, bus::QosSet set = bus::QosSet::lockstep) {
+Recorded record(std::uint32_t domain, const fs::path& file, Publish publish, bus::QosSet set = bus::QosSet::lockstep,
+                mcap::Compression compression = mcap::Compression::none) {
   const bus::Bus bus(inproc(domain, "recorder", set));
   RecorderOptions options;
   options.file = file;
+  options.writer.compression = compression;
   options.scenario_path = "test.yaml";
   options.scenario_yaml = "seed: 7\n";
   options.drain_quiet = std::chrono::milliseconds(50);
@@ -134,6 +136,43 @@ TEST(RecorderService, EverySampleIsInTheFileAndDecodes) {
   EXPECT_EQ(metadata["qvsim.versions"]["fastdds"], "2.9.1");
   EXPECT_EQ(metadata["qvsim.versions"]["cyclonedds"], "0.10.2");
   EXPECT_NE(metadata["qvsim.recorder"]["qvsim/state"].find("messages=50 lost=0"), std::string::npos);
+}
+
+// Compressed as asked: every chunk of the file, and the samples the same as uncompressed.
+TEST(RecorderService, CompressesEachChunkAsAsked) {
+  for (const mcap::Compression c : {mcap::Compression::zstd, mcap::Compression::lz4}) {
+    const std::string name(mcap::compression_name(c));
+    const fs::path file = temp_file(name + ".mcap");
+    const Recorded r = record(
+        9, file,
+        [&] {
+          const bus::Bus bus(inproc(9, "dynamics"));
+          auto writer = bus.writer<messages::TruthState>();
+          for (std::uint64_t k = 0; k < 300; ++k) {
+            ASSERT_TRUE(writer.write(state_at(k)));
+          }
+        },
+        bus::QosSet::lockstep, c);
+    ASSERT_TRUE(r.summary.ok) << r.summary.error;
+    const mcap::Summary summary = mcap::McapReader(file).read_summary().value();
+    ASSERT_FALSE(summary.chunk_indexes.empty());
+    for (const mcap::ChunkIndex& ci : summary.chunk_indexes) {
+      EXPECT_EQ(ci.compression, name);
+      EXPECT_LT(ci.compressed_size, ci.uncompressed_size);
+    }
+    std::uint64_t tick = 0;
+    for (const mcap::Message& m : r.file.messages) {
+      if (r.file.channels.at(m.channel_id).topic == "qvsim/state") {
+        const auto s = bus::decode_cdr<messages::TruthState>(m.data);
+        ASSERT_TRUE(s.has_value());
+        EXPECT_EQ(s->header.tick, tick);
+        EXPECT_EQ(s->q_BN, state_at(tick).q_BN);
+        ++tick;
+      }
+    }
+    EXPECT_EQ(tick, 300u) << name;
+    EXPECT_EQ(r.summary.lost, 0u);
+  }
 }
 
 /// seqs 1..30 with 4, 10..14 and 29 dropped, then 12 arrives late and 7 twice.
