@@ -164,7 +164,7 @@ struct SupervisionConfig final {
 /// How the recorder writes the run's MCAP file (docs/recording.md, "Compression").
 struct RecordingConfig final {
   /// Each chunk's compression: none | zstd | lz4. zstd by default: the smallest files and, in
-  /// recorder_bench, no slower than none on either vendor (docs/recording.md, "Compression").
+  /// recorder_bench, the best median throughput on both vendors (docs/recording.md, "Compression").
   mcap::Compression compression = mcap::Compression::zstd;
 };
 
