@@ -9,8 +9,8 @@
 #include <string>
 
 #include "bus/bus_config.hpp"
+#include "core/sim_scenario.hpp"
 #include "launch/deployment.hpp"
-#include "mcap/chunk_compression.hpp"
 
 namespace qvsim::launch {
 
@@ -32,7 +32,7 @@ struct LaunchOptions final {
   std::optional<Deployment> deployment;
   bool record = true;
   std::optional<bus::BackendKind> recorder_backend;  // --dds recorder=VENDOR
-  std::optional<mcap::Compression> compression;      // --compression: replaces recording.compression
+  std::optional<core::RecordingCompression> compression;  // --compression: replaces recording.compression
   std::string secure_dir;  // --secure, made absolute; empty: open participants
 };
 

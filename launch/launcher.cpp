@@ -298,7 +298,7 @@ std::unique_ptr<process::ChildProcess> spawn_recorder(const LaunchOptions& optio
                                 "--domain", std::to_string(options.domain_id), "--out", options.out_dir,
                                 "--log-level", options.log_level, "--file", kRecordingFile, "--expect-writers",
                                 expected_writers(scenario), "--compression",
-                                std::string(mcap::compression_config_name(scenario.recording.compression))};
+                                std::string(core::recording_compression_name(scenario.recording.compression))};
   const std::vector<std::string> overrides = override_flags(options);
   args.insert(args.end(), overrides.begin(), overrides.end());
   if (!options.secure_dir.empty()) {

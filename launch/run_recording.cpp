@@ -68,14 +68,14 @@ int stop_recorder_process(process::ChildProcess& recorder) {
 }
 
 InprocRecording::InprocRecording(const bus::BusConfig& config, const fs::path& out_dir, const std::string& scenario_path,
-                                 const std::string& scenario_yaml, mcap::Compression compression,
+                                 const std::string& scenario_yaml, core::RecordingCompression compression,
                                  spdlog::level::level_enum level)
     : out_dir_(out_dir), bus_(config) {
   services::RecorderOptions options;
   options.file = out_dir / kRecordingFile;
   options.scenario_path = scenario_path;
   options.scenario_yaml = scenario_yaml;
-  options.writer.compression = compression;
+  options.writer.compression = services::chunk_compression(compression);
   service_ = std::make_unique<services::RecorderService>(bus_, services::make_service_logger("recorder", level),
                                                          std::move(options));
   thread_ = std::jthread([this](std::stop_token stop) {

@@ -54,7 +54,8 @@ int stop_recorder_process(process::ChildProcess& recorder);
 class InprocRecording final {
  public:
   InprocRecording(const bus::BusConfig& config, const std::filesystem::path& out_dir, const std::string& scenario_path,
-                  const std::string& scenario_yaml, mcap::Compression compression, spdlog::level::level_enum level);
+                  const std::string& scenario_yaml, core::RecordingCompression compression,
+                  spdlog::level::level_enum level);
   ~InprocRecording();
   InprocRecording(const InprocRecording&) = delete;
   InprocRecording& operator=(const InprocRecording&) = delete;

@@ -454,7 +454,7 @@ void read_supervision(const ConfigMap& sup, SupervisionConfig& out) {
 void read_recording(const ConfigMap& rec, RecordingConfig& out) {
   rec.allow_only({"compression"});
   if (const auto c = rec.optional_choice("compression", {"none", "zstd", "lz4"})) {
-    out.compression = *mcap::compression_from_config_name(*c);
+    out.compression = *recording_compression_from_name(*c);
   }
 }
 
@@ -633,6 +633,24 @@ SimScenario read_scenario(const ConfigMap& root, const std::string& text, const 
 
 }  // namespace
 
+std::string_view recording_compression_name(RecordingCompression c) {
+  switch (c) {
+    case RecordingCompression::zstd: return "zstd";
+    case RecordingCompression::lz4: return "lz4";
+    case RecordingCompression::none: break;
+  }
+  return "none";
+}
+
+std::optional<RecordingCompression> recording_compression_from_name(std::string_view name) {
+  for (const RecordingCompression c : {RecordingCompression::none, RecordingCompression::zstd, RecordingCompression::lz4}) {
+    if (name == recording_compression_name(c)) {
+      return c;
+    }
+  }
+  return std::nullopt;
+}
+
 std::string describe(const ScenarioOverrides& o) {
   std::string out;
   if (o.duration_s) {
@@ -646,7 +664,7 @@ std::string describe(const ScenarioOverrides& o) {
   }
   if (o.recording_compression) {
     out += (out.empty() ? "" : ", ") + std::string("recording.compression = ") +
-           std::string(mcap::compression_config_name(*o.recording_compression));
+           std::string(recording_compression_name(*o.recording_compression));
   }
   return out.empty() ? "none" : out;
 }

@@ -11,12 +11,12 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "estimation/filter_registry.hpp"
-#include "mcap/chunk_compression.hpp"
 #include "messages/fault_command.hpp"
 #include "physics/quaternion.hpp"
 #include "physics/spacecraft_model.hpp"
@@ -161,11 +161,20 @@ struct SupervisionConfig final {
   double backoff_max_s = 8.0;       ///< ... up to this
 };
 
+/// How the recorder compresses each chunk of the run's MCAP file: the spec's "" (none), "zstd"
+/// and "lz4" (services/recorder maps it to mcap::Compression; core stays below libs/mcap).
+enum class RecordingCompression : std::uint8_t { none, zstd, lz4 };
+
+/// "none", "zstd", "lz4".
+std::string_view recording_compression_name(RecordingCompression c);
+/// The inverse of recording_compression_name; nullopt for any other text.
+std::optional<RecordingCompression> recording_compression_from_name(std::string_view name);
+
 /// How the recorder writes the run's MCAP file (docs/recording.md, "Compression").
 struct RecordingConfig final {
   /// Each chunk's compression: none | zstd | lz4. zstd by default: the smallest files and, in
   /// recorder_bench, the best median throughput on both vendors (docs/recording.md, "Compression").
-  mcap::Compression compression = mcap::Compression::zstd;
+  RecordingCompression compression = RecordingCompression::zstd;
 };
 
 struct SimScenario final {
@@ -202,7 +211,7 @@ struct ExtraReaders final {
 struct ScenarioOverrides final {
   std::optional<double> duration_s;  ///< replaces duration_s (qvsim run --duration)
   ExtraReaders extra_readers;        ///< added to dynamics.monitor_*_readers (qvsim run's monitor, recorder)
-  std::optional<mcap::Compression> recording_compression;  ///< replaces recording.compression (qvsim run --compression)
+  std::optional<RecordingCompression> recording_compression;  ///< replaces recording.compression (qvsim run --compression)
 
   bool operator==(const ScenarioOverrides&) const = default;
 };

@@ -161,13 +161,6 @@ std::string_view compression_config_name(Compression c) {
   return c == Compression::none ? "none" : compression_name(c);
 }
 
-std::optional<Compression> compression_from_config_name(std::string_view name) {
-  if (name.empty()) {
-    return std::nullopt;  // "none" is spelled out in a scenario or a flag
-  }
-  return name == "none" ? std::optional(Compression::none) : compression_from_name(name);
-}
-
 Bytes compress_records(Compression c, std::span<const std::uint8_t> records) {
   switch (c) {
     case Compression::none:

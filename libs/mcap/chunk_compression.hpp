@@ -36,9 +36,8 @@ inline constexpr std::uint64_t kMaxChunkUncompressedBytes = std::uint64_t{1} << 
 std::string_view compression_name(Compression c);
 /// The inverse of compression_name; nullopt for any other string.
 std::optional<Compression> compression_from_name(std::string_view name);
-/// "none", "zstd", "lz4": how a scenario or a flag spells it.
+/// "none", "zstd", "lz4": compression_name with "none" spelled out (tables, test names).
 std::string_view compression_config_name(Compression c);
-std::optional<Compression> compression_from_config_name(std::string_view name);
 
 /// The chunk records compressed (zstd level 1, lz4 frame at its default fast level); a copy for
 /// none. Throws std::runtime_error if the library fails (out of memory).

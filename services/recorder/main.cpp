@@ -15,8 +15,8 @@ namespace {
 
 // --compression none|zstd|lz4: replaces the scenario's recording.compression (qvsim run passes
 // the run's choice). Taken out of argv here until recorder_flags (recorder_flags.hpp) declares it.
-std::optional<qvsim::mcap::Compression> take_compression(std::vector<char*>& args) {
-  std::optional<qvsim::mcap::Compression> out;
+std::optional<qvsim::core::RecordingCompression> take_compression(std::vector<char*>& args) {
+  std::optional<qvsim::core::RecordingCompression> out;
   for (std::size_t i = 1; i < args.size();) {
     const std::string_view arg = args[i];
     if (arg != "--compression" && !arg.starts_with("--compression=")) {
@@ -28,7 +28,7 @@ std::optional<qvsim::mcap::Compression> take_compression(std::vector<char*>& arg
       throw qvsim::services::UsageError("--compression", "a value is required (none, zstd, lz4)");
     }
     const std::string_view value = inline_value ? arg.substr(arg.find('=') + 1) : std::string_view(args[i + 1]);
-    out = qvsim::mcap::compression_from_config_name(value);
+    out = qvsim::core::recording_compression_from_name(value);
     if (!out) {
       throw qvsim::services::UsageError("--compression", "expected none, zstd or lz4, got '" + std::string(value) + "'");
     }
@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   using namespace qvsim::services;
   RecorderFlags flags;
   std::vector<char*> args(argv, argv + argc);
-  std::optional<qvsim::mcap::Compression> compression;
+  std::optional<qvsim::core::RecordingCompression> compression;
   try {
     compression = take_compression(args);
   } catch (const UsageError& e) {
@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     options.file = std::filesystem::path(ctx.options.out_dir) / flags.file;
     options.writer.split_size_bytes = flags.split_size_bytes;
     options.writer.split_duration_ns = flags.split_duration_ns;
-    options.writer.compression = compression.value_or(ctx.scenario.recording.compression);
+    options.writer.compression = chunk_compression(compression.value_or(ctx.scenario.recording.compression));
     options.scenario_path = ctx.options.scenario_path;
     if (!flags.expect_writers.empty()) {
       options.expect_writers = flags.expect_writers;

@@ -222,6 +222,15 @@ void RecorderService::finish() {
              summary_.lost, summary_.missing_allowed);
 }
 
+mcap::Compression chunk_compression(core::RecordingCompression c) {
+  switch (c) {
+    case core::RecordingCompression::zstd: return mcap::Compression::zstd;
+    case core::RecordingCompression::lz4: return mcap::Compression::lz4;
+    case core::RecordingCompression::none: break;
+  }
+  return mcap::Compression::none;
+}
+
 core::Json to_json(const RecorderSummary& s) {
   core::Json topics = core::Json::object();
   for (const auto& [name, r] : s.topics) {

@@ -49,6 +49,7 @@
 #include "bus/bus.hpp"
 #include "bus/cdr_codec.hpp"
 #include "core/json_file.hpp"
+#include "core/sim_scenario.hpp"
 #include "mcap/mcap_writer.hpp"
 #include "recorder/sequence_tracker.hpp"
 
@@ -146,6 +147,9 @@ class RecorderService final {
   std::array<std::uint64_t, bus::kTopicCount> queue_dropped_{};
   std::vector<bus::RawReader> readers_;  // last: destroyed first, so no callback outlives the rest
 };
+
+/// The writer's chunk compression for a scenario's recording.compression.
+mcap::Compression chunk_compression(core::RecordingCompression c);
 
 /// {"ok", "files", "messages", "bytes", "chunks", "lost", "wall_time_s", "topics": {name: {...}}}
 core::Json to_json(const RecorderSummary& summary);

@@ -428,14 +428,15 @@ TEST(SimScenario, OverridesApplyWhileTheFileIsParsed) {
 
 TEST(SimScenario, ReadsTheRecordingsCompressionAndRefusesOthers) {
   EXPECT_EQ(parse_sim_scenario(kGood, "good.yaml").recording.compression, RecordingConfig{}.compression);
-  for (const auto& [text, c] : {std::pair{"none", mcap::Compression::none}, std::pair{"zstd", mcap::Compression::zstd},
-                                std::pair{"lz4", mcap::Compression::lz4}}) {
+  using C = RecordingCompression;
+  EXPECT_EQ(RecordingConfig{}.compression, C::zstd);  // docs/recording.md says why
+  for (const auto& [text, c] : {std::pair{"none", C::none}, std::pair{"zstd", C::zstd}, std::pair{"lz4", C::lz4}}) {
     const SimScenario s = parse_sim_scenario(kGood + "recording:\n  compression: " + text + "\n", "good.yaml");
     EXPECT_EQ(s.recording.compression, c) << text;
     ScenarioOverrides o;
-    o.recording_compression = mcap::Compression::lz4;  // qvsim run --compression replaces the file's
+    o.recording_compression = C::lz4;  // qvsim run --compression replaces the file's
     EXPECT_EQ(parse_sim_scenario(kGood + "recording: {compression: " + text + "}\n", "good.yaml", o).recording.compression,
-              mcap::Compression::lz4);
+              C::lz4);
     EXPECT_EQ(describe(o), "recording.compression = lz4");
   }
   expect_refused(kGood + "recording:\n  compression: gzip\n", "compression: gzip", "recording.compression", "gzip");

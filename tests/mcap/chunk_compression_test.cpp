@@ -32,7 +32,7 @@ std::string reason_of(std::string_view compression, const Bytes& stored, std::ui
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-TEST(ChunkCompression, NamesAreTheSpecsAndTheScenarios) {
+TEST(ChunkCompression, NamesAreTheSpecs) {
   EXPECT_EQ(compression_name(Compression::none), "");
   EXPECT_EQ(compression_name(Compression::zstd), "zstd");
   EXPECT_EQ(compression_name(Compression::lz4), "lz4");
@@ -40,11 +40,8 @@ TEST(ChunkCompression, NamesAreTheSpecsAndTheScenarios) {
   EXPECT_EQ(compression_from_name("lz4"), Compression::lz4);
   EXPECT_FALSE(compression_from_name("none").has_value());  // not a Chunk's spelling
   EXPECT_FALSE(compression_from_name("LZ4").has_value());
-  EXPECT_EQ(compression_from_config_name("none"), Compression::none);
-  EXPECT_EQ(compression_from_config_name("zstd"), Compression::zstd);
-  EXPECT_FALSE(compression_from_config_name("").has_value());
-  EXPECT_FALSE(compression_from_config_name("gzip").has_value());
   EXPECT_EQ(compression_config_name(Compression::none), "none");
+  EXPECT_EQ(compression_config_name(Compression::zstd), "zstd");
 }
 
 // What we write is a standard frame: the libraries' own one-shot decoders read it, and the

@@ -99,7 +99,7 @@ std::string default_out_dir() {
 LaunchOptions launch_options(const Flags& flags) {
   LaunchOptions out;
   if (flags.compression) {
-    out.compression = mcap::compression_from_config_name(*flags.compression);
+    out.compression = core::recording_compression_from_name(*flags.compression);
     if (!out.compression) {
       throw UsageError("--compression", "expected none, zstd or lz4, got '" + *flags.compression + "'");
     }
