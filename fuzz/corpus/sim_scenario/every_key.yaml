@@ -50,6 +50,7 @@ controller:
   max_slew_rate_rad_s: 0.03
   stale_estimate_timeout_s: 2
 supervision: {restart: on_failure, max_restarts: 2, backoff_s: 0.5, backoff_max_s: 4}
+recording: {compression: lz4}
 faults:
   kill_sensors: {type: kill, target: sensors, at_s: 10, restart_after_s: 1}
   pause_estimator: {type: pause, target: estimator, at_s: 20, duration_s: 2}
