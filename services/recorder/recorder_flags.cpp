@@ -14,6 +14,8 @@ ExtraFlags recorder_flags(RecorderFlags& flags) {
                     "continue in NAME_001.mcap, ... after N MB");
     cli::add_number(app, "--split-duration-s", flags.split_duration_s_given, core::Bound::positive, "S",
                     "continue in a new file after S s of log time");
+    cli::add_text(app, "--compression", flags.compression_given, "none|zstd|lz4",
+                  "chunk compression (default: the scenario's recording.compression)");
     cli::add_text(app, "--expect-writers", flags.expect_writers_given, "LIST",
                   "write OUT/recorder.matched once these topics have matched writers");
   };
@@ -29,6 +31,12 @@ ExtraFlags recorder_flags(RecorderFlags& flags) {
     }
     if (flags.split_duration_s_given) {
       flags.split_duration_ns = static_cast<std::uint64_t>(*flags.split_duration_s_given * 1e9);
+    }
+    if (flags.compression_given) {
+      flags.compression = core::recording_compression_from_name(*flags.compression_given);
+      if (!flags.compression) {
+        throw UsageError("--compression", "expected none, zstd or lz4, got '" + *flags.compression_given + "'");
+      }
     }
     if (flags.expect_writers_given && !flags.expect_writers_given->empty()) {
       try {

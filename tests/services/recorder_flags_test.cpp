@@ -22,6 +22,7 @@ TEST(RecorderFlags, DefaultsAndEveryFlag) {
   EXPECT_EQ(d.split_size_bytes, 0u);
   EXPECT_EQ(d.split_duration_ns, 0u);
   EXPECT_TRUE(d.expect_writers.empty());
+  EXPECT_FALSE(d.compression);  // the scenario's
 
   const RecorderFlags f =
       parse({"--file", "a.mcap", "--split-size-mb=2.5", "--split-duration-s", "30", "--expect-writers", "state,command"});
@@ -29,6 +30,8 @@ TEST(RecorderFlags, DefaultsAndEveryFlag) {
   EXPECT_EQ(f.split_size_bytes, 2'500'000u);
   EXPECT_EQ(f.split_duration_ns, 30'000'000'000u);
   EXPECT_EQ(f.expect_writers, (std::set<bus::TopicId>{bus::TopicId::state, bus::TopicId::command}));
+  EXPECT_EQ(parse({"--compression", "lz4"}).compression, std::optional(core::RecordingCompression::lz4));
+  EXPECT_EQ(parse({"--compression=none"}).compression, std::optional(core::RecordingCompression::none));
 }
 
 TEST(RecorderFlags, RefusesWhatItCannotUse) {
@@ -45,6 +48,7 @@ TEST(RecorderFlags, RefusesWhatItCannotUse) {
   EXPECT_EQ(refusal({"--split-duration-s", "nan"}), "--split-duration-s: must be finite, got 'nan'");
   EXPECT_EQ(refusal({"--expect-writers", "state,telemetry"}).rfind("--expect-writers: ", 0), 0u);
   EXPECT_EQ(refusal({"--file", "a.mcap", "--file", "b.mcap"}), "--file: given more than once");
+  EXPECT_EQ(refusal({"--compression", "gzip"}), "--compression: expected none, zstd or lz4, got 'gzip'");
 }
 
 TEST(RecorderFlags, TheHelpListsTheRecordersFlagsWithTheSharedOnes) {
@@ -53,7 +57,8 @@ TEST(RecorderFlags, TheHelpListsTheRecordersFlagsWithTheSharedOnes) {
   const ServiceOptions o =
       parse_service_options(static_cast<int>(args.size()), args.data(), "recorder", recorder_flags(flags));
   ASSERT_TRUE(o.help);
-  for (const char* flag : {"--file", "--split-size-mb", "--split-duration-s", "--expect-writers", "--scenario"}) {
+  for (const char* flag :
+       {"--file", "--split-size-mb", "--split-duration-s", "--compression", "--expect-writers", "--scenario"}) {
     EXPECT_NE(o.help_text.find(flag), std::string::npos) << flag;
   }
 }
