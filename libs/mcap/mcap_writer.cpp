@@ -254,35 +254,25 @@ void McapWriter::flush() {
   const std::uint32_t records_crc = crc32(records);
   // Uncompressed, the Chunk is written from the buffer itself, its reserved prefix filled in;
   // compressed, from `packed_`: the same fields, the compression name, the compressed records.
-  Bytes* out = &b;
-  std::uint64_t stored_size = records_size;
   const std::string_view compression = compression_name(options_.compression);
-  if (options_.compression == Compression::none) {
-    b[0] = static_cast<std::uint8_t>(Opcode::chunk);
-    put_at(b, 1, kChunkPrefixBytes - kRecordPrefixBytes + records_size, 8);
-    put_at(b, 9, chunk_.start_time_ns, 8);
-    put_at(b, 17, chunk_.end_time_ns, 8);
-    put_at(b, 25, records_size, 8);
-    put_at(b, 33, records_crc, 4);
-    put_at(b, 37, 0, 4);  // compression "" (uncompressed)
-    put_at(b, 41, records_size, 8);
-  } else {
-    const Bytes compressed = compress_records(options_.compression, records);
-    stored_size = compressed.size();
-    const std::size_t prefix = kChunkPrefixBytes + compression.size();
-    packed_.assign(prefix, 0);
-    packed_[0] = static_cast<std::uint8_t>(Opcode::chunk);
-    put_at(packed_, 1, prefix - kRecordPrefixBytes + stored_size, 8);
-    put_at(packed_, 9, chunk_.start_time_ns, 8);
-    put_at(packed_, 17, chunk_.end_time_ns, 8);
-    put_at(packed_, 25, records_size, 8);
-    put_at(packed_, 33, records_crc, 4);
-    put_at(packed_, 37, compression.size(), 4);
-    std::copy(compression.begin(), compression.end(), packed_.begin() + 41);
-    put_at(packed_, 41 + compression.size(), stored_size, 8);
-    packed_.insert(packed_.end(), compressed.begin(), compressed.end());
-    out = &packed_;
+  Bytes compressed;
+  if (options_.compression != Compression::none) {
+    compressed = compress_records(options_.compression, records);
+    packed_.assign(kChunkPrefixBytes + compression.size(), 0);
   }
+  Bytes* out = options_.compression == Compression::none ? &b : &packed_;
+  const std::uint64_t stored_size = options_.compression == Compression::none ? records_size : compressed.size();
+  Bytes& h = *out;
+  h[0] = static_cast<std::uint8_t>(Opcode::chunk);
+  put_at(h, 1, kChunkPrefixBytes + compression.size() - kRecordPrefixBytes + stored_size, 8);
+  put_at(h, 9, chunk_.start_time_ns, 8);
+  put_at(h, 17, chunk_.end_time_ns, 8);
+  put_at(h, 25, records_size, 8);
+  put_at(h, 33, records_crc, 4);
+  put_at(h, 37, compression.size(), 4);  // "" uncompressed
+  std::copy(compression.begin(), compression.end(), h.begin() + 41);
+  put_at(h, 41 + compression.size(), stored_size, 8);
+  h.insert(h.end(), compressed.begin(), compressed.end());
 
   ChunkIndex ci;
   ci.message_start_time_ns = chunk_.start_time_ns;
