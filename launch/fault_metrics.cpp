@@ -10,11 +10,16 @@
 
 #include <fmt/format.h>
 
+#include "messages/topology.hpp"
+
 namespace qvsim::launch {
 namespace {
 
 using core::FaultSpec;
+using messages::ServiceId;
 using Clock = ObservedRun::Clock;
+
+std::string name_of(ServiceId service) { return std::string(messages::service_name(service)); }
 
 double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
@@ -62,6 +67,27 @@ void copy_counters(core::Json& out, const std::optional<core::Json>& node, std::
   }
 }
 
+/// Copies what `service`'s summary counts of its inputs into `out`; false for a service that
+/// counts none (the sensors).
+bool copy_input_counters(core::Json& out, ServiceId service, ServiceFiles& files) {
+  const auto& file = files.of(name_of(service));
+  switch (service) {
+    case ServiceId::dynamics:
+      copy_counters(out, file, {}, {"commands_accepted", "commands_applied", "commands_late", "stale_command_ticks"});
+      return true;
+    case ServiceId::estimator:
+      copy_counters(out, file, {"counters"},
+                    {"measurements_used", "late_replayed", "gyro_late_replayed", "dropped_late", "duplicates"});
+      copy_counters(out, file, {}, {"measurements_missing", "barrier_timeouts"});
+      return true;
+    case ServiceId::controller:
+      copy_counters(out, file, {}, {"inputs_used", "inputs_out_of_order", "stale_inputs", "safe_entries"});
+      return true;
+    case ServiceId::sensors: break;
+  }
+  return false;
+}
+
 /// The services' own counters of what fault `f` did (topic and loss faults).
 core::Json outcome_json(const FaultRecord& f, ServiceFiles& files) {
   core::Json out = core::Json::object();
@@ -75,26 +101,22 @@ core::Json outcome_json(const FaultRecord& f, ServiceFiles& files) {
     core::Json rec = core::Json::object();
     copy_counters(rec, recorder, {"topics", f.spec.topic}, {"messages", "lost", "missing_allowed", "late", "duplicates"});
     receivers["recorder"] = rec;
-    core::Json consumer = core::Json::object();
-    if (f.spec.topic == "qvsim/measurement/vector" || f.spec.topic == "qvsim/measurement/gyro") {
-      const auto& est = files.of("estimator");
-      copy_counters(consumer, est, {"counters"},
-                    {"measurements_used", "late_replayed", "gyro_late_replayed", "dropped_late", "duplicates"});
-      copy_counters(consumer, est, {}, {"measurements_missing", "barrier_timeouts"});
-      receivers["estimator"] = consumer;
-    } else if (f.spec.topic == "qvsim/command") {
-      copy_counters(consumer, files.of("dynamics"), {},
-                    {"commands_accepted", "commands_applied", "commands_late", "stale_command_ticks"});
-      receivers["dynamics"] = consumer;
-    } else if (f.spec.topic == "qvsim/estimate") {
-      copy_counters(consumer, files.of("controller"), {},
-                    {"inputs_used", "inputs_out_of_order", "stale_inputs", "safe_entries"});
-      receivers["controller"] = consumer;
+    // The consumers are the services that take the topic as an input (messages/topology.hpp);
+    // each with what its summary counts of its inputs.
+    if (const std::optional<messages::TopicId> topic = messages::topic_from_name(f.spec.topic)) {
+      for (const ServiceId service : messages::kServiceIds) {
+        if (messages::subscribes(service, *topic)) {
+          core::Json consumer = core::Json::object();
+          if (copy_input_counters(consumer, service, files)) {
+            receivers[name_of(service)] = consumer;
+          }
+        }
+      }
     }
     out["receivers"] = receivers;
   } else if (f.spec.type == messages::FaultKind::loss) {
-    copy_counters(out, files.of("controller"), {}, {"commands_published"});
-    copy_counters(out, files.of("dynamics"), {}, {"commands_accepted", "commands_applied"});
+    copy_counters(out, files.of(name_of(ServiceId::controller)), {}, {"commands_published"});
+    copy_counters(out, files.of(name_of(ServiceId::dynamics)), {}, {"commands_accepted", "commands_applied"});
     core::Json rec = core::Json::object();
     copy_counters(rec, recorder, {"topics", "qvsim/command"}, {"messages", "lost", "late", "duplicates"});
     out["recorder_command"] = rec;
@@ -276,7 +298,8 @@ void FaultMetrics::track_fault(const FaultRecord& f, FaultMeasurement& m, Clock:
       flowing = flowing && (m.rematched_s || (!m.liveliness_lost_s && !m.unmatched_s));
     }
     bool estimate_good = true;
-    if (f.spec.target == "estimator" || f.spec.target == "sensors") {
+    if (const auto target = messages::service_from_name(f.spec.target);
+        target == ServiceId::estimator || target == ServiceId::sensors) {
       const auto errors = run.attitude_errors();
       estimate_good = std::any_of(errors.begin(), errors.end(), [&](const auto& e) {
         return e.first > f.back_sim_s && e.second < kFaultConvergedDeg;

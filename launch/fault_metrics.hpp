@@ -28,10 +28,12 @@
 //   service_lost         the service never came back (killed and not restarted, or not running).
 //   topic faults: `shim` (the target's counters for the fault: routed, dropped, delayed,
 //                        duplicated, reordered, discarded), `receivers` (the recorder's view of the
-//                        topic: lost, late, duplicates; and the consumer's own counters: for
+//                        topic: lost, late, duplicates; and the own counters of each service
+//                        that takes the topic as an input, messages::subscribed_topics: for
 //                        measurements the estimator's late_replayed / dropped_late / duplicates,
 //                        for the command topic the dynamics' commands_accepted / commands_late,
-//                        for estimates the controller's);
+//                        for estimates and state the controller's input counters (the sensors
+//                        count none);
 //   loss:                `dropped_packets` (nft's counters), `commands_published` (controller) vs
 //                        `commands_accepted` (dynamics) and the recorder's qvsim/command losses;
 //   partition:           `liveliness_lost_after_s` (the launcher's status reader: a writer not

@@ -1,6 +1,7 @@
 #include "launch/fault_supervisor.hpp"
 
 #include "common/run_events.hpp"
+#include "messages/topology.hpp"
 
 #include <signal.h>
 
@@ -122,7 +123,7 @@ FaultSupervisor::FaultSupervisor(const core::SimScenario& scenario, const bus::B
                                                     },
                                                     nullptr})),
       hold_in_(bus.reader<messages::Event>({[this](const messages::Event& e) {
-                                              if (e.header.source == "dynamics" &&
+                                              if (e.header.source == messages::service_name(messages::ServiceId::dynamics) &&
                                                   e.code == static_cast<std::uint32_t>(messages::EventCode::fault_hold)) {
                                                 const std::lock_guard lock(inbox_mutex_);
                                                 holds_.insert(e.header.tick);
@@ -192,7 +193,7 @@ void FaultSupervisor::restart(ServiceSlot& slot, std::optional<std::size_t> faul
   }
   publish(messages::EventKind::resumed, messages::EventCode::restarted,
           fmt::format("{} restarted (restart {}{})", slot.name, slot.restarts,
-                      slot.name == "dynamics" ? ", resuming from its checkpoint" : ""));
+                      args.resume ? ", resuming from its checkpoint" : ""));
 }
 
 void FaultSupervisor::step(std::vector<ServiceSlot>& slots, bool run_over) {

@@ -3,6 +3,7 @@
 // the output goes, and the optional deployment, bound and security. `qvsim run` fills it from its
 // flags (tools/qvsim/run_command.cpp); tests and benches may fill it directly.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -10,11 +11,21 @@
 
 #include "bus/bus_config.hpp"
 #include "launch/deployment.hpp"
+#include "messages/topology.hpp"
 
 namespace qvsim::launch {
 
 /// The services of a run, in the order they start: consumers first, the clock (dynamics) last.
-inline constexpr std::array<const char*, 4> kServices = {"estimator", "controller", "sensors", "dynamics"};
+inline constexpr std::array kStartOrder = {messages::ServiceId::estimator, messages::ServiceId::controller,
+                                           messages::ServiceId::sensors, messages::ServiceId::dynamics};
+/// Their names, in that order (messages::service_name).
+inline constexpr std::array<const char*, kStartOrder.size()> kServices = [] {
+  std::array<const char*, kStartOrder.size()> out{};
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i] = messages::service_name(kStartOrder[i]).data();
+  }
+  return out;
+}();
 
 /// How messages name the scenario when a run uses the embedded scenarios/demo.yaml.
 inline constexpr const char* kEmbeddedDemoName = "scenarios/demo.yaml (embedded)";

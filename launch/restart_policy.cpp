@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "messages/topology.hpp"
+
 namespace qvsim::launch {
 namespace {
 
@@ -84,9 +86,9 @@ std::vector<DueRestart> RestartPolicy::take_due(Clock::time_point now, bool run_
 
 RestartArgs RestartPolicy::restart_args(const std::string& service, std::optional<std::uint64_t> fault_hold_tick) {
   RestartArgs args;
-  args.resume = service == "dynamics";
+  args.resume = messages::service_from_name(service) == messages::ServiceId::dynamics;
   // The dynamics resumes from its checkpoint of the held tick instead of joining there.
-  if (service != "dynamics") {
+  if (!args.resume) {
     args.rejoin_tick = fault_hold_tick;
   }
   return args;

@@ -79,7 +79,7 @@ class FaultShim final {
   /// Sends one sample to the vendor; false if the vendor refused it.
   using Send = std::function<bool()>;
   /// Longest a reordered sample waits for a later one.
-  static constexpr std::chrono::milliseconds kReorderHold{100};
+  static constexpr std::chrono::milliseconds kReorderHold = messages::kReorderHold;
 
   FaultShim() = default;
   ~FaultShim();

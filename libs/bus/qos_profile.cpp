@@ -63,8 +63,7 @@ QosProfile read_profile(const core::ConfigMap& root, QosSet set) {
   const core::ConfigMap sets = root.map("sets");
   sets.allow_only({"realtime", "lockstep"});
   const core::ConfigMap topics = sets.map(qos_set_name(set));
-  topics.allow_only({"qvsim/state", "qvsim/measurement/vector", "qvsim/measurement/gyro", "qvsim/command",
-                     "qvsim/estimate", "qvsim/status", "qvsim/event", "qvsim/fault"});
+  topics.allow_only(messages::topic_names());
   QosProfile profile;
   profile.set = set;
   profile.source = root.source();

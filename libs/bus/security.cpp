@@ -3,32 +3,49 @@
 #include <algorithm>
 #include <array>
 #include <fstream>
+#include <span>
+
+#include "messages/topology.hpp"
 
 namespace qvsim::bus {
 namespace {
 
 using enum TopicId;
 
-// What each participant's code creates (keep in step with services/*/, services/common/
-// fault_listener.cpp, launch/run_monitor.cpp, fault_supervisor.cpp, fault_command.cpp;
-// tests/bus/dds_security_test.cpp creates exactly these endpoints under these permissions):
-//   dynamics   writers state, status, event; readers command, fault, event (the launcher's
-//              fault_release of a lockstep fault hold)
-//   sensors    writers vector, gyro, event; readers state, event, fault
-//   estimator  writers estimate, event; readers vector, gyro, event, fault
-//   controller writers command, status, event; readers event, state (use_truth) or estimate, fault
-//   (the four: fault = their FaultListener, which also writes events)
+bool has(std::span<const TopicId> topics, TopicId t) { return std::find(topics.begin(), topics.end(), t) != topics.end(); }
+
+// A service's grant is its row of the topology (messages/topology.hpp: what it publishes, its
+// inputs, and what every service reads and writes besides: qvsim/event, and qvsim/fault for its
+// FaultListener), in the order of kAllTopics. The controller is granted both of its alternative
+// inputs (state with use_truth, else estimate). tests/bus/dds_security_test.cpp creates exactly the
+// endpoints of services/*, fault_listener.cpp, launch/run_monitor.cpp, fault_supervisor.cpp and
+// fault_command.cpp under these permissions.
+Grant service_grant(messages::ServiceId service) {
+  Grant g{messages::service_name(service), {}, {}};
+  for (const TopicId t : kAllTopics) {
+    if (has(messages::published_topics(service), t) || has(messages::kEveryServiceWrites, t)) {
+      g.publish.push_back(t);
+    }
+    if (has(messages::subscribed_topics(service), t) || has(messages::kEveryServiceReads, t)) {
+      g.subscribe.push_back(t);
+    }
+  }
+  return g;
+}
+
+// The participants that are not services:
 //   recorder   raw readers of every topic
 //   monitor    qvsim run's own participants: readers state, estimate, event, status (RunMonitor),
 //              fault; writers event, fault (FaultSupervisor injects the scenario's faults and
 //              relays kill/pause requests)
 //   operator   `qvsim fault`: writer fault; reader event (and status, to watch the services)
 const std::array<Grant, 7>& grants() {
+  using messages::ServiceId;
   static const std::array<Grant, 7> table = {
-      Grant{"dynamics", {state, status, event}, {command, event, fault}},
-      Grant{"sensors", {vector_measurement, gyro_measurement, event}, {state, event, fault}},
-      Grant{"estimator", {estimate, event}, {vector_measurement, gyro_measurement, event, fault}},
-      Grant{"controller", {command, status, event}, {state, estimate, event, fault}},
+      service_grant(ServiceId::dynamics),
+      service_grant(ServiceId::sensors),
+      service_grant(ServiceId::estimator),
+      service_grant(ServiceId::controller),
       Grant{"recorder", {}, {kAllTopics.begin(), kAllTopics.end()}},
       Grant{"monitor", {event, fault}, {state, estimate, status, event, fault}},
       Grant{"operator", {fault}, {status, event}},

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <fstream>
@@ -532,10 +533,11 @@ void check_faults_in_lockstep(const ConfigMap& root, const SimScenario& s) {
         outage_s = f.delay_s;  // every delayed sample holds its consumer's barrier this long
         break;
       case T::reorder:
-        outage_s = 0.1;  // a held sample waits at most bus::FaultShim::kReorderHold
+        outage_s = std::chrono::duration<double>(messages::kReorderHold).count();  // a held sample's longest wait
         break;
       case T::drop:
-        if (f.topic != "qvsim/status" && f.topic != "qvsim/event") {
+        if (f.topic != messages::topic_name(messages::TopicId::status) &&
+            f.topic != messages::topic_name(messages::TopicId::event)) {
           root.map("faults").map(f.name).fail(
               "type", "a dropped sample of " + f.topic +
                           " never reaches the lockstep barrier that waits for it (each costs the barrier's timeout, "

@@ -128,7 +128,7 @@ YAML::Node ConfigMap::require(std::string_view key) const {
   return *value;
 }
 
-void ConfigMap::allow_only(std::initializer_list<std::string_view> allowed) const {
+void ConfigMap::allow_only(std::span<const std::string_view> allowed) const {
   std::vector<std::string> seen;
   for (const auto& entry : node_) {
     const YAML::Node key = entry.first;
@@ -141,7 +141,7 @@ void ConfigMap::allow_only(std::initializer_list<std::string_view> allowed) cons
       known = known || a == name;
     }
     if (!known) {
-      fail_at(key.Mark(), key_path(name), "unknown key (allowed here: " + join(std::span(allowed.begin(), allowed.size()), ", ") + ")");
+      fail_at(key.Mark(), key_path(name), "unknown key (allowed here: " + join(allowed, ", ") + ")");
     }
     for (const std::string& s : seen) {
       if (s == name) {

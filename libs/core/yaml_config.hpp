@@ -49,7 +49,10 @@ class ConfigMap final {
   static ConfigMap parse(const std::string& text, const std::string& source_name);
 
   /// Rejects a key not in `allowed`, and a key given twice (yaml-cpp would keep one silently).
-  void allow_only(std::initializer_list<std::string_view> allowed) const;
+  void allow_only(std::span<const std::string_view> allowed) const;
+  void allow_only(std::initializer_list<std::string_view> allowed) const {
+    allow_only(std::span(allowed.begin(), allowed.size()));
+  }
 
   bool contains(std::string_view key) const;
   /// True if the key is present and holds a sequence (for settings with two spellings).

@@ -5,6 +5,7 @@
 // network kinds by the launcher (launch/fault_supervisor.hpp). docs/services.md, "Faults".
 #include <cstddef>
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <string>
 
@@ -18,6 +19,10 @@ inline constexpr std::size_t kMaxTopicChars = 64;   ///< IDL string<64>
 /// Longest delay a FaultCommand may ask for (a larger one is a typo, and would hold the writer's
 /// samples in memory for that long).
 inline constexpr double kMaxFaultDelay_s = 60.0;
+
+/// Longest a reordered sample is held back waiting for a later one (bus::FaultShim; a lockstep
+/// consumer's barrier waits this long at most, so the scenario loader bounds the outage by it).
+inline constexpr std::chrono::milliseconds kReorderHold{100};
 
 /// What the fault does, and which of FaultCommand's fields it reads:
 ///   topic faults, on `topic` in the publishing path of `target` (a service or "*"), for samples

@@ -187,7 +187,9 @@ std::string mode_name(messages::ServiceMode mode) {
   return name_of(mode, std::array{"starting", "running", "degraded", "safe", "stopping", "failed"});
 }
 std::string fault_kind_name(messages::FaultKind kind) {
-  return name_of(kind, std::array{"clear", "drop", "delay", "duplicate", "reorder", "kill", "pause", "loss", "partition"});
+  // The names are messages' (one vocabulary); only the number for an unknown kind is the report's.
+  return messages::is_known(kind) ? std::string(messages::fault_kind_name(kind))
+                                  : std::to_string(static_cast<std::uint32_t>(kind));
 }
 
 std::string fault_parameter(const messages::FaultCommand& c) {

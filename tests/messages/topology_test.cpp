@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -51,6 +52,45 @@ TEST(Topology, EachServicePublishesTheTopicsOfTheTable) {
   }
   EXPECT_FALSE(published.contains(TopicId::fault));
   EXPECT_EQ(published.size(), kTopicCount - 1);
+}
+
+TEST(Topology, EachServiceSubscribesToTheInputsOfTheTable) {
+  using V = std::vector<TopicId>;
+  const auto in = [](ServiceId s) {
+    const auto t = subscribed_topics(s);
+    return V(t.begin(), t.end());
+  };
+  EXPECT_EQ(in(ServiceId::dynamics), (V{TopicId::command}));
+  EXPECT_EQ(in(ServiceId::sensors), (V{TopicId::state}));
+  EXPECT_EQ(in(ServiceId::estimator), (V{TopicId::vector_measurement, TopicId::gyro_measurement}));
+  EXPECT_EQ(in(ServiceId::controller), (V{TopicId::state, TopicId::estimate}));
+  // Every input is some other service's output: no service consumes what it publishes, nor faults.
+  for (const ServiceId s : kServiceIds) {
+    for (const TopicId t : subscribed_topics(s)) {
+      EXPECT_TRUE(subscribes(s, t));
+      const auto own = published_topics(s);
+      EXPECT_EQ(std::find(own.begin(), own.end(), t), own.end()) << service_name(s) << " " << topic_name(t);
+      EXPECT_TRUE(std::any_of(kServiceIds.begin(), kServiceIds.end(), [t](ServiceId p) {
+        const auto out = published_topics(p);
+        return std::find(out.begin(), out.end(), t) != out.end();
+      })) << topic_name(t);
+    }
+    EXPECT_FALSE(subscribes(s, TopicId::fault));
+    EXPECT_FALSE(subscribes(s, TopicId::event));
+  }
+}
+
+TEST(Topology, TopicNamesAreInTheOrderOfTheTopics) {
+  ASSERT_EQ(topic_names().size(), kTopicCount);
+  for (std::size_t i = 0; i < kTopicCount; ++i) {
+    EXPECT_EQ(topic_names()[i], topic_name(kAllTopics[i]));
+  }
+}
+
+TEST(Topology, ServiceNamesAreCStrings) {
+  for (const ServiceId s : kServiceIds) {
+    EXPECT_EQ(service_name(s).data()[service_name(s).size()], '\0');
+  }
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "fault_command.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,8 +12,10 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "bus/bus.hpp"
 #include "cli/cli_args.hpp"
@@ -29,18 +32,29 @@ constexpr const char* kFooter =
     "Exit codes: 0 published once every reader of the run's qvsim/fault had matched (the launcher's, each\n"
     "service's, the recorder's), 1 no run to join, or not all of them matched within 10 s, 2 bad input.";
 
-constexpr std::pair<std::string_view, FaultKind> kKinds[] = {
-    {"clear", FaultKind::clear}, {"drop", FaultKind::drop},   {"delay", FaultKind::delay},
-    {"duplicate", FaultKind::duplicate}, {"reorder", FaultKind::reorder}, {"kill", FaultKind::kill},
-    {"pause", FaultKind::pause}, {"loss", FaultKind::loss},   {"partition", FaultKind::partition}};
+// The kinds an operator may name: the injectable ones and clear, named as messages names them.
+constexpr auto kKinds = [] {
+  std::array<FaultKind, messages::kInjectableFaultKinds.size() + 1> out{};
+  std::copy(messages::kInjectableFaultKinds.begin(), messages::kInjectableFaultKinds.end(), out.begin());
+  out.back() = FaultKind::clear;
+  return out;
+}();
 
 std::optional<FaultKind> kind_named(std::string_view name) {
-  for (const auto& [n, k] : kKinds) {
-    if (n == name) {
+  for (const FaultKind k : kKinds) {
+    if (name == messages::fault_kind_name(k)) {
       return k;
     }
   }
   return std::nullopt;
+}
+
+std::string kind_choices() {
+  std::vector<std::string_view> names;
+  for (const FaultKind k : kKinds) {
+    names.emplace_back(messages::fault_kind_name(k));
+  }
+  return fmt::format("{}", fmt::join(names, " | "));
 }
 
 struct Flags final {
@@ -209,7 +223,7 @@ Verb add_fault_command(Command qvsim) {
   Command app = add_command(qvsim, "fault", "inject a fault into a running qvsim run: fault --run DIR KIND ...");
   app.footer(kFooter);
   const auto flags = std::make_shared<Flags>();
-  add_text(app, "KIND", flags->kind, "", "delay | drop | duplicate | reorder | kill | pause | loss | partition | clear")
+  add_text(app, "KIND", flags->kind, "", kind_choices())
       .required();
   add_text(app, "--run", flags->run, "DIR", "the running qvsim run's output folder (it holds control.json)").required();
   add_text(app, "--target", flags->target, "SERVICE",
