@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -366,6 +367,43 @@ TEST(FaultMetrics, ATopicFaultReportsTheShimsAndTheReceiversCountersFromTheServi
   EXPECT_FALSE(crash["injected"].as<bool>());
   EXPECT_DOUBLE_EQ(crash["restart_after_s"].as<double>(), 1.0);
   EXPECT_FALSE(crash["time_s"]);
+}
+
+TEST(FaultMetrics, ATopicFaultsReceiversAreTheServicesThatSubscribeToTheTopic) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("qvsim_fault_receivers_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto write = [&](const std::string& name, const std::string& json) {
+    std::ofstream(dir / (name + ".json")) << json;
+  };
+  write("dynamics", R"({"commands_accepted": 90, "commands_late": 3})");
+  write("sensors", R"({"measurements": 7})");
+  write("estimator", R"({"counters": {"late_replayed": 1}})");
+  write("controller", R"({"inputs_used": 80, "inputs_out_of_order": 5})");
+  const auto receivers = [&](const std::string& target, const std::string& topic) {
+    std::vector<FaultRecord> faults(1);
+    faults[0] = injected("f", messages::FaultKind::reorder, target, 1000);
+    faults[0].fault_id = 1;
+    faults[0].spec.topic = topic;
+    faults[0].spec.probability = 0.5;
+    faults[0].spec.duration_s = 1.0;
+    SyntheticRun run;
+    const FaultMetrics metrics;
+    std::set<std::string> names;
+    for (const auto& r : json_of(metrics, faults, run, dir.string())["f"]["receivers"]) {
+      names.insert(r.first.as<std::string>());
+    }
+    return names;
+  };
+  using S = std::set<std::string>;
+  EXPECT_EQ(receivers("controller", "qvsim/command"), (S{"recorder", "dynamics"}));
+  EXPECT_EQ(receivers("estimator", "qvsim/estimate"), (S{"recorder", "controller"}));
+  EXPECT_EQ(receivers("sensors", "qvsim/measurement/gyro"), (S{"recorder", "estimator"}));
+  // The sensors take the state too but count nothing of it; the controller (use_truth) does.
+  EXPECT_EQ(receivers("dynamics", "qvsim/state"), (S{"recorder", "controller"}));
+  EXPECT_EQ(receivers("dynamics", "qvsim/status"), (S{"recorder"}));  // no service's input
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
