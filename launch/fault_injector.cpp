@@ -47,7 +47,7 @@ void FaultInjector::step(Clock::time_point now, double sim_s, bool run_over,
     for (const std::uint64_t k : holds) {
       for (std::size_t i = 0; i < faults_.size(); ++i) {
         if (!faults_[i].injected && faults_[i].hold_tick == k) {
-          inject(i, sink, static_cast<double>(k) * tick_s_);
+          inject(i, sink, core::tick_time(k, tick_s_));
         }
       }
       sink.release_hold(k);  // also a hold whose faults are done: a restarted dynamics asks again
@@ -254,7 +254,7 @@ std::optional<FaultRecord> FaultInjector::runtime_fault(const messages::FaultCom
   f.spec.name = fmt::format("runtime-{}-{}", c.fault_id, messages::fault_kind_name(c.kind));
   f.spec.target = c.target;
   f.spec.at_s = sim_s;
-  const double duration_s = static_cast<double>(c.duration_ticks) * tick_s;  // wall clock, as in the scenario
+  const double duration_s = core::tick_time(c.duration_ticks, tick_s);  // wall clock, as in the scenario
   bool ok = is_service(c.target);
   switch (c.kind) {
     case messages::FaultKind::kill:

@@ -14,6 +14,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "core/physics_scenario.hpp"
+#include "core/tick_schedule.hpp"
 #include "core/yaml_config.hpp"
 #include "messages/actuator_command.hpp"
 #include "messages/topology.hpp"
@@ -38,7 +39,6 @@ const messages::ValidationLimits kSampleLimits;
 // wait derived from one, in range as integer nanoseconds.
 const double kMaxTime_s = kSampleLimits.max_sim_time_s;
 // Tick counts stay exact in double arithmetic (t = k h) up to 2^53.
-constexpr double kMaxTicks = 9007199254740992.0;
 // Readers besides the services' own that a deployment may add (qvsim run adds one monitor).
 constexpr long kMaxMonitorStateReaders = 64;
 // The highest SCHED_FIFO priority (sched_get_priority_max on Linux).
@@ -105,18 +105,18 @@ double seconds_or(const ConfigMap& map, std::string_view key, double fallback, B
                  "s, the longest simulation time a sample may carry");
 }
 
-/// Why `period` is no usable number of ticks (at least one, at most 2^53); nullopt if it is one.
+/// Why `period` is no usable number of ticks (at least one, on the grid: core::grid_ticks);
+/// nullopt if it is one.
 std::optional<std::string> not_whole_ticks(double period, double tick_s) {
+  if (const std::optional<std::uint64_t> n = grid_ticks(period, tick_s); n && *n >= 1) {
+    return std::nullopt;
+  }
   const double ratio = period / tick_s;
-  const double whole = std::round(ratio);
-  if (whole > kMaxTicks) {
+  if (std::round(ratio) > static_cast<double>(kMaxGridTicks)) {
     return "is more than 2^53 ticks of dynamics.tick_s = " + num(tick_s) + " s (tick counts would be inexact)";
   }
-  if (whole < 1.0 || std::abs(ratio - whole) > 1e-9 * whole) {
-    return "must be a whole multiple of dynamics.tick_s = " + num(tick_s) + " s (got " + num(period) + " s = " +
-           num(ratio) + " ticks)";
-  }
-  return std::nullopt;
+  return "must be a whole multiple of dynamics.tick_s = " + num(tick_s) + " s (got " + num(period) + " s = " +
+         num(ratio) + " ticks)";
 }
 
 /// A period that must be a whole number (≥ 1) of ticks.
@@ -651,23 +651,13 @@ SimScenario parse_sim_scenario(const std::string& yaml_text, const std::string& 
   return read_scenario(ConfigMap::parse(yaml_text, source_name), yaml_text, source_name, overrides);
 }
 
-std::uint64_t ticks_per(double period_s, double tick_s) {
-  return static_cast<std::uint64_t>(std::llround(period_s / tick_s));
-}
-
 std::optional<std::uint64_t> lockstep_fault_tick(const SimScenario& scenario, const FaultSpec& fault) {
   if (!scenario.dynamics.lockstep || (fault.type != messages::FaultKind::kill && fault.type != messages::FaultKind::pause)) {
     return std::nullopt;
   }
-  const double h = scenario.dynamics.tick_s;
-  std::uint64_t every = 1;  // the least common multiple of the sensors' periods, in ticks
-  for (const VectorSensorConfig& v : scenario.sensors.vectors) {
-    every = std::lcm(every, std::max<std::uint64_t>(1, ticks_per(v.period_s, h)));
-  }
-  if (scenario.sensors.gyro) {
-    every = std::lcm(every, std::max<std::uint64_t>(1, ticks_per(scenario.sensors.gyro->period_s, h)));
-  }
-  const std::uint64_t at = static_cast<std::uint64_t>(std::ceil(fault.at_s / h - 1e-9));
+  const TickSchedule schedule(scenario);
+  const std::uint64_t every = schedule.all_sensors_every();
+  const std::uint64_t at = ticks_per(fault.at_s, schedule.tick_s());  // on the grid (the loader's check)
   return (at + every - 1) / every * every;
 }
 

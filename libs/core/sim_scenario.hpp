@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "core/tick_grid.hpp"  // ticks_per, for every period of the scenario
 #include "estimation/filter_registry.hpp"
 #include "messages/fault_command.hpp"
 #include "physics/quaternion.hpp"
@@ -206,14 +207,12 @@ SimScenario load_sim_scenario(const std::string& path, const ScenarioOverrides& 
 SimScenario parse_sim_scenario(const std::string& yaml_text, const std::string& source_name,
                                const ScenarioOverrides& overrides = {});
 
-/// Ticks per period; the loader guarantees periods are whole multiples of the tick.
-std::uint64_t ticks_per(double period_s, double tick_s);
-
 /// Lockstep: the tick at which a kill or pause takes effect, with the whole loop standing still
 /// there (the dynamics holds before TruthState(K) until the launcher has injected it): at_s
 /// rounded up to the next tick on which every sensor samples, so that nothing after tick K-1 can
 /// have been computed anywhere (the estimate of K needs the measurements of K, which need the
-/// truth of K). nullopt for other fault types and in real time.
+/// truth of K); the sensors' periods are TickSchedule's. nullopt for other fault types and in
+/// real time.
 std::optional<std::uint64_t> lockstep_fault_tick(const SimScenario& scenario, const FaultSpec& fault);
 
 }  // namespace qvsim::core

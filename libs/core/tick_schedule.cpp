@@ -1,5 +1,8 @@
 #include "core/tick_schedule.hpp"
 
+#include <algorithm>
+#include <numeric>
+
 namespace qvsim::core {
 
 TickSchedule::TickSchedule(const SimScenario& scenario)
@@ -10,9 +13,11 @@ TickSchedule::TickSchedule(const SimScenario& scenario)
       status_every_(ticks_per(scenario.dynamics.status_period_s, tick_s_)) {
   for (const VectorSensorConfig& v : scenario.sensors.vectors) {
     vector_every_.push_back(ticks_per(v.period_s, tick_s_));
+    all_sensors_every_ = std::lcm(all_sensors_every_, std::max<std::uint64_t>(1, vector_every_.back()));
   }
   if (scenario.sensors.gyro) {
     gyro_every_ = ticks_per(scenario.sensors.gyro->period_s, tick_s_);
+    all_sensors_every_ = std::lcm(all_sensors_every_, std::max<std::uint64_t>(1, *gyro_every_));
   }
 }
 

@@ -533,7 +533,7 @@ void EstimatorService::try_start(const std::vector<estimation::VectorMeasurement
         Matrix6d P0 = Matrix6d::Zero();
         P0.topLeftCorner<3, 3>() = fix.covariance_B;
         P0.bottomRightCorner<3, 3>() = sigma0 * sigma0 * Eigen::Matrix3d::Identity();
-        const auto start_tick = static_cast<std::uint64_t>(std::llround(t / schedule_.tick_s()));
+        const std::uint64_t start_tick = schedule_.tick_of(t);
         if (scenario_.sensors.gyro) {
           const core::GyroConfig& g = *scenario_.sensors.gyro;
           estimation::GyroMekfState s0{t, fix.q_BN, Eigen::Vector3d::Zero(), P0};

@@ -48,5 +48,43 @@ TEST(TickSchedule, TimesAreTickTimesTheTickAndDueTicksAreMultiples) {
   EXPECT_EQ(TickSchedule::last_due(29, 30), 0u);
 }
 
+TEST(TickSchedule, TheTickOfAStampIsTheOneItWasMadeFrom) {
+  const TickSchedule schedule(three_rates());
+  for (const std::uint64_t k : {0ULL, 1ULL, 29ULL, 30ULL, 12345ULL, 30000ULL}) {
+    EXPECT_EQ(schedule.tick_of(schedule.time_of(k)), k);
+  }
+}
+
+TEST(TickSchedule, AllSensorsSampleOnTheMultiplesOfTheirPeriodsLeastCommonMultiple) {
+  SimScenario s = three_rates();  // vectors every 10 and 70 ticks
+  EXPECT_EQ(TickSchedule(s).all_sensors_every(), 70u);
+  s.sensors.gyro = GyroConfig{};
+  s.sensors.gyro->period_s = 0.04;  // 4 ticks
+  EXPECT_EQ(TickSchedule(s).all_sensors_every(), 140u);
+  s.sensors.vectors.clear();
+  s.sensors.gyro.reset();
+  EXPECT_EQ(TickSchedule(s).all_sensors_every(), 1u);
+}
+
+TEST(TickSchedule, ALockstepKillWaitsForTheNextTickOnWhichEverySensorSamples) {
+  SimScenario s = three_rates();  // every sensor samples on the multiples of 70 ticks (0.7 s)
+  s.dynamics.lockstep = true;
+  FaultSpec kill;
+  kill.type = messages::FaultKind::kill;
+  kill.at_s = 0.0;
+  EXPECT_EQ(lockstep_fault_tick(s, kill), 0u);
+  kill.at_s = 0.7;
+  EXPECT_EQ(lockstep_fault_tick(s, kill), 70u);
+  kill.at_s = 0.71;
+  EXPECT_EQ(lockstep_fault_tick(s, kill), 140u);
+  kill.at_s = 18.9;  // 1890 ticks = 27 · 70: on such a tick already (18.9 / 0.01 is 1889.9999999999998)
+  EXPECT_EQ(lockstep_fault_tick(s, kill), 1890u);
+  FaultSpec delay = kill;
+  delay.type = messages::FaultKind::delay;
+  EXPECT_FALSE(lockstep_fault_tick(s, delay).has_value());
+  s.dynamics.lockstep = false;
+  EXPECT_FALSE(lockstep_fault_tick(s, kill).has_value());
+}
+
 }  // namespace
 }  // namespace qvsim::core

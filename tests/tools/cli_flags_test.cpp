@@ -245,6 +245,29 @@ TEST_F(QvsimCliFlags, ABadOrOutOfRangeNumberIsNamedWithTheReason) {
   }
 }
 
+TEST_F(QvsimCliFlags, FaultTimesOffTheRunsTickGridAreRefused) {
+  // A live run's control.json (this test's pid: alive; tick 0.02 s): the refusal comes before the
+  // bus is joined, so no participant is made.
+  const fs::path run = dir_ / "run";
+  fs::create_directories(run);
+  std::ofstream(run / "control.json")
+      << R"({"pid": )" << ::getpid() << R"(, "out_dir": ")" << run.string()
+      << R"(", "backend": "cyclone", "domain": 17, "qos_set": "lockstep", "interfaces": "127.0.0.1",
+          "discovery": "multicast", "peers": "", "server_address": "", "server_port": 0, "keystore": "",
+          "netns": "", "tick_s": 0.02, "lockstep": true, "fault_readers": 6})";
+  const std::string delay = "fault --run " + run.string() +
+                            " delay --target sensors --topic qvsim/measurement/vector --delay-s 0.1 ";
+  expect_usage_error("fault", delay + "--at-s 1.01",
+                     "--at-s: 1.01 s is not on the run's tick grid (dynamics.tick_s = 0.02 s): a topic fault starts "
+                     "and ends on whole ticks");
+  expect_usage_error("fault", delay + "--at-s 1 --duration-s 0.03",
+                     "--duration-s: 0.03 s is not on the run's tick grid (dynamics.tick_s = 0.02 s): a topic fault "
+                     "starts and ends on whole ticks");
+  // A wall-clock duration is rounded to whole ticks, but not to none (0 ticks: until cleared).
+  expect_usage_error("fault", "fault --run " + run.string() + " pause --target sensors --duration-s 0.009",
+                     "--duration-s: 0.009 s is under one tick of the run (dynamics.tick_s = 0.02 s)");
+}
+
 TEST_F(QvsimCliFlags, AFlagGivenTwiceIsRefused) {
   expect_usage_error("propagate", "propagate --dt 1 --dt 2", "--dt: given more than once");
   expect_usage_error("paper", "paper --quick --quick --out /proc/qvsim-no", "--quick: given more than once");

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <initializer_list>
 #include <limits>
@@ -19,6 +18,7 @@
 
 #include "bus/bus.hpp"
 #include "cli/cli_args.hpp"
+#include "core/tick_grid.hpp"
 #include "launch/run_control.hpp"
 
 namespace qvsim::cli {
@@ -163,6 +163,35 @@ Request request_of(const Flags& flags) {
   return r;
 }
 
+/// The flags' seconds as whole ticks of the run (core/tick_grid.hpp). A topic fault acts on a
+/// set of ticks, so its --at-s and --duration-s must each lie on the tick grid (grid_ticks; the
+/// scenario loader asks the same of a scenario's topic faults); the wall-clock duration of pause,
+/// loss and partition travels as the nearest whole ticks (ticks_per). A duration under one tick
+/// is refused: 0 ticks would mean "until cleared".
+void set_ticks(Request& r, double tick_s) {
+  messages::FaultCommand& c = r.command;
+  const auto on_grid = [tick_s](const char* flag, double t_s) {
+    const std::optional<std::uint64_t> n = core::grid_ticks(t_s, tick_s);
+    if (!n) {
+      throw UsageError(flag, fmt::format("{:g} s is not on the run's tick grid (dynamics.tick_s = {:g} s): a topic "
+                                         "fault starts and ends on whole ticks",
+                                         t_s, tick_s));
+    }
+    return *n;
+  };
+  if (r.duration_s) {
+    c.duration_ticks =
+        messages::is_topic_fault(c.kind) ? on_grid("--duration-s", *r.duration_s) : core::ticks_per(*r.duration_s, tick_s);
+    if (c.duration_ticks == 0) {
+      throw UsageError("--duration-s", fmt::format("{:g} s is under one tick of the run (dynamics.tick_s = {:g} s)",
+                                                   *r.duration_s, tick_s));
+    }
+  }
+  if (r.at_s) {
+    c.start_tick = on_grid("--at-s", *r.at_s);
+  }
+}
+
 int run(const Flags& flags) {
   Request r = request_of(flags);
   try {
@@ -171,12 +200,7 @@ int run(const Flags& flags) {
       launch::enter_netns(control.netns);  // before any thread: the bus's participant lives on the launcher's host
     }
     messages::FaultCommand& c = r.command;
-    if (r.duration_s) {
-      c.duration_ticks = static_cast<std::uint64_t>(std::llround(*r.duration_s / control.tick_s));
-    }
-    if (r.at_s) {
-      c.start_tick = static_cast<std::uint64_t>(std::llround(*r.at_s / control.tick_s));
-    }
+    set_ticks(r, control.tick_s);
     const bus::Bus bus(control_bus_config(control, "operator"));
     std::mutex print_mutex;
     auto events = bus.reader<messages::Event>({[&](const messages::Event& e) {
@@ -211,6 +235,8 @@ int run(const Flags& flags) {
     std::fflush(stdout);
     std::this_thread::sleep_for(std::chrono::duration<double>(r.wait_s));
     return kExitOk;
+  } catch (const UsageError&) {
+    throw;  // bad input (set_ticks), not a failed run
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim fault: %s\n", e.what());
     return kExitFailed;

@@ -10,8 +10,9 @@
 //   loss        --target S --peer S2 --percent P --duration-s WALL_S   nft between their hosts
 //   partition   --target S --duration-s WALL_S       nft: the target's host cut off
 //   clear       [--target S|*] [--id N]              ends fault N (default every fault) at S
-// Durations go out as duration_ticks = round(duration / dynamics.tick_s); 0 or none: until
-// cleared. It then prints the run's events for --wait-s seconds (default 2), where the
+// Times go out as whole ticks of the run (core/tick_grid.hpp): a topic fault's --at-s and
+// --duration-s must lie on the tick grid (start_tick, duration_ticks), a wall-clock duration goes
+// as the nearest whole ticks; a duration under one tick is refused, none: until cleared. It then prints the run's events for --wait-s seconds (default 2), where the
 // services' shims and the launcher acknowledge the fault. Exit codes: 0 published (and
 // matched by at least one reader), 1 no run to join or nobody listening, 2 bad input.
 #include "cli/cli_args.hpp"
