@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "core/json_file.hpp"
+#include "report/fault_recovery.hpp"
 #include "report/tables.hpp"
 
 namespace qvsim::report {
@@ -55,6 +56,67 @@ core::Json topic_json(const TopicFigures& t) {
   j["latency_max_ms"] = t.latency.max_ms;
   j["latency_mean_ms"] = t.latency.mean_ms;
   return j;
+}
+
+double or_nan(const std::optional<double>& x) { return x.value_or(std::nan("")); }
+
+core::Json recovery_json(const FaultRecovery& f) {
+  core::Json j = core::Json::object();
+  j["name"] = f.name;
+  j["kind"] = f.kind;
+  j["target"] = f.target;
+  j["skipped"] = f.skipped;
+  j["injected_tick"] = f.injected_tick;
+  j["injected_sim_s"] = f.injected_sim_s;
+  j["back_after_s"] = or_nan(f.back_after_s);
+  j["back_sim_s"] = or_nan(f.back_sim_s);
+  j["streams_back_after_s"] = or_nan(f.streams_back_after_s);
+  j["recovered_after_s"] = or_nan(f.recovered_after_s);
+  j["launcher_recovered_after_s"] = or_nan(f.launcher_recovered_after_s);
+  core::Json streams = core::Json::object();
+  for (const StreamOutage& o : f.streams) {
+    core::Json one = core::Json::object();
+    one["last_tick"] = o.last_before.tick;
+    one["last_sim_s"] = o.last_before.sim_time_s;
+    one["first_tick"] = o.first_after ? core::Json(o.first_after->tick) : core::Json(nullptr);
+    one["first_sim_s"] = o.first_after ? o.first_after->sim_time_s : std::nan("");
+    one["silent_s"] = or_nan(o.silent_s);
+    one["sim_gap_s"] = or_nan(o.sim_gap_s);
+    one["resumed_after_s"] = or_nan(o.resumed_after_s);
+    one["step_sim_s"] = o.step_sim_s;
+    streams[o.topic] = one;
+  }
+  j["streams"] = streams;
+  return j;
+}
+
+// One summary.md row of the fault-recovery table.
+std::string recovery_row(const FaultRecovery& f) {
+  const std::string what = cell(f.kind + " " + f.target);
+  if (!f.skipped.empty()) {
+    return fmt::format("| {} | {} | sim {:.2f} s | skipped: {} | | | |\n", cell(f.name), what, f.injected_sim_s,
+                       cell(f.skipped));
+  }
+  std::string silence = "no stream";
+  const StreamOutage* longest = nullptr;
+  for (const StreamOutage& o : f.streams) {
+    if (!o.silent_s) {
+      longest = &o;  // never back: that is the longest
+      break;
+    }
+    if (!longest || *o.silent_s > *longest->silent_s) {
+      longest = &o;
+    }
+  }
+  if (longest) {
+    silence = longest->silent_s ? fmt::format("{} s, sim gap {} s ({})", num(longest->silent_s, "{:.3f}"),
+                                              num(longest->sim_gap_s, "{:.3g}"), longest->topic)
+                                : "never back (" + longest->topic + ")";
+  }
+  return fmt::format("| {} | {} | sim {:.2f} s (tick {}) | {} | {} | {} | {} (launcher: {}) |\n", cell(f.name),
+                     what, f.injected_sim_s, f.injected_tick, num(f.back_after_s, "{:.3f}"), cell(silence),
+                     num(f.streams_back_after_s, "{:.3f}"), num(f.recovered_after_s, "{:.3f}"),
+                     num(f.launcher_recovered_after_s, "{:.3f}"));
 }
 
 void write_text(const fs::path& path, const std::string& text) {
@@ -144,6 +206,11 @@ void write_report_json(const fs::path& dir, const Recording& r, const Series& s,
   j["residuals"] = residuals;
   j["events"] = r.events.size();
   j["faults"] = r.faults.size();
+  core::Json recoveries = core::Json::array();
+  for (const FaultRecovery& fr : fault_recoveries(r)) {
+    recoveries.push_back(recovery_json(fr));
+  }
+  j["fault_recovery"] = recoveries;
   write_text(dir / "report.json", j.dump() + "\n");
 }
 
@@ -275,6 +342,20 @@ void write_summary_md(const fs::path& dir, const Recording& r, const Series& s, 
     for (const FaultRow& x : context.faults) {
       md += fmt::format("| {} | {} | {} | {} | {} | {} |\n", cell(x.name), cell(x.what), cell(x.at),
                         cell(x.detection), cell(x.recovery), cell(x.effect));
+    }
+  }
+  if (const std::vector<FaultRecovery> recoveries = fault_recoveries(r); !recoveries.empty()) {
+    md += fmt::format("\n## Fault recovery ({}, from the recording)\n\n"
+                      "The target's own streams in run.mcap and the loop's, wall-clock seconds after the "
+                      "injection (report/fault_recovery.hpp; per stream in fault_recovery.csv). Back: the "
+                      "launcher's restart, resume or heal Event. Silence: the longest of the target's streams, "
+                      "recorder receipt to receipt. Recovered: truth and estimate flowing after the return (and "
+                      "the estimate within 1° for estimator and sensors faults).\n\n"
+                      "| fault | what | injected | back [s] | longest silence | streams back [s] | recovered [s] |\n"
+                      "|---|---|---|---|---|---|---|\n",
+                      recoveries.size());
+    for (const FaultRecovery& fr : recoveries) {
+      md += recovery_row(fr);
     }
   }
   md += fmt::format("\n## Fault commands ({})\n\n", r.faults.size());

@@ -11,6 +11,8 @@
 
 #include <fmt/format.h>
 
+#include "report/fault_recovery.hpp"
+
 namespace qvsim::report {
 namespace {
 
@@ -175,6 +177,41 @@ void write_faults(const fs::path& dir, const Recording& r) {
   csv.close();
 }
 
+void write_fault_recovery(const fs::path& dir, const Recording& r) {
+  Csv csv(dir / "fault_recovery.csv",
+          "fault,kind,target,skipped,injected_tick,injected_sim_s,back_after_s,back_sim_s,streams_back_after_s,"
+          "recovered_after_s,launcher_recovered_after_s,topic,last_tick,last_sim_s,first_tick,first_sim_s,silent_s,"
+          "sim_gap_s,resumed_after_s,step_sim_s");
+  const double nan = std::nan("");
+  for (const FaultRecovery& f : fault_recoveries(r)) {
+    const auto row = [&](const StreamOutage* o) {
+      csv.text(f.name).text(f.kind).text(f.target).text(f.skipped) << f.injected_tick << f.injected_sim_s;
+      csv << f.back_after_s.value_or(nan) << f.back_sim_s.value_or(nan) << f.streams_back_after_s.value_or(nan)
+          << f.recovered_after_s.value_or(nan) << f.launcher_recovered_after_s.value_or(nan);
+      if (o) {
+        csv.text(o->topic) << o->last_before.tick << o->last_before.sim_time_s;
+        if (o->first_after) {
+          csv << o->first_after->tick << o->first_after->sim_time_s;
+        } else {
+          csv.text("").text("");
+        }
+        csv << o->silent_s.value_or(nan) << o->sim_gap_s.value_or(nan) << o->resumed_after_s.value_or(nan)
+            << o->step_sim_s;
+      } else {
+        csv.text("").text("").text("").text("").text("") << nan << nan << nan << nan;
+      }
+      csv.end_row();
+    };
+    if (f.streams.empty()) {
+      row(nullptr);
+    }
+    for (const StreamOutage& o : f.streams) {
+      row(&o);
+    }
+  }
+  csv.close();
+}
+
 }  // namespace
 
 std::string event_kind_name(messages::EventKind kind) {
@@ -212,6 +249,7 @@ void write_tables(const fs::path& dir, const Recording& recording, const Series&
   write_latency(dir, recording);
   write_events(dir, recording);
   write_faults(dir, recording);
+  write_fault_recovery(dir, recording);
 }
 
 }  // namespace qvsim::report

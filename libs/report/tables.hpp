@@ -13,6 +13,11 @@
 //   events.csv          t_s,tick,source,kind,severity,code,old_mode,new_mode,text
 //   faults.csv          t_s,tick,source,fault_id,target,topic,peer,kind,probability,delay_s,restart_after_s,
 //                       start_tick,duration_ticks
+//   fault_recovery.csv  fault,kind,target,skipped,injected_tick,injected_sim_s,back_after_s,back_sim_s,
+//                       streams_back_after_s,recovered_after_s,launcher_recovered_after_s,topic,last_tick,
+//                       last_sim_s,first_tick,first_sim_s,silent_s,sim_gap_s,resumed_after_s,step_sim_s
+//                       (report/fault_recovery.hpp: one row per stream of a fault's target, one with an
+//                       empty topic for a fault without streams; empty cells where a sample is missing)
 //
 // Text fields are quoted as RFC 4180 says (Python's csv module reads them back).
 #include <filesystem>

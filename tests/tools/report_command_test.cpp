@@ -112,7 +112,8 @@ TEST_F(QvsimReport, WritesThePlotsAndTheFigures) {
   ASSERT_EQ(qvsim("report '" + file.string() + "' --out '" + out.string() + "'"), 0) << stderr_;
 
   for (const char* name : {"summary.md", "report.json", "truth.csv", "estimate.csv", "attitude_error.csv",
-                           "commands.csv", "residuals.csv", "latency.csv", "events.csv", "faults.csv"}) {
+                           "commands.csv", "residuals.csv", "latency.csv", "events.csv", "faults.csv",
+                           "fault_recovery.csv"}) {
     EXPECT_TRUE(fs::exists(out / name)) << name;
   }
   if (plots_possible()) {

@@ -340,7 +340,7 @@ def write_index(d, report, g):
     skipped = ("<h2>Not drawn</h2><ul>" + "".join(f"<li>{html.escape(t)}: {html.escape(r)}</li>"
                                                    for t, r in g.skipped) + "</ul>") if g.skipped else ""
     files = ["summary.md", "report.json", "truth.csv", "estimate.csv", "attitude_error.csv", "commands.csv",
-             "residuals.csv", "latency.csv", "events.csv", "faults.csv"]
+             "residuals.csv", "latency.csv", "events.csv", "faults.csv", "fault_recovery.csv"]
     links = " · ".join(f'<a href="{f}">{f}</a>' for f in files)
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>qvsim report: {html.escape(report['input'])}</title>

@@ -42,10 +42,11 @@ constexpr const char* kFooter =
 
 // What report_plots.py and this command write; removed before a new report is written.
 constexpr std::array kOutputs = {
-    "index.html",         "summary.md",         "report.json",         "plots.log",        "truth.csv",
-    "estimate.csv",       "attitude_error.csv", "commands.csv",        "residuals.csv",    "latency.csv",
-    "events.csv",         "faults.csv",         "attitude_error.png",  "pointing.png",     "body_rates.png",
-    "wheels_torques.png", "energy_momentum.png", "residuals.png",      "latency.png",      "timeline.png",
+    "index.html",         "summary.md",          "report.json",        "plots.log",          "truth.csv",
+    "estimate.csv",       "attitude_error.csv",  "commands.csv",       "residuals.csv",      "latency.csv",
+    "events.csv",         "faults.csv",          "fault_recovery.csv", "attitude_error.png", "pointing.png",
+    "body_rates.png",     "wheels_torques.png",  "energy_momentum.png", "residuals.png",     "latency.png",
+    "timeline.png",
 };
 
 fs::path default_plot_script() { return fs::path(__FILE__).parent_path().parent_path() / "plots" / "report_plots.py"; }
