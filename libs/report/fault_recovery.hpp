@@ -59,6 +59,10 @@
 // a loaded machine; the recorder and the monitor are two readers of the same writers, and either
 // may receive a sample first by a few ms. Hence
 //   −kRecoveryEarlyTolerance_s ≤ recovery_s − recovered_after_s ≤ kRecoveryLateTolerance_s.
+// A network fault's monitor rule ends with DDS matching (every status writer matched and alive
+// again), which no recording shows; its recorded stand-in, the cut-off service's first samples
+// after the heal, follows the rematch by up to a period of those streams and the inputs they wait
+// for, so there the monitor may be earlier by up to kNetworkRecoveryEarlyTolerance_s.
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -80,6 +84,10 @@ inline constexpr double kBackTolerance_s = 0.02;
 inline constexpr double kRecoveryEarlyTolerance_s = 0.05;
 /// ... and decides at its next poll (100 ms), late by scheduling on a loaded 2-core machine.
 inline constexpr double kRecoveryLateTolerance_s = 0.3;
+/// Network faults: the rematch the monitor waits for precedes the first recorded samples (the
+/// controller's status every 0.25 s of wall clock at 4× real time, its commands after its first
+/// estimate).
+inline constexpr double kNetworkRecoveryEarlyTolerance_s = 0.5;
 
 /// One sample of a stream: where it stands in sim time and when the recorder received it.
 struct StreamMark final {

@@ -19,3 +19,5 @@ target_compile_definitions(system_recording_test PRIVATE QVSIM_NODE_EXECUTABLE="
                                                          QVSIM_MCAP_NODE_DIR="${PROJECT_SOURCE_DIR}/tests/mcap/node")
 # The lockstep campaign test judges the runs from their recordings with libs/report.
 target_link_libraries(system_lockstep_campaign_test PRIVATE qvsim_report)
+# The fault tests judge each fault's recovery from the recording too (report/fault_recovery.hpp).
+target_link_libraries(system_faults_test PRIVATE qvsim_report)

@@ -22,6 +22,9 @@
 //  * with three emulated hosts (deploy/hosts/up.sh, prefix qvf6): 30% packet loss between the
 //    controller's and the dynamics' hosts loses no command (reliable keep-all), and a partition
 //    of the controller's host is detected within the participant lease and healed.
+// The kills, pauses and the partition are judged from the recording too (report/fault_recovery.hpp,
+// tests/support/fault_recovery_checks.hpp): the target's streams in run.mcap silent at least the
+// downtime and back, and the loop's recovery there agreeing with the monitor's recovery_s.
 // Domain ids 182..189 for the tests added with the shim (190..194 for the first four).
 // The scenarios are scenarios/demo.yaml with the keys each test changes. Thresholds are the
 // requirement's (1°), not figures from an earlier run. Each run is bounded by --timeout and by
@@ -46,6 +49,9 @@
 #include "bus/cdr_codec.hpp"
 #include "bus/topics.hpp"
 #include "mcap/mcap_reader.hpp"
+#include "report/data.hpp"
+#include "report/fault_recovery.hpp"
+#include "../support/fault_recovery_checks.hpp"
 #include "../support/shell.hpp"
 
 namespace {
@@ -120,6 +126,12 @@ void topic_fault(YAML::Node& s, const std::string& name, const std::string& type
 
 double number(const YAML::Node& n) { return n && !n.IsNull() ? n.as<double>() : std::nan(""); }
 
+/// Every fault of the run as its run.mcap shows it (report/fault_recovery.hpp).
+std::vector<qvsim::report::FaultRecovery> recoveries_of(const RunResult& r) {
+  return qvsim::report::fault_recoveries(
+      qvsim::report::load_recording(r.dir / "out" / "run.mcap", qvsim::mcap::ReadMode::strict));
+}
+
 /// Real time at 4× the wall clock: the controller and the dynamics' stale-command rule act.
 void real_time(YAML::Node& s, double duration_s) {
   s["duration_s"] = duration_s;
@@ -159,6 +171,12 @@ TEST(Faults, KilledEstimatorRestartsByTriadAndReconverges) {
   EXPECT_LE(number(f["reconverged_sim_s"]), 30.0);
   EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
   EXPECT_GT(number(f["recovery_s"]), 0.0);
+  // From the recording: the estimates stop for at least the 2 s the estimator is dead and come
+  // back, while the sim time goes on (real time); the loop is whole again when the monitor said.
+  qvsim::testing::RecoveryCheck c;
+  qvsim::testing::check_fault_recovery(recoveries_of(r), r.summary, "estimator_crash", 2.0, false, &c);
+  ASSERT_EQ(c.recorded.streams.size(), 1u);
+  EXPECT_GT(c.recorded.streams.front().sim_gap_s.value_or(0.0), 2.0) << "real time: the loop ran on meanwhile";
   cleanup(r);
 }
 
@@ -221,6 +239,15 @@ TEST(Faults, KilledDynamicsResumesFromItsCheckpointWithoutAJump) {
   EXPECT_LT(replay_max_angle, 1e-9);
   EXPECT_EQ(seen.size(), 4001u);
   EXPECT_EQ(seen.rbegin()->first, 4000u);
+  // The outage as the recording shows it: the dynamics' truth and status silent at least its 1 s,
+  // back, no sim time skipped (its truth goes back to the checkpoint: a negative gap).
+  qvsim::testing::RecoveryCheck check;
+  qvsim::testing::check_fault_recovery(recoveries_of(r), r.summary, "dynamics_crash", 1.0, true, &check);
+  for (const qvsim::report::StreamOutage& o : check.recorded.streams) {
+    if (o.topic == "qvsim/state") {
+      EXPECT_EQ(static_cast<long>(o.first_after->tick), resumed) << "the new process starts at its checkpoint";
+    }
+  }
 
   // The reference: the same run without the fault (lockstep: the same trajectory).
   const RunResult ref = run_scenario("kill_dynamics_ref", 192, 60, lockstep);
@@ -266,6 +293,8 @@ TEST(Faults, PausedSensorsLetTheEstimatorCoastAndRecover) {
   EXPECT_LT(number(f["detection_latency_s"]), 2.0);
   EXPECT_LE(number(f["reconverged_sim_s"]), 20.0);
   EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
+  // From the recording: the measurements stop for the 5 s and come back.
+  qvsim::testing::check_fault_recovery(recoveries_of(r), r.summary, "sensors_stall", 5.0, false);
   cleanup(r);
 }
 
@@ -435,6 +464,7 @@ TEST(Faults, QvsimFaultAtRunTimePausesAServiceAndDropsItsSamples) {
             << p["detected_by"] << ", back after " << p["back_after_s"] << " s\n";
   EXPECT_GT(number(p["detection_latency_s"]), 0.0);
   EXPECT_LT(number(p["detection_latency_s"]), 2.0);
+  qvsim::testing::check_fault_recovery(recoveries_of(r), r.summary, "runtime-8-pause", 3.0, false);
   // The drop: the 8 s of sim time from the first sample after its arrival, two sensors at 1 Hz
   // sampling at the same ticks: 16 (15 if the first sensor's sample of that tick just missed it).
   const YAML::Node shim = service_json(r, "sensors")["fault_shim"];
@@ -525,6 +555,9 @@ TEST(Faults, PartitionedHostIsDetectedWithinTheLeaseAndRejoins) {
   EXPECT_GT(number(f["recovery_s"]), number(f["back_after_s"]));
   EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
   EXPECT_EQ(r.summary["services"]["controller"]["exit_code"].as<int>(), 0);
+  // From the recording (the recorder is on h1, cut off from the controller too): the controller's
+  // commands and status silent for the 8 s, back after the heal.
+  qvsim::testing::check_fault_recovery(recoveries_of(r), r.summary, "cut", 8.0, false);
   cleanup(r);
 }
 

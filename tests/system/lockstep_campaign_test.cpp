@@ -7,6 +7,9 @@
 // at a tick (core::lockstep_fault_tick) and a restarted service joins there, so neither timing nor
 // the vendor's history depth can move the trajectory. The accuracy is judged from the recording
 // (libs/report's figures of run.mcap), which must agree with what the launcher's monitor said.
+// So is every fault's recovery: run.mcap must show each target's streams back, each silence at
+// least the service's downtime, no sim time lost meanwhile (lockstep), and the loop flowing again
+// when the monitor said so (report/fault_recovery.hpp, tests/support/fault_recovery_checks.hpp).
 // The recording must hold every truth tick once: the dynamics flushes its truth to every reader at
 // a fault hold (before that, 1 of 4 runs with a dynamics kill lost 7 truth ticks of the recording,
 // unnoticed). (The full 280 s, 11-fault campaign is the shipped scenario; docs/services.md has its
@@ -20,12 +23,15 @@
 #include <fstream>
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "../support/fault_recovery_checks.hpp"
 #include "../support/shell.hpp"
 #include "report/data.hpp"
+#include "report/fault_recovery.hpp"
 #include "report/figures.hpp"
 
 namespace {
@@ -99,7 +105,8 @@ void expect_every_fault_recovered(const CampaignRun& r) {
   }
 }
 
-/// The final attitude and pointing errors computed from run.mcap, against the monitor's.
+/// The final attitude and pointing errors and every fault's recovery computed from run.mcap,
+/// against the monitor's.
 void expect_the_recording_agrees(const CampaignRun& r) {
   const qvsim::report::Recording recording =
       qvsim::report::load_recording(r.dir / "run" / "run.mcap", qvsim::mcap::ReadMode::strict);
@@ -116,6 +123,12 @@ void expect_the_recording_agrees(const CampaignRun& r) {
   EXPECT_NEAR(attitude_deg, r.summary["attitude_error_deg_final"].as<double>(), 1e-6);
   EXPECT_NEAR(pointing_deg, r.summary["pointing_error_deg_final"].as<double>(), 1e-6);
   EXPECT_EQ(r.summary["recording"]["lost"].as<long>(), 0);
+  const std::vector<qvsim::report::FaultRecovery> recoveries = qvsim::report::fault_recoveries(recording);
+  EXPECT_EQ(recoveries.size(), 5u);
+  for (const char* name : {"estimator_crash", "controller_crash", "dynamics_crash", "sensors_crash", "sensors_stall"}) {
+    // Each kill restarts after 1 s, the pause lasts 1 s: every stream of the target silent that long.
+    qvsim::testing::check_fault_recovery(recoveries, r.summary, name, 1.0, true);
+  }
 }
 
 void remove_if_passed(std::initializer_list<const CampaignRun*> runs) {
@@ -143,8 +156,10 @@ TEST(LockstepCampaign, KillsAndAPauseRecoverAndTheRecordingAgreesWithTheMonitor)
 TEST(LockstepCampaignRepeats, TheTruthIsTheSameOnEveryRunAndVendor) {
   const CampaignRun first = run_campaign("fastdds_1", "fastdds", 133);
   expect_every_fault_recovered(first);
+  expect_the_recording_agrees(first);
   const CampaignRun second = run_campaign("fastdds_2", "fastdds", 134);
   expect_every_fault_recovered(second);
+  expect_the_recording_agrees(second);
   const CampaignRun cyclone = run_campaign("cyclone", "cyclone", 142);
   expect_every_fault_recovered(cyclone);
   expect_the_recording_agrees(cyclone);

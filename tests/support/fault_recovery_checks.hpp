@@ -1,0 +1,93 @@
+#pragma once
+// The system tests' check of a fault's recovery from the recording (report/fault_recovery.hpp):
+// run.mcap must show the target's every stream come back, the outage bounded, and the loop flowing
+// again, and those figures must agree with what the launcher's monitor computed live
+// (summary.json faults.NAME) within the tolerances fault_recovery.hpp states and explains.
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include "report/fault_recovery.hpp"
+
+namespace qvsim::testing {
+
+/// A service is back within this long after its restart or SIGCONT: the loader's allowance for a
+/// restarted process to start and catch up (docs/services.md, "Lockstep and faults").
+inline constexpr double kRestartAllowance_s = 5.0;
+
+/// What check_fault_recovery measured, for the test's own asserts.
+struct RecoveryCheck final {
+  report::FaultRecovery recorded;
+  double monitor_back_after_s = std::nan("");
+  double monitor_recovery_s = std::nan("");
+};
+
+/// Fault `name` in `recoveries` checked against `summary` (summary.json): found and measured, of
+/// the summary's kind and target; every stream of the target that was publishing before the
+/// injection published again, not before the launcher brought the service back, each silent at
+/// least `down_s` (the wall time the service was dead or stopped), the last of them back within
+/// kRestartAllowance_s of its return; the recorded return equal to summary back_after_s within
+/// kBackTolerance_s; the recorded recovery present and the monitor's recovery_s within
+/// [−kRecoveryEarlyTolerance_s, +kRecoveryLateTolerance_s] of it (network faults:
+/// −kNetworkRecoveryEarlyTolerance_s). `lockstep`: every stream's
+/// sim-time gap at most its period (the loop stood still). Prints the figures as "[ measured ]".
+inline void check_fault_recovery(const std::vector<report::FaultRecovery>& recoveries, const YAML::Node& summary,
+                                 const std::string& name, double down_s, bool lockstep, RecoveryCheck* out = nullptr) {
+  RecoveryCheck scratch;
+  RecoveryCheck& c = out ? *out : scratch;
+  const YAML::Node s = summary["faults"][name];
+  const auto it = std::find_if(recoveries.begin(), recoveries.end(), [&](const auto& f) { return f.name == name; });
+  if (it == recoveries.end() || !s.IsMap()) {
+    ADD_FAILURE() << name << ": " << (it == recoveries.end() ? "no injection Event in run.mcap" : "not in summary.json");
+    return;
+  }
+  const report::FaultRecovery& f = *it;
+  c.recorded = f;
+  EXPECT_EQ(f.skipped, "") << name;
+  EXPECT_EQ(f.kind, s["type"].as<std::string>()) << name;
+  EXPECT_EQ(f.target, s["target"].as<std::string>()) << name;
+  EXPECT_FALSE(f.streams.empty()) << name << ": no stream of " << f.target << " before the injection";
+  const auto number = [](const YAML::Node& n) { return n && !n.IsNull() ? n.as<double>() : std::nan(""); };
+  c.monitor_back_after_s = number(s["back_after_s"]);
+  c.monitor_recovery_s = number(s["recovery_s"]);
+  std::ostringstream streams;
+  streams << std::fixed << std::setprecision(3);
+  for (const report::StreamOutage& o : f.streams) {
+    ASSERT_TRUE(o.first_after.has_value()) << name << ": " << o.topic << " of " << f.target << " never came back";
+    EXPECT_GE(*o.resumed_after_s, c.monitor_back_after_s - report::kBackTolerance_s)
+        << name << ": " << o.topic << " published again before the launcher brought " << f.target << " back";
+    EXPECT_GE(*o.silent_s, down_s - report::kBackTolerance_s) << name << ": " << o.topic;
+    if (lockstep) {
+      EXPECT_LE(*o.sim_gap_s, o.step_sim_s + 1e-9)
+          << name << ": " << o.topic << " skipped sim time while " << f.target << " was down (lockstep)";
+    }
+    streams << " " << o.topic << " silent " << *o.silent_s << " s, sim gap " << *o.sim_gap_s << " s (period "
+            << o.step_sim_s << ");";
+  }
+  ASSERT_TRUE(f.back_after_s.has_value()) << name << ": no restart/resume Event in run.mcap";
+  EXPECT_NEAR(*f.back_after_s, c.monitor_back_after_s, report::kBackTolerance_s) << name;
+  ASSERT_TRUE(f.streams_back_after_s.has_value()) << name;
+  EXPECT_LE(*f.streams_back_after_s, c.monitor_back_after_s + kRestartAllowance_s) << name;
+  ASSERT_TRUE(f.recovered_after_s.has_value()) << name << ": the loop never flowed again in run.mcap";
+  const double late = c.monitor_recovery_s - *f.recovered_after_s;
+  const bool network = f.kind == "loss" || f.kind == "partition";
+  const double early = network ? report::kNetworkRecoveryEarlyTolerance_s : report::kRecoveryEarlyTolerance_s;
+  EXPECT_GE(late, -early) << name << ": monitor " << c.monitor_recovery_s << " s, recorded " << *f.recovered_after_s
+                          << " s";
+  EXPECT_LE(late, report::kRecoveryLateTolerance_s) << name << ": monitor " << c.monitor_recovery_s << " s, recorded "
+                                                    << *f.recovered_after_s << " s";
+  std::cout << std::fixed << std::setprecision(4) << "[ measured ] " << name << ": back " << *f.back_after_s
+            << " s (monitor " << c.monitor_back_after_s << ", diff " << *f.back_after_s - c.monitor_back_after_s
+            << "); streams back " << *f.streams_back_after_s << " s;" << streams.str() << " recovered "
+            << *f.recovered_after_s << " s (monitor " << c.monitor_recovery_s << ", monitor later by " << late << ")\n"
+            << std::defaultfloat;
+}
+
+}  // namespace qvsim::testing
