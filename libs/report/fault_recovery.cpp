@@ -134,8 +134,9 @@ std::uint64_t first_received_after(const std::vector<Received<T>>& samples, std:
   return out;
 }
 
-/// The first time after which an estimate with sim time > `after_sim_s` within kConvergedDeg of
-/// the truth of its tick had been received, with that truth (kNever if none).
+/// The first time by which an estimate of a tick after `after_sim_s` (the truth's sim time: the
+/// estimator stamps the estimates between two measurements with the earlier one's time) within
+/// kConvergedDeg of the truth of its tick had been received, with that truth (kNever if none).
 std::uint64_t first_good_estimate(const Recording& r, double after_sim_s) {
   std::map<std::uint64_t, const Received<messages::TruthState>*> truth;  // first received per tick
   for (const auto& t : r.truth) {
@@ -146,11 +147,8 @@ std::uint64_t first_good_estimate(const Recording& r, double after_sim_s) {
   }
   std::uint64_t out = kNever;
   for (const auto& e : r.estimates) {
-    if (e.sample.header.sim_time_s <= after_sim_s) {
-      continue;
-    }
     const auto t = truth.find(e.sample.header.tick);
-    if (t != truth.end() &&
+    if (t != truth.end() && t->second->sample.header.sim_time_s > after_sim_s &&
         physics::angle_between(t->second->sample.q_BN, e.sample.q_BN) * kDegPerRad < kConvergedDeg) {
       out = std::min(out, std::max(e.log_time_ns, t->second->log_time_ns));
     }
@@ -158,8 +156,8 @@ std::uint64_t first_good_estimate(const Recording& r, double after_sim_s) {
   return out;
 }
 
-/// The publish time and Event of the fault's return (kill, pause: S restarted / resumed; network:
-/// its healed Event), the first after t_inj.
+/// The Event of the fault's return, the first published after t_inj (kill, pause: S restarted or
+/// resumed; network: its healed Event); null if there is none.
 const Received<messages::Event>* return_event(const Recording& r, const FaultRecovery& f) {
   const bool network = f.kind == "loss" || f.kind == "partition";
   const Received<messages::Event>* out = nullptr;

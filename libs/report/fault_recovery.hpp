@@ -32,7 +32,9 @@
 //   silent_s         first_after.receipt − last_before.receipt: how long the recorder heard
 //                    nothing of the stream;
 //   sim_gap_s        first_after.sim − last_before.sim. In lockstep the loop stands still while a
-//                    service is down, so this is at most step_sim_s; < 0 when ticks are published
+//                    service is down, so on the streams the barrier waits for (keep-all: all but
+//                    qvsim/status, a keep-last-1 heartbeat a reader may see only the newest of) this
+//                    is at most step_sim_s; < 0 when ticks are published
 //                    again (a dynamics resumed from its checkpoint). In real time ≈ silent_s × the
 //                    real-time factor;
 //   resumed_after_s  first_after.receipt − t_inj;
@@ -47,9 +49,12 @@
 //                         resumed). Independent of the launcher: S's own samples.
 //   recovered_after_s     the monitor's rule on the recording: t − t_inj for the first receipt t
 //                         by which a truth sample and an estimate were each received after t_back,
-//                         and, for an estimator or sensors fault, an estimate with sim time >
-//                         back_sim_s within kConvergedDeg of the truth of its tick (matched when
-//                         the later of the two is received, as the monitor matches); for a
+//                         and, for an estimator or sensors fault, an estimate within
+//                         kConvergedDeg of the truth of its tick, that truth's sim time >
+//                         back_sim_s (matched when the later of the two is received, as the monitor
+//                         matches; the tick's time, not the estimate's stamp: between two
+//                         measurements the estimator stamps its estimates with the earlier one's
+//                         time, and the monitor takes the truth's time when the truth comes second); for a
 //                         network fault also every stream of S received after t_back (the
 //                         recording's view of the monitor's "status writers matched again").
 //   launcher_recovered_after_s  the launcher's recovered Event, publish − t_inj (what it said live).

@@ -1,2 +1,4 @@
 # libs/report on synthetic recordings with analytic answers (tests/support/report_recordings.hpp).
 qvsim_add_tests(LIBS qvsim_report)
+# fault_recovery_test reads injection Events that launch::FaultInjector itself writes.
+target_link_libraries(report_fault_recovery_test PRIVATE qvsim_launch)

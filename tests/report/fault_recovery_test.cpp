@@ -3,7 +3,8 @@
 // unless said otherwise):
 //
 // Real time (1×, tick 10 ms): dynamics truth every tick k, published at k·10 ms; estimates every
-// 10 ticks at k·10 + 2 ms, 0.5° off the truth (3° for ticks 520..580); commands every 10 ticks at
+// 10 ticks at k·10 + 2 ms, 0.5° off the truth (3° for ticks 520..580; tick 590's stamped with sim
+// time 5.0, as the estimator stamps estimates between measurements); commands every 10 ticks at
 // k·10 + 3 ms, controller status every 100 ticks at k·10 + 4 ms.
 //   estimator_crash  kill, injected at 3005 ms (sim 3.0), "estimator restarted" at 5005 ms (sim
 //                    5.0): no estimate published in [3005, 5200); the launcher said "recovered" at
@@ -27,7 +28,10 @@
 
 #include <gtest/gtest.h>
 
+#include "../launch/fault_test_support.hpp"
 #include "../support/report_recordings.hpp"
+#include "launch/deployment.hpp"
+#include "launch/fault_injector.hpp"
 #include "messages/event_codes.hpp"
 
 namespace {
@@ -138,7 +142,11 @@ report::Recording real_time_recording(const report_test::TempDir& dir) {
         b.restart("estimator");
       }
       if (t + 2 * kMs < 3005 * kMs || t + 2 * kMs >= 5200 * kMs) {
-        b.put(estimate(k, k >= 520 && k <= 580 ? 3.0 : 0.5), t + 2 * kMs, t + 3 * kMs);
+        messages::AttitudeEstimate e = estimate(k, k >= 520 && k <= 580 ? 3.0 : 0.5);
+        if (k == 590) {
+          e.header.sim_time_s = 5.0;  // stamped with an earlier measurement's time: its tick counts
+        }
+        b.put(e, t + 2 * kMs, t + 3 * kMs);
       }
       if (!cut(t + 3 * kMs)) {
         b.put(command(k), t + 3 * kMs, t + 4 * kMs);
@@ -306,6 +314,56 @@ TEST(FaultRecovery, InLockstepTheSimTimeStandsStillAndAResumedDynamicsRepublishe
   // The loop flows again when the first estimate after the restart arrives: tick 2000's, whose
   // truth the new process publishes at 3400 ms (estimate at 3400.5, received at 3400.7).
   EXPECT_NEAR(*f.recovered_after_s, 3.4007 - 2.1, 1e-9);
+}
+
+// The injection texts are the launcher's: made here by launch::FaultInjector itself (real time,
+// three hosts, the controller not running for the last kill), so a change of wording fails here.
+TEST(FaultRecovery, ReadsTheLaunchersOwnInjectionEvents) {
+  namespace ft = launch::fault_testing;
+  const core::SimScenario scenario = ft::scenario_with(
+      "  crash: {type: kill, target: estimator, at_s: 1, restart_after_s: 1}\n"
+      "  stall: {type: pause, target: sensors, at_s: 2, duration_s: 1}\n"
+      "  late: {type: delay, target: sensors, topic: qvsim/measurement/vector, at_s: 3, duration_s: 1, delay_s: 0.1}\n"
+      "  wan: {type: loss, target: controller, peer: dynamics, at_s: 4, duration_s: 1, percent: 30}\n"
+      "  cut: {type: partition, target: controller, at_s: 5, duration_s: 1}\n"
+      "  gone: {type: kill, target: controller, at_s: 6.5, restart_after_s: 1}\n");
+  launch::Deployment hosts;
+  hosts.launcher_host = "h1";
+  for (const auto& [service, host] : {std::pair<const char*, const char*>{"dynamics", "h1"}, {"sensors", "h2"},
+                                      {"estimator", "h2"}, {"controller", "h3"}}) {
+    hosts.services[service].host = host;
+  }
+  launch::FaultInjector injector(scenario, &hosts);
+  ft::RecordingSink sink;
+  for (std::uint64_t k = 0; k <= 800; ++k) {
+    if (k == 640) {
+      sink.stopped.insert("controller");
+    }
+    sink.run.last_tick = k;
+    sink.run.sim_time_s = static_cast<double>(k) * kTick;
+    sink.clock = ft::at(sink.run.sim_time_s);
+    injector.step(sink.clock, sink.run.sim_time_s, false, {}, {}, sink);
+  }
+  Builder b;
+  std::int64_t at_ms = 0;
+  for (const auto& [code, text] : sink.events) {
+    put_event(b, 0, code, text, at_ms += 100);
+  }
+  const report_test::TempDir dir;
+  b.write(dir / "launcher_events.mcap");
+  const std::vector<report::FaultRecovery> all =
+      report::fault_recoveries(report::load_recording(dir / "launcher_events.mcap", mcap::ReadMode::strict));
+  std::vector<std::string> seen;
+  for (const report::FaultRecovery& f : all) {
+    seen.push_back(f.name + " " + f.kind + " " + f.target + (f.skipped.empty() ? "" : " skipped: " + f.skipped));
+  }
+  EXPECT_EQ(seen, (std::vector<std::string>{"crash kill estimator", "stall pause sensors",
+                                            "late delay sensors skipped: topic fault (its samples are altered, not "
+                                            "interrupted)",
+                                            "wan loss controller", "cut partition controller",
+                                            "gone kill controller skipped: not running"}));
+  const report::FaultRecovery& cut = named(all, "cut");
+  EXPECT_NEAR(*cut.back_after_s, 0.1 * 2, 1e-9) << "its healed Event, two Events after the injection";
 }
 
 TEST(FaultRecovery, TheFaultNameIsTheQuotedPrefix) {

@@ -36,8 +36,8 @@ struct RecoveryCheck final {
 /// kRestartAllowance_s of its return; the recorded return equal to summary back_after_s within
 /// kBackTolerance_s; the recorded recovery present and the monitor's recovery_s within
 /// [−kRecoveryEarlyTolerance_s, +kRecoveryLateTolerance_s] of it (network faults:
-/// −kNetworkRecoveryEarlyTolerance_s). `lockstep`: every stream's
-/// sim-time gap at most its period (the loop stood still). Prints the figures as "[ measured ]".
+/// −kNetworkRecoveryEarlyTolerance_s). `lockstep`: the sim-time gap of every stream the barrier
+/// waits for at most its period (the loop stood still). Prints the figures as "[ measured ]".
 inline void check_fault_recovery(const std::vector<report::FaultRecovery>& recoveries, const YAML::Node& summary,
                                  const std::string& name, double down_s, bool lockstep, RecoveryCheck* out = nullptr) {
   RecoveryCheck scratch;
@@ -64,7 +64,9 @@ inline void check_fault_recovery(const std::vector<report::FaultRecovery>& recov
     EXPECT_GE(*o.resumed_after_s, c.monitor_back_after_s - report::kBackTolerance_s)
         << name << ": " << o.topic << " published again before the launcher brought " << f.target << " back";
     EXPECT_GE(*o.silent_s, down_s - report::kBackTolerance_s) << name << ": " << o.topic;
-    if (lockstep) {
+    // qvsim/status is a keep-last-1 heartbeat: a reader matching a new process may get only its
+    // newest sample, so its sim gap says nothing about the loop.
+    if (lockstep && o.topic != "qvsim/status") {
       EXPECT_LE(*o.sim_gap_s, o.step_sim_s + 1e-9)
           << name << ": " << o.topic << " skipped sim time while " << f.target << " was down (lockstep)";
     }
