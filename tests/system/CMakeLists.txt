@@ -21,3 +21,5 @@ foreach(node_test system_recording_test system_compressed_recording_test)
 endforeach()
 # The lockstep campaign test judges the runs from their recordings with libs/report.
 target_link_libraries(system_lockstep_campaign_test PRIVATE qvsim_report)
+# The fault tests judge each fault's recovery from the recording too (report/fault_recovery.hpp).
+target_link_libraries(system_faults_test PRIVATE qvsim_report)
