@@ -44,6 +44,10 @@ void Mekf::set_state(const MekfState& state) {
 }
 
 PredictStatus Mekf::predicted(const MekfState& from, double t_s, MekfState& out) const {
+  return predicted(from, t_s, KnownInputs{}, out);
+}
+
+PredictStatus Mekf::predicted(const MekfState& from, double t_s, const KnownInputs& inputs, MekfState& out) const {
   const double dt = t_s - from.t_s;
   if (!(dt >= 0.0)) {
     throw std::invalid_argument("mekf: cannot predict backwards in time");
@@ -54,7 +58,7 @@ PredictStatus Mekf::predicted(const MekfState& from, double t_s, MekfState& out)
   }
   Prediction p;
   try {
-    p = propagator_->propagate(from.q_BN, from.omega_BN_B, dt);
+    p = propagator_->propagate_known(from.q_BN, from.omega_BN_B, dt, inputs);
   } catch (const physics::IntegrationError&) {
     return PredictStatus::propagation_failed;
   }
@@ -77,8 +81,12 @@ UpdateStatus Mekf::corrected(const MekfState& from, std::span<const VectorMeasur
 }
 
 PredictStatus Mekf::predict_to(double t_s) {
+  return predict_to(t_s, KnownInputs{});
+}
+
+PredictStatus Mekf::predict_to(double t_s, const KnownInputs& inputs) {
   MekfState next;
-  const PredictStatus status = predicted(state_, t_s, next);
+  const PredictStatus status = predicted(state_, t_s, inputs, next);
   if (status == PredictStatus::ok) {
     state_ = next;
   }

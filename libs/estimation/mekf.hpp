@@ -7,6 +7,9 @@
 //   (q̂, ω̂, Φ) = propagator(q̂, ω̂, Δt),   P ← Φ P Φᵀ + Q_d(Δt),   P ← (P + Pᵀ)/2,
 //   Q_d(Δt) = q_w [ Δt³/3 1   Δt²/2 1 ;  Δt²/2 1   Δt 1 ]   (white angular-acceleration noise,
 //   PSD q_w rad²/s³, added once per interval whatever the substeps).
+// With known inputs u (error_state_propagator.hpp: the commanded τ_ext_B and the wheels'
+// momentum, held over the interval) the mean and Φ come from propagator.propagate_known(…, u);
+// Q_d is unchanged, so the process noise only has to cover what the inputs do not explain.
 // Update: one Joseph-form update of all vectors given, then the reset (mekf_update.hpp).
 //
 // Failures are reported, never hidden: a predict or update that fails (the integrator cannot
@@ -51,12 +54,17 @@ class Mekf final {
   /// Predicts the filter state to t ≥ state().t_s (t = t_s is a no-op).
   /// Throws std::invalid_argument for t < state().t_s.
   PredictStatus predict_to(double t_s);
+  /// The same with known inputs over [state().t_s, t]. For t > t_s, throws std::invalid_argument also for inputs
+  /// the propagator refuses (non-finite, or nonzero to a torque-free one).
+  PredictStatus predict_to(double t_s, const KnownInputs& inputs);
   /// One update with every measurement given (all taken as simultaneous at state().t_s). When
   /// applied, *nis (if given) is the batch's NIS against the prior (mekf_update.hpp).
   UpdateStatus update(std::span<const VectorMeasurement> measurements, double* nis = nullptr);
 
   /// The prediction of `from` to t ≥ from.t_s, without touching the filter state.
   PredictStatus predicted(const MekfState& from, double t_s, MekfState& out) const;
+  /// The same with known inputs (as predict_to).
+  PredictStatus predicted(const MekfState& from, double t_s, const KnownInputs& inputs, MekfState& out) const;
   /// The update of `from` by the measurements, without touching the filter state (*nis as update()).
   UpdateStatus corrected(const MekfState& from, std::span<const VectorMeasurement> measurements,
                          MekfState& out, double* nis = nullptr) const;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "physics/signal.hpp"
+
 namespace qvsim::estimation {
 namespace {
 
@@ -28,6 +30,14 @@ ViPropagator::ViPropagator(const TorqueFreeModel& model, ViPropagatorOptions opt
 }
 
 Prediction ViPropagator::propagate(const physics::Quat& q_BN, const Eigen::Vector3d& omega_BN_B, double dt_s) {
+  return propagate_known(q_BN, omega_BN_B, dt_s, KnownInputs{});
+}
+
+Prediction ViPropagator::propagate_known(const physics::Quat& q_BN, const Eigen::Vector3d& omega_BN_B, double dt_s,
+                                         const KnownInputs& u) {
+  if (!u.is_finite()) {
+    throw std::invalid_argument("vi propagator: known inputs (tau_ext_B, h_wheels_B, h_wheels_rate_B) must be finite");
+  }
   int n = substep_count(dt_s, options_.h_max_s);
   const double rate = omega_BN_B.norm();
   if (rate > 0.0) {
@@ -35,8 +45,12 @@ Prediction ViPropagator::propagate(const physics::Quat& q_BN, const Eigen::Vecto
   }
   const double h = dt_s / n;
   physics::AttitudeState start;
+  start.t_s = 0.0;  // the interval's own clock: the inputs' ramp starts here
   start.q_BN = q_BN;
   start.omega_BN_B = omega_BN_B;
+  // Zero signals leave the integrator's inputs inactive: the torque-free arithmetic, bit for bit.
+  integrator_.set_inputs(physics::Signal3::ramp(u.h_wheels_B, u.h_wheels_rate_B, 0.0),
+                         physics::Signal3::constant(u.tau_ext_B));
   integrator_.reset(start);
 
   Prediction out;
