@@ -22,10 +22,11 @@
 //    with AsyncEstimator's rules sequenced by tick: a checkpoint after every step, a late input
 //    within max_lag rolls back to the last checkpoint it does not affect and replays (bit-identical
 //    to in-order processing), older ones are dropped, the same (sensor, tick) twice is a duplicate.
-// Known torques: the estimation core's dynamics model is torque-free (ErrorStatePropagator takes no
-// input), so the dynamics-driven filter cannot use the commanded torques or wheel momenta of a closed
-// loop; it covers them with process noise only (q_w must be sized for them). The gyro-driven filter
-// needs no dynamics model; use a gyro for closed-loop runs.
+// Known torques: this service does not read qvsim/command yet, so the dynamics-driven filter predicts
+// torque-free and covers the commanded torques and wheel momenta of a closed loop with process noise
+// only (q_w must be sized for them). The library can take them (Mekf::predict_to(t, KnownInputs),
+// issue 15); feeding them here is the open part of that issue. The gyro-driven filter needs no
+// dynamics model; use a gyro for closed-loop runs.
 //
 // Schedule (the same as sensors_service.hpp derives): vector sensor with n ticks: ticks 0, n, 2n, ...;
 // gyro with n_g: n_g, 2n_g, ...; outputs every estimator.output_period_s, ticks 0 .. last tick.
