@@ -153,7 +153,7 @@ if $fuzz; then
   cmake --build --preset fuzz  # the fuzzers only; a no-op after the asan stage
   seconds="${QVSIM_FUZZ_SECONDS:-15}"
   if [ "${CI:-}" = true ] && [ -z "${QVSIM_FUZZ_SECONDS:-}" ]; then
-    seconds=10  # CI's budget (30 min for all stages): 12 targets × 10 s, one per core
+    seconds=10  # CI's budget (30 min for all stages): 13 targets × 10 s, one per core
   fi
   export ASAN_SYMBOLIZER_PATH=/usr/bin/llvm-symbolizer-14  # readable stacks in a finding's report
   mkdir -p build-asan/fuzz-artifacts build-asan/fuzz-logs
