@@ -67,7 +67,10 @@
 // A network fault's monitor rule ends with DDS matching (every status writer matched and alive
 // again), which no recording shows; its recorded stand-in, the cut-off service's first samples
 // after the heal, follows the rematch by up to a period of those streams and the inputs they wait
-// for, so there the monitor may be earlier by up to kNetworkRecoveryEarlyTolerance_s.
+// for, so there the monitor may be earlier by up to kNetworkRecoveryEarlyTolerance_s; and its
+// status readers may see the writers alive again only a liveliness period after the first samples
+// flowed (a CI run: samples 0.02 s after the heal, the monitor's rematch 1.0 s after it), so there
+// it may also be later, by up to its own reported rematch time (`rematched_after_heal_s`).
 #include <cstddef>
 #include <cstdint>
 #include <optional>

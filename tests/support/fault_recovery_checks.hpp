@@ -83,8 +83,13 @@ inline void check_fault_recovery(const std::vector<report::FaultRecovery>& recov
   const double early = network ? report::kNetworkRecoveryEarlyTolerance_s : report::kRecoveryEarlyTolerance_s;
   EXPECT_GE(late, -early) << name << ": monitor " << c.monitor_recovery_s << " s, recorded " << *f.recovered_after_s
                           << " s";
-  EXPECT_LE(late, report::kRecoveryLateTolerance_s) << name << ": monitor " << c.monitor_recovery_s << " s, recorded "
-                                                    << *f.recovered_after_s << " s";
+  // A network fault's monitor rule also waits for its status readers to see the cut-off writers
+  // matched and alive again, which the recording cannot show and which may follow the first
+  // samples by up to a liveliness period: the monitor's own rematch time bounds that part.
+  const double rematch_s = network ? number(s["rematched_after_heal_s"]) : 0.0;
+  EXPECT_LE(late, report::kRecoveryLateTolerance_s + (std::isnan(rematch_s) ? 0.0 : rematch_s))
+      << name << ": monitor " << c.monitor_recovery_s << " s, recorded " << *f.recovered_after_s
+      << " s, monitor's rematch " << rematch_s << " s after the heal";
   std::cout << std::fixed << std::setprecision(4) << "[ measured ] " << name << ": back " << *f.back_after_s
             << " s (monitor " << c.monitor_back_after_s << ", diff " << *f.back_after_s - c.monitor_back_after_s
             << "); streams back " << *f.streams_back_after_s << " s;" << streams.str() << " recovered "
