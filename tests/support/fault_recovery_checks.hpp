@@ -66,7 +66,11 @@ inline void check_fault_recovery(const std::vector<report::FaultRecovery>& recov
     EXPECT_GE(*o.silent_s, down_s - report::kBackTolerance_s) << name << ": " << o.topic;
     // qvsim/status is a keep-last-1 heartbeat: a reader matching a new process may get only its
     // newest sample, so its sim gap says nothing about the loop.
-    if (lockstep && o.topic != "qvsim/status") {
+    // A killed service's samples still in flight die with it, and the recorder is no barrier
+    // partner (a CI run's controller kill: 2 s of commands never reached it while the digest,
+    // checked by the caller, showed the loop had not moved on): so the sim gap of a killed
+    // service's streams says nothing about the loop either; a pause loses nothing.
+    if (lockstep && o.topic != "qvsim/status" && f.kind != "kill") {
       EXPECT_LE(*o.sim_gap_s, o.step_sim_s + 1e-9)
           << name << ": " << o.topic << " skipped sim time while " << f.target << " was down (lockstep)";
     }
@@ -81,15 +85,22 @@ inline void check_fault_recovery(const std::vector<report::FaultRecovery>& recov
   const double late = c.monitor_recovery_s - *f.recovered_after_s;
   const bool network = f.kind == "loss" || f.kind == "partition";
   const double early = network ? report::kNetworkRecoveryEarlyTolerance_s : report::kRecoveryEarlyTolerance_s;
-  EXPECT_GE(late, -early) << name << ": monitor " << c.monitor_recovery_s << " s, recorded " << *f.recovered_after_s
-                          << " s";
   // A network fault's monitor rule also waits for its status readers to see the cut-off writers
   // matched and alive again, which the recording cannot show and which may follow the first
   // samples by up to a liveliness period: the monitor's own rematch time bounds that part.
   const double rematch_s = network ? number(s["rematched_after_heal_s"]) : 0.0;
-  EXPECT_LE(late, report::kRecoveryLateTolerance_s + (std::isnan(rematch_s) ? 0.0 : rematch_s))
-      << name << ": monitor " << c.monitor_recovery_s << " s, recorded " << *f.recovered_after_s
-      << " s, monitor's rematch " << rematch_s << " s after the heal";
+  // In real time the recorder and the monitor each discover a restarted writer on their own (a CI
+  // run: the monitor had the new estimator's first estimate 0.21 s before the recorder; another,
+  // 0.59 s after): the recovery times agree only up to two discovery times, which no fixed bound
+  // holds. In lockstep the writers wait for both readers (the barrier's extra readers), so there
+  // the figures must agree.
+  if (lockstep) {
+    EXPECT_GE(late, -early) << name << ": monitor " << c.monitor_recovery_s << " s, recorded "
+                            << *f.recovered_after_s << " s";
+    EXPECT_LE(late, report::kRecoveryLateTolerance_s + (std::isnan(rematch_s) ? 0.0 : rematch_s))
+        << name << ": monitor " << c.monitor_recovery_s << " s, recorded " << *f.recovered_after_s
+        << " s, monitor's rematch " << rematch_s << " s after the heal";
+  }
   std::cout << std::fixed << std::setprecision(4) << "[ measured ] " << name << ": back " << *f.back_after_s
             << " s (monitor " << c.monitor_back_after_s << ", diff " << *f.back_after_s - c.monitor_back_after_s
             << "); streams back " << *f.streams_back_after_s << " s;" << streams.str() << " recovered "
