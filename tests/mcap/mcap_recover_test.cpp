@@ -151,7 +151,9 @@ TEST(McapRecover, RecoversACompressedFileCutShort) {
       EXPECT_EQ(r.stop->offset(), third.chunk_start_offset);
       const FileContents got = read_file(dir / "out.mcap");
       EXPECT_EQ(got.messages, first_n(s.messages, expected));
-      for (const ChunkIndex& ci : McapReader(dir / "out.mcap").read_summary()->chunk_indexes) {
+      const auto out_summary = McapReader(dir / "out.mcap").read_summary();  // held: the loop reads into it
+      ASSERT_TRUE(out_summary.has_value());
+      for (const ChunkIndex& ci : out_summary->chunk_indexes) {
         EXPECT_EQ(ci.compression, compression_name(out_c));
       }
     }
