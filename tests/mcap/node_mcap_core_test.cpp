@@ -97,6 +97,16 @@ std::map<std::string, PerTopic> per_topic(const test::Sample& s, std::size_t n_m
   return out;
 }
 
+// Node and the npm modules: a failure where CI promises them (tools/test.sh installs them), a
+// skip elsewhere. A macro: GTEST_SKIP and FAIL return from the test body itself.
+#define QVSIM_REQUIRE_NODE_TOOLING()                                       \
+  if (const std::string why = skip_reason(); !why.empty()) {               \
+    if (qvsim::testing::tooling_promised()) {                              \
+      FAIL() << why << " (CI=true: tools/test.sh installs it)";            \
+    }                                                                      \
+    GTEST_SKIP() << why;                                                   \
+  }
+
 /// Writes the sample with `compression` and checks everything @mcap/core finds in it, linearly
 /// and through the index, against what was written.
 void expect_foxglove_reads_sample(Compression compression);
@@ -104,12 +114,7 @@ void expect_foxglove_reads_sample(Compression compression);
 // Uncompressed and with each compression: @mcap/core (with Foxglove's wasm zstd and lz4
 // decoders) gets every message, payload byte for byte, on the right topics.
 TEST(NodeMcapCore, FoxgloveReaderDecodesOurFile) {
-  if (const std::string why = skip_reason(); !why.empty()) {
-    if (qvsim::testing::tooling_promised()) {
-      FAIL() << why << " (CI=true: tools/test.sh installs it)";
-    }
-    GTEST_SKIP() << why;
-  }
+  QVSIM_REQUIRE_NODE_TOOLING();
   for (Compression compression : {Compression::none, Compression::zstd, Compression::lz4}) {
     SCOPED_TRACE(std::string("chunk compression ") + std::string(compression_config_name(compression)));
     expect_foxglove_reads_sample(compression);
@@ -120,12 +125,7 @@ TEST(NodeMcapCore, FoxgloveReaderDecodesOurFile) {
 // npm codecs in tests/mcap/node/codecs.mjs) our reader reads as the original: the same records
 // in every chunk compressed as asked, through the linear scan and through the index.
 TEST(NodeMcapCore, OurReaderReadsWhatFoxgloveRewroteCompressed) {
-  if (const std::string why = skip_reason(); !why.empty()) {
-    if (qvsim::testing::tooling_promised()) {
-      FAIL() << why << " (CI=true: tools/test.sh installs it)";
-    }
-    GTEST_SKIP() << why;
-  }
+  QVSIM_REQUIRE_NODE_TOOLING();
   TempDir dir;
   const auto path = dir / "run.mcap";
   const test::Sample s = test::write_sample(path, test::fast_options(2000), 3000);
@@ -212,12 +212,7 @@ void expect_foxglove_reads_sample(Compression compression) {
 // A file cut inside a chunk (as a kill leaves it): Foxglove's stream reader sees exactly the
 // messages our tolerant reader keeps, and the recovered file opens in its indexed reader.
 TEST(NodeMcapCore, FoxgloveReaderAgreesOnACutFileAndItsRecovery) {
-  if (const std::string why = skip_reason(); !why.empty()) {
-    if (qvsim::testing::tooling_promised()) {
-      FAIL() << why << " (CI=true: tools/test.sh installs it)";
-    }
-    GTEST_SKIP() << why;
-  }
+  QVSIM_REQUIRE_NODE_TOOLING();
   TempDir dir;
   const auto path = dir / "run.mcap";
   const test::Sample s = test::write_sample(path, test::fast_options(2000), 600);
