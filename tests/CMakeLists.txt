@@ -27,11 +27,13 @@ set(qvsim_test_costs system_soak_test=45 tools_qvsim_paper_test=35 system_faults
     experiments_fig9_experiment_test=12 system_hosts_test=10)
 
 # qvsim_add_tests(LIBS lib...): every *_test.cpp in the calling folder becomes one GoogleTest
-# executable linked against LIBS, registered with ctest test by test. Tests carry the folder name
-# as a label; suites named Slow* get the label "slow" instead.
+# executable linked against LIBS, registered with ctest test by test. Tests carry the top folder's
+# name (tests/<area>/...) as a label and a target prefix, so a folder split into per-component
+# subfolders (tests/services/dynamics/) keeps its test names; suites named Slow* get "slow" instead.
 function(qvsim_add_tests)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
-  get_filename_component(area ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
+  string(REGEX REPLACE "/.*" "" area ${rel})
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
   foreach(src ${test_sources})
     get_filename_component(name ${src} NAME_WE)

@@ -1,0 +1,1 @@
+qvsim_add_tests(LIBS ${service_test_libs})
