@@ -69,12 +69,13 @@ void NetFaults::add_table(std::uint64_t id, const std::string& netns, const std:
 
 void NetFaults::add_loss(std::uint64_t id, const std::string& host_a, const std::string& host_b, double p) {
   const long percent = std::lround(100.0 * p);
+  // nft compares `numgen random mod 100` with a value of 0..99 only: a total loss drops every
+  // packet without the random test (a fraction < 0.5 % rounds to "< 0", which matches none).
+  const std::string sample = percent >= 100 ? "" : fmt::format("numgen random mod 100 < {} ", percent);
   const DeploymentHost& a = deployment_.host(host_a);
   const DeploymentHost& b = deployment_.host(host_b);
-  add_table(id, deployment_.netns_of(host_a),
-            {fmt::format("in ip saddr {} numgen random mod 100 < {} counter drop", b.address, percent)});
-  add_table(id, deployment_.netns_of(host_b),
-            {fmt::format("in ip saddr {} numgen random mod 100 < {} counter drop", a.address, percent)});
+  add_table(id, deployment_.netns_of(host_a), {fmt::format("in ip saddr {} {}counter drop", b.address, sample)});
+  add_table(id, deployment_.netns_of(host_b), {fmt::format("in ip saddr {} {}counter drop", a.address, sample)});
 }
 
 void NetFaults::add_partition(std::uint64_t id, const std::string& host) {

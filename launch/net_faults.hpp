@@ -5,7 +5,7 @@
 //
 //   loss A B p   in A's namespace: drop a fraction p of the packets from B's address, and in B's
 //                of those from A's (each direction on input; nft's `numgen random mod 100 < P`,
-//                P = round(100 p) percent; dds_notes.md §4);
+//                P = round(100 p) percent, every packet for p = 1; dds_notes.md §4);
 //   partition H  in H's namespace: drop everything in and out on its veth0 (the link to the
 //                bridge), so its services still reach each other over loopback but no other host.
 // Each fault gets its own table (inet qvsim_fault_<id>) in each namespace it touches, so one

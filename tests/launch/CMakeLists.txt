@@ -3,3 +3,5 @@ qvsim_add_tests(LIBS qvsim_launch)
 # run_control_test also runs the real build/bin/qvsim (qvsim fault against an ended run).
 target_compile_definitions(launch_run_control_test PRIVATE QVSIM_BINARY="$<TARGET_FILE:qvsim>")
 add_dependencies(launch_run_control_test qvsim)
+# net_faults_test makes its hosts with the repository's deploy/hosts scripts.
+target_compile_definitions(launch_net_faults_test PRIVATE QVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
