@@ -70,6 +70,7 @@
 #include "common/service_main.hpp"
 #include "common/tick_pacer.hpp"
 #include "controller/controller_service.hpp"
+#include "core/json_file.hpp"
 #include "core/sim_scenario.hpp"
 #include "dynamics/dynamics_service.hpp"
 #include "estimator/estimator_service.hpp"
@@ -240,9 +241,10 @@ class Domains final {
   std::uint32_t n_ = 0;
 };
 
-std::optional<YAML::Node> load_json(const fs::path& p) {
+/// A run's summary file, or none when it is missing or not JSON (a killed run).
+std::optional<core::Json> load_json(const fs::path& p) {
   try {
-    return YAML::LoadFile(p.string());
+    return core::read_json_file_if_present(p);
   } catch (const std::exception&) {
     return std::nullopt;
   }
@@ -320,19 +322,19 @@ LaunchResult launch(const Options& o, const std::string& label, const Backend& b
   const bench::ChildResult c = bench::run_child((o.bindir / "qvsim").string(), args, (r.dir / "log.txt").string(),
                                                 std::chrono::seconds(timeout_s + 30), scheduling);
   const auto summary = load_json(r.dir / "summary.json");
-  if (c.timed_out || c.exit_code != 0 || !summary || !(*summary)["complete"].as<bool>(false)) {
+  if (c.timed_out || c.exit_code != 0 || !summary || !summary->value("complete", false)) {
     r.why = "exit " + std::to_string(c.exit_code) + (c.timed_out ? " (timed out)" : "") + ", see " +
             (r.dir / "log.txt").string();
     return r;
   }
   r.ok = true;
-  r.sim_s = (*summary)["sim_time_s"].as<double>();
-  r.wall_s = (*summary)["wall_time_s"].as<double>();
-  r.sha = (*summary)["truth_sha256"].as<std::string>();
+  r.sim_s = summary->at("sim_time_s").get<double>();
+  r.wall_s = summary->at("wall_time_s").get<double>();
+  r.sha = summary->at("truth_sha256").get<std::string>();
   r.steady = steady_span_from_log(r.dir / "log.txt");
   for (const std::string_view service : messages::service_names()) {
     const auto j = load_json(r.dir / (std::string(service) + ".json"));
-    r.ended_by_launcher = r.ended_by_launcher || !j || (*j)["stopped_by_signal"].as<bool>(false);
+    r.ended_by_launcher = r.ended_by_launcher || !j || j->value("stopped_by_signal", false);
   }
   return r;
 }
@@ -770,9 +772,9 @@ void jitter_part(const Options& o, Domains& domains) {
           const LaunchResult rec = launch(o, tag + "_rec", *b, scenario, kJitterS, domains.next(), "warn",
                                           o.jitter_scheduling, true);
           if (const auto d = load_json(rec.dir / "dynamics.json"); rec.ok && d) {
-            add(label + " +rec", (*d)["tick_jitter_p50_s"].as<double>() / kJitterTickS,
-                (*d)["tick_jitter_p99_s"].as<double>() / kJitterTickS,
-                (*d)["tick_jitter_max_s"].as<double>() / kJitterTickS);
+            add(label + " +rec", d->at("tick_jitter_p50_s").get<double>() / kJitterTickS,
+                d->at("tick_jitter_p99_s").get<double>() / kJitterTickS,
+                d->at("tick_jitter_max_s").get<double>() / kJitterTickS);
             std::printf("  rep %d %-24s with the recorder: lateness p50 %.4f  p99 %.4f  max %.3f of the period\n",
                         rep + 1, label.c_str(), p50[label + " +rec"].back(), p99[label + " +rec"].back(),
                         mx[label + " +rec"].back());
@@ -785,12 +787,12 @@ void jitter_part(const Options& o, Domains& domains) {
           fail(label + " jitter rep " + std::to_string(rep + 1) + ": " + r.why);
           continue;
         }
-        const double a = (*dyn)["tick_jitter_p50_s"].as<double>() / kJitterTickS;
-        const double c = (*dyn)["tick_jitter_p99_s"].as<double>() / kJitterTickS;
-        const double m = (*dyn)["tick_jitter_max_s"].as<double>() / kJitterTickS;
-        const auto steps = (*dyn)["steps"].as<std::uint64_t>();
-        const auto stale = (*dyn)["stale_command_ticks"].as<std::uint64_t>();
-        const std::string refused = (*dyn)["pacing"]["refused"].as<std::string>("");
+        const double a = dyn->at("tick_jitter_p50_s").get<double>() / kJitterTickS;
+        const double c = dyn->at("tick_jitter_p99_s").get<double>() / kJitterTickS;
+        const double m = dyn->at("tick_jitter_max_s").get<double>() / kJitterTickS;
+        const auto steps = dyn->at("steps").get<std::uint64_t>();
+        const auto stale = dyn->at("stale_command_ticks").get<std::uint64_t>();
+        const std::string refused = dyn->contains("pacing") ? dyn->at("pacing").value("refused", std::string()) : std::string();
         add(label, a, c, m);
         std::printf(
             "  rep %d %-24s %llu ticks: lateness p50 %.4f  p99 %.4f  max %.3f of the period; %llu stale-command "
