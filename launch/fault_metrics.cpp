@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <initializer_list>
 #include <limits>
 #include <map>
@@ -23,103 +22,86 @@ std::string name_of(ServiceId service) { return std::string(messages::service_na
 
 double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-/// A service's DIR/<name>.json, if it wrote one that reads as JSON (a service killed while
-/// writing leaves a broken file: its counters are then missing, as if it wrote none).
-std::optional<core::Json> load_summary(const std::string& dir, const std::string& name) {
-  try {
-    return core::read_json_file_if_present(std::filesystem::path(dir) / (name + ".json"));
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
-
-/// The services' summary files of one run, each read at most once (a run's faults share them).
-class ServiceFiles final {
- public:
-  explicit ServiceFiles(std::string dir) : dir_(std::move(dir)) {}
-  const std::optional<core::Json>& of(const std::string& name) {
-    auto it = files_.find(name);
-    if (it == files_.end()) {
-      it = files_.emplace(name, load_summary(dir_, name)).first;
-    }
-    return it->second;
-  }
-
- private:
-  std::string dir_;
-  std::map<std::string, std::optional<core::Json>> files_;
-};
-
-/// Copies the listed counters of `node` under `prefix` (those that exist) into `out`.
-void copy_counters(core::Json& out, const std::optional<core::Json>& node, std::initializer_list<std::string> prefix,
-                   std::initializer_list<const char*> names) {
-  if (!node) {
-    return;
-  }
-  core::Json::json_pointer at;
-  for (const std::string& p : prefix) {
-    at /= p;
-  }
-  for (const char* n : names) {
-    if (const core::Json::json_pointer counter = at / n; node->contains(counter) && node->at(counter).is_number()) {
-      out[n] = static_cast<std::int64_t>(std::llround(node->at(counter).get<double>()));
-    }
-  }
-}
-
-/// Copies what `service`'s summary counts of its inputs into `out`; false for a service that
-/// counts none (the sensors).
-bool copy_input_counters(core::Json& out, ServiceId service, ServiceFiles& files) {
-  const auto& file = files.of(name_of(service));
+/// What `service`'s summary counts of its inputs; false for a service that counts none (the
+/// sensors) or wrote no summary.
+bool input_counters(core::Json& out, ServiceId service, const ServiceReports& reports) {
   switch (service) {
     case ServiceId::dynamics:
-      copy_counters(out, file, {}, {"commands_accepted", "commands_applied", "commands_late", "stale_command_ticks"});
-      return true;
+      if (const auto& d = reports.dynamics) {
+        out = {{"commands_accepted", d->commands_accepted}, {"commands_applied", d->commands_applied},
+               {"commands_late", d->commands_late}, {"stale_command_ticks", d->stale_command_ticks}};
+        return true;
+      }
+      return false;
     case ServiceId::estimator:
-      copy_counters(out, file, {"counters"},
-                    {"measurements_used", "late_replayed", "gyro_late_replayed", "dropped_late", "duplicates"});
-      copy_counters(out, file, {}, {"measurements_missing", "barrier_timeouts"});
-      return true;
+      if (const auto& e = reports.estimator) {
+        out = {{"measurements_used", e->counters.measurements_used}, {"late_replayed", e->counters.late_replayed},
+               {"gyro_late_replayed", e->counters.gyro_late_replayed}, {"dropped_late", e->counters.dropped_late},
+               {"duplicates", e->counters.duplicates}, {"measurements_missing", e->measurements_missing},
+               {"barrier_timeouts", e->barrier_timeouts}};
+        return true;
+      }
+      return false;
     case ServiceId::controller:
-      copy_counters(out, file, {}, {"inputs_used", "inputs_out_of_order", "stale_inputs", "safe_entries"});
-      return true;
+      if (const auto& c = reports.controller) {
+        out = {{"inputs_used", c->inputs_used}, {"inputs_out_of_order", c->inputs_out_of_order},
+               {"stale_inputs", c->stale_inputs}, {"safe_entries", c->safe_entries}};
+        return true;
+      }
+      return false;
     case ServiceId::sensors: break;
   }
   return false;
 }
 
+/// The recorder's counters of `topic` (none without its summary or the topic).
+core::Json recorder_counters(const ServiceReports& reports, const std::string& topic) {
+  if (!reports.recorder) {
+    return core::Json::object();
+  }
+  const auto it = reports.recorder->topics.find(topic);
+  if (it == reports.recorder->topics.end()) {
+    return core::Json::object();
+  }
+  const services::TopicRecord& t = it->second;
+  return {{"messages", t.messages}, {"lost", t.lost}, {"missing_allowed", t.missing_allowed}, {"late", t.late},
+          {"duplicates", t.duplicates}};
+}
+
 /// The services' own counters of what fault `f` did (topic and loss faults).
-core::Json outcome_json(const FaultRecord& f, ServiceFiles& files) {
+core::Json outcome_json(const FaultRecord& f, const ServiceReports& reports) {
   core::Json out = core::Json::object();
-  const auto& recorder = files.of("recorder");
   if (messages::is_topic_fault(f.spec.type)) {
     core::Json shim = core::Json::object();
-    copy_counters(shim, files.of(f.spec.target), {"fault_shim", "faults", std::to_string(f.fault_id)},
-                  {"routed", "dropped", "delayed", "duplicated", "reordered", "discarded"});
+    if (const auto& listener = reports.of(f.spec.target).fault_shim) {
+      if (const auto it = listener->faults.find(std::to_string(f.fault_id)); it != listener->faults.end()) {
+        shim = core::write_fields(it->second);
+      }
+    }
     out["shim"] = shim;
     core::Json receivers = core::Json::object();
-    core::Json rec = core::Json::object();
-    copy_counters(rec, recorder, {"topics", f.spec.topic}, {"messages", "lost", "missing_allowed", "late", "duplicates"});
-    receivers["recorder"] = rec;
+    receivers[std::string(messages::kRecorderName)] = recorder_counters(reports, f.spec.topic);
     // The consumers are the services that take the topic as an input (messages/topology.hpp);
     // each with what its summary counts of its inputs.
     if (const std::optional<messages::TopicId> topic = messages::topic_from_name(f.spec.topic)) {
       for (const ServiceId service : messages::kServiceIds) {
-        if (messages::subscribes(service, *topic)) {
-          core::Json consumer = core::Json::object();
-          if (copy_input_counters(consumer, service, files)) {
-            receivers[name_of(service)] = consumer;
-          }
+        if (core::Json consumer; messages::subscribes(service, *topic) && input_counters(consumer, service, reports)) {
+          receivers[name_of(service)] = consumer;
         }
       }
     }
     out["receivers"] = receivers;
   } else if (f.spec.type == messages::FaultKind::loss) {
-    copy_counters(out, files.of(name_of(ServiceId::controller)), {}, {"commands_published"});
-    copy_counters(out, files.of(name_of(ServiceId::dynamics)), {}, {"commands_accepted", "commands_applied"});
-    core::Json rec = core::Json::object();
-    copy_counters(rec, recorder, {"topics", "qvsim/command"}, {"messages", "lost", "late", "duplicates"});
-    out["recorder_command"] = rec;
+    if (reports.controller) {
+      out["commands_published"] = reports.controller->commands_published;
+    }
+    if (reports.dynamics) {
+      out["commands_accepted"] = reports.dynamics->commands_accepted;
+      out["commands_applied"] = reports.dynamics->commands_applied;
+    }
+    core::Json command = recorder_counters(reports, std::string(messages::topic_name(messages::TopicId::command)));
+    command.erase("missing_allowed");
+    out["recorder_command"] = command;
   }
   return out;
 }
@@ -329,9 +311,8 @@ std::optional<double> FaultMetrics::reconverged_sim_s(const std::vector<FaultRec
 }
 
 core::Json FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const ObservedRun& run,
-                                       const std::string& out_dir) const {
+                                 const ServiceReports& reports) const {
   core::Json out = core::Json::object();
-  ServiceFiles files(out_dir);
   const auto opt = [](const std::optional<double>& v) { return v.value_or(std::nan("")); };
   for (std::size_t i = 0; i < faults.size(); ++i) {
     const FaultRecord& f = faults[i];
@@ -362,7 +343,7 @@ core::Json FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const O
       if (f.injected) {
         j["time_s"] = f.injected_sim_s;
       }
-      j.update(outcome_json(f, files));
+      j.update(outcome_json(f, reports));
       out[f.spec.name] = j;
       continue;
     }
@@ -385,7 +366,7 @@ core::Json FaultMetrics::to_json(const std::vector<FaultRecord>& faults, const O
       j["service_lost"] = f.lost;
       if (messages::is_network_fault(f.spec.type)) {
         j["dropped_packets"] = f.dropped_packets;
-        j.update(outcome_json(f, files));
+        j.update(outcome_json(f, reports));
       }
       if (f.spec.type == messages::FaultKind::partition) {
         j["liveliness_lost_after_s"] = opt(m.liveliness_lost_s);

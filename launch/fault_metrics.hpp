@@ -40,8 +40,8 @@
 //                        alive, status lease 3 s), `unmatched_after_s` (a status writer gone: the
 //                        participant lease bus::kParticipantLease), after the heal
 //                        `rematched_after_heal_s`, and `recovery_s` (streams flowing again).
-// The services' counters come from their DIR/<name>.json, read when to_json() is called (after
-// they have written them); they cover the whole run of the service's last process.
+// The services' counters come from their summaries (service_reports.hpp, read once the services
+// have written them); they cover the whole run of the service's last process.
 #include <chrono>
 #include <cstddef>
 #include <deque>
@@ -54,6 +54,7 @@
 #include "core/json_file.hpp"
 #include "launch/fault_injector.hpp"
 #include "launch/run_monitor.hpp"
+#include "launch/service_reports.hpp"
 
 namespace qvsim::launch {
 
@@ -155,7 +156,7 @@ class FaultMetrics final {
   std::vector<FaultNews> track(const std::vector<FaultRecord>& faults, Clock::time_point now, const ObservedRun& run);
   /// summary.json "faults": every fault by name (`faults` as the injector holds them).
   core::Json to_json(const std::vector<FaultRecord>& faults, const ObservedRun& run,
-                           const std::string& out_dir) const;
+                     const ServiceReports& reports) const;
 
   const FaultMeasurement& measurement(std::size_t index) const;
 

@@ -105,10 +105,9 @@ class FaultSupervisor::Sink final : public FaultSink {
 };
 
 FaultSupervisor::FaultSupervisor(const core::SimScenario& scenario, const bus::Bus& bus, const RunMonitor& monitor,
-                                 const Deployment* deployment, std::string out_dir)
+                                 const Deployment* deployment)
     : tick_s_(scenario.dynamics.tick_s),
       monitor_(monitor),
-      out_dir_(std::move(out_dir)),
       observed_(std::make_unique<Observations>(monitor)),
       policy_(scenario.supervision),
       injector_(scenario, deployment),
@@ -226,6 +225,8 @@ void FaultSupervisor::heal_all() {
   }
 }
 
-core::Json FaultSupervisor::to_json() const { return metrics_.to_json(injector_.faults(), *observed_, out_dir_); }
+core::Json FaultSupervisor::to_json(const ServiceReports& reports) const {
+  return metrics_.to_json(injector_.faults(), *observed_, reports);
+}
 
 }  // namespace qvsim::launch

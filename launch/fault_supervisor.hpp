@@ -61,9 +61,9 @@ struct ServiceSlot final {
 class FaultSupervisor final {
  public:
   /// `bus` publishes the launcher's events and FaultCommands and reads qvsim/fault; `deployment`
-  /// (may be null) is where network faults apply; `out_dir` holds the services' summaries.
+  /// (may be null) is where network faults apply.
   FaultSupervisor(const core::SimScenario& scenario, const bus::Bus& bus, const RunMonitor& monitor,
-                  const Deployment* deployment, std::string out_dir);
+                  const Deployment* deployment);
   ~FaultSupervisor();
 
   /// The process of `slot` exited with `code`. True: the supervision deals with it (restarted, or
@@ -75,8 +75,8 @@ class FaultSupervisor final {
   bool pending(const ServiceSlot& slot) const;
   /// Removes every network fault still applied (also done by NetFaults' destructor).
   void heal_all();
-  /// summary.json "faults" (after the services have written their summaries).
-  core::Json to_json() const;
+  /// summary.json "faults", with the services' counters from their summaries.
+  core::Json to_json(const ServiceReports& reports) const;
 
  private:
   class Sink;          // the injector's actions on the slots, the bus and nftables
@@ -87,7 +87,6 @@ class FaultSupervisor final {
 
   double tick_s_;
   const RunMonitor& monitor_;
-  std::string out_dir_;
   std::unique_ptr<Observations> observed_;
   RestartPolicy policy_;
   FaultInjector injector_;

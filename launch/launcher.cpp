@@ -141,8 +141,8 @@ bus::BackendKind monitor_backend(const LaunchOptions& options) {
 
 /// Writes DIR/summary.json (run_summary.hpp); returns whether the run completed.
 bool write_summary(const LaunchOptions& options, const core::SimScenario& scenario, const RunMonitor& monitor,
-                   const std::vector<ServiceOutcome>& outcomes, double wall_s, bool stopped, const core::Json& faults,
-                   const core::Json& resources) {
+                   const std::vector<ServiceOutcome>& outcomes, double wall_s, bool stopped, ServiceReports reports,
+                   const core::Json& faults, const core::Json& resources) {
   RunFacts facts;
   facts.scenario = options.scenario_path.empty() ? std::string(kEmbeddedDemoName) : options.scenario_path;
   facts.seed = scenario.seed;
@@ -158,7 +158,7 @@ bool write_summary(const LaunchOptions& options, const core::SimScenario& scenar
   facts.monitor = monitor.figures(kConvergedDeg);
   facts.monitor_sim_time_s = monitor.progress().sim_time_s;
   facts.converged_threshold_deg = kConvergedDeg;
-  facts.reports = read_service_reports(options.out_dir);
+  facts.reports = std::move(reports);
   facts.had_faults = !scenario.faults.empty() || !faults.empty();  // scenario faults, or qvsim fault at run time
   facts.faults = faults;
   facts.continuity = monitor.continuity();
@@ -333,23 +333,20 @@ template <class Service>
 std::function<int(std::stop_token)> service_thread_body(Service& service, std::string name, std::string out_dir,
                                                         std::shared_ptr<spdlog::logger> log) {
   return [&service, name = std::move(name), out_dir = std::move(out_dir), log = std::move(log)](std::stop_token stop) {
-    core::Json summary = core::Json::object();
-    bool ok = false;
+    services::SummaryEnvelope envelope{.service = name};
+    core::Json body = core::Json::object();
     try {
       const auto result = service.run(stop);
-      ok = result.ok;
-      summary["service"] = name;
-      summary["ok"] = ok;
-      summary["stopped_by_signal"] = stop.stop_requested();
-      summary.update(services::to_json(result));
+      envelope.ok = result.ok;
+      envelope.stopped_by_signal = stop.stop_requested();
+      body = services::to_json(result);
     } catch (const std::exception& e) {
       log->error("failed: {}", e.what());
-      summary["service"] = name;
-      summary["ok"] = false;
-      summary["error"] = e.what();
+      envelope.error = e.what();
     }
+    bool ok = envelope.ok;
     try {
-      core::write_json_file(out_dir, name, summary);
+      core::write_json_file(out_dir, name, services::summary_json(envelope, body));
     } catch (const std::exception& e) {
       log->error("{}", e.what());
       ok = false;
@@ -473,27 +470,30 @@ bool supervise_run(const LaunchOptions& options, const core::SimScenario& scenar
 /// fault supervision, the loop; then the recorder is stopped and the faults' figures read.
 bool run_processes(const LaunchOptions& options, const fs::path& scenario_file, const core::SimScenario& scenario,
                    const RunMonitor& monitor, const bus::Bus& bus, const sigset_t& signals,
-                   std::vector<ServiceOutcome>& outcomes, core::Json& faults_json, core::Json& resources_json) {
+                   std::vector<ServiceOutcome>& outcomes, ServiceReports& reports, core::Json& faults_json,
+                   core::Json& resources_json) {
   const bus::BackendKind recorder_backend = options.recorder_backend.value_or(bus.config().backend);
   std::unique_ptr<process::ChildProcess> recorder;
   if (options.record) {
     recorder = spawn_recorder(options, scenario_file, scenario, recorder_backend);
   }
   std::vector<ServiceSlot> slots = start_processes(options, scenario_file, monitor, recorder != nullptr);
-  FaultSupervisor faults(scenario, bus, monitor, options.deployment ? &*options.deployment : nullptr, options.out_dir);
+  FaultSupervisor faults(scenario, bus, monitor, options.deployment ? &*options.deployment : nullptr);
   ResourceMonitor resources;  // RSS and descriptors of every process, once a second
   std::vector<std::pair<std::string, pid_t>> extra_pids;
   if (recorder) {
-    extra_pids.emplace_back("recorder", recorder->pid());
+    extra_pids.emplace_back(messages::kRecorderName, recorder->pid());
   }
   extra_pids.emplace_back("launcher", ::getpid());
   const bool stopped = supervise_run(options, scenario, monitor, signals, slots,
                                      SupervisionHooks{.faults = &faults, .resources = &resources, .extra_pids = extra_pids},
                                      outcomes);
   if (recorder) {
-    outcomes.push_back(ServiceOutcome{"recorder", recorder_backend, stop_recorder_process(*recorder)});
+    outcomes.push_back(ServiceOutcome{std::string(messages::kRecorderName), recorder_backend,
+                                      stop_recorder_process(*recorder)});
   }
-  faults_json = faults.to_json();  // reads the summaries the services and the recorder wrote
+  reports = read_service_reports(options.out_dir);  // every process has written its summary now
+  faults_json = faults.to_json(reports);
   resources_json = resources.to_json();
   return stopped;
 }
@@ -501,7 +501,8 @@ bool run_processes(const LaunchOptions& options, const fs::path& scenario_file, 
 /// A run of service threads on the in-process bus: the same loop, no faults (refused before),
 /// nothing sampled (every service is this process).
 bool run_threads(const LaunchOptions& options, const core::SimScenario& scenario, const std::string& scenario_yaml,
-                 const RunMonitor& monitor, const sigset_t& signals, std::vector<ServiceOutcome>& outcomes) {
+                 const RunMonitor& monitor, const sigset_t& signals, std::vector<ServiceOutcome>& outcomes,
+                 ServiceReports& reports) {
   InprocServices services(options, scenario, scenario_yaml);
   std::vector<ServiceSlot> slots;
   for (const char* name : kServices) {
@@ -510,8 +511,9 @@ bool run_threads(const LaunchOptions& options, const core::SimScenario& scenario
   const bool stopped = supervise_run(options, scenario, monitor, signals, slots, SupervisionHooks{}, outcomes);
   slots.clear();  // joins the threads
   if (const std::optional<int> code = services.finish_recording()) {
-    outcomes.push_back(ServiceOutcome{"recorder", bus::BackendKind::inproc, *code});
+    outcomes.push_back(ServiceOutcome{std::string(messages::kRecorderName), bus::BackendKind::inproc, *code});
   }
+  reports = read_service_reports(options.out_dir);
   return stopped;
 }
 
@@ -638,13 +640,14 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
 
   const Clock::time_point start = Clock::now();
   std::vector<ServiceOutcome> outcomes;
+  ServiceReports reports;
   core::Json faults = core::Json::object();
   core::Json resources = core::Json::object();
   bool stopped = false;
   try {
-    stopped = options.inproc ? run_threads(options, scenario, text, *monitor, signals, outcomes)
+    stopped = options.inproc ? run_threads(options, scenario, text, *monitor, signals, outcomes, reports)
                              : run_processes(options, scenario_file, scenario, *monitor, *bus, signals, outcomes,
-                                             faults, resources);
+                                             reports, faults, resources);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim run: %s\n", e.what());
     std::error_code ignored;
@@ -660,7 +663,8 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
   }
   bool complete = false;
   try {
-    complete = write_summary(options, scenario, *monitor, outcomes, wall_s, stopped, faults, resources);
+    complete = write_summary(options, scenario, *monitor, outcomes, wall_s, stopped, std::move(reports), faults,
+                             resources);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim run: %s\n", e.what());
     return LaunchStatus::failed;

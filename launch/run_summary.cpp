@@ -7,6 +7,8 @@
 namespace qvsim::launch {
 namespace {
 
+using messages::ServiceId;
+
 double or_nan(const std::optional<double>& v) { return v.value_or(std::nan("")); }
 
 IncompleteReason why_incomplete(const RunSummary& s) {
@@ -15,7 +17,8 @@ IncompleteReason why_incomplete(const RunSummary& s) {
                                  [&](const ServiceOutcome& o) { return !f.reports.of(o.name).failure.empty(); });
   const auto failed =
       std::find_if(f.outcomes.begin(), f.outcomes.end(), [](const ServiceOutcome& o) { return o.exit_code != 0; });
-  IncompleteReason r{"the dynamics ended before the last tick", "dynamics", f.reports.last_tick, s.expected_last_tick};
+  IncompleteReason r{"the dynamics ended before the last tick", std::string(messages::service_name(ServiceId::dynamics)),
+                     f.reports.last_tick(), s.expected_last_tick};
   if (f.stopped) {
     r.reason = "stopped (a signal or --timeout) before the last tick";
     r.service.clear();
@@ -36,7 +39,7 @@ RunSummary summarize(RunFacts facts) {
   s.facts = std::move(facts);
   const RunFacts& f = s.facts;
   s.expected_last_tick = core::ticks_per(f.duration_s, f.tick_s);  // as core::TickSchedule::last_tick
-  const std::optional<std::uint64_t> last = f.reports.last_tick;
+  const std::optional<std::uint64_t> last = f.reports.last_tick();
   s.ticks = last ? *last + 1 : f.monitor.truth_samples;
   s.sim_time_s = last ? static_cast<double>(*last) * f.tick_s : f.monitor_sim_time_s;
   const bool all_exited_ok = std::all_of(f.outcomes.begin(), f.outcomes.end(),
@@ -82,15 +85,16 @@ core::Json to_json(const RunSummary& s) {
   j["estimates_matched"] = f.monitor.estimates_matched;
   j["pointing_error_deg_final"] = or_nan(f.monitor.pointing_error_deg_final);
   j["pointing_error_deg_rms"] = or_nan(f.monitor.pointing_error_deg_rms);
-  j["pointing_start_s"] = or_nan(r.pointing_start_s);
-  j["estimator_updates"] = r.estimator_updates;
-  j["commands_applied"] = r.commands_applied;
-  j["stale_commands"] = r.stale_command_ticks;
-  j["tick_jitter_p50_s"] = or_nan(r.tick_jitter_p50_s);
-  j["tick_jitter_p99_s"] = or_nan(r.tick_jitter_p99_s);
-  j["stale_estimates"] = r.stale_inputs;
+  const auto& dynamics = r.dynamics;
+  j["pointing_start_s"] = r.controller ? r.controller->pointing_start_s : std::nan("");
+  j["estimator_updates"] = r.estimator ? r.estimator->counters.updates : 0;
+  j["commands_applied"] = dynamics ? dynamics->commands_applied : 0;
+  j["stale_commands"] = dynamics ? dynamics->stale_command_ticks : 0;
+  j["tick_jitter_p50_s"] = dynamics ? dynamics->jitter_p50_s : std::nan("");
+  j["tick_jitter_p99_s"] = dynamics ? dynamics->jitter_p99_s : std::nan("");
+  j["stale_estimates"] = r.controller ? r.controller->stale_inputs : 0;
   j["rejected_samples"] = r.rejected_samples();
-  j["truth_sha256"] = r.truth_sha256;
+  j["truth_sha256"] = dynamics ? dynamics->truth_sha256 : "";
   j["services"] = services;
   if (s.incomplete) {
     const IncompleteReason& i = *s.incomplete;
@@ -107,15 +111,18 @@ core::Json to_json(const RunSummary& s) {
     j["truth_continuity"] = {{"replayed_ticks", f.continuity.replayed_ticks},
                              {"replay_max_angle_rad", f.continuity.replay_max_angle_rad},
                              {"max_forward_gap_ticks", f.continuity.max_forward_gap_ticks},
-                             {"resumed_from_tick", r.resumed_from_tick.value_or(-1)}};
+                             {"resumed_from_tick", dynamics && dynamics->resumed_from_tick
+                                                       ? static_cast<std::int64_t>(*dynamics->resumed_from_tick)
+                                                       : std::int64_t{-1}}};
   }
   if (f.recording_file) {
+    const services::RecorderSummary recorder = r.recorder.value_or(services::RecorderSummary{});
     j["recording"] = {{"file", *f.recording_file},
-                      {"messages", r.recorder.messages},
-                      {"bytes", r.recorder.bytes},
-                      {"lost", r.recorder.lost},
-                      {"missing_allowed", r.recorder.missing_allowed},
-                      {"chunks", r.recorder.chunks}};
+                      {"messages", recorder.messages},
+                      {"bytes", recorder.bytes},
+                      {"lost", recorder.lost},
+                      {"missing_allowed", recorder.missing_allowed},
+                      {"chunks", recorder.chunks}};
   }
   if (f.deployment) {
     j["deployment"] = *f.deployment;

@@ -2,73 +2,72 @@
 
 #include <string_view>
 
+#include "common/rejection_report.hpp"
+#include "core/json_fields.hpp"
 #include "launch/launch_options.hpp"
+#include "messages/topology.hpp"
 
 namespace qvsim::launch {
 namespace {
 
-/// The member at `pointer` converted to T, if the document has one. A member of another type (a
-/// service and the launcher disagree on the format) is not read as a silent zero: it stays empty
-/// and the reason goes to `unreadable`, which summary.json shows under the service.
-template <class T>
-std::optional<T> member(const std::optional<core::Json>& doc, std::string_view service, const char* pointer,
-                        std::string& unreadable) {
+/// Rejections a service counted of its inputs: its bus readers' and its own checks'.
+std::uint64_t rejected_inputs(const services::DynamicsSummary& s) {
+  return s.command_stats.rejected_total() + s.commands_bad_wheel_count;
+}
+std::uint64_t rejected_inputs(const services::SensorsSummary& s) {
+  return s.truth_in.rejected_total() + s.event_in.rejected_total() + services::total(s.truth_rejected);
+}
+std::uint64_t rejected_inputs(const services::EstimatorSummary& s) {
+  return s.vector_in.rejected_total() + s.gyro_in.rejected_total() + s.event_in.rejected_total() +
+         services::total(s.vector_rejected) + services::total(s.gyro_rejected);
+}
+std::uint64_t rejected_inputs(const services::ControllerSummary& s) {
+  return s.input_stats.rejected_total() + s.inputs_out_of_order + s.inputs_bad_time;
+}
+std::uint64_t rejected_inputs(const services::RecorderSummary& /*recorder*/) { return 0; }  // it records all
+
+std::string failure_of(const services::DynamicsSummary& s) { return s.failure; }
+std::string failure_of(const services::ControllerSummary& s) { return s.failure; }
+template <class Summary>
+std::string failure_of(const Summary& /*summary*/) {
+  return "";  // the others say why in their log only
+}
+
+void note(std::string& unreadable, const std::vector<std::string>& problems) {
+  for (const std::string& p : problems) {
+    unreadable += (unreadable.empty() ? "" : "; ") + p;
+  }
+}
+
+/// The envelope of `doc`, and the service's own summary unless its body failed before it had one.
+template <class Summary>
+void read_report(const std::string& name, const std::optional<core::Json>& doc, ServiceReport& report,
+                 std::optional<Summary>& summary) {
+  report.written = doc.has_value();
   if (!doc) {
-    return std::nullopt;
+    return;
   }
-  const core::Json::json_pointer at(pointer);
-  if (!doc->contains(at) || doc->at(at).is_null()) {
-    return std::nullopt;
+  const std::string path = name + ".json";
+  services::SummaryEnvelope envelope;
+  note(report.unreadable, core::read_fields(*doc, envelope, path));
+  report.ok = envelope.ok;
+  report.fault_shim = envelope.fault_shim;
+  if (report.fault_shim) {
+    report.rejected_samples += report.fault_shim->fault_in.rejected_total();
   }
-  try {
-    return doc->at(at).get<T>();
-  } catch (const core::Json::exception& e) {
-    unreadable += (unreadable.empty() ? "" : "; ") + std::string(service) + ".json " + pointer + ": " + e.what();
-    return std::nullopt;
-  }
-}
-
-/// Rejections counted anywhere in `node`: "rejected_total" members and the per-reason objects
-/// "*_rejected" (bus::reader_json, services/common/rejection_report).
-std::uint64_t count_rejections(const core::Json& node) {
-  std::uint64_t total = 0;
-  if (!node.is_object()) {
-    return 0;
-  }
-  for (const auto& [key, value] : node.items()) {
-    if (key == "rejected_total" && value.is_number_unsigned()) {
-      total += value.get<std::uint64_t>();
-    } else if (key.ends_with("_rejected") && value.is_object()) {
-      for (const auto& [reason, count] : value.items()) {
-        total += count.is_number_unsigned() ? count.get<std::uint64_t>() : 0;
-      }
-    } else if (value.is_object()) {
-      total += count_rejections(value);
+  if (envelope.error) {
+    report.failure = *envelope.error;
+    if (name != messages::kRecorderName) {  // the recorder's own "error" sits beside its figures
+      return;
     }
   }
-  return total;
-}
-
-/// The figures of the services' files by (service, member); a member of the wrong type is noted
-/// in that service's report.
-class Figures final {
- public:
-  Figures(const std::map<std::string, std::optional<core::Json>, std::less<>>& files, ServiceReports& reports)
-      : files_(files), reports_(reports) {}
-
-  template <class T>
-  std::optional<T> get(std::string_view service, const char* pointer) const {
-    const auto file = files_.find(service);
-    if (file == files_.end()) {
-      return std::nullopt;
-    }
-    return member<T>(file->second, service, pointer, reports_.services[file->first].unreadable);
+  summary.emplace();
+  note(report.unreadable, core::read_fields(*doc, *summary, path));
+  report.rejected_samples += rejected_inputs(*summary);
+  if (const std::string why = failure_of(*summary); !why.empty()) {
+    report.failure = why;
   }
-
- private:
-  const std::map<std::string, std::optional<core::Json>, std::less<>>& files_;
-  ServiceReports& reports_;
-};
+}
 
 }  // namespace
 
@@ -86,40 +85,30 @@ const ServiceReport& ServiceReports::of(std::string_view service) const {
   return it == services.end() ? none : it->second;
 }
 
+std::optional<std::uint64_t> ServiceReports::last_tick() const {
+  return dynamics ? std::optional<std::uint64_t>(dynamics->last_tick) : std::nullopt;
+}
+
 ServiceReports parse_service_reports(const std::map<std::string, std::optional<core::Json>, std::less<>>& files) {
   ServiceReports r;
   for (const auto& [name, doc] : files) {
-    ServiceReport& s = r.services[name];
-    s.written = doc.has_value();
-    s.ok = member<bool>(doc, name, "/ok", s.unreadable).value_or(false);
-    s.failure = member<std::string>(doc, name, "/failure", s.unreadable).value_or("");
-    s.rejected_samples = doc ? count_rejections(*doc) : 0;
-  }
-  const Figures figure(files, r);
-  r.last_tick = figure.get<std::uint64_t>("dynamics", "/last_tick");
-  r.truth_sha256 = figure.get<std::string>("dynamics", "/truth_sha256").value_or("");
-  r.commands_applied = figure.get<std::uint64_t>("dynamics", "/commands_applied").value_or(0);
-  r.stale_command_ticks = figure.get<std::uint64_t>("dynamics", "/stale_command_ticks").value_or(0);
-  r.tick_jitter_p50_s = figure.get<double>("dynamics", "/tick_jitter_p50_s");
-  r.tick_jitter_p99_s = figure.get<double>("dynamics", "/tick_jitter_p99_s");
-  r.resumed_from_tick = figure.get<std::int64_t>("dynamics", "/resumed_from_tick");
-  r.pointing_start_s = figure.get<double>("controller", "/pointing_start_s");
-  r.stale_inputs = figure.get<std::uint64_t>("controller", "/stale_inputs").value_or(0);
-  r.estimator_updates = figure.get<std::uint64_t>("estimator", "/counters/updates").value_or(0);
-  r.recorder.messages = figure.get<std::uint64_t>("recorder", "/messages").value_or(0);
-  r.recorder.bytes = figure.get<std::uint64_t>("recorder", "/bytes").value_or(0);
-  r.recorder.lost = figure.get<std::uint64_t>("recorder", "/lost").value_or(0);
-  r.recorder.missing_allowed = figure.get<std::uint64_t>("recorder", "/missing_allowed").value_or(0);
-  r.recorder.chunks = figure.get<std::uint64_t>("recorder", "/chunks").value_or(0);
-  // Input checks the services count outside the "*_rejected" objects.
-  if (r.services.contains("controller")) {
-    r.services["controller"].rejected_samples +=
-        figure.get<std::uint64_t>("controller", "/inputs_out_of_order").value_or(0) +
-        figure.get<std::uint64_t>("controller", "/inputs_bad_time").value_or(0);
-  }
-  if (r.services.contains("dynamics")) {
-    r.services["dynamics"].rejected_samples +=
-        figure.get<std::uint64_t>("dynamics", "/commands_bad_wheel_count").value_or(0);
+    ServiceReport& report = r.services[name];
+    if (name == messages::kRecorderName) {
+      read_report(name, doc, report, r.recorder);
+      continue;
+    }
+    const std::optional<messages::ServiceId> service = messages::service_from_name(name);
+    if (!service) {
+      report.written = doc.has_value();
+      report.unreadable = name + ".json: not a summary the launcher knows";
+      continue;
+    }
+    switch (*service) {
+      case messages::ServiceId::dynamics: read_report(name, doc, report, r.dynamics); break;
+      case messages::ServiceId::sensors: read_report(name, doc, report, r.sensors); break;
+      case messages::ServiceId::estimator: read_report(name, doc, report, r.estimator); break;
+      case messages::ServiceId::controller: read_report(name, doc, report, r.controller); break;
+    }
   }
   return r;
 }
@@ -138,7 +127,7 @@ ServiceReports read_service_reports(const std::filesystem::path& out_dir) {
   for (const char* s : kServices) {
     read(s);
   }
-  read("recorder");
+  read(std::string(messages::kRecorderName));
   ServiceReports reports = parse_service_reports(files);
   for (const auto& [name, why] : unreadable) {
     reports.services[name].unreadable = why;

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "bus/topics.hpp"
+#include "core/json_fields.hpp"
 
 namespace qvsim::bus {
 
@@ -63,6 +64,17 @@ struct TopicFaultStats final {
   std::uint64_t reordered = 0;   ///< held samples sent behind a later one
   std::uint64_t discarded = 0;   ///< still queued when the shim went away
 };
+
+/// The counters as the services' summaries write them (core/json_fields.hpp).
+template <core::FieldsOf<TopicFaultStats> S, class Visit>
+void fields(S& s, Visit& v) {
+  v("routed", s.routed);
+  v("dropped", s.dropped);
+  v("delayed", s.delayed);
+  v("duplicated", s.duplicated);
+  v("reordered", s.reordered);
+  v("discarded", s.discarded);
+}
 
 /// A change of a fault's state, for its owner to announce (services/common/fault_listener.hpp).
 struct FaultTransition final {

@@ -4,44 +4,41 @@
 
 namespace qvsim::bus {
 
-using core::Json;
-
-namespace {
-
-Json reason_counts_json(const messages::ReasonCounts& counts) {
-  Json out = Json::object();
+core::Json ReasonCountsCodec::to(const messages::ReasonCounts& counts) {
+  core::Json out = core::Json::object();
   for (std::size_t i = 0; i < counts.size(); ++i) {
     if (counts[i] != 0) {
-      out[messages::reason_name(static_cast<messages::Reason>(i))] = counts[i];
+      out[std::string(messages::reason_name(static_cast<messages::Reason>(i)))] = counts[i];
     }
   }
   return out;
 }
 
-}  // namespace
-
-Json reader_json(const ReaderStats& stats) {
-  Json out = Json::object();
-  out["accepted"] = stats.accepted;
-  out["rejected_total"] = stats.rejected_total();
-  out["rejected"] = reason_counts_json(stats.rejected);
-  if (!stats.last_rejection.ok()) {
-    out["last_rejection"] = std::string(messages::reason_name(stats.last_rejection.reason)) + " (" +
-                            std::string(stats.last_rejection.field) + ")";
+bool ReasonCountsCodec::from(const core::Json& in, messages::ReasonCounts& counts) {
+  if (!in.is_object()) {
+    return false;
   }
-  out["queue_overflow"] = stats.queue_overflow;
-  out["history_skipped"] = stats.history_skipped;
-  out["deadline_missed"] = stats.deadline_missed;
-  out["samples_lost"] = stats.samples_lost;
-  return out;
+  messages::ReasonCounts read{};
+  for (const auto& [name, count] : in.items()) {
+    std::size_t i = 0;
+    while (i < read.size() && messages::reason_name(static_cast<messages::Reason>(i)) != name) {
+      ++i;
+    }
+    if (i == read.size() || !count.is_number_unsigned()) {
+      return false;
+    }
+    read[i] = count.get<std::uint64_t>();
+  }
+  counts = read;
+  return true;
 }
 
-Json writer_json(const WriterStats& stats) {
-  return Json{{"published", stats.published},
-              {"refused_total", stats.refused_total()},
-              {"refused", reason_counts_json(stats.refused)},
-              {"transport_failures", stats.transport_failures},
-              {"deadline_missed", stats.deadline_missed}};
+std::optional<std::string> last_rejection_text(const ReaderStats& stats) {
+  if (stats.last_rejection.ok()) {
+    return std::nullopt;
+  }
+  return std::string(messages::reason_name(stats.last_rejection.reason)) + " (" +
+         std::string(stats.last_rejection.field) + ")";
 }
 
 }  // namespace qvsim::bus

@@ -39,6 +39,10 @@ std::optional<ServiceId> service_from_name(std::string_view name);
 /// The four names in the order of kServiceIds, for messages and choices.
 std::span<const std::string_view> service_names();
 
+/// The recorder's name: its participant, its summary (recorder.json), its security identity. Not
+/// a ServiceId: it publishes nothing and no service depends on it.
+inline constexpr std::string_view kRecorderName = "recorder";
+
 enum class TopicId : std::uint8_t {
   state,               ///< qvsim/state               TruthState
   vector_measurement,  ///< qvsim/measurement/vector  VectorMeasurement

@@ -43,17 +43,6 @@ std::string window(const bus::TopicFault& f) {
                                : fmt::format("from {} for {} ticks", from, f.duration_ticks);
 }
 
-core::Json shim_json(const bus::TopicFaultStats& s) {
-  core::Json j = core::Json::object();
-  j["routed"] = s.routed;
-  j["dropped"] = s.dropped;
-  j["delayed"] = s.delayed;
-  j["duplicated"] = s.duplicated;
-  j["reordered"] = s.reordered;
-  j["discarded"] = s.discarded;
-  return j;
-}
-
 }  // namespace
 
 std::vector<bus::TopicId> published_topics(std::string_view service) {
@@ -181,29 +170,23 @@ void FaultListener::announce() {
   }
 }
 
-core::Json FaultListener::summary() const {
-  core::Json topics = core::Json::object();
+FaultShimSummary FaultListener::summary() const {
+  FaultShimSummary out;
+  out.fault_in = fault_in_.stats();
+  out.applied = applied_.load();
+  out.refused = refused_.load();
+  out.events_out = event_out_.stats();
   for (const TopicId t : topics_) {
     const bus::TopicFaultStats s = shim_.stats(t);
     if (s.routed > 0) {
-      topics[bus::topic_name(t)] = shim_json(s);
+      out.topics[std::string(bus::topic_name(t))] = s;
     }
   }
-  core::Json per_fault = core::Json::object();
-  {
-    const std::lock_guard lock(mutex_);
-    for (const std::uint64_t id : fault_ids_) {
-      per_fault[std::to_string(id)] = shim_json(shim_.fault_stats(id));
-    }
+  const std::lock_guard lock(mutex_);
+  for (const std::uint64_t id : fault_ids_) {
+    out.faults[std::to_string(id)] = shim_.fault_stats(id);
   }
-  core::Json j = core::Json::object();
-  j["fault_in"] = bus::reader_json(fault_in_.stats());
-  j["applied"] = applied_.load();
-  j["refused"] = refused_.load();
-  j["events_out"] = bus::writer_json(event_out_.stats());
-  j["topics"] = topics;
-  j["faults"] = per_fault;
-  return j;
+  return out;
 }
 
 }  // namespace qvsim::services

@@ -18,6 +18,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -28,7 +29,8 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
-#include "core/json_file.hpp"
+#include "bus/stats_json.hpp"
+#include "core/json_fields.hpp"
 #include "core/sim_scenario.hpp"
 #include "messages/event_codes.hpp"
 
@@ -40,6 +42,26 @@ std::vector<bus::TopicId> published_topics(std::string_view service);
 /// The seed of the shim's random stream for (scenario seed, service, topic).
 std::uint64_t fault_seed(std::uint64_t scenario_seed, std::string_view service, std::string_view topic);
 
+/// What a service's fault listener did, in its summary ("fault_shim").
+struct FaultShimSummary final {
+  bus::ReaderStats fault_in;
+  std::uint64_t applied = 0;  ///< commands addressed to this service and applied
+  std::uint64_t refused = 0;  ///< addressed to it, but not applicable here
+  bus::WriterStats events_out;
+  std::map<std::string, bus::TopicFaultStats> topics;  ///< by topic name, topics a fault touched
+  std::map<std::string, bus::TopicFaultStats> faults;  ///< by fault id (decimal)
+};
+
+template <core::FieldsOf<FaultShimSummary> S, class Visit>
+void fields(S& s, Visit& v) {
+  v("fault_in", s.fault_in);
+  v("applied", s.applied);
+  v("refused", s.refused);
+  v("events_out", s.events_out);
+  v("topics", s.topics);
+  v("faults", s.faults);
+}
+
 class FaultListener final {
  public:
   static constexpr std::chrono::milliseconds kPoll{20};
@@ -49,9 +71,7 @@ class FaultListener final {
   FaultListener(const FaultListener&) = delete;
   FaultListener& operator=(const FaultListener&) = delete;
 
-  /// {"fault_in": reader stats, "applied", "refused", "events_out", "topics": {name: shim stats},
-  ///  "faults": {fault_id: shim stats}}.
-  core::Json summary() const;
+  FaultShimSummary summary() const;
 
  private:
   void apply(const messages::FaultCommand& c);

@@ -1,8 +1,8 @@
 #pragma once
-// How services report rejected input: rate-limited warnings and per-reason JSON counters.
+// How services report rejected input: rate-limited warnings and per-reason totals (the JSON of
+// the per-reason counters: bus::ReasonCountsCodec).
 #include <cstdint>
 
-#include "core/json_file.hpp"
 #include "messages/validation.hpp"
 
 namespace qvsim::services {
@@ -10,9 +10,6 @@ namespace qvsim::services {
 /// Warn for the first few of a kind, then only every 1000th: a flood of bad input must not become
 /// a flood of log lines (the counters keep the full picture).
 bool worth_logging(std::uint64_t count);
-
-/// {"reason": count, ...} for the reasons with a non-zero count.
-core::Json reasons_json(const messages::ReasonCounts& counts);
 
 /// Sum over all reasons.
 std::uint64_t total(const messages::ReasonCounts& counts);

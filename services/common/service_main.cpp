@@ -262,6 +262,12 @@ bus::BusConfig service_bus_config(const ServiceOptions& options, std::string_vie
   return config;
 }
 
+core::Json summary_json(const SummaryEnvelope& envelope, const core::Json& body) {
+  core::Json j = core::write_fields(envelope);
+  j.update(body);
+  return j;
+}
+
 int run_service_main(int argc, const char* const* argv, std::string_view service,
                      const std::function<ServiceResult(const ServiceContext&)>& body, const ExtraFlags& extra) {
   block_stop_signals();  // first: every thread created later inherits the mask
@@ -305,6 +311,7 @@ int run_service_main(int argc, const char* const* argv, std::string_view service
   }
   std::stop_source stop;
   ServiceResult result;
+  SummaryEnvelope envelope{.service = std::string(service)};
   {
     const SignalWatcher watcher(stop, log);
     try {
@@ -312,20 +319,17 @@ int run_service_main(int argc, const char* const* argv, std::string_view service
     } catch (const std::exception& e) {
       log->error("failed: {}", e.what());
       result.ok = false;
-      result.summary["error"] = e.what();
+      envelope.error = e.what();
     }
   }
-  core::Json summary = core::Json::object();
-  summary["service"] = service;
-  summary["ok"] = result.ok;
-  summary["stopped_by_signal"] = stop.stop_requested();
-  summary.update(result.summary);
+  envelope.ok = result.ok;
+  envelope.stopped_by_signal = stop.stop_requested();
   if (faults) {
-    summary["fault_shim"] = faults->summary();
+    envelope.fault_shim = faults->summary();
     faults.reset();
   }
   try {
-    core::write_json_file(options.out_dir, service, summary);
+    core::write_json_file(options.out_dir, service, summary_json(envelope, result.summary));
   } catch (const std::exception& e) {
     log->error("{}", e.what());
     return 1;

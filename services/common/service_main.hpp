@@ -16,9 +16,9 @@
 // --help` is generated, a usage error names the flag and the reason); makes the logger; loads the
 // scenario; makes the bus (lockstep QoS set when scenario.dynamics.lockstep); for a service that
 // publishes (published_topics), subscribes to qvsim/fault (fault_listener.hpp); calls the body;
-// writes OUT/<service>.json: {"service", "ok", "stopped_by_signal", then the body's summary
-// members (and "error" if the body threw), then "fault_shim"}, so a summary need not carry
-// those three itself.
+// writes OUT/<service>.json: the envelope (SummaryEnvelope: "service", "ok", "stopped_by_signal",
+// "error" if the body threw, "fault_shim") and then the body's summary members, so a summary need
+// not carry those itself.
 // Exit codes: 0 the body returned ok (also after a signal), 1 the body failed or threw, or the
 // bus could not be made, 2 bad command line or scenario (nothing ran).
 #include <cstdint>
@@ -35,7 +35,8 @@
 #include "bus/bus.hpp"
 #include "cli/cli_args.hpp"
 #include "core/sim_scenario.hpp"
-#include "core/json_file.hpp"
+#include "common/fault_listener.hpp"
+#include "core/json_fields.hpp"
 
 namespace qvsim::services {
 
@@ -105,6 +106,28 @@ struct ServiceResult final {
   bool ok = true;      ///< false: exit code 1
   core::Json summary = core::Json::object();  ///< counters etc.; written to OUT/<service>.json
 };
+
+/// The members every OUT/<service>.json has around the service's own summary (the launcher reads
+/// them back, launch/service_reports.hpp; core/json_fields.hpp).
+struct SummaryEnvelope final {
+  std::string service;
+  bool ok = false;
+  bool stopped_by_signal = false;
+  std::optional<std::string> error;            ///< the body threw (its summary is then absent)
+  std::optional<FaultShimSummary> fault_shim;  ///< services that publish (fault_listener.hpp)
+};
+
+template <core::FieldsOf<SummaryEnvelope> S, class Visit>
+void fields(S& s, Visit& v) {
+  v("service", s.service);
+  v("ok", s.ok);
+  v("stopped_by_signal", s.stopped_by_signal);
+  v("error", s.error);
+  v("fault_shim", s.fault_shim);
+}
+
+/// OUT/<service>.json's content: the envelope's members, then the body's.
+core::Json summary_json(const SummaryEnvelope& envelope, const core::Json& body);
 
 int run_service_main(int argc, const char* const* argv, std::string_view service,
                      const std::function<ServiceResult(const ServiceContext&)>& body, const ExtraFlags& extra = {});

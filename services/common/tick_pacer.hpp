@@ -25,6 +25,8 @@
 
 #include <spdlog/logger.h>
 
+#include "core/json_fields.hpp"
+
 namespace qvsim::services {
 
 struct PacingOptions final {
@@ -40,6 +42,14 @@ struct PacingReport final {
   bool memory_locked = false;
   std::string refused;  ///< why an asked-for setting was not applied ("" when all were)
 };
+
+template <core::FieldsOf<PacingReport> S, class Visit>
+void fields(S& s, Visit& v) {
+  v("timer_slack_ns", s.timer_slack_ns);
+  v("fifo", s.fifo);
+  v("memory_locked", s.memory_locked);
+  v("refused", s.refused);
+}
 
 class TickPacer final {
  public:

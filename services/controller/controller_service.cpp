@@ -423,27 +423,17 @@ class ControllerService::Run final {
   ControllerSummary summary_;
 };
 
-core::Json to_json(const ControllerSummary& s) {
-  core::Json out = core::Json::object();
-  out["failure"] = s.failure;
-  out["stopped"] = s.stopped;
-  out["run_complete_seen"] = s.run_complete_seen;
-  out["commands_published"] = s.commands_published;
-  out["inputs_used"] = s.inputs_used;
-  out["inputs_out_of_order"] = s.inputs_out_of_order;
-  out["inputs_bad_time"] = s.inputs_bad_time;
-  out["stale_inputs"] = s.stale_inputs;
-  out["safe_entries"] = s.safe_entries;
-  out["lockstep_timeouts"] = s.lockstep_timeouts;
-  out["pointing_start_s"] = s.pointing_start_s;
-  out["last_error_angle_rad"] = s.last_error_angle_rad;
-  out["final_mode"] = control_mode_name(s.final_mode);
-  core::Json topics = core::Json::object();
-  topics["input"] = bus::reader_json(s.input_stats);
-  topics["qvsim/command"] = bus::writer_json(s.command_stats);
-  out["topics"] = topics;
-  return out;
+bool ControlModeCodec::from(const core::Json& in, ControlMode& mode) {
+  for (const ControlMode m : {ControlMode::detumble, ControlMode::pointing, ControlMode::safe}) {
+    if (in.is_string() && in.get<std::string>() == control_mode_name(m)) {
+      mode = m;
+      return true;
+    }
+  }
+  return false;
 }
+
+core::Json to_json(const ControllerSummary& s) { return core::write_fields(s); }
 
 ControllerService::ControllerService(const core::SimScenario& scenario, const bus::Bus& bus,
                                      std::shared_ptr<spdlog::logger> log, ControllerOptions options)

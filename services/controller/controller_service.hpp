@@ -42,6 +42,7 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
+#include "bus/stats_json.hpp"
 #include "core/json_file.hpp"
 #include "core/sim_scenario.hpp"
 
@@ -69,7 +70,36 @@ struct ControllerSummary final {
   bus::WriterStats command_stats;
 };
 
-/// The summary as written to controller.json ("ok" is added by run_service_main).
+/// The mode by its name ("detumble", "pointing", "safe"), for the summary.
+struct ControlModeCodec final {
+  static core::Json to(ControlMode mode) { return std::string(control_mode_name(mode)); }
+  static bool from(const core::Json& in, ControlMode& mode);
+};
+
+/// controller.json's members ("ok" is the envelope's, run_service_main), for writing and reading
+/// back (core/json_fields.hpp).
+template <core::FieldsOf<ControllerSummary> S, class Visit>
+void fields(S& s, Visit& v) {
+  v("failure", s.failure);
+  v("stopped", s.stopped);
+  v("run_complete_seen", s.run_complete_seen);
+  v("commands_published", s.commands_published);
+  v("inputs_used", s.inputs_used);
+  v("inputs_out_of_order", s.inputs_out_of_order);
+  v("inputs_bad_time", s.inputs_bad_time);
+  v("stale_inputs", s.stale_inputs);
+  v("safe_entries", s.safe_entries);
+  v("lockstep_timeouts", s.lockstep_timeouts);
+  v("pointing_start_s", s.pointing_start_s);
+  v("last_error_angle_rad", s.last_error_angle_rad);
+  v("final_mode", s.final_mode, ControlModeCodec{});
+  v.object("topics", [&](auto& t) {
+    t("input", s.input_stats);
+    t("qvsim/command", s.command_stats);
+  });
+}
+
+/// The summary as written to controller.json.
 core::Json to_json(const ControllerSummary& summary);
 
 struct ControllerOptions final {

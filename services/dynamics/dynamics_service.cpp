@@ -549,58 +549,9 @@ class DynamicsRun final {
   DynamicsSummary summary_;
 };
 
-void vector_json(core::Json& out, std::string_view key, const Eigen::VectorXd& v) {
-  out[key] = std::span<const double>(v.data(), static_cast<std::size_t>(v.size()));
-}
-
 }  // namespace
 
-core::Json to_json(const DynamicsSummary& s) {
-  core::Json out = core::Json::object();
-  out["failure"] = s.failure;
-  out["stopped"] = s.stopped;
-  out["last_tick"] = s.last_tick;
-  out["steps"] = s.steps;
-  out["commands_accepted"] = s.commands_accepted;
-  out["commands_applied"] = s.commands_applied;
-  out["commands_bad_wheel_count"] = s.commands_bad_wheel_count;
-  out["commands_late"] = s.commands_late;
-  out["lockstep_waits"] = s.lockstep_waits;
-  out["lockstep_timeouts"] = s.lockstep_timeouts;
-  out["fault_holds"] = s.fault_holds;
-  out["stale_command_ticks"] = s.stale_command_ticks;
-  out["torque_limited_ticks"] = s.torque_limited_ticks;
-  out["momentum_limited_ticks"] = s.momentum_limited_ticks;
-  out["newton_iterations"] = s.newton_iterations;
-  out["substeps"] = s.substeps;
-  out["tick_jitter_p50_s"] = s.jitter_p50_s;
-  out["tick_jitter_p99_s"] = s.jitter_p99_s;
-  out["tick_jitter_max_s"] = s.jitter_max_s;
-  if (s.pacing) {
-    core::Json pacing = core::Json::object();
-    pacing["timer_slack_ns"] = s.pacing->timer_slack_ns;
-    pacing["fifo"] = s.pacing->fifo;
-    pacing["memory_locked"] = s.pacing->memory_locked;
-    pacing["refused"] = s.pacing->refused;
-    out["pacing"] = pacing;
-  }
-  out["wall_time_s"] = s.wall_time_s;
-  out["truth_sha256"] = s.truth_sha256;
-  out["resumed_from_tick"] = s.resumed_from_tick ? static_cast<std::int64_t>(*s.resumed_from_tick) : std::int64_t{-1};
-  out["checkpoints_written"] = s.checkpoints_written;
-  core::Json final_state = core::Json::object();
-  final_state["t_s"] = s.final_state.t_s;
-  vector_json(final_state, "q_BN_xyzw", s.final_state.q_BN.coeffs());
-  vector_json(final_state, "omega_BN_B_rad_s", s.final_state.omega_BN_B);
-  vector_json(final_state, "wheel_momenta_N_m_s", s.final_wheel_momenta_N_m_s);
-  vector_json(final_state, "H_N_N_m_s", s.final_H_N);
-  out["final"] = final_state;
-  core::Json topics = core::Json::object();
-  topics["qvsim/command"] = bus::reader_json(s.command_stats);
-  topics["qvsim/state"] = bus::writer_json(s.state_stats);
-  out["topics"] = topics;
-  return out;
-}
+core::Json to_json(const DynamicsSummary& s) { return core::write_fields(s); }
 
 DynamicsService::DynamicsService(const core::SimScenario& scenario, const bus::Bus& bus,
                                  std::shared_ptr<spdlog::logger> log, DynamicsOptions options)

@@ -60,6 +60,7 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
+#include "bus/stats_json.hpp"
 #include "core/json_file.hpp"
 #include "common/tick_pacer.hpp"
 #include "core/sim_scenario.hpp"
@@ -100,7 +101,48 @@ struct DynamicsSummary final {
   bus::WriterStats state_stats;
 };
 
-/// The summary as written to dynamics.json ("ok" is added by run_service_main).
+/// dynamics.json's members ("ok" is the envelope's, run_service_main), for writing and reading
+/// back (core/json_fields.hpp). No resumed_from_tick when it started from tick 0.
+template <core::FieldsOf<DynamicsSummary> S, class Visit>
+void fields(S& s, Visit& v) {
+  v("failure", s.failure);
+  v("stopped", s.stopped);
+  v("last_tick", s.last_tick);
+  v("steps", s.steps);
+  v("commands_accepted", s.commands_accepted);
+  v("commands_applied", s.commands_applied);
+  v("commands_bad_wheel_count", s.commands_bad_wheel_count);
+  v("commands_late", s.commands_late);
+  v("lockstep_waits", s.lockstep_waits);
+  v("lockstep_timeouts", s.lockstep_timeouts);
+  v("fault_holds", s.fault_holds);
+  v("stale_command_ticks", s.stale_command_ticks);
+  v("torque_limited_ticks", s.torque_limited_ticks);
+  v("momentum_limited_ticks", s.momentum_limited_ticks);
+  v("newton_iterations", s.newton_iterations);
+  v("substeps", s.substeps);
+  v("tick_jitter_p50_s", s.jitter_p50_s);
+  v("tick_jitter_p99_s", s.jitter_p99_s);
+  v("tick_jitter_max_s", s.jitter_max_s);
+  v("pacing", s.pacing);
+  v("wall_time_s", s.wall_time_s);
+  v("truth_sha256", s.truth_sha256);
+  v("resumed_from_tick", s.resumed_from_tick);
+  v("checkpoints_written", s.checkpoints_written);
+  v.object("final", [&](auto& f) {
+    f("t_s", s.final_state.t_s);
+    f("q_BN_xyzw", s.final_state.q_BN.coeffs());
+    f("omega_BN_B_rad_s", s.final_state.omega_BN_B);
+    f("wheel_momenta_N_m_s", s.final_wheel_momenta_N_m_s);
+    f("H_N_N_m_s", s.final_H_N);
+  });
+  v.object("topics", [&](auto& t) {
+    t("qvsim/command", s.command_stats);
+    t("qvsim/state", s.state_stats);
+  });
+}
+
+/// The summary as written to dynamics.json.
 core::Json to_json(const DynamicsSummary& summary);
 
 struct DynamicsOptions final {

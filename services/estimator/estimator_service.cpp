@@ -697,50 +697,6 @@ void EstimatorService::prune_seen(std::uint64_t k) {
   seen_gyro_.erase(seen_gyro_.begin(), seen_gyro_.lower_bound(keep_from));
 }
 
-core::Json to_json(const EstimatorSummary& s) {
-  const EstimatorCounters& c = s.counters;
-  core::Json counters = core::Json::object();
-  counters["updates"] = c.updates;
-  counters["measurements_used"] = c.measurements_used;
-  counters["late_replayed"] = c.late_replayed;
-  counters["gyro_used"] = c.gyro_used;
-  counters["gyro_late_replayed"] = c.gyro_late_replayed;
-  counters["dropped_late"] = c.dropped_late;
-  counters["duplicates"] = c.duplicates;
-  counters["rejected_by_filter"] = c.rejected_by_filter;
-  counters["filter_failures"] = c.filter_failures;
-  counters["before_start"] = c.before_start;
-  core::Json j = core::Json::object();
-  j["filter"] = s.filter;
-  if (s.start_time_s) {
-    j["start_time_s"] = *s.start_time_s;
-  }
-  j["triad_failures"] = s.triad_failures;
-  j["vector_taken"] = s.vector_taken;
-  j["gyro_taken"] = s.gyro_taken;
-  j["vector_rejected"] = reasons_json(s.vector_rejected);
-  j["gyro_rejected"] = reasons_json(s.gyro_rejected);
-  j["counters"] = counters;
-  j["estimates_published"] = s.estimates_published;
-  j["predictions_published"] = s.predictions_published;
-  j["outputs_without_estimate"] = s.outputs_without_estimate;
-  j["publish_failures"] = s.publish_failures;
-  j["barrier_timeouts"] = s.barrier_timeouts;
-  j["measurements_missing"] = s.measurements_missing;
-  j["last_nis"] = s.last_nis;
-  j["last_nis_dof"] = s.last_nis_dof;
-  j["nis_per_dof_mean"] = s.nis_per_dof_mean;
-  j["nis_count"] = s.nis_count;
-  j["run_complete"] = s.run_complete;
-  if (s.last_output_tick) {
-    j["last_output_tick"] = *s.last_output_tick;
-  }
-  j["vector_in"] = bus::reader_json(s.vector_in);
-  j["gyro_in"] = bus::reader_json(s.gyro_in);
-  j["event_in"] = bus::reader_json(s.event_in);
-  j["estimate_out"] = bus::writer_json(s.estimate_out);
-  j["event_out"] = bus::writer_json(s.event_out);
-  return j;
-}
+core::Json to_json(const EstimatorSummary& s) { return core::write_fields(s); }
 
 }  // namespace qvsim::services

@@ -67,6 +67,7 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
+#include "bus/stats_json.hpp"
 #include "core/json_file.hpp"
 #include "core/tick_schedule.hpp"
 #include "core/sim_scenario.hpp"
@@ -148,6 +149,51 @@ struct EstimatorSummary final {
   bus::WriterStats estimate_out;
   bus::WriterStats event_out;
 };
+
+template <core::FieldsOf<EstimatorCounters> S, class Visit>
+void fields(S& c, Visit& v) {
+  v("updates", c.updates);
+  v("measurements_used", c.measurements_used);
+  v("late_replayed", c.late_replayed);
+  v("gyro_used", c.gyro_used);
+  v("gyro_late_replayed", c.gyro_late_replayed);
+  v("dropped_late", c.dropped_late);
+  v("duplicates", c.duplicates);
+  v("rejected_by_filter", c.rejected_by_filter);
+  v("filter_failures", c.filter_failures);
+  v("before_start", c.before_start);
+}
+
+/// estimator.json's members ("ok" is the envelope's, run_service_main), for writing and reading
+/// back (core/json_fields.hpp).
+template <core::FieldsOf<EstimatorSummary> S, class Visit>
+void fields(S& s, Visit& v) {
+  v("filter", s.filter);
+  v("start_time_s", s.start_time_s);
+  v("triad_failures", s.triad_failures);
+  v("vector_taken", s.vector_taken);
+  v("gyro_taken", s.gyro_taken);
+  v("vector_rejected", s.vector_rejected, bus::ReasonCountsCodec{});
+  v("gyro_rejected", s.gyro_rejected, bus::ReasonCountsCodec{});
+  v("counters", s.counters);
+  v("estimates_published", s.estimates_published);
+  v("predictions_published", s.predictions_published);
+  v("outputs_without_estimate", s.outputs_without_estimate);
+  v("publish_failures", s.publish_failures);
+  v("barrier_timeouts", s.barrier_timeouts);
+  v("measurements_missing", s.measurements_missing);
+  v("last_nis", s.last_nis);
+  v("last_nis_dof", s.last_nis_dof);
+  v("nis_per_dof_mean", s.nis_per_dof_mean);
+  v("nis_count", s.nis_count);
+  v("run_complete", s.run_complete);
+  v("last_output_tick", s.last_output_tick);
+  v("vector_in", s.vector_in);
+  v("gyro_in", s.gyro_in);
+  v("event_in", s.event_in);
+  v("estimate_out", s.estimate_out);
+  v("event_out", s.event_out);
+}
 
 core::Json to_json(const EstimatorSummary& summary);
 

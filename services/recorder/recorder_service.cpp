@@ -231,54 +231,36 @@ mcap::Compression chunk_compression(core::RecordingCompression c) {
   return mcap::Compression::none;
 }
 
-core::Json to_json(const RecorderSummary& s) {
-  core::Json topics = core::Json::object();
-  for (const auto& [name, r] : s.topics) {
-    core::Json t = core::Json::object();
-    t["messages"] = r.messages;
-    t["bytes"] = r.bytes;
-    t["lost"] = r.lost;
-    t["missing_allowed"] = r.missing_allowed;
-    t["late"] = r.late;
-    t["duplicates"] = r.duplicates;
-    t["before_start"] = r.before_start;
-    t["undecodable"] = r.undecodable;
-    t["queue_dropped"] = r.queue_dropped;
-    t["untracked"] = r.untracked;
-    t["writers"] = r.writers;
-    t["restarts"] = r.restarts;
-    t["matched_writers"] = r.matched_writers;
-    topics[name] = t;
+core::Json RecordingFilesCodec::to(const std::vector<std::filesystem::path>& files) {
+  std::string text;
+  for (const auto& f : files) {
+    text += (text.empty() ? "" : ",") + f.string();
   }
-  std::string files;
-  for (const auto& f : s.files) {
-    if (!files.empty()) {
-      files += ',';
-    }
-    files += f.string();
+  return text;
+}
+
+bool RecordingFilesCodec::from(const core::Json& in, std::vector<std::filesystem::path>& files) {
+  if (!in.is_string()) {
+    return false;
   }
-  core::Json writers = core::Json::object();
-  for (const auto& [key, tracker] : s.writers) {
-    core::Json w = core::Json::object();
-    w["received"] = tracker.received();
-    w["lost"] = tracker.lost();
-    w["restarts"] = tracker.restarts();
-    writers[key] = w;
+  files.clear();
+  const std::string text = in.get<std::string>();
+  for (std::size_t start = 0; start < text.size();) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    files.emplace_back(text.substr(start, comma - start));
+    start = comma + 1;
   }
+  return true;
+}
+
+core::Json writers_json(const std::map<std::string, SequenceTracker>& writers) {
   core::Json out = core::Json::object();
-  out["files"] = files;
-  out["messages"] = s.messages;
-  out["bytes"] = s.bytes;
-  out["chunks"] = s.chunks;
-  out["lost"] = s.lost;
-  out["missing_allowed"] = s.missing_allowed;
-  out["wall_time_s"] = s.wall_time_s;
-  out["topics"] = topics;
-  out["writers"] = writers;
-  if (!s.error.empty()) {
-    out["error"] = s.error;
+  for (const auto& [key, tracker] : writers) {
+    out[key] = core::Json{{"received", tracker.received()}, {"lost", tracker.lost()}, {"restarts", tracker.restarts()}};
   }
   return out;
 }
+
+core::Json to_json(const RecorderSummary& s) { return core::write_fields(s); }
 
 }  // namespace qvsim::services

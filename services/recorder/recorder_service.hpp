@@ -48,7 +48,7 @@
 
 #include "bus/bus.hpp"
 #include "bus/cdr_codec.hpp"
-#include "core/json_file.hpp"
+#include "core/json_fields.hpp"
 #include "core/sim_scenario.hpp"
 #include "mcap/mcap_writer.hpp"
 #include "recorder/sequence_tracker.hpp"
@@ -101,6 +101,48 @@ struct RecorderSummary final {
   std::map<std::string, TopicRecord> topics;  ///< by topic name, every topic present
   std::map<std::string, SequenceTracker> writers;  ///< by "topic source"
 };
+
+template <core::FieldsOf<TopicRecord> S, class Visit>
+void fields(S& r, Visit& v) {
+  v("messages", r.messages);
+  v("bytes", r.bytes);
+  v("lost", r.lost);
+  v("missing_allowed", r.missing_allowed);
+  v("late", r.late);
+  v("duplicates", r.duplicates);
+  v("before_start", r.before_start);
+  v("undecodable", r.undecodable);
+  v("queue_dropped", r.queue_dropped);
+  v("untracked", r.untracked);
+  v("writers", r.writers);
+  v("restarts", r.restarts);
+  v("matched_writers", r.matched_writers);
+}
+
+/// The files as one comma-separated text ("run.mcap,run_001.mcap").
+struct RecordingFilesCodec final {
+  static core::Json to(const std::vector<std::filesystem::path>& files);
+  static bool from(const core::Json& in, std::vector<std::filesystem::path>& files);
+};
+
+/// {"topic source": {"received", "lost", "restarts"}, ...}: the sequence trackers' figures.
+core::Json writers_json(const std::map<std::string, SequenceTracker>& writers);
+
+/// recorder.json's members ("ok" is the envelope's, run_service_main), for writing and reading
+/// back (core/json_fields.hpp). The per-writer trackers and the error are written only.
+template <core::FieldsOf<RecorderSummary> S, class Visit>
+void fields(S& s, Visit& v) {
+  v("files", s.files, RecordingFilesCodec{});
+  v("messages", s.messages);
+  v("bytes", s.bytes);
+  v("chunks", s.chunks);
+  v("lost", s.lost);
+  v("missing_allowed", s.missing_allowed);
+  v("wall_time_s", s.wall_time_s);
+  v("topics", s.topics);
+  v.derived("writers", writers_json(s.writers));
+  v.derived("error", s.error.empty() ? std::nullopt : std::optional<std::string>(s.error));
+}
 
 class RecorderService final {
  public:

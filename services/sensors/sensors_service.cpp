@@ -236,23 +236,6 @@ void SensorsService::sample_gyro(const messages::TruthState& truth, SensorsSumma
   g.next_due = next_due_after(k, g.period_ticks);
 }
 
-core::Json to_json(const SensorsSummary& s) {
-  core::Json j = core::Json::object();
-  j["truth_taken"] = s.truth_taken;
-  j["truth_rejected"] = reasons_json(s.truth_rejected);
-  j["vector_published"] = s.vector_published;
-  j["gyro_published"] = s.gyro_published;
-  j["publish_failures"] = s.publish_failures;
-  j["gyro_rate_fallbacks"] = s.gyro_rate_fallbacks;
-  j["run_complete"] = s.run_complete;
-  j["truth_in"] = bus::reader_json(s.truth_in);
-  j["event_in"] = bus::reader_json(s.event_in);
-  j["vector_out"] = bus::writer_json(s.vector_out);
-  j["gyro_out"] = bus::writer_json(s.gyro_out);
-  if (s.last_tick) {
-    j["last_tick"] = *s.last_tick;
-  }
-  return j;
-}
+core::Json to_json(const SensorsSummary& s) { return core::write_fields(s); }
 
 }  // namespace qvsim::services

@@ -41,6 +41,7 @@
 #include <spdlog/logger.h>
 
 #include "bus/bus.hpp"
+#include "bus/stats_json.hpp"
 #include "core/json_file.hpp"
 #include "core/tick_schedule.hpp"
 #include "core/sim_scenario.hpp"
@@ -75,6 +76,24 @@ struct SensorsSummary final {
   bus::WriterStats vector_out;
   bus::WriterStats gyro_out;
 };
+
+/// sensors.json's members ("ok" is the envelope's, run_service_main), for writing and reading
+/// back (core/json_fields.hpp).
+template <core::FieldsOf<SensorsSummary> S, class Visit>
+void fields(S& s, Visit& v) {
+  v("truth_taken", s.truth_taken);
+  v("truth_rejected", s.truth_rejected, bus::ReasonCountsCodec{});
+  v("vector_published", s.vector_published);
+  v("gyro_published", s.gyro_published);
+  v("publish_failures", s.publish_failures);
+  v("gyro_rate_fallbacks", s.gyro_rate_fallbacks);
+  v("run_complete", s.run_complete);
+  v("truth_in", s.truth_in);
+  v("event_in", s.event_in);
+  v("vector_out", s.vector_out);
+  v("gyro_out", s.gyro_out);
+  v("last_tick", s.last_tick);
+}
 
 core::Json to_json(const SensorsSummary& summary);
 

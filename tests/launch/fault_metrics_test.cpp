@@ -14,7 +14,6 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include "fault_test_support.hpp"
 
@@ -57,9 +56,10 @@ std::vector<std::pair<long, FaultNews>> poll(FaultMetrics& metrics, std::vector<
   return poll(metrics, faults, run, from_ms, to_ms, [](long) {});
 }
 
-YAML::Node json_of(const FaultMetrics& metrics, const std::vector<FaultRecord>& faults, const SyntheticRun& run,
-                   const std::string& out_dir = "/nonexistent") {
-  return YAML::Load(metrics.to_json(faults, run, out_dir).dump());
+/// summary.json's "faults" as the file has it (NaN written as null).
+core::Json json_of(const FaultMetrics& metrics, const std::vector<FaultRecord>& faults, const SyntheticRun& run,
+                   const ServiceReports& reports = {}) {
+  return core::Json::parse(metrics.to_json(faults, run, reports).dump());
 }
 
 TEST(FaultMetrics, TheWatchdogBoundIsThreeTimesTheLargestRecentGapAndAtLeastATenthOfASecond) {
@@ -170,19 +170,19 @@ TEST(FaultMetrics, AnEstimatorKillIsDetectedByTheWatchdogAndRecoversReconvergesA
   EXPECT_EQ(news[0].second.code, messages::EventCode::recovered);
   EXPECT_EQ(news[0].second.text, "fault 'crash': recovered 2.800 s after the injection");
 
-  const YAML::Node j = json_of(metrics, faults, run)["crash"];
-  EXPECT_EQ(j["type"].as<std::string>(), "kill");
-  EXPECT_TRUE(j["injected"].as<bool>());
-  EXPECT_DOUBLE_EQ(j["time_s"].as<double>(), 30.0);
-  EXPECT_NEAR(j["detection_latency_s"].as<double>(), 0.2, 1e-9);
-  EXPECT_EQ(j["detected_by"].as<std::string>(), "watchdog: estimate silent for 0.300 s");
-  EXPECT_NEAR(j["back_after_s"].as<double>(), 2.0, 1e-9);  // the outage
-  EXPECT_DOUBLE_EQ(j["back_sim_s"].as<double>(), 32.0);
-  EXPECT_NEAR(j["recovery_s"].as<double>(), 2.8, 1e-9);
-  EXPECT_NEAR(j["reconverged_sim_s"].as<double>(), 1.0, 1e-9);  // 33.0 s − 32.0 s
-  EXPECT_DOUBLE_EQ(j["attitude_sigma_deg_before"].as<double>(), 0.2);
-  EXPECT_TRUE(j["attitude_sigma_deg_max_during"].IsNull());  // no estimate while the estimator was down
-  EXPECT_FALSE(j["service_lost"].as<bool>());
+  const core::Json j = json_of(metrics, faults, run).at("crash");
+  EXPECT_EQ(j.at("type").get<std::string>(), "kill");
+  EXPECT_TRUE(j.at("injected").get<bool>());
+  EXPECT_DOUBLE_EQ(j.at("time_s").get<double>(), 30.0);
+  EXPECT_NEAR(j.at("detection_latency_s").get<double>(), 0.2, 1e-9);
+  EXPECT_EQ(j.at("detected_by").get<std::string>(), "watchdog: estimate silent for 0.300 s");
+  EXPECT_NEAR(j.at("back_after_s").get<double>(), 2.0, 1e-9);  // the outage
+  EXPECT_DOUBLE_EQ(j.at("back_sim_s").get<double>(), 32.0);
+  EXPECT_NEAR(j.at("recovery_s").get<double>(), 2.8, 1e-9);
+  EXPECT_NEAR(j.at("reconverged_sim_s").get<double>(), 1.0, 1e-9);  // 33.0 s − 32.0 s
+  EXPECT_DOUBLE_EQ(j.at("attitude_sigma_deg_before").get<double>(), 0.2);
+  EXPECT_TRUE(j.at("attitude_sigma_deg_max_during").is_null());  // no estimate while the estimator was down
+  EXPECT_FALSE(j.at("service_lost").get<bool>());
 }
 
 TEST(FaultMetrics, ASensorsPauseIsDetectedByTheControllersEventAndTheCoastingShowsInSigma) {
@@ -223,14 +223,14 @@ TEST(FaultMetrics, ASensorsPauseIsDetectedByTheControllersEventAndTheCoastingSho
   EXPECT_EQ(news[1].first, 36000);
   EXPECT_EQ(news[1].second.text, "fault 'stall': recovered 6.000 s after the injection");
 
-  const YAML::Node j = json_of(metrics, faults, run)["stall"];
-  EXPECT_DOUBLE_EQ(j["duration_s"].as<double>(), 5.0);
-  EXPECT_NEAR(j["detection_latency_s"].as<double>(), 0.4, 1e-9);
-  EXPECT_NEAR(j["back_after_s"].as<double>(), 5.0, 1e-9);
-  EXPECT_NEAR(j["recovery_s"].as<double>(), 6.0, 1e-9);
-  EXPECT_NEAR(j["reconverged_sim_s"].as<double>(), 1.0, 1e-9);  // 36.0 s − 35.0 s
-  EXPECT_DOUBLE_EQ(j["attitude_sigma_deg_before"].as<double>(), 0.2);
-  EXPECT_NEAR(j["attitude_sigma_deg_max_during"].as<double>(), 5.2, 1e-9);  // at the resume, 35.0 s
+  const core::Json j = json_of(metrics, faults, run).at("stall");
+  EXPECT_DOUBLE_EQ(j.at("duration_s").get<double>(), 5.0);
+  EXPECT_NEAR(j.at("detection_latency_s").get<double>(), 0.4, 1e-9);
+  EXPECT_NEAR(j.at("back_after_s").get<double>(), 5.0, 1e-9);
+  EXPECT_NEAR(j.at("recovery_s").get<double>(), 6.0, 1e-9);
+  EXPECT_NEAR(j.at("reconverged_sim_s").get<double>(), 1.0, 1e-9);  // 36.0 s − 35.0 s
+  EXPECT_DOUBLE_EQ(j.at("attitude_sigma_deg_before").get<double>(), 0.2);
+  EXPECT_NEAR(j.at("attitude_sigma_deg_max_during").get<double>(), 5.2, 1e-9);  // at the resume, 35.0 s
 }
 
 TEST(FaultMetrics, TheNextFaultsInjectionEndsTheReconvergenceWindow) {
@@ -245,10 +245,10 @@ TEST(FaultMetrics, TheNextFaultsInjectionEndsTheReconvergenceWindow) {
   faults[0].back_at = at_ms(32000);
   faults[0].back_sim_s = 32.0;
   FaultMetrics metrics;
-  const YAML::Node j = json_of(metrics, faults, run);
-  EXPECT_NEAR(j["first"]["reconverged_sim_s"].as<double>(), 1.0, 1e-9);
-  EXPECT_TRUE(j["second"]["reconverged_sim_s"].IsNull());  // never back
-  EXPECT_TRUE(j["second"]["back_after_s"].IsNull());
+  const core::Json j = json_of(metrics, faults, run);
+  EXPECT_NEAR(j.at("first").at("reconverged_sim_s").get<double>(), 1.0, 1e-9);
+  EXPECT_TRUE(j.at("second").at("reconverged_sim_s").is_null());  // never back
+  EXPECT_TRUE(j.at("second").at("back_after_s").is_null());
 }
 
 TEST(FaultMetrics, APartitionCountsItsStatusWritersLostAndRematchedAndRecoversOnlyOnceTheyAreBack) {
@@ -294,13 +294,13 @@ TEST(FaultMetrics, APartitionCountsItsStatusWritersLostAndRematchedAndRecoversOn
   EXPECT_EQ(news[2].first, 18900);
   EXPECT_EQ(news[2].second.text, "fault 'cut': recovered 8.900 s after the injection");
 
-  const YAML::Node j = json_of(metrics, faults, run)["cut"];
-  EXPECT_NEAR(j["liveliness_lost_after_s"].as<double>(), 2.9, 1e-9);
-  EXPECT_NEAR(j["unmatched_after_s"].as<double>(), 5.0, 1e-9);
-  EXPECT_NEAR(j["rematched_after_heal_s"].as<double>(), 0.9, 1e-9);
-  EXPECT_NEAR(j["back_after_s"].as<double>(), 8.0, 1e-9);
-  EXPECT_NEAR(j["recovery_s"].as<double>(), 8.9, 1e-9);
-  EXPECT_EQ(j["dropped_packets"].as<long>(), -1);
+  const core::Json j = json_of(metrics, faults, run).at("cut");
+  EXPECT_NEAR(j.at("liveliness_lost_after_s").get<double>(), 2.9, 1e-9);
+  EXPECT_NEAR(j.at("unmatched_after_s").get<double>(), 5.0, 1e-9);
+  EXPECT_NEAR(j.at("rematched_after_heal_s").get<double>(), 0.9, 1e-9);
+  EXPECT_NEAR(j.at("back_after_s").get<double>(), 8.0, 1e-9);
+  EXPECT_NEAR(j.at("recovery_s").get<double>(), 8.9, 1e-9);
+  EXPECT_EQ(j.at("dropped_packets").get<long>(), -1);
 }
 
 TEST(FaultMetrics, LostSkippedAndTopicFaultsAreNotTrackedAndSaySoInTheSummary) {
@@ -316,25 +316,28 @@ TEST(FaultMetrics, LostSkippedAndTopicFaultsAreNotTrackedAndSaySoInTheSummary) {
     metrics.start(i, faults[i], run);
   }
   EXPECT_TRUE(poll(metrics, faults, run, 1000, 5000).empty());
-  const YAML::Node j = json_of(metrics, faults, run);
-  EXPECT_TRUE(j["gone"]["service_lost"].as<bool>());
-  EXPECT_TRUE(j["gone"]["detection_latency_s"].IsNull());
-  EXPECT_EQ(j["wan"]["skipped"].as<std::string>(), "no --deployment");
-  EXPECT_FALSE(j["wan"]["detection_latency_s"]);  // a skipped fault has no figures
-  EXPECT_FALSE(j["late"]["detection_latency_s"]);
+  const core::Json j = json_of(metrics, faults, run);
+  EXPECT_TRUE(j.at("gone").at("service_lost").get<bool>());
+  EXPECT_TRUE(j.at("gone").at("detection_latency_s").is_null());
+  EXPECT_EQ(j.at("wan").at("skipped").get<std::string>(), "no --deployment");
+  EXPECT_FALSE(j.at("wan").contains("detection_latency_s"));  // a skipped fault has no figures
+  EXPECT_FALSE(j.at("late").contains("detection_latency_s"));
 }
 
 TEST(FaultMetrics, ATopicFaultReportsTheShimsAndTheReceiversCountersFromTheServicesSummaries) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("qvsim_fault_metrics_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const auto write = [&](const std::string& name, const std::string& json) {
-    std::ofstream(dir / (name + ".json")) << json;
-  };
-  write("sensors", R"({"fault_shim": {"faults": {"2": {"routed": 100, "delayed": 40, "dropped": 0}}}})");
-  write("recorder", R"({"topics": {"qvsim/measurement/vector": {"messages": 300, "lost": 0, "late": 40}}})");
-  write("estimator", R"({"counters": {"late_replayed": 40, "dropped_late": 0}, "measurements_missing": 2})");
+  // The summaries as the services write them, read back as the launcher reads them.
+  services::SummaryEnvelope sensors{.service = "sensors", .ok = true};
+  sensors.fault_shim.emplace();
+  sensors.fault_shim->faults["2"] = bus::TopicFaultStats{.routed = 100, .delayed = 40};
+  services::RecorderSummary recorder;
+  recorder.topics["qvsim/measurement/vector"] = services::TopicRecord{.messages = 300, .late = 40};
+  services::EstimatorSummary estimator;
+  estimator.counters.late_replayed = 40;
+  estimator.measurements_missing = 2;
+  const ServiceReports reports = parse_service_reports(
+      {{"sensors", services::summary_json(sensors, services::to_json(services::SensorsSummary{}))},
+       {"recorder", services::summary_json({.service = "recorder", .ok = true}, services::to_json(recorder))},
+       {"estimator", services::summary_json({.service = "estimator", .ok = true}, services::to_json(estimator))}});
 
   std::vector<FaultRecord> faults(2);
   faults[1] = injected("late", messages::FaultKind::delay, "sensors", 12300);
@@ -347,40 +350,52 @@ TEST(FaultMetrics, ATopicFaultReportsTheShimsAndTheReceiversCountersFromTheServi
   faults[0].spec.restart_after_s = 1.0;
   SyntheticRun run;
   const FaultMetrics metrics;
-  const YAML::Node j = json_of(metrics, faults, run, dir.string());
-  std::filesystem::remove_all(dir);
+  const core::Json j = json_of(metrics, faults, run, reports);
 
-  const YAML::Node late = j["late"];
-  EXPECT_EQ(late["type"].as<std::string>(), "delay");
-  EXPECT_EQ(late["topic"].as<std::string>(), "qvsim/measurement/vector");
-  EXPECT_TRUE(late["armed"].as<bool>());
-  EXPECT_DOUBLE_EQ(late["delay_s"].as<double>(), 0.2);
-  EXPECT_DOUBLE_EQ(late["time_s"].as<double>(), 12.3);
-  EXPECT_EQ(late["shim"]["delayed"].as<int>(), 40);
-  EXPECT_EQ(late["shim"]["routed"].as<int>(), 100);
-  EXPECT_FALSE(late["shim"]["duplicated"]);  // not in the summary: not reported
-  EXPECT_EQ(late["receivers"]["recorder"]["late"].as<int>(), 40);
-  EXPECT_EQ(late["receivers"]["estimator"]["late_replayed"].as<int>(), 40);
-  EXPECT_EQ(late["receivers"]["estimator"]["measurements_missing"].as<int>(), 2);
+  const core::Json late = j.at("late");
+  EXPECT_EQ(late.at("type").get<std::string>(), "delay");
+  EXPECT_EQ(late.at("topic").get<std::string>(), "qvsim/measurement/vector");
+  EXPECT_TRUE(late.at("armed").get<bool>());
+  EXPECT_DOUBLE_EQ(late.at("delay_s").get<double>(), 0.2);
+  EXPECT_DOUBLE_EQ(late.at("time_s").get<double>(), 12.3);
+  EXPECT_EQ(late.at("shim").at("delayed").get<int>(), 40);
+  EXPECT_EQ(late.at("shim").at("routed").get<int>(), 100);
+  EXPECT_EQ(late.at("shim").at("duplicated").get<int>(), 0);
+  EXPECT_EQ(late.at("receivers").at("recorder").at("messages").get<int>(), 300);
+  EXPECT_EQ(late.at("receivers").at("recorder").at("late").get<int>(), 40);
+  EXPECT_EQ(late.at("receivers").at("estimator").at("late_replayed").get<int>(), 40);
+  EXPECT_EQ(late.at("receivers").at("estimator").at("measurements_missing").get<int>(), 2);
 
-  const YAML::Node crash = j["crash"];
-  EXPECT_FALSE(crash["injected"].as<bool>());
-  EXPECT_DOUBLE_EQ(crash["restart_after_s"].as<double>(), 1.0);
-  EXPECT_FALSE(crash["time_s"]);
+  const core::Json crash = j.at("crash");
+  EXPECT_FALSE(crash.at("injected").get<bool>());
+  EXPECT_DOUBLE_EQ(crash.at("restart_after_s").get<double>(), 1.0);
+  EXPECT_FALSE(crash.contains("time_s"));
+}
+
+TEST(FaultMetrics, AShimThatNeverSawTheFaultAndAMissingSummaryReportNoCounters) {
+  std::vector<FaultRecord> faults(1);
+  faults[0] = injected("late", messages::FaultKind::delay, "sensors", 1000);
+  faults[0].fault_id = 9;
+  faults[0].spec.topic = "qvsim/measurement/vector";
+  SyntheticRun run;
+  const FaultMetrics metrics;
+  // No summary at all (the sensors were killed before they wrote one).
+  const core::Json none = json_of(metrics, faults, run).at("late");
+  EXPECT_TRUE(none.at("shim").empty());
+  EXPECT_TRUE(none.at("receivers").at("recorder").empty());
+  EXPECT_FALSE(none.at("receivers").contains("estimator"));
 }
 
 TEST(FaultMetrics, ATopicFaultsReceiversAreTheServicesThatSubscribeToTheTopic) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("qvsim_fault_receivers_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const auto write = [&](const std::string& name, const std::string& json) {
-    std::ofstream(dir / (name + ".json")) << json;
+  const auto summary = [](const char* name, const core::Json& body) {
+    return services::summary_json({.service = name, .ok = true}, body);
   };
-  write("dynamics", R"({"commands_accepted": 90, "commands_late": 3})");
-  write("sensors", R"({"measurements": 7})");
-  write("estimator", R"({"counters": {"late_replayed": 1}})");
-  write("controller", R"({"inputs_used": 80, "inputs_out_of_order": 5})");
+  const ServiceReports reports = parse_service_reports(
+      {{"dynamics", summary("dynamics", services::to_json(services::DynamicsSummary{}))},
+       {"sensors", summary("sensors", services::to_json(services::SensorsSummary{}))},
+       {"estimator", summary("estimator", services::to_json(services::EstimatorSummary{}))},
+       {"controller", summary("controller", services::to_json(services::ControllerSummary{}))},
+       {"recorder", summary("recorder", services::to_json(services::RecorderSummary{}))}});
   const auto receivers = [&](const std::string& target, const std::string& topic) {
     std::vector<FaultRecord> faults(1);
     faults[0] = injected("f", messages::FaultKind::reorder, target, 1000);
@@ -391,8 +406,9 @@ TEST(FaultMetrics, ATopicFaultsReceiversAreTheServicesThatSubscribeToTheTopic) {
     SyntheticRun run;
     const FaultMetrics metrics;
     std::set<std::string> names;
-    for (const auto& r : json_of(metrics, faults, run, dir.string())["f"]["receivers"]) {
-      names.insert(r.first.as<std::string>());
+    const core::Json j = json_of(metrics, faults, run, reports);
+    for (const auto& [name, counters] : j.at("f").at("receivers").items()) {
+      names.insert(name);
     }
     return names;
   };
@@ -403,7 +419,6 @@ TEST(FaultMetrics, ATopicFaultsReceiversAreTheServicesThatSubscribeToTheTopic) {
   // The sensors take the state too but count nothing of it; the controller (use_truth) does.
   EXPECT_EQ(receivers("dynamics", "qvsim/state"), (S{"recorder", "controller"}));
   EXPECT_EQ(receivers("dynamics", "qvsim/status"), (S{"recorder"}));  // no service's input
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

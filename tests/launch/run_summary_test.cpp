@@ -26,8 +26,9 @@ RunFacts complete_run() {
     f.reports.services[s].written = true;
     f.reports.services[s].ok = true;
   }
-  f.reports.last_tick = 30000;
-  f.reports.truth_sha256 = "30fde6bf";
+  f.reports.dynamics.emplace();
+  f.reports.dynamics->last_tick = 30000;
+  f.reports.dynamics->truth_sha256 = "30fde6bf";
   f.monitor.truth_samples = 30001;
   f.monitor.estimates_matched = 300;
   f.monitor.attitude_error_deg_final = 0.08;
@@ -57,7 +58,7 @@ TEST(RunSummary, ACompleteRunHasNoReasonAndItsFiguresInPlace) {
 TEST(RunSummary, AStoppedRunSaysSoEvenWhenAServiceAlsoFailed) {
   RunFacts f = complete_run();
   f.stopped = true;
-  f.reports.last_tick = 9599;
+  f.reports.dynamics->last_tick = 9599;
   f.reports.services["estimator"].failure = "lockstep: no measurement for tick 9600 within 10 s";
   const RunSummary s = summarize(std::move(f));
   ASSERT_FALSE(s.complete);
@@ -73,7 +74,7 @@ TEST(RunSummary, AStoppedRunSaysSoEvenWhenAServiceAlsoFailed) {
 
 TEST(RunSummary, AServiceThatSaidWhyItFailedIsNamedWithItsReason) {
   RunFacts f = complete_run();
-  f.reports.last_tick = 9599;
+  f.reports.dynamics->last_tick = 9599;
   f.outcomes[0].exit_code = 1;  // the estimator
   f.outcomes[3].exit_code = 3;  // the dynamics, without a reason
   f.reports.services["estimator"].failure = "lockstep: no measurement for tick 9600 within 10 s";
@@ -94,7 +95,7 @@ TEST(RunSummary, AnErrorExitWithoutAReasonIsNamedByItsCode) {
 
 TEST(RunSummary, ADynamicsThatEndedShortIsTheReasonWhenNoOneFailed) {
   RunFacts f = complete_run();
-  f.reports.last_tick = 29999;
+  f.reports.dynamics->last_tick = 29999;
   const RunSummary s = summarize(std::move(f));
   ASSERT_TRUE(s.incomplete.has_value());
   EXPECT_EQ(s.incomplete->reason, "the dynamics ended before the last tick");
@@ -104,8 +105,7 @@ TEST(RunSummary, ADynamicsThatEndedShortIsTheReasonWhenNoOneFailed) {
 
 TEST(RunSummary, WithoutTheDynamicsFileTheMonitorsTruthGivesTheTime) {
   RunFacts f = complete_run();
-  f.reports.last_tick.reset();  // dynamics killed, never wrote dynamics.json
-  f.reports.truth_sha256.clear();
+  f.reports.dynamics.reset();  // dynamics killed, never wrote dynamics.json
   f.monitor.truth_samples = 4801;
   f.monitor_sim_time_s = 48.0;
   const RunSummary s = summarize(std::move(f));
@@ -122,9 +122,9 @@ TEST(RunSummary, FaultsRecordingAndDeploymentSectionsAppearWhenTheRunHadThem) {
   f.had_faults = true;
   f.faults["kill_estimator"] = {{"type", "kill"}, {"recovery_s", 1.2}};
   f.continuity.replayed_ticks = 120;
-  f.reports.resumed_from_tick = 9000;
+  f.reports.dynamics->resumed_from_tick = 9000;
   f.recording_file = "/tmp/out/run.mcap";
-  f.reports.recorder.messages = 10209;
+  f.reports.recorder.emplace().messages = 10209;
   f.deployment = "deploy/hosts/four.yaml";
   f.namespaces["dynamics"] = "qvsim-h1";
   f.resources = {{"dynamics", {{"rss_kb_max", 20000}}}};

@@ -81,7 +81,7 @@ TEST(FaultListener, AppliesWhatIsAddressedToItsServiceOnlyAndAnnouncesIt) {
   ASSERT_TRUE(eventually([&] { return events.samples().size() >= 3; }));
   EXPECT_EQ(events.samples()[2].code, static_cast<std::uint32_t>(messages::EventCode::shim_ended));
 
-  const std::string summary = listener.summary().dump();
+  const std::string summary = core::write_fields(listener.summary()).dump();
   EXPECT_NE(summary.find("\"rejected_total\":1"), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"applied\":2"), std::string::npos) << summary;  // the delay and the clear
   EXPECT_NE(summary.find("\"refused\":1"), std::string::npos) << summary;
