@@ -22,8 +22,6 @@
 //   other      two messages on a topic that is not a qvsim topic.
 //   metadata   "qvsim.scenario" {yaml} when scenario_yaml is set, "qvsim.versions", and at close
 //              "qvsim.recorder".
-#include <stdlib.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -39,30 +37,11 @@
 #include "bus/cdr_codec.hpp"
 #include "bus/topics.hpp"
 #include "mcap/mcap_writer.hpp"
+#include "temp_dir.hpp"
 
 namespace qvsim::report_test {
 
-/// A fresh directory under /tmp, removed with everything in it on destruction.
-class TempDir final {
- public:
-  TempDir() {
-    char name[] = "/tmp/qvsim_report_test_XXXXXX";
-    if (mkdtemp(name) == nullptr) {
-      throw std::runtime_error("mkdtemp failed");
-    }
-    path_ = name;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
-};
+using TempDir = test_support::TempDir;
 
 /// Copies the first `bytes` bytes of `from` to `to`: a recording cut short.
 inline void copy_prefix(const std::filesystem::path& from, const std::filesystem::path& to, std::uintmax_t bytes) {
