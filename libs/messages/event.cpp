@@ -1,5 +1,7 @@
 #include "messages/event.hpp"
 
+#include <array>
+
 #include "messages/checks.hpp"
 
 namespace qvsim::messages {
@@ -10,6 +12,18 @@ bool is_known(EventKind kind) {
 
 bool is_known(Severity severity) {
   return static_cast<std::uint32_t>(severity) <= static_cast<std::uint32_t>(Severity::fatal);
+}
+
+const char* event_kind_name(EventKind kind) {
+  static constexpr std::array names{"info", "mode_change", "fault", "error", "resumed"};
+  static_assert(names.size() == static_cast<std::size_t>(EventKind::resumed) + 1);
+  return is_known(kind) ? names[static_cast<std::size_t>(kind)] : nullptr;
+}
+
+const char* severity_name(Severity severity) {
+  static constexpr std::array names{"info", "warning", "error", "fatal"};
+  static_assert(names.size() == static_cast<std::size_t>(Severity::fatal) + 1);
+  return is_known(severity) ? names[static_cast<std::size_t>(severity)] : nullptr;
 }
 
 Verdict validate(const Event& e, const ValidationLimits& limits) {

@@ -17,6 +17,9 @@ enum class Severity : std::uint32_t { info = 0, warning = 1, error = 2, fatal = 
 
 bool is_known(EventKind kind);
 bool is_known(Severity severity);
+/// The enumerators' names ("mode_change", "warning"); nullptr for a value that is not known.
+const char* event_kind_name(EventKind kind);
+const char* severity_name(Severity severity);
 
 struct Event final {
   Header header;

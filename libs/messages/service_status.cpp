@@ -1,11 +1,19 @@
 #include "messages/service_status.hpp"
 
+#include <array>
+
 #include "messages/checks.hpp"
 
 namespace qvsim::messages {
 
 bool is_known(ServiceMode mode) {
   return static_cast<std::uint32_t>(mode) <= static_cast<std::uint32_t>(ServiceMode::failed);
+}
+
+const char* mode_name(ServiceMode mode) {
+  static constexpr std::array names{"starting", "running", "degraded", "safe", "stopping", "failed"};
+  static_assert(names.size() == static_cast<std::size_t>(ServiceMode::failed) + 1);
+  return is_known(mode) ? names[static_cast<std::size_t>(mode)] : nullptr;
 }
 
 Verdict validate(const ServiceStatus& s, const ValidationLimits& limits) {

@@ -11,6 +11,8 @@ enum class ServiceMode : std::uint32_t { starting = 0, running = 1, degraded = 2
 
 /// Whether the number is one of the enumerators.
 bool is_known(ServiceMode mode);
+/// "starting", "running", ...; nullptr for a value that is not known.
+const char* mode_name(ServiceMode mode);
 
 struct ServiceStatus final {
   Header header;

@@ -324,10 +324,10 @@ void write_summary_md(const fs::path& dir, const Recording& r, const Series& s, 
       const messages::Event& e = r.events[i].sample;
       std::string text = e.text;
       if (e.kind == messages::EventKind::mode_change) {
-        text = mode_name(e.old_mode) + " → " + mode_name(e.new_mode) + ": " + text;
+        text = report::mode_name(e.old_mode) + " → " + report::mode_name(e.new_mode) + ": " + text;
       }
       md += fmt::format("| {:.3f} | {} | {} | {} | {} | {} | {} |\n", e.header.sim_time_s, e.header.tick,
-                        cell(e.header.source), event_kind_name(e.kind), severity_name(e.severity), e.code, cell(text));
+                        cell(e.header.source), report::event_kind_name(e.kind), report::severity_name(e.severity), e.code, cell(text));
     }
     if (r.events.size() > kMaxListedEvents) {
       md += fmt::format("\n… and {} more in events.csv.\n", r.events.size() - kMaxListedEvents);

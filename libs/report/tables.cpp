@@ -19,10 +19,11 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-template <std::size_t N, class E>
-std::string name_of(E value, const std::array<const char*, N>& names) {
-  const auto i = static_cast<std::size_t>(value);
-  return i < N ? names[i] : std::to_string(i);
+/// messages' name of a value (one vocabulary); the number for one it does not know (a newer
+/// writer, a corrupted sample), so that the report still shows it.
+template <class E>
+std::string name_or_number(E value, const char* name) {
+  return name != nullptr ? std::string(name) : std::to_string(static_cast<std::uint32_t>(value));
 }
 
 // A CSV file being written: cells separated by commas, rows by newlines.
@@ -155,8 +156,10 @@ void write_events(const fs::path& dir, const Recording& r) {
     const messages::Event& x = e.sample;
     const bool mode_change = x.kind == messages::EventKind::mode_change;
     csv << x.header.sim_time_s << x.header.tick;
-    csv.text(x.header.source).text(event_kind_name(x.kind)).text(severity_name(x.severity)) << x.code;
-    csv.text(mode_change ? mode_name(x.old_mode) : "").text(mode_change ? mode_name(x.new_mode) : "").text(x.text);
+    csv.text(x.header.source).text(report::event_kind_name(x.kind)).text(report::severity_name(x.severity)) << x.code;
+    csv.text(mode_change ? report::mode_name(x.old_mode) : "")
+        .text(mode_change ? report::mode_name(x.new_mode) : "")
+        .text(x.text);
     csv.end_row();
   }
   csv.close();
@@ -214,19 +217,13 @@ void write_fault_recovery(const fs::path& dir, const Recording& r) {
 
 }  // namespace
 
-std::string event_kind_name(messages::EventKind kind) {
-  return name_of(kind, std::array{"info", "mode_change", "fault", "error", "resumed"});
-}
+std::string event_kind_name(messages::EventKind kind) { return name_or_number(kind, messages::event_kind_name(kind)); }
 std::string severity_name(messages::Severity severity) {
-  return name_of(severity, std::array{"info", "warning", "error", "fatal"});
+  return name_or_number(severity, messages::severity_name(severity));
 }
-std::string mode_name(messages::ServiceMode mode) {
-  return name_of(mode, std::array{"starting", "running", "degraded", "safe", "stopping", "failed"});
-}
+std::string mode_name(messages::ServiceMode mode) { return name_or_number(mode, messages::mode_name(mode)); }
 std::string fault_kind_name(messages::FaultKind kind) {
-  // The names are messages' (one vocabulary); only the number for an unknown kind is the report's.
-  return messages::is_known(kind) ? std::string(messages::fault_kind_name(kind))
-                                  : std::to_string(static_cast<std::uint32_t>(kind));
+  return name_or_number(kind, messages::is_known(kind) ? messages::fault_kind_name(kind) : nullptr);
 }
 
 std::string fault_parameter(const messages::FaultCommand& c) {
