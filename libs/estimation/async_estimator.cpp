@@ -20,6 +20,10 @@ bool valid(const VectorMeasurement& m) {
 
 bool valid_option(double x) { return std::isfinite(x) && x >= 0.0; }
 
+bool same_inputs(const KnownInputs& a, const KnownInputs& b) {
+  return a.tau_ext_B == b.tau_ext_B && a.h_wheels_B == b.h_wheels_B && a.h_wheels_rate_B == b.h_wheels_rate_B;
+}
+
 }  // namespace
 
 AsyncEstimator::AsyncEstimator(Mekf filter, const AsyncEstimatorOptions& options)
@@ -29,6 +33,63 @@ AsyncEstimator::AsyncEstimator(Mekf filter, const AsyncEstimatorOptions& options
     throw std::invalid_argument("async estimator: options must be finite and >= 0");
   }
   history_.push_back({filter_.state(), {}, std::numeric_limits<double>::quiet_NaN()});
+}
+
+AsyncEstimator::AsyncEstimator(Mekf filter, const AsyncEstimatorOptions& options, InputSchedule inputs)
+    : AsyncEstimator(std::move(filter), options) {
+  inputs_ = std::move(inputs);
+}
+
+SubmitResult AsyncEstimator::set_inputs(std::uint64_t first_tick, std::span<const KnownInputs> inputs) {
+  if (!inputs_) {
+    throw std::logic_error("async estimator: constructed without known inputs");
+  }
+  // Ticks the schedule has forgotten (before the oldest checkpoint) can no longer change.
+  bool too_late = false;
+  if (!inputs_->empty() && first_tick < inputs_->first_tick()) {
+    const std::size_t skip = std::min<std::uint64_t>(inputs.size(), inputs_->first_tick() - first_tick);
+    inputs = inputs.subspan(skip);
+    first_tick += skip;
+    too_late = true;
+  }
+  // What the predictions have used so far for these ticks (past the end: the held last tick).
+  std::vector<KnownInputs> before;
+  before.reserve(inputs.size());
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    before.push_back(inputs_->at(first_tick + i));
+  }
+  if (!inputs.empty()) {
+    inputs_->assign(first_tick, inputs);
+  }
+  std::size_t same = 0;
+  while (same < before.size() && same_inputs(before[same], inputs[same])) {
+    ++same;
+  }
+  const double tol = options_.same_stamp_tolerance_s;
+  const double t_change = static_cast<double>(first_tick + same) * inputs_->tick_s();
+  if (same == inputs.size() || t_change >= state().t_s - tol) {
+    counters_.inputs_too_late += too_late ? 1 : 0;
+    return too_late ? SubmitResult::dropped_late : SubmitResult::applied;  // else only predictions beyond t_f see it
+  }
+  ++counters_.input_replays;
+  std::size_t j = history_.size() - 1;  // the last checkpoint at or before the change
+  while (j >= 1 && history_[j].posterior.t_s > t_change + tol) {
+    --j;
+  }
+  too_late = too_late || (j == 0 && history_[0].posterior.t_s > t_change + tol);
+  counters_.inputs_too_late += too_late ? 1 : 0;
+  std::vector<std::vector<VectorMeasurement>> batches;
+  for (std::size_t k = j + 1; k < history_.size(); ++k) {
+    batches.push_back(std::move(history_[k].batch));
+  }
+  if (!batches.empty() && !replay_from(j + 1, std::move(batches))) {
+    return SubmitResult::filter_failed;
+  }
+  return too_late ? SubmitResult::dropped_late : SubmitResult::replayed;
+}
+
+PredictStatus AsyncEstimator::predicted(const MekfState& from, double t_s, MekfState& out) const {
+  return inputs_ ? filter_.predicted(from, inputs_->segments(from.t_s, t_s), out) : filter_.predicted(from, t_s, out);
 }
 
 SubmitResult AsyncEstimator::submit(const VectorMeasurement& packet, double host_time_s) {
@@ -99,7 +160,9 @@ bool AsyncEstimator::replay_from(std::size_t first, std::vector<std::vector<Vect
 
 bool AsyncEstimator::apply(std::vector<VectorMeasurement> batch) {
   const MekfState before = filter_.state();
-  if (filter_.predict_to(batch.front().t_s) != PredictStatus::ok) {
+  const PredictStatus predicted =
+      inputs_ ? filter_.predict_to(inputs_->segments(before.t_s, batch.front().t_s)) : filter_.predict_to(batch.front().t_s);
+  if (predicted != PredictStatus::ok) {
     ++counters_.filter_failures;
     return false;
   }
@@ -120,12 +183,15 @@ void AsyncEstimator::prune() {
   while (history_.size() >= 2 && history_[1].posterior.t_s < oldest_needed) {
     history_.pop_front();
   }
+  if (inputs_) {
+    inputs_->forget_before(static_cast<std::uint64_t>(std::floor(history_.front().posterior.t_s / inputs_->tick_s())));
+  }
 }
 
 PredictStatus AsyncEstimator::predict_at(double t_s, MekfState& out) const {
   for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
     if (it->posterior.t_s <= t_s) {
-      return filter_.predicted(it->posterior, t_s, out);
+      return predicted(it->posterior, t_s, out);
     }
   }
   throw std::out_of_range("async estimator: time is before the oldest retained checkpoint");

@@ -16,6 +16,11 @@
 //   * the same (sensor_id, seq) again in its stamp's batch: a duplicate, ignored and counted;
 //   * more than future_tolerance ahead of the caller's host clock: rejected and counted.
 // Checkpoints older than needed for max_lag are discarded as t_f advances.
+// Known inputs (issue 15; input_schedule.hpp): constructed with an InputSchedule, every prediction
+// (batches, replays, predict_at) goes through its per-tick segments. Inputs that change for a tick
+// that starts before t_f (a late command) roll back to the last checkpoint at or before the tick's
+// start and replay every later batch, as a late measurement does; inputs that change before the
+// oldest checkpoint cannot change it (counted), the batches after it are replayed.
 // predict_at() gives predict-only outputs (telemetry ticks) and never modifies the filter.
 // A batch the filter cannot apply (propagation failure, S not positive definite) is not kept;
 // the failure is counted and returned, and the filter stays at its last good posterior.
@@ -24,6 +29,10 @@
 #include <limits>
 #include <vector>
 
+#include <optional>
+#include <span>
+
+#include "estimation/input_schedule.hpp"
 #include "estimation/mekf.hpp"
 
 namespace qvsim::estimation {
@@ -52,12 +61,24 @@ struct AsyncCounters final {
   std::uint64_t rejected_future = 0;
   std::uint64_t rejected_invalid = 0;
   std::uint64_t filter_failures = 0;  ///< batches (also during replays) the filter could not apply
+  std::uint64_t input_replays = 0;    ///< set_inputs calls that changed a tick before t_f
+  std::uint64_t inputs_too_late = 0;  ///< of which reached before the oldest checkpoint
 };
 
 class AsyncEstimator final {
  public:
   /// Throws std::invalid_argument for negative or non-finite options.
   AsyncEstimator(Mekf filter, const AsyncEstimatorOptions& options);
+  /// With known inputs: every prediction goes through `inputs` (header).
+  AsyncEstimator(Mekf filter, const AsyncEstimatorOptions& options, InputSchedule inputs);
+
+  /// Known inputs only (throws std::logic_error without): sets the inputs of ticks first, … as
+  /// InputSchedule::assign (its exceptions, but ticks it has forgotten are skipped). applied: no
+  /// tick before t_f changed; replayed: one did and the later batches were replayed; dropped_late:
+  /// the change reached before the oldest checkpoint (what follows it is replayed, the rest
+  /// skipped); filter_failed: a replayed batch could not be applied.
+  SubmitResult set_inputs(std::uint64_t first_tick, std::span<const KnownInputs> inputs);
+  const std::optional<InputSchedule>& inputs() const { return inputs_; }
 
   /// host_time_s is the receiver's clock, for the future check (∞: no check).
   SubmitResult submit(const VectorMeasurement& packet,
@@ -86,9 +107,11 @@ class AsyncEstimator final {
   // Truncates to `first` checkpoints and applies the batches; true if the first one applied.
   bool replay_from(std::size_t first, std::vector<std::vector<VectorMeasurement>> batches);
   void prune();
+  PredictStatus predicted(const MekfState& from, double t_s, MekfState& out) const;
 
   Mekf filter_;
   AsyncEstimatorOptions options_;
+  std::optional<InputSchedule> inputs_;
   std::deque<Checkpoint> history_;
   AsyncCounters counters_;
 };

@@ -1,6 +1,7 @@
 #include "estimation/mekf.hpp"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "physics/propagator.hpp"
@@ -48,28 +49,46 @@ PredictStatus Mekf::predicted(const MekfState& from, double t_s, MekfState& out)
 }
 
 PredictStatus Mekf::predicted(const MekfState& from, double t_s, const KnownInputs& inputs, MekfState& out) const {
-  const double dt = t_s - from.t_s;
-  if (!(dt >= 0.0)) {
-    throw std::invalid_argument("mekf: cannot predict backwards in time");
-  }
+  const InputSegment whole{t_s, inputs};
+  return predicted(from, std::span(&whole, 1), out);
+}
+
+PredictStatus Mekf::predicted(const MekfState& from, std::span<const InputSegment> segments, MekfState& out) const {
   out = from;
-  if (dt == 0.0) {
+  physics::Quat q = from.q_BN;
+  Eigen::Vector3d omega = from.omega_BN_B;
+  std::optional<Matrix6d> Phi;  // unset while no segment has length (one segment: its Φ, same bits)
+  double t = from.t_s;
+  for (const InputSegment& s : segments) {
+    const double dt = s.t_end_s - t;
+    if (!(dt >= 0.0)) {
+      throw std::invalid_argument("mekf: cannot predict backwards in time");
+    }
+    if (dt == 0.0) {
+      continue;
+    }
+    Prediction p;
+    try {
+      p = propagator_->propagate_known(q, omega, dt, s.inputs);
+    } catch (const physics::IntegrationError&) {
+      return PredictStatus::propagation_failed;
+    }
+    q = p.q_BN;
+    omega = p.omega_BN_B;
+    Phi = Phi ? Matrix6d(p.Phi * *Phi) : p.Phi;
+    t = s.t_end_s;
+  }
+  if (!Phi) {
     return PredictStatus::ok;
   }
-  Prediction p;
-  try {
-    p = propagator_->propagate_known(from.q_BN, from.omega_BN_B, dt, inputs);
-  } catch (const physics::IntegrationError&) {
-    return PredictStatus::propagation_failed;
-  }
-  Matrix6d P = p.Phi * from.P * p.Phi.transpose() + process_noise(options_.process_noise_psd, dt);
+  Matrix6d P = *Phi * from.P * Phi->transpose() + process_noise(options_.process_noise_psd, t - from.t_s);
   symmetrize(P);
-  if (!P.allFinite() || !p.q_BN.coeffs().allFinite() || !p.omega_BN_B.allFinite()) {
+  if (!P.allFinite() || !q.coeffs().allFinite() || !omega.allFinite()) {
     return PredictStatus::not_finite;
   }
-  out.t_s = t_s;
-  out.q_BN = p.q_BN;
-  out.omega_BN_B = p.omega_BN_B;
+  out.t_s = t;
+  out.q_BN = q;
+  out.omega_BN_B = omega;
   out.P = P;
   return PredictStatus::ok;
 }
@@ -87,6 +106,15 @@ PredictStatus Mekf::predict_to(double t_s) {
 PredictStatus Mekf::predict_to(double t_s, const KnownInputs& inputs) {
   MekfState next;
   const PredictStatus status = predicted(state_, t_s, inputs, next);
+  if (status == PredictStatus::ok) {
+    state_ = next;
+  }
+  return status;
+}
+
+PredictStatus Mekf::predict_to(std::span<const InputSegment> segments) {
+  MekfState next;
+  const PredictStatus status = predicted(state_, segments, next);
   if (status == PredictStatus::ok) {
     state_ = next;
   }

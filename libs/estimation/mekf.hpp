@@ -10,6 +10,9 @@
 // With known inputs u (error_state_propagator.hpp: the commanded τ_ext_B and the wheels'
 // momentum, held over the interval) the mean and Φ come from propagator.propagate_known(…, u);
 // Q_d is unchanged, so the process noise only has to cover what the inputs do not explain.
+// Inputs that change within the interval (per dynamics tick: input_schedule.hpp) are given as
+// segments; the mean and Φ = Φ_n ⋯ Φ_1 are chained over them and Q_d(Δt) is still added once, for
+// the whole interval, so q_w means the same whether the inputs are held or segmented.
 // Update: one Joseph-form update of all vectors given, then the reset (mekf_update.hpp).
 //
 // Failures are reported, never hidden: a predict or update that fails (the integrator cannot
@@ -42,6 +45,12 @@ enum class PredictStatus {
   not_finite,          ///< the predicted mean or covariance is not finite
 };
 
+/// Known inputs held from the end of the previous segment (or the state's time) to t_end_s.
+struct InputSegment final {
+  double t_end_s = 0.0;
+  KnownInputs inputs;
+};
+
 /// Q_d(Δt) above.
 Matrix6d process_noise(double psd, double dt_s);
 
@@ -57,6 +66,8 @@ class Mekf final {
   /// The same with known inputs over [state().t_s, t]. For t > t_s, throws std::invalid_argument also for inputs
   /// the propagator refuses (non-finite, or nonzero to a torque-free one).
   PredictStatus predict_to(double t_s, const KnownInputs& inputs);
+  /// The same through input segments (predicted(from, segments, out)).
+  PredictStatus predict_to(std::span<const InputSegment> segments);
   /// One update with every measurement given (all taken as simultaneous at state().t_s). When
   /// applied, *nis (if given) is the batch's NIS against the prior (mekf_update.hpp).
   UpdateStatus update(std::span<const VectorMeasurement> measurements, double* nis = nullptr);
@@ -65,6 +76,10 @@ class Mekf final {
   PredictStatus predicted(const MekfState& from, double t_s, MekfState& out) const;
   /// The same with known inputs (as predict_to).
   PredictStatus predicted(const MekfState& from, double t_s, const KnownInputs& inputs, MekfState& out) const;
+  /// The same with inputs that change over the interval: to segments.back().t_end_s through the
+  /// segments in order (ends non-decreasing, the first ≥ from.t_s; throws std::invalid_argument
+  /// otherwise, or for inputs the propagator refuses). No segments: out = from.
+  PredictStatus predicted(const MekfState& from, std::span<const InputSegment> segments, MekfState& out) const;
   /// The update of `from` by the measurements, without touching the filter state (*nis as update()).
   UpdateStatus corrected(const MekfState& from, std::span<const VectorMeasurement> measurements,
                          MekfState& out, double* nis = nullptr) const;

@@ -230,5 +230,108 @@ TEST(AsyncEstimator, KeepsOnlyTheCheckpointsMaxLagNeeds) {
   EXPECT_THROW(async.predict_at(async.state().t_s - 10.0, out), std::out_of_range);
 }
 
+// Known inputs per 0.1 s tick (a wheel ramp and a torque that change every tick): a command that
+// arrives after the measurements it affects replays them, and the result is bit for bit the one
+// with that command known from the start; one older than the oldest checkpoint cannot change it.
+constexpr double kInputTick = 0.1;
+
+// In key order the second packet of a stamp joins its batch (replayed); both are taken.
+bool accepted(SubmitResult r) { return r == SubmitResult::applied || r == SubmitResult::replayed; }
+
+std::vector<KnownInputs> tick_inputs(std::uint64_t first, std::size_t n, double scale) {
+  std::vector<KnownInputs> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(first + i) * kInputTick;
+    KnownInputs u;
+    u.tau_ext_B = scale * Eigen::Vector3d(1e-3 * std::sin(t), -2e-3, 5e-4);
+    u.h_wheels_rate_B = scale * Eigen::Vector3d(0.0, 1e-3, -1e-3 * std::cos(t));
+    u.h_wheels_B = scale * Eigen::Vector3d(0.0, 1e-3 * t, -1e-3 * std::sin(t));
+    out.push_back(u);
+  }
+  return out;
+}
+
+AsyncEstimator known_input_estimator(double max_lag = 2.5) {
+  AsyncEstimatorOptions options;
+  options.max_lag_s = max_lag;
+  return AsyncEstimator(Mekf(propagator(Kind::vi), initial_state()), options, InputSchedule(kInputTick));
+}
+
+TEST(AsyncEstimator, ALateCommandReplaysToTheResultOfKnowingItFromTheStart) {
+  const std::vector<VectorMeasurement> z = packets();
+  const std::size_t ticks = kSamples * 10 + 1;
+  // Reference: every tick's inputs known before the first measurement.
+  AsyncEstimator reference = known_input_estimator();
+  std::vector<KnownInputs> u = tick_inputs(0, ticks, 1.0);
+  const std::vector<KnownInputs> late = tick_inputs(95, ticks - 95, -0.5);  // from t = 9.5 s on
+  std::copy(late.begin(), late.end(), u.begin() + 95);
+  EXPECT_EQ(reference.set_inputs(0, u), SubmitResult::applied);
+  for (const VectorMeasurement& m : z) {
+    ASSERT_TRUE(accepted(reference.submit(m)));
+  }
+  // Late: the first inputs known in time, the change from tick 95 only after the 11 s batch.
+  AsyncEstimator async = known_input_estimator();
+  const std::vector<KnownInputs> early = tick_inputs(0, ticks, 1.0);
+  ASSERT_EQ(async.set_inputs(0, early), SubmitResult::applied);
+  std::size_t i = 0;
+  for (; z[i].t_s <= 11.0; ++i) {
+    ASSERT_TRUE(accepted(async.submit(z[i])));
+  }
+  EXPECT_EQ(async.set_inputs(95, late), SubmitResult::replayed);
+  EXPECT_EQ(async.counters().input_replays, 1u);
+  EXPECT_EQ(async.set_inputs(95, late), SubmitResult::applied);  // the same again changes nothing
+  EXPECT_EQ(async.counters().input_replays, 1u);
+  for (; i < z.size(); ++i) {
+    ASSERT_TRUE(accepted(async.submit(z[i])));
+  }
+  expect_identical(async.state(), reference.state());
+  // The inputs matter: without the change the state differs.
+  AsyncEstimator unchanged = known_input_estimator();
+  ASSERT_EQ(unchanged.set_inputs(0, early), SubmitResult::applied);
+  for (const VectorMeasurement& m : z) {
+    ASSERT_TRUE(accepted(unchanged.submit(m)));
+  }
+  EXPECT_GT((unchanged.state().omega_BN_B - reference.state().omega_BN_B).norm(), 1e-6);
+}
+
+TEST(AsyncEstimator, AnInputChangeBeforeTheOldestCheckpointIsCountedAndReplaysFromIt) {
+  const std::vector<VectorMeasurement> z = packets();
+  AsyncEstimator async = known_input_estimator(2.5);
+  ASSERT_EQ(async.set_inputs(0, tick_inputs(0, 201, 1.0)), SubmitResult::applied);
+  for (const VectorMeasurement& m : z) {
+    if (m.t_s <= 20.0) {
+      ASSERT_TRUE(accepted(async.submit(m)));
+    }
+  }
+  const MekfState before = async.state();
+  ASSERT_GT(async.inputs()->first_tick(), 50u);  // the schedule forgets with the checkpoints
+  const std::uint64_t first = async.inputs()->first_tick();
+  EXPECT_EQ(async.set_inputs(first - 5, tick_inputs(first - 5, 206 - first, -1.0)), SubmitResult::dropped_late);
+  EXPECT_EQ(async.counters().inputs_too_late, 1u);
+  EXPECT_EQ(async.inputs()->first_tick(), first);
+  EXPECT_EQ(async.inputs()->at(first).tau_ext_B, tick_inputs(first, 1, -1.0)[0].tau_ext_B);
+  EXPECT_NE(async.state().omega_BN_B, before.omega_BN_B);  // the batches after the base did replay
+  EXPECT_EQ(async.set_inputs(0, tick_inputs(0, 3, 1.0)), SubmitResult::dropped_late);  // all forgotten
+  EXPECT_EQ(async.counters().inputs_too_late, 2u);
+  AsyncEstimator without = estimator(Kind::vi);
+  EXPECT_THROW((void)without.set_inputs(0, tick_inputs(0, 1, 1.0)), std::logic_error);
+}
+
+TEST(AsyncEstimator, ZeroKnownInputsAreTheTorqueFreeFilterExactly) {
+  const std::vector<VectorMeasurement> z = packets();
+  AsyncEstimator free = estimator(Kind::vi);
+  AsyncEstimator known = known_input_estimator();
+  ASSERT_EQ(known.set_inputs(0, std::vector<KnownInputs>(401)), SubmitResult::applied);
+  for (const VectorMeasurement& m : z) {
+    ASSERT_TRUE(accepted(free.submit(m)));
+    ASSERT_TRUE(accepted(known.submit(m)));
+  }
+  // Per-tick segments chain 10 VI steps of 0.1 s where the torque-free filter takes 10 substeps
+  // of the same 0.1 s: the same mean; Φ chained in the same order.
+  EXPECT_LT(physics::angle_between(free.state().q_BN, known.state().q_BN), 1e-12);
+  EXPECT_LT((free.state().omega_BN_B - known.state().omega_BN_B).norm(), 1e-14);
+  EXPECT_LT((free.state().P - known.state().P).norm(), 1e-12 * free.state().P.norm());
+}
+
 }  // namespace
 }  // namespace qvsim::estimation
