@@ -322,7 +322,8 @@ void read_sensors(const ConfigMap& sensors, double tick_s, SensorsConfig& out) {
 
 void read_estimator(const ConfigMap& est, double tick_s, EstimatorConfig& out) {
   est.allow_only(
-      {"filter", "process_noise_q_w", "h_max_s", "max_lag_s", "sigma_omega0_rad_s", "output_period_s", "deadline_s"});
+      {"filter", "process_noise_q_w", "h_max_s", "max_lag_s", "sigma_omega0_rad_s", "output_period_s", "deadline_s",
+       "known_inputs"});
   static const auto filters = [] {  // the ids of estimation/filter_registry.hpp, in its order
     std::array<std::string_view, estimation::kFilterIds.size()> names;
     std::transform(estimation::kFilterIds.begin(), estimation::kFilterIds.end(), names.begin(), estimation::filter_name);
@@ -338,6 +339,7 @@ void read_estimator(const ConfigMap& est, double tick_s, EstimatorConfig& out) {
                                    kSampleLimits.max_rate_rad_s, "rad/s, the largest rate an estimate may carry");
   out.output_period_s = period_or(est, "output_period_s", out.output_period_s, tick_s);
   out.deadline_s = seconds_or(est, "deadline_s", out.deadline_s);
+  out.known_inputs = boolean(est, "known_inputs", out.known_inputs);
 }
 
 void read_controller(const ConfigMap& ctl, double tick_s, ControllerConfig& out) {
@@ -507,6 +509,17 @@ void check_consistency(const ConfigMap& root, const SimScenario& s) {
         "must exceed controller.period_s = " + num(s.controller.period_s) + " s (every held command would be stale)");
   }
   check_state_consumers(root, s);
+  if (s.estimator.known_inputs && s.sensors.gyro) {
+    fail_in(root, "estimator", "known_inputs",
+            "needs the dynamics-driven filter, but sensors.gyro is enabled (the gyro-driven filter has no dynamics "
+            "model to take the commands)");
+  }
+  if (s.estimator.known_inputs && s.estimator.filter != estimation::FilterId::vi_1 &&
+      s.estimator.filter != estimation::FilterId::vi_s) {
+    fail_in(root, "estimator", "known_inputs",
+            "needs a filter that models the commands (vi-1 or vi-s); estimator.filter " +
+                std::string(estimation::filter_name(s.estimator.filter)) + " is torque-free");
+  }
   if (!s.controller.use_truth && s.estimator.output_period_s >= s.controller.stale_estimate_timeout_s) {
     fail_in(root, "controller", "stale_estimate_timeout_s",
             "must exceed estimator.output_period_s = " + num(s.estimator.output_period_s) +

@@ -117,6 +117,11 @@ struct EstimatorConfig final {
   double sigma_omega0_rad_s = 0.01;       ///< initial rate uncertainty after TRIAD
   double output_period_s = 0.1;           ///< estimate publication period (predict-only between updates)
   double deadline_s = 1.0;                ///< consumers call an estimate older than this stale
+  /// true: the dynamics-driven filter propagates with the commands of qvsim/command (the wheels'
+  /// momentum and the external torque, issue 15; services/estimator/estimator_service.hpp). Only
+  /// without a gyro and with a VI filter (vi-1, vi-s), the loader refuses it otherwise. Default
+  /// false: the torque-free filter of the §9C reproduction, and the scenarios that size q_w for it.
+  bool known_inputs = false;
 };
 
 struct ControllerConfig final {

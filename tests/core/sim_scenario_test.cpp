@@ -281,6 +281,18 @@ TEST(SimScenario, RefusesInconsistentSections) {
                  "initial.omega_DN_B_rad_s", "without spacecraft.damper");
 }
 
+TEST(SimScenario, ReadsKnownInputsAndRefusesThemWhereNoFilterCanTakeThem) {
+  EXPECT_FALSE(parse_sim_scenario(kGood, "good.yaml").estimator.known_inputs);  // the torque-free default
+  const std::string on = with("  filter: vi-s\n", "  filter: vi-s\n  known_inputs: true\n");
+  EXPECT_TRUE(parse_sim_scenario(on, "good.yaml").estimator.known_inputs);
+  expect_refused(with("  filter: vi-s\n", "  filter: vi-s\n  known_inputs: yes\n"), "known_inputs",
+                 "estimator.known_inputs", "true, false");
+  expect_refused(with("  filter: vi-s\n  known_inputs: true\n", "  filter: ekf-ds\n  known_inputs: true\n", on),
+                 "known_inputs", "estimator.known_inputs", "ekf-ds is torque-free");
+  expect_refused(with("gyro: {enabled: false", "gyro: {enabled: true", on), "known_inputs", "estimator.known_inputs",
+                 "sensors.gyro is enabled");
+}
+
 TEST(SimScenario, RefusesAnInertiaNoRigidBodyHas) {
   // Principal moments 1, 1, 3: 1 + 1 < 3, impossible for any mass distribution.
   expect_refused(with("inertia_kg_m2: [10, 12, 8]", "inertia_kg_m2: [1, 1, 3]"), "inertia_kg_m2",
