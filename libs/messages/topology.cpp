@@ -16,7 +16,8 @@ constexpr std::array<TopicId, 3> kControllerOut = {TopicId::command, TopicId::st
 
 constexpr std::array<TopicId, 1> kDynamicsIn = {TopicId::command};
 constexpr std::array<TopicId, 1> kSensorsIn = {TopicId::state};
-constexpr std::array<TopicId, 2> kEstimatorIn = {TopicId::vector_measurement, TopicId::gyro_measurement};
+constexpr std::array<TopicId, 3> kEstimatorIn = {TopicId::vector_measurement, TopicId::gyro_measurement,
+                                                 TopicId::command};
 constexpr std::array<TopicId, 2> kControllerIn = {TopicId::state, TopicId::estimate};
 
 template <std::size_t N>

@@ -8,7 +8,9 @@
 //   service     publishes                                subscribes (its inputs)
 //   dynamics    qvsim/state, qvsim/status, qvsim/event   qvsim/command
 //   sensors     qvsim/measurement/vector, .../gyro       qvsim/state
-//   estimator   qvsim/estimate, qvsim/event              qvsim/measurement/vector, .../gyro
+//   estimator   qvsim/estimate, qvsim/event              qvsim/measurement/vector, .../gyro,
+//                                                        qvsim/command (with estimator.known_inputs;
+//                                                        granted always)
 //   controller  qvsim/command, qvsim/status, qvsim/event qvsim/state or qvsim/estimate (state
 //                                                        with controller.use_truth; both granted)
 // Besides its inputs every service reads qvsim/event (the launcher's stop and fault-release

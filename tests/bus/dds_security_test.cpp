@@ -355,7 +355,7 @@ std::vector<ServiceEndpoints> service_endpoints() {
   return {
       {"dynamics", {state, status, event}, {command, event, fault}},  // event: lockstep fault holds
       {"sensors", {vector_measurement, gyro_measurement, event}, {state, event, fault}},
-      {"estimator", {estimate, event}, {vector_measurement, gyro_measurement, event, fault}},
+      {"estimator", {estimate, event}, {vector_measurement, gyro_measurement, command, event, fault}},
       {"controller", {command, status, event}, {event, state, estimate, fault}},
       {"recorder", {}, {kAllTopics.begin(), kAllTopics.end()}, true},
       {"monitor", {event, fault}, {state, estimate, event, status, fault}},

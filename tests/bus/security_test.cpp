@@ -25,7 +25,7 @@ TEST(SecurityGrants, EachRoleMayUseExactlyItsTopics) {
   const std::vector<Expected> expected = {
       {"dynamics", {state, status, event}, {command, event, fault}},
       {"sensors", {vector_measurement, gyro_measurement, event}, {state, event, fault}},
-      {"estimator", {estimate, event}, {vector_measurement, gyro_measurement, event, fault}},
+      {"estimator", {estimate, event}, {vector_measurement, gyro_measurement, command, event, fault}},
       {"controller", {command, status, event}, {state, estimate, event, fault}},
       {"recorder", {}, {kAllTopics.begin(), kAllTopics.end()}},
       {"monitor", {event, fault}, {state, estimate, status, event, fault}},

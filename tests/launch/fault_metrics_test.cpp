@@ -413,7 +413,7 @@ TEST(FaultMetrics, ATopicFaultsReceiversAreTheServicesThatSubscribeToTheTopic) {
     return names;
   };
   using S = std::set<std::string>;
-  EXPECT_EQ(receivers("controller", "qvsim/command"), (S{"recorder", "dynamics"}));
+  EXPECT_EQ(receivers("controller", "qvsim/command"), (S{"recorder", "dynamics", "estimator"}));
   EXPECT_EQ(receivers("estimator", "qvsim/estimate"), (S{"recorder", "controller"}));
   EXPECT_EQ(receivers("sensors", "qvsim/measurement/gyro"), (S{"recorder", "estimator"}));
   // The sensors take the state too but count nothing of it; the controller (use_truth) does.

@@ -62,7 +62,7 @@ TEST(Topology, EachServiceSubscribesToTheInputsOfTheTable) {
   };
   EXPECT_EQ(in(ServiceId::dynamics), (V{TopicId::command}));
   EXPECT_EQ(in(ServiceId::sensors), (V{TopicId::state}));
-  EXPECT_EQ(in(ServiceId::estimator), (V{TopicId::vector_measurement, TopicId::gyro_measurement}));
+  EXPECT_EQ(in(ServiceId::estimator), (V{TopicId::vector_measurement, TopicId::gyro_measurement, TopicId::command}));
   EXPECT_EQ(in(ServiceId::controller), (V{TopicId::state, TopicId::estimate}));
   // Every input is some other service's output: no service consumes what it publishes, nor faults.
   for (const ServiceId s : kServiceIds) {
