@@ -150,10 +150,11 @@ class ControllerService::Run final {
   bool wait_for_peers(const std::stop_token& stop) {
     const Clock::time_point deadline = Clock::now() + seconds(s_.dynamics.lockstep_timeout_s);
     const auto input_pending = [this] { return s_.dynamics.lockstep && io_.input_stats().matched_writers < 1; };
-    // The dynamics, and in lockstep the readers outside the services that the launcher counts
-    // (the recorder; dynamics.monitor_command_readers): a writer sends nothing to a reader it has
-    // not discovered yet.
-    const std::uint32_t wanted = 1 + (s_.dynamics.lockstep ? s_.dynamics.monitor_command_readers : 0);
+    // The dynamics, the estimator when it propagates with the commands (estimator.known_inputs),
+    // and in lockstep the readers outside the services that the launcher counts (the recorder;
+    // dynamics.monitor_command_readers): a writer sends nothing to a reader it has not discovered yet.
+    const std::uint32_t wanted = 1 + (s_.estimator.known_inputs ? 1 : 0) +
+                                 (s_.dynamics.lockstep ? s_.dynamics.monitor_command_readers : 0);
     while (io_.command_out.stats().matched_readers < wanted || input_pending()) {
       if (stop.stop_requested()) {
         summary_.stopped = true;

@@ -15,6 +15,7 @@
 
 #include "common/rejection_report.hpp"
 #include "common/run_events.hpp"
+#include "estimator/command_inputs.hpp"
 #include "estimation/async_estimator.hpp"
 #include "estimation/async_gyro_estimator.hpp"
 #include "estimation/gyro_mekf.hpp"
@@ -71,6 +72,7 @@ struct EstimatorInbox final {
   std::condition_variable ready;
   std::vector<messages::VectorMeasurement> vectors;
   std::vector<messages::GyroMeasurement> gyros;
+  std::vector<messages::ActuatorCommand> commands;
   std::vector<messages::Event> events;
 
   template <class T>
@@ -99,6 +101,19 @@ class DynamicsFilter final {
  public:
   DynamicsFilter(estimation::Mekf mekf, const estimation::AsyncEstimatorOptions& options, std::uint64_t lag_ticks)
       : async_(std::move(mekf), options), lag_ticks_(lag_ticks) {}
+  /// With known inputs per dynamics tick (estimator.known_inputs).
+  DynamicsFilter(estimation::Mekf mekf, const estimation::AsyncEstimatorOptions& options, std::uint64_t lag_ticks,
+                 estimation::InputSchedule inputs)
+      : async_(std::move(mekf), options, std::move(inputs)), lag_ticks_(lag_ticks) {}
+
+  bool has_inputs() const { return async_.inputs().has_value(); }
+  /// The inputs of ticks first, … (AsyncEstimator::set_inputs; a failed replay is counted).
+  estimation::SubmitResult set_inputs(std::uint64_t first_tick, std::span<const estimation::KnownInputs> inputs) {
+    const estimation::SubmitResult r = async_.set_inputs(first_tick, inputs);
+    counters.filter_failures += r == estimation::SubmitResult::filter_failed ? 1 : 0;
+    return r;
+  }
+  const estimation::AsyncCounters& async_counters() const { return async_.counters(); }
 
   /// Vector measurements of one tick, sorted by (sensor id, seq).
   void submit(std::span<const estimation::VectorMeasurement> batch, std::uint64_t tick, double host_time_s) {
@@ -169,6 +184,11 @@ struct EstimatorEngine final {
   }
   /// The gyro-driven filter, or null.
   estimation::AsyncGyroEstimator* gyro() { return std::get_if<estimation::AsyncGyroEstimator>(&filter); }
+  /// The dynamics-driven filter with known inputs, or null.
+  DynamicsFilter* with_inputs() {
+    DynamicsFilter* f = std::get_if<DynamicsFilter>(&filter);
+    return f != nullptr && f->has_inputs() ? f : nullptr;
+  }
 
   /// The estimate at output tick k (t_s = t_k); nullopt if the prediction failed (counted).
   std::optional<EngineOutput> output(std::uint64_t tick, double t_s) {
@@ -236,6 +256,20 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
   if (!scenario.sensors.gyro) {
     filter_ = scenario.estimator.filter;
   }
+  if (scenario.estimator.known_inputs) {
+    if (scenario.sensors.gyro) {
+      throw std::invalid_argument("estimator: known inputs need the dynamics-driven filter (no gyro)");
+    }
+    commands_ = std::make_unique<CommandInputs>(scenario);
+    // Every command from the first, also after a rejoin: the wheel momenta are the sum of them all.
+    command_in_.emplace(bus.reader<messages::ActuatorCommand>(
+        {.on_sample = [in = inbox_.get()](const messages::ActuatorCommand& c) { in->push(in->commands, c); },
+         .on_reject =
+             [l = log_](const messages::Verdict& v) {
+               l->warn("rejected a sample of qvsim/command: {} ({})", messages::reason_name(v.reason), v.field);
+             }}));
+    command_expected_ = Expectation{schedule_.control_every(), 0, {}, false, true};
+  }
   const std::uint64_t rejoin = options.rejoin_tick.value_or(0);
   const auto first_due = [rejoin](std::uint64_t every) { return (rejoin + every - 1) / every * every; };
   for (std::size_t i = 0; i < scenario.sensors.vectors.size(); ++i) {
@@ -286,9 +320,13 @@ EstimatorSummary EstimatorService::run(std::stop_token stop) {
   log_->info("estimator: {} filter, outputs every {} ticks up to tick {}, {} (barrier bound {} ms)",
              summary.filter, output_every_, end_tick_, lockstep_ ? "lockstep" : "real-time",
              barrier_timeout_.count());
-  if (!scenario_.sensors.gyro) {
+  if (!scenario_.sensors.gyro && !commands_) {
     log_->info("no gyro: the dynamics-driven filter is torque-free; commanded torques are covered by process "
                "noise q_w = {} only",
+               scenario_.estimator.process_noise_q_w);
+  } else if (commands_) {
+    log_->info("no gyro: the dynamics-driven filter propagates with the commands of qvsim/command (known inputs), "
+               "process noise q_w = {}",
                scenario_.estimator.process_noise_q_w);
   }
   if (lockstep_) {
@@ -299,9 +337,9 @@ EstimatorSummary EstimatorService::run(std::stop_token stop) {
   Clock::time_point last_progress = Clock::now();
   std::optional<std::uint64_t> waiting_for;
   while (!stop.stop_requested()) {
-    const std::uint64_t taken_before = summary.vector_taken + summary.gyro_taken;
+    const std::uint64_t taken_before = summary.vector_taken + summary.gyro_taken + commands_taken_;
     take_inputs(summary);
-    if (summary.vector_taken + summary.gyro_taken != taken_before) {
+    if (summary.vector_taken + summary.gyro_taken + commands_taken_ != taken_before) {
       any_input = true;
       last_progress = Clock::now();
     }
@@ -328,10 +366,16 @@ EstimatorSummary EstimatorService::run(std::stop_token stop) {
     }
     std::unique_lock lock(inbox_->mutex);
     inbox_->ready.wait_for(lock, poll_, [this] {
-      return !inbox_->vectors.empty() || !inbox_->gyros.empty() || !inbox_->events.empty();
+      return !inbox_->vectors.empty() || !inbox_->gyros.empty() || !inbox_->commands.empty() || !inbox_->events.empty();
     });
   }
 
+  if (engine_ && engine_->with_inputs()) {
+    const estimation::AsyncCounters& a = engine_->with_inputs()->async_counters();
+    log_->info("known inputs: {} commands taken, {} refused, {} input changes replayed ({} reaching before the "
+               "oldest checkpoint)",
+               commands_taken_, commands_refused_, a.input_replays, a.inputs_too_late);
+  }
   if (engine_) {
     summary.counters += engine_->counters();
     const estimation::NisStatistics& nis = engine_->nis();
@@ -362,13 +406,16 @@ EstimatorSummary EstimatorService::run(std::stop_token stop) {
 void EstimatorService::take_inputs(EstimatorSummary& summary) {
   std::vector<messages::VectorMeasurement> vectors;
   std::vector<messages::GyroMeasurement> gyros;
+  std::vector<messages::ActuatorCommand> commands;
   std::vector<messages::Event> events;
   {
     const std::lock_guard lock(inbox_->mutex);
     vectors.swap(inbox_->vectors);
     gyros.swap(inbox_->gyros);
+    commands.swap(inbox_->commands);
     events.swap(inbox_->events);
   }
+  take_commands(commands);
   for (const messages::VectorMeasurement& m : vectors) {
     if (!check_vector(m, summary)) {
       continue;
@@ -485,8 +532,9 @@ std::uint64_t EstimatorService::Expectation::give_up(std::uint64_t k) {
 }
 
 bool EstimatorService::barrier_met(std::uint64_t k) const {
+  // Commands: those of the control ticks before k (tick k's own is computed from this estimate).
   return std::all_of(sources_.begin(), sources_.end(), [k](const VectorSource& s) { return s.expected.holds(k); }) &&
-         (!gyro_expected_ || gyro_expected_->holds(k));
+         (!gyro_expected_ || gyro_expected_->holds(k)) && (!command_expected_ || k == 0 || command_expected_->holds(k - 1));
 }
 
 void EstimatorService::give_up(std::uint64_t k, EstimatorSummary& summary) {
@@ -502,6 +550,12 @@ void EstimatorService::give_up(std::uint64_t k, EstimatorSummary& summary) {
     if (const std::uint64_t n = gyro_expected_->give_up(k); n > 0) {
       missing += n;
       who += " gyro";
+    }
+  }
+  if (command_expected_ && k > 0) {
+    if (const std::uint64_t n = command_expected_->give_up(k - 1); n > 0) {
+      missing += n;
+      who += " commands";
     }
   }
   ++summary.barrier_timeouts;
@@ -557,7 +611,10 @@ void EstimatorService::try_start(const std::vector<estimation::VectorMeasurement
           ao.same_stamp_tolerance_s = kStampTolerance_s;
           ao.future_tolerance_s = scenario_.estimator.h_max_s;
           engine_ = std::make_unique<detail::EstimatorEngine>(
-              detail::EstimatorEngine{DynamicsFilter(std::move(mekf), ao, lag_ticks_)});
+              commands_ ? detail::EstimatorEngine{DynamicsFilter(std::move(mekf), ao, lag_ticks_,
+                                                                 estimation::InputSchedule(schedule_.tick_s()))}
+                        : detail::EstimatorEngine{DynamicsFilter(std::move(mekf), ao, lag_ticks_)});
+          pushed_end_ = start_tick;
         }
         start_tick_ = start_tick;
         summary.start_time_s = t;
@@ -618,6 +675,7 @@ void EstimatorService::process_output(std::uint64_t k, EstimatorSummary& summary
   }
 
   const std::uint64_t failures_before = engine_->counters().filter_failures;
+  push_inputs(k);
   // Vector batches before the gyro samples of the same ticks: a batch then waits for the gyro
   // sample that covers it instead of arriving "late" behind it.
   for (std::size_t i = 0; i < vectors.size();) {
@@ -690,11 +748,80 @@ void EstimatorService::process_output(std::uint64_t k, EstimatorSummary& summary
               out->omega_BN_B.norm(), c.updates);
 }
 
+void EstimatorService::take_commands(const std::vector<messages::ActuatorCommand>& commands) {
+  for (const messages::ActuatorCommand& c : commands) {
+    if (!commands_) {
+      return;  // known inputs given up (command_history_lost)
+    }
+    const char* why = nullptr;
+    if (c.wheel_torques.size() != static_cast<Eigen::Index>(scenario_.spacecraft.wheels.size())) {
+      why = "not one wheel torque per wheel";
+    } else if (c.apply_tick > schedule_.last_tick() ||
+               std::abs(c.header.sim_time_s - schedule_.time_of(c.header.tick)) > 1e-9 * std::max(1.0, c.header.sim_time_s)) {
+      why = "apply tick beyond the run, or sim time is not tick * h";
+    }
+    if (why != nullptr) {
+      if (worth_logging(++commands_refused_)) {
+        log_->warn("command of tick {} refused: {}", c.header.tick, why);
+      }
+      continue;
+    }
+    if (commands_taken_ == 0 && c.apply_tick > 0) {
+      command_history_lost(c.apply_tick);
+      return;
+    }
+    ++commands_taken_;
+    if (const std::optional<std::uint64_t> changed = commands_->add(c)) {
+      dirty_from_ = std::min(dirty_from_.value_or(*changed), *changed);
+    } else if (worth_logging(++commands_refused_)) {
+      log_->warn("command for tick {} came after the filter's window (tick {} on): ignored", c.apply_tick,
+                 commands_->first_tick());
+    }
+    command_expected_->received(c.apply_tick);
+  }
+}
+
+void EstimatorService::command_history_lost(std::uint64_t first_apply_tick) {
+  // The wheels' momenta are the sum of every command from the first; without the first ones
+  // (a rejoin after the writer's history was pruned, a real-time reader that matched late) they
+  // are unknown, and a filter given wrong momenta is worse than a torque-free one.
+  log_->warn("the first command received applies at tick {}, not 0: the wheel momenta before it are unknown; "
+             "propagating torque-free from here (known inputs off)",
+             first_apply_tick);
+  commands_.reset();
+  command_expected_.reset();
+  dirty_from_.reset();
+}
+
+void EstimatorService::push_inputs(std::uint64_t k) {
+  detail::DynamicsFilter* f = engine_->with_inputs();
+  if (f == nullptr || !commands_) {
+    return;
+  }
+  // The ticks before k (an output at t_k or a batch stamped ≤ t_k needs no later one): those not
+  // given yet, and those a command changed since.
+  const std::uint64_t first = std::max(std::min(dirty_from_.value_or(pushed_end_), pushed_end_), start_tick_);
+  dirty_from_.reset();
+  if (first >= k) {
+    return;
+  }
+  const std::uint64_t from = std::max(first, commands_->first_tick());
+  const std::vector<estimation::KnownInputs> u = commands_->inputs(from, k);
+  if (f->set_inputs(from, u) == estimation::SubmitResult::replayed) {
+    log_->debug("tick {}: a late command changed the inputs from tick {}: replayed", k, from);
+  }
+  pushed_end_ = k;
+}
+
 void EstimatorService::prune_seen(std::uint64_t k) {
   // Older than any input the filter could still take: a repeat is dropped as late anyway.
   const std::uint64_t keep_from = k > 2 * lag_ticks_ ? k - 2 * lag_ticks_ : 0;
   seen_.erase(seen_.begin(), seen_.lower_bound({keep_from, 0}));
   seen_gyro_.erase(seen_gyro_.begin(), seen_gyro_.lower_bound(keep_from));
+  if (commands_) {
+    // The filter's own window (its oldest checkpoint) is within max_lag of t_k: half of this.
+    commands_->forget_before(std::min(keep_from, pushed_end_));
+  }
 }
 
 core::Json to_json(const EstimatorSummary& s) { return core::write_fields(s); }

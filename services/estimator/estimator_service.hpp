@@ -22,16 +22,28 @@
 //    with AsyncEstimator's rules sequenced by tick: a checkpoint after every step, a late input
 //    within max_lag rolls back to the last checkpoint it does not affect and replays (bit-identical
 //    to in-order processing), older ones are dropped, the same (sensor, tick) twice is a duplicate.
-// Known torques: this service does not read qvsim/command yet, so the dynamics-driven filter predicts
-// torque-free and covers the commanded torques and wheel momenta of a closed loop with process noise
-// only (q_w must be sized for them). The library can take them (Mekf::predict_to(t, KnownInputs),
-// issue 15); feeding them here is the open part of that issue. The gyro-driven filter needs no
-// dynamics model; use a gyro for closed-loop runs.
+// Known inputs (estimator.known_inputs, issue 15; default off): the dynamics-driven filter propagates
+// with the commands of qvsim/command as the controller sent them. command_inputs.hpp mirrors, tick
+// by tick, what the dynamics applies (the held command's external torque, the wheels' momentum
+// under the feasible wheel torques, from the scenario's wheels and initial momenta); the filter's
+// AsyncEstimator gets those per-tick inputs (estimation/input_schedule.hpp) and predicts through
+// them, so a slew is explained by its command instead of by process noise. Before output tick k the
+// filter is given the inputs of the ticks before k; a command that changes ticks the filter has
+// already predicted over (late, within max_lag) replays it. In lockstep output tick k also waits for
+// the commands of every control tick before k — never for tick k's own, which the controller
+// computes from this very estimate — so the loop cannot deadlock and runs stay bit-identical. A
+// command history that does not begin at tick 0 (a rejoin after the writer's history was pruned, a
+// real-time reader that matched late) leaves the wheel momenta unknown: known inputs are turned off
+// (a warning) and the filter goes on torque-free. Off: the filter is torque-free and covers the
+// commanded torques and wheel momenta of a closed loop with process noise only (q_w must be sized
+// for them, as the demo's 1e-6 is); the §9C reproduction is always torque-free.
+// The gyro-driven filter needs no dynamics model (known inputs with a gyro are refused).
 //
 // Schedule (the same as sensors_service.hpp derives): vector sensor with n ticks: ticks 0, n, 2n, ...;
 // gyro with n_g: n_g, 2n_g, ...; outputs every estimator.output_period_s, ticks 0 .. last tick.
 // Output tick k:
-//  * lockstep: waits until it holds every measurement scheduled at ticks ≤ k (the barrier); if
+//  * lockstep: waits until it holds every measurement scheduled at ticks ≤ k (and, with known
+//    inputs, every command of a control tick < k: the barrier); if
 //    nothing new arrives for `barrier_timeout` (wall clock) it logs the missing ones, counts them
 //    and goes on — it never hangs — and stops waiting for those sources until they send again, so
 //    a dead sensor costs one timeout, not one per sample (before the first input arrives it waits
@@ -75,6 +87,8 @@
 #include "estimation/vector_sensor.hpp"
 
 namespace qvsim::services {
+
+class CommandInputs;  // estimator/command_inputs.hpp
 
 namespace detail {
 struct EstimatorEngine;  // the filter behind the service (estimator_service.cpp)
@@ -233,6 +247,10 @@ class EstimatorService final {
   };
 
   void take_inputs(EstimatorSummary& summary);
+  void take_commands(const std::vector<messages::ActuatorCommand>& commands);
+  void command_history_lost(std::uint64_t first_apply_tick);
+  /// Known inputs: gives the filter the inputs of the ticks before k that it lacks or that changed.
+  void push_inputs(std::uint64_t k);
   bool check_vector(const messages::VectorMeasurement& m, EstimatorSummary& summary);
   bool check_gyro(const messages::GyroMeasurement& m, EstimatorSummary& summary);
   bool check_time(std::uint64_t tick, double t_s, std::uint64_t every, std::uint64_t first_due) const;
@@ -257,10 +275,13 @@ class EstimatorService final {
   std::optional<estimation::FilterId> filter_;  // the dynamics-driven filter's id (unset with a gyro)
   std::vector<VectorSource> sources_;           // sorted by sensor id: [0], [1] are the TRIAD pair
   std::optional<Expectation> gyro_expected_;    // set iff a gyro is configured
+  std::unique_ptr<CommandInputs> commands_;     // known inputs: the commands, tick by tick (null: torque-free)
+  std::optional<Expectation> command_expected_; // lockstep barrier on the commands (with commands_)
 
   std::unique_ptr<detail::EstimatorInbox> inbox_;                // before the readers: they deliver into it
   bus::Reader<messages::VectorMeasurement> vector_in_;
   std::optional<bus::Reader<messages::GyroMeasurement>> gyro_in_;
+  std::optional<bus::Reader<messages::ActuatorCommand>> command_in_;  // with estimator.known_inputs
   bus::Reader<messages::Event> event_in_;
   bus::Writer<messages::AttitudeEstimate> estimate_out_;
   bus::Writer<messages::Event> event_out_;
@@ -274,6 +295,10 @@ class EstimatorService final {
   std::uint64_t next_output_ = 0;
   std::optional<std::uint64_t> clock_tick_;     // newest measurement tick taken
   std::uint64_t end_tick_;                      // last output tick (lowered by run_complete)
+  std::uint64_t pushed_end_ = 0;                // known inputs: ticks before this are the filter's
+  std::optional<std::uint64_t> dirty_from_;     // the first tick a command changed since the last push
+  std::uint64_t commands_taken_ = 0;
+  std::uint64_t commands_refused_ = 0;
 };
 
 }  // namespace qvsim::services

@@ -1,9 +1,10 @@
 #pragma once
-// In-process plumbing for the service tests: buses on the inproc backend, a quiet logger, a small
-// scenario, and a recorder of what crosses the bus.
+// In-process plumbing for the service tests: buses (the inproc backend unless a test asks for
+// DDS), a quiet logger, a small scenario, and a recorder of what crosses the bus.
 #include <mutex>
 #include <vector>
 
+#include <spdlog/logger.h>
 #include <spdlog/sinks/null_sink.h>
 
 #include "bus/bus.hpp"
@@ -12,9 +13,11 @@
 
 namespace qvsim::services::testing {
 
-inline bus::Bus make_bus(std::uint32_t domain, const std::string& service, bool lockstep) {
+/// A DDS backend creates a participant: such a test runs in a network namespace (loopback only).
+inline bus::Bus make_bus(std::uint32_t domain, const std::string& service, bool lockstep,
+                         bus::BackendKind backend = bus::BackendKind::inproc) {
   bus::BusConfig config;
-  config.backend = bus::BackendKind::inproc;
+  config.backend = backend;
   config.domain_id = domain;
   config.service = service;
   config.qos_set = lockstep ? bus::QosSet::lockstep : bus::QosSet::realtime;

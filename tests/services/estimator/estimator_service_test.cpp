@@ -81,10 +81,12 @@ std::uint64_t last_tick(const core::SimScenario& s) {
   return static_cast<std::uint64_t>(std::llround(s.duration_s / s.dynamics.tick_s));
 }
 
-/// Truth at every tick 0..last.
-std::vector<physics::AttitudeState> truth(const core::SimScenario& s, bool torque) {
+/// Truth at every tick 0..last; `held_torque_B`: a constant external torque on top (a command's).
+std::vector<physics::AttitudeState> truth(const core::SimScenario& s, bool torque,
+                                          const Eigen::Vector3d& held_torque_B = Eigen::Vector3d::Zero()) {
   physics::SpacecraftModel body;
   body.inertia_B = s.spacecraft.inertia_B;
+  body.torque_ext_B.offset = held_torque_B;
   if (torque) {  // of the order of a controller's: 0.02–0.05 rad/s² on this body
     body.torque_ext_B.amplitude = Eigen::Vector3d(0.05, 0.08, 0.06);
     body.torque_ext_B.angular_frequency = Eigen::Vector3d(0.05, 0.08, 0.03);
@@ -186,6 +188,7 @@ class Peer {
   explicit Peer(const bus::Bus& bus)
       : vector_out(bus.writer<messages::VectorMeasurement>()),
         gyro_out(bus.writer<messages::GyroMeasurement>()),
+        bus_(bus),
         estimate_in_(bus.reader<messages::AttitudeEstimate>({.on_sample = [this](const messages::AttitudeEstimate& e) {
           const std::lock_guard l(mutex_);
           estimates_.push_back(e);
@@ -202,10 +205,13 @@ class Peer {
     return estimates_;
   }
 
+  const bus::Bus& bus() const { return bus_; }
+
   bus::Writer<messages::VectorMeasurement> vector_out;
   bus::Writer<messages::GyroMeasurement> gyro_out;
 
  private:
+  const bus::Bus& bus_;
   std::mutex mutex_;
   std::condition_variable ready_;
   std::vector<messages::AttitudeEstimate> estimates_;
@@ -578,6 +584,68 @@ TEST(EstimatorService, RealTimeModeGivesTheCanonicalResultFromWhatArrives) {
   }
   EXPECT_EQ(compared, 60u);
   EXPECT_EQ(b.summary.barrier_timeouts, 0u);
+}
+
+// Known inputs (estimator.known_inputs): the test plays the controller as well, commanding an
+// external torque held on every tick that the truth feels.
+const Eigen::Vector3d kCommandedTorque(1e-3, -2e-3, 1.5e-3);  // N m: 1e-3 rad/s² on diag(1, 2, 3)
+
+std::vector<messages::ActuatorCommand> commands(const core::SimScenario& s) {
+  std::vector<messages::ActuatorCommand> out;
+  for (std::uint64_t k = 0; k < last_tick(s); ++k) {  // controller.period_s = tick: every tick
+    messages::ActuatorCommand c;
+    c.header.tick = k;
+    c.header.sim_time_s = static_cast<double>(k) * kTick;
+    c.apply_tick = k;
+    c.torque_B = kCommandedTorque;
+    out.push_back(c);
+  }
+  return out;
+}
+
+TEST(EstimatorService, KnownInputsExplainACommandedTorqueTheTorqueFreeFilterCannot) {
+  // Reference: the torque-free filter on a torque-free truth with the same sensor noise. With the
+  // torque commanded and known, the filter does as well as that; without it, it does not.
+  core::SimScenario s = scenario({.duration_s = 60.0});
+  s.controller.period_s = kTick;
+  const auto x0 = truth(s, false);
+  const RunResult reference = run_estimator(s, 46, measurements(s, x0));
+  const auto x = truth(s, false, kCommandedTorque);
+  const Stream stream = measurements(s, x);
+  const RunResult free = run_estimator(s, 43, stream);
+  s.estimator.known_inputs = true;
+  const RunResult known = run_estimator(s, 44, stream, [&](Peer& p) {
+    auto command_out = p.bus().writer<messages::ActuatorCommand>();
+    for (const auto& c : commands(s)) command_out.write(c);
+    for (const auto& m : stream.vectors) p.vector_out.write(m);
+  });
+  ASSERT_EQ(known.estimates.size(), last_tick(s) + 1);
+  EXPECT_EQ(known.summary.barrier_timeouts, 0u);
+  const double reference_error = max_error_after(reference, x0, 20.0);
+  const double known_error = max_error_after(known, x, 20.0), free_error = max_error_after(free, x, 20.0);
+  std::printf("[ measured ] commanded torque, q_w = 1e-10: max error after 20 s %.3f deg with known inputs, %.3f deg "
+              "torque-free (no torque, torque-free: %.3f deg); mean NIS/dof %.3f, %.3f\n",
+              known_error, free_error, reference_error, known.summary.nis_per_dof_mean, free.summary.nis_per_dof_mean);
+  EXPECT_LT(known_error, 1.5 * reference_error);
+  EXPECT_GT(free_error, 5.0 * known_error);
+  EXPECT_GT(known.summary.nis_per_dof_mean, 0.7);  // 60 updates: standard error ≈ 0.07
+  EXPECT_LT(known.summary.nis_per_dof_mean, 1.3);
+  EXPECT_GT(free.summary.nis_per_dof_mean, 3.0);
+}
+
+TEST(EstimatorService, KnownInputsInLockstepWaitForTheCommandsBeforeEachOutputTick) {
+  // No controller: the first output tick after t = 0 waits for the command of tick 0, gives up
+  // once (the barrier's bound) and goes on, commands no longer waited for.
+  core::SimScenario s = scenario({.duration_s = 10.0});
+  s.controller.period_s = kTick;
+  s.estimator.known_inputs = true;
+  const Stream stream = measurements(s, truth(s, false));
+  EstimatorOptions options;
+  options.barrier_timeout = 100ms;
+  const RunResult r = run_estimator(s, 45, stream, {}, options);
+  EXPECT_EQ(r.estimates.size(), last_tick(s) + 1);
+  EXPECT_EQ(r.summary.barrier_timeouts, 1u);
+  EXPECT_EQ(r.summary.measurements_missing, 1u);  // the command of tick 0
 }
 
 TEST(EstimatorService, RefusesAScenarioItCannotRun) {
