@@ -59,6 +59,15 @@ KnownInputs InputSchedule::at(std::uint64_t tick) const {
   return held;
 }
 
+bool InputSchedule::continues(const InputSegment& s, double start_s, std::uint64_t tick) const {
+  const KnownInputs next = at(tick);
+  const Eigen::Vector3d ramp = s.inputs.h_wheels_B + s.inputs.h_wheels_rate_B * (static_cast<double>(tick) * tick_s_ - start_s);
+  // Relative to the momentum and to one tick's change of it (a ramp through zero).
+  const double scale = std::max({1e-300, ramp.norm(), next.h_wheels_B.norm(), s.inputs.h_wheels_rate_B.norm() * tick_s_});
+  return next.tau_ext_B == s.inputs.tau_ext_B && next.h_wheels_rate_B == s.inputs.h_wheels_rate_B &&
+         (next.h_wheels_B - ramp).norm() <= 1e-12 * scale;
+}
+
 std::vector<InputSegment> InputSchedule::segments(double t0_s, double t1_s) const {
   if (!std::isfinite(t0_s) || !std::isfinite(t1_s) || t0_s < 0.0 || t1_s < t0_s) {
     throw std::invalid_argument("input schedule: the interval must be finite, >= 0 and forward");
@@ -70,10 +79,16 @@ std::vector<InputSegment> InputSchedule::segments(double t0_s, double t1_s) cons
                                                                                                 : std::floor(t0_s / tick_s_));
   for (double start = t0_s; t1_s - start > tolerance(t1_s); ++tick) {
     const double tick_start = static_cast<double>(tick) * tick_s_;
-    const double tick_end = static_cast<double>(tick + 1) * tick_s_;
     InputSegment s;
     s.inputs = at(tick);
     s.inputs.h_wheels_B += s.inputs.h_wheels_rate_B * std::max(0.0, start - tick_start);
+    // One held command over several ticks is one segment (the propagator substeps it by its own
+    // h_max, as it does without inputs): the next tick continues it if it has the same torque and
+    // rate and its momentum lies on the same ramp (to the rounding of the wheels' advance).
+    while (t1_s - static_cast<double>(tick + 1) * tick_s_ > tolerance(t1_s) && continues(s, start, tick + 1)) {
+      ++tick;
+    }
+    const double tick_end = static_cast<double>(tick + 1) * tick_s_;
     s.t_end_s = t1_s - tick_end <= tolerance(t1_s) ? t1_s : tick_end;
     out.push_back(s);
     start = s.t_end_s;

@@ -3,7 +3,10 @@
 // applied over each tick j, [t_j, t_{j+1}) with t_j = j·h — the held external torque τ_ext_B and
 // the wheels' momentum G h(t_j) with its rate G τ_w (error_state_propagator.hpp, KnownInputs) —
 // and the segments (mekf.hpp, InputSegment) of a prediction interval (t0, t1] split at the tick
-// boundaries it crosses.
+// boundaries it crosses where the inputs change: consecutive ticks of one held command (the same
+// τ and ḣ, the momentum continuing the same ramp to 1e-12 relative, the rounding of the wheels'
+// own advance) are one segment, which the propagator substeps by its own h_max — as it does
+// without inputs, so known inputs cost no more VI steps than the torque-free filter takes.
 //
 // A segment that starts inside tick j (t0 not on the grid) starts from the wheel momentum of that
 // instant, h_wheels_B + ḣ_wheels_B (t0 − t_j). Boundaries within 1e-9·max(1, t) of an end are
@@ -47,6 +50,8 @@ class InputSchedule final {
   std::vector<InputSegment> segments(double t0_s, double t1_s) const;
 
  private:
+  bool continues(const InputSegment& s, double start_s, std::uint64_t tick) const;
+
   double tick_s_;
   std::uint64_t first_ = 0;
   std::deque<KnownInputs> ticks_;

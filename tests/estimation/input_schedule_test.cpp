@@ -46,6 +46,32 @@ TEST(InputSchedule, SplitsAnIntervalAtTheTicksItCrosses) {
   EXPECT_TRUE(s.segments(0.11, 0.11).empty());
 }
 
+TEST(InputSchedule, TicksOfOneHeldCommandAreOneSegment) {
+  InputSchedule s(0.01);
+  std::vector<KnownInputs> u;
+  KnownInputs held = inputs(1e-3, 0.2, 0.05);
+  for (int j = 0; j < 30; ++j) {  // ticks 0..29 hold one command; the wheel ramps along
+    u.push_back(held);
+    held.h_wheels_B.z() += 0.05 * 0.01;
+  }
+  u[20].h_wheels_rate_B.z() = 0.0;  // tick 20: a new command (the wheel stops)
+  for (int j = 21; j < 30; ++j) {
+    u[static_cast<std::size_t>(j)].h_wheels_rate_B.z() = 0.0;
+    u[static_cast<std::size_t>(j)].h_wheels_B.z() = u[20].h_wheels_B.z();
+  }
+  s.assign(0, u);
+  const std::vector<InputSegment> seg = s.segments(0.0, 0.3);
+  ASSERT_EQ(seg.size(), 2u);
+  EXPECT_DOUBLE_EQ(seg[0].t_end_s, 0.2);
+  EXPECT_EQ(seg[0].inputs.h_wheels_B, u[0].h_wheels_B);
+  EXPECT_EQ(seg[1].t_end_s, 0.3);
+  EXPECT_EQ(seg[1].inputs.h_wheels_rate_B.z(), 0.0);
+  // A momentum off the ramp (a wheel reaching its limit mid-command) splits the segment.
+  u[10].h_wheels_B.z() += 1e-9;
+  s.assign(0, u);
+  EXPECT_EQ(s.segments(0.0, 0.3).size(), 4u);  // [0, 0.1), tick 10, [0.11, 0.2), [0.2, 0.3)
+}
+
 TEST(InputSchedule, HoldsTheLastTickWithItsRampAndRefusesForgottenTicks) {
   InputSchedule s(0.1);
   EXPECT_TRUE(s.at(5).is_zero());  // nothing set: zero inputs
