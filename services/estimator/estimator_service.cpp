@@ -370,11 +370,19 @@ EstimatorSummary EstimatorService::run(std::stop_token stop) {
     });
   }
 
+  summary.known_inputs = commands_ != nullptr;
+  summary.commands_taken = commands_taken_;
+  summary.commands_refused = commands_refused_;
   if (engine_ && engine_->with_inputs()) {
     const estimation::AsyncCounters& a = engine_->with_inputs()->async_counters();
-    log_->info("known inputs: {} commands taken, {} refused, {} input changes replayed ({} reaching before the "
+    summary.input_replays = a.input_replays;
+    summary.inputs_too_late = a.inputs_too_late;
+  }
+  if (scenario_.estimator.known_inputs) {
+    log_->info("known inputs {}: {} commands taken, {} refused, {} input changes replayed ({} reaching before the "
                "oldest checkpoint)",
-               commands_taken_, commands_refused_, a.input_replays, a.inputs_too_late);
+               summary.known_inputs ? "on" : "turned off", summary.commands_taken, summary.commands_refused,
+               summary.input_replays, summary.inputs_too_late);
   }
   if (engine_) {
     summary.counters += engine_->counters();
@@ -390,6 +398,9 @@ EstimatorSummary EstimatorService::run(std::stop_token stop) {
     summary.gyro_in = gyro_in_->stats();
   }
   summary.event_in = event_in_.stats();
+  if (command_in_) {
+    summary.command_in = command_in_->stats();
+  }
   summary.estimate_out = estimate_out_.stats();
   summary.event_out = event_out_.stats();
   log_->info("estimator done: {} estimates ({} predict-only), {} updates, {} measurements used, {} late replayed, "

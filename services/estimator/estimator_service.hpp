@@ -157,9 +157,18 @@ struct EstimatorSummary final {
   std::uint64_t nis_count = 0;
   std::optional<std::uint64_t> last_output_tick;
   bool run_complete = false;
+  /// Known inputs (estimator.known_inputs): on at the end (off if the command history was
+  /// incomplete), commands taken and refused (bad, or after the filter's window), input changes
+  /// that replayed the filter and, of those, ones that reached before its oldest checkpoint.
+  bool known_inputs = false;
+  std::uint64_t commands_taken = 0;
+  std::uint64_t commands_refused = 0;
+  std::uint64_t input_replays = 0;
+  std::uint64_t inputs_too_late = 0;
   bus::ReaderStats vector_in;
   bus::ReaderStats gyro_in;
   bus::ReaderStats event_in;
+  bus::ReaderStats command_in;
   bus::WriterStats estimate_out;
   bus::WriterStats event_out;
 };
@@ -202,9 +211,15 @@ void fields(S& s, Visit& v) {
   v("nis_count", s.nis_count);
   v("run_complete", s.run_complete);
   v("last_output_tick", s.last_output_tick);
+  v("known_inputs", s.known_inputs);
+  v("commands_taken", s.commands_taken);
+  v("commands_refused", s.commands_refused);
+  v("input_replays", s.input_replays);
+  v("inputs_too_late", s.inputs_too_late);
   v("vector_in", s.vector_in);
   v("gyro_in", s.gyro_in);
   v("event_in", s.event_in);
+  v("command_in", s.command_in);
   v("estimate_out", s.estimate_out);
   v("event_out", s.event_out);
 }

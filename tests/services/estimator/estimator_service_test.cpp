@@ -631,6 +631,11 @@ TEST(EstimatorService, KnownInputsExplainACommandedTorqueTheTorqueFreeFilterCann
   EXPECT_GT(known.summary.nis_per_dof_mean, 0.7);  // 60 updates: standard error ≈ 0.07
   EXPECT_LT(known.summary.nis_per_dof_mean, 1.3);
   EXPECT_GT(free.summary.nis_per_dof_mean, 3.0);
+  EXPECT_TRUE(known.summary.known_inputs);
+  EXPECT_EQ(known.summary.commands_taken, last_tick(s));
+  EXPECT_EQ(known.summary.commands_refused, 0u);
+  EXPECT_EQ(known.summary.input_replays, 0u);  // lockstep: every command before the ticks it acts on
+  EXPECT_FALSE(free.summary.known_inputs);
 }
 
 TEST(EstimatorService, KnownInputsInLockstepWaitForTheCommandsBeforeEachOutputTick) {
@@ -646,6 +651,30 @@ TEST(EstimatorService, KnownInputsInLockstepWaitForTheCommandsBeforeEachOutputTi
   EXPECT_EQ(r.estimates.size(), last_tick(s) + 1);
   EXPECT_EQ(r.summary.barrier_timeouts, 1u);
   EXPECT_EQ(r.summary.measurements_missing, 1u);  // the command of tick 0
+}
+
+TEST(EstimatorService, KnownInputsTurnOffWhenTheCommandHistoryDoesNotStartAtTickZero) {
+  // The wheel momenta are the sum of every command from the first: commands from tick 5 on (a
+  // writer's history pruned before a rejoin) leave them unknown, and the filter goes on torque-free.
+  core::SimScenario s = scenario({.duration_s = 10.0});
+  s.controller.period_s = kTick;
+  s.estimator.known_inputs = true;
+  const Stream stream = measurements(s, truth(s, false));
+  EstimatorOptions options;
+  options.barrier_timeout = 5s;  // a wait for the missing ones would show as a timeout
+  const RunResult r = run_estimator(s, 47, stream, [&](Peer& p) {
+    auto command_out = p.bus().writer<messages::ActuatorCommand>();
+    std::vector<messages::ActuatorCommand> c = commands(s);
+    c.front().wheel_torques = Eigen::VectorXd::Zero(2);  // no wheels in this scenario: refused
+    command_out.write(c.front());
+    for (std::size_t i = 5; i < c.size(); ++i) command_out.write(c[i]);
+    for (const auto& m : stream.vectors) p.vector_out.write(m);
+  }, options);
+  EXPECT_EQ(r.estimates.size(), last_tick(s) + 1);
+  EXPECT_EQ(r.summary.barrier_timeouts, 0u);
+  EXPECT_FALSE(r.summary.known_inputs);
+  EXPECT_EQ(r.summary.commands_refused, 1u);
+  EXPECT_EQ(r.summary.commands_taken, 0u);
 }
 
 TEST(EstimatorService, RefusesAScenarioItCannotRun) {
