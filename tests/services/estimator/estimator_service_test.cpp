@@ -603,11 +603,19 @@ std::vector<messages::ActuatorCommand> commands(const core::SimScenario& s) {
   return out;
 }
 
+/// Known inputs, a command every tick (controller.period_s = the tick).
+core::SimScenario known_input_scenario(double duration_s) {
+  core::SimScenario s = scenario({.duration_s = duration_s});
+  s.controller.period_s = kTick;
+  s.estimator.known_inputs = true;
+  return s;
+}
+
 TEST(EstimatorService, KnownInputsExplainACommandedTorqueTheTorqueFreeFilterCannot) {
   // Reference: the torque-free filter on a torque-free truth with the same sensor noise. With the
   // torque commanded and known, the filter does as well as that; without it, it does not.
-  core::SimScenario s = scenario({.duration_s = 60.0});
-  s.controller.period_s = kTick;
+  core::SimScenario s = known_input_scenario(60.0);
+  s.estimator.known_inputs = false;  // the reference and the torque-free filter first
   const auto x0 = truth(s, false);
   const RunResult reference = run_estimator(s, 46, measurements(s, x0));
   const auto x = truth(s, false, kCommandedTorque);
@@ -641,9 +649,7 @@ TEST(EstimatorService, KnownInputsExplainACommandedTorqueTheTorqueFreeFilterCann
 TEST(EstimatorService, KnownInputsInLockstepWaitForTheCommandsBeforeEachOutputTick) {
   // No controller: the first output tick after t = 0 waits for the command of tick 0, gives up
   // once (the barrier's bound) and goes on, commands no longer waited for.
-  core::SimScenario s = scenario({.duration_s = 10.0});
-  s.controller.period_s = kTick;
-  s.estimator.known_inputs = true;
+  const core::SimScenario s = known_input_scenario(10.0);
   const Stream stream = measurements(s, truth(s, false));
   EstimatorOptions options;
   options.barrier_timeout = 100ms;
@@ -656,9 +662,7 @@ TEST(EstimatorService, KnownInputsInLockstepWaitForTheCommandsBeforeEachOutputTi
 TEST(EstimatorService, KnownInputsTurnOffWhenTheCommandHistoryDoesNotStartAtTickZero) {
   // The wheel momenta are the sum of every command from the first: commands from tick 5 on (a
   // writer's history pruned before a rejoin) leave them unknown, and the filter goes on torque-free.
-  core::SimScenario s = scenario({.duration_s = 10.0});
-  s.controller.period_s = kTick;
-  s.estimator.known_inputs = true;
+  const core::SimScenario s = known_input_scenario(10.0);
   const Stream stream = measurements(s, truth(s, false));
   EstimatorOptions options;
   options.barrier_timeout = 5s;  // a wait for the missing ones would show as a timeout
