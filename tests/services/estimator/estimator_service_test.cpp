@@ -81,12 +81,12 @@ std::uint64_t last_tick(const core::SimScenario& s) {
   return static_cast<std::uint64_t>(std::llround(s.duration_s / s.dynamics.tick_s));
 }
 
-/// Truth at every tick 0..last; `held_torque_B`: a constant external torque on top (a command's).
+/// Truth at every tick 0..last; `commanded`: an external torque on top (what commands ask for).
 std::vector<physics::AttitudeState> truth(const core::SimScenario& s, bool torque,
-                                          const Eigen::Vector3d& held_torque_B = Eigen::Vector3d::Zero()) {
+                                          const physics::Signal3& commanded = {}) {
   physics::SpacecraftModel body;
   body.inertia_B = s.spacecraft.inertia_B;
-  body.torque_ext_B.offset = held_torque_B;
+  body.torque_ext_B = commanded;
   if (torque) {  // of the order of a controller's: 0.02–0.05 rad/s² on this body
     body.torque_ext_B.amplitude = Eigen::Vector3d(0.05, 0.08, 0.06);
     body.torque_ext_B.angular_frequency = Eigen::Vector3d(0.05, 0.08, 0.03);
@@ -587,17 +587,36 @@ TEST(EstimatorService, RealTimeModeGivesTheCanonicalResultFromWhatArrives) {
 }
 
 // Known inputs (estimator.known_inputs): the test plays the controller as well, commanding an
-// external torque held on every tick that the truth feels.
+// external torque that the truth feels: a constant one, or one that turns (sinusoids; each tick's
+// command is the torque's mean over the tick, so the held commands give the truth's impulse).
 const Eigen::Vector3d kCommandedTorque(1e-3, -2e-3, 1.5e-3);  // N m: 1e-3 rad/s² on diag(1, 2, 3)
 
-std::vector<messages::ActuatorCommand> commands(const core::SimScenario& s) {
+physics::Signal3 turning_torque() {
+  physics::Signal3 t;
+  t.amplitude = Eigen::Vector3d(2e-3, 3e-3, 2e-3);
+  t.angular_frequency = Eigen::Vector3d(0.3, 0.2, 0.25);
+  t.phase = Eigen::Vector3d(0.0, 1.0, 2.0);
+  return t;
+}
+
+/// The commands of every tick (controller.period_s = tick): `torque`'s mean over each tick.
+std::vector<messages::ActuatorCommand> commands(const core::SimScenario& s,
+                                                const physics::Signal3& torque = physics::Signal3::constant(kCommandedTorque)) {
   std::vector<messages::ActuatorCommand> out;
-  for (std::uint64_t k = 0; k < last_tick(s); ++k) {  // controller.period_s = tick: every tick
+  for (std::uint64_t k = 0; k < last_tick(s); ++k) {
     messages::ActuatorCommand c;
     c.header.tick = k;
     c.header.sim_time_s = static_cast<double>(k) * kTick;
     c.apply_tick = k;
-    c.torque_B = kCommandedTorque;
+    const double t0 = c.header.sim_time_s, t1 = t0 + kTick;
+    c.torque_B = torque.offset;
+    for (int i = 0; i < 3; ++i) {
+      const double w = torque.angular_frequency[i];
+      if (w != 0.0) {
+        c.torque_B[i] += torque.amplitude[i] * (std::cos(w * t0 + torque.phase[i]) - std::cos(w * t1 + torque.phase[i])) /
+                         (w * kTick);
+      }
+    }
     out.push_back(c);
   }
   return out;
@@ -618,7 +637,7 @@ TEST(EstimatorService, KnownInputsExplainACommandedTorqueTheTorqueFreeFilterCann
   s.estimator.known_inputs = false;  // the reference and the torque-free filter first
   const auto x0 = truth(s, false);
   const RunResult reference = run_estimator(s, 46, measurements(s, x0));
-  const auto x = truth(s, false, kCommandedTorque);
+  const auto x = truth(s, false, physics::Signal3::constant(kCommandedTorque));
   const Stream stream = measurements(s, x);
   const RunResult free = run_estimator(s, 43, stream);
   s.estimator.known_inputs = true;
@@ -644,6 +663,42 @@ TEST(EstimatorService, KnownInputsExplainACommandedTorqueTheTorqueFreeFilterCann
   EXPECT_EQ(known.summary.commands_refused, 0u);
   EXPECT_EQ(known.summary.input_replays, 0u);  // lockstep: every command before the ticks it acts on
   EXPECT_FALSE(free.summary.known_inputs);
+}
+
+TEST(EstimatorService, KnownInputsInRealTimeReplayCommandsThatComeLate) {
+  // Real time: each command comes a second after the measurements at the end of its tick, so the
+  // filter has already predicted over it with the last command held; within max_lag (2 s) the
+  // late inputs replay the batches, and the estimate is as good as the torque-free reference's.
+  core::SimScenario s = known_input_scenario(60.0);
+  s.dynamics.lockstep = false;
+  s.estimator.known_inputs = false;
+  const auto x0 = truth(s, false);
+  const RunResult reference = run_estimator(s, 48, measurements(s, x0));
+  s.estimator.known_inputs = true;
+  const auto x = truth(s, false, turning_torque());
+  const Stream stream = measurements(s, x);
+  const std::vector<messages::ActuatorCommand> c = commands(s, turning_torque());
+  const RunResult known = run_estimator(s, 49, stream, [&](Peer& p) {
+    auto command_out = p.bus().writer<messages::ActuatorCommand>();
+    std::size_t next = 0;
+    for (const auto& m : stream.vectors) {
+      p.vector_out.write(m);
+      if (m.sensor_id != 2) {
+        continue;  // the pair of the tick is complete with the magnetometer's
+      }
+      p.wait_for_estimate(m.header.tick);  // the filter has predicted up to here: the commands are late
+      for (; next < c.size() && c[next].apply_tick + 10 <= m.header.tick; ++next) command_out.write(c[next]);
+    }
+    for (; next < c.size(); ++next) command_out.write(c[next]);
+  });
+  const double reference_error = max_error_after(reference, x0, 20.0), known_error = max_error_after(known, x, 20.0);
+  std::printf("[ measured ] real time, commands 1 s late: max error after 20 s %.3f deg (torque-free reference %.3f "
+              "deg), %llu input replays\n",
+              known_error, reference_error, static_cast<unsigned long long>(known.summary.input_replays));
+  EXPECT_TRUE(known.summary.known_inputs);
+  EXPECT_GT(known.summary.input_replays, 40u);
+  EXPECT_EQ(known.summary.inputs_too_late, 0u);
+  EXPECT_LT(known_error, 1.5 * reference_error);
 }
 
 TEST(EstimatorService, KnownInputsInLockstepWaitForTheCommandsBeforeEachOutputTick) {
