@@ -71,7 +71,8 @@ void FaultInjector::step(Clock::time_point now, double sim_s, bool run_over,
       sink.resume(f.spec.target);
       f.back_at = sink.now();
       f.back_sim_s = sink.progress().sim_time_s;
-      sink.publish(messages::EventKind::resumed, messages::EventCode::resumed, f.spec.target + " resumed (SIGCONT)");
+      sink.publish(messages::EventKind::resumed, messages::EventCode::resumed, f.spec.target + " resumed (SIGCONT)",
+                   *f.back_at);
     }
   }
 }
@@ -115,7 +116,8 @@ void FaultInjector::inject(std::size_t index, FaultSink& sink, std::optional<dou
                              f.spec.duration_s,
                              f.spec.type == messages::FaultKind::delay ? fmt::format("{} s", f.spec.delay_s)
                                                                    : fmt::format("p = {}", f.spec.probability),
-                             f.spec.target));
+                             f.spec.target),
+                 f.injected_at);
     return;
   }
   if (messages::is_network_fault(f.spec.type)) {
@@ -125,7 +127,8 @@ void FaultInjector::inject(std::size_t index, FaultSink& sink, std::optional<dou
   if (!sink.running(f.spec.target)) {
     sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                  fmt::format("fault '{}': {} {} skipped: not running", f.spec.name, messages::fault_kind_name(f.spec.type),
-                             f.spec.target));
+                             f.spec.target),
+                 f.injected_at);
     f.lost = true;
     return;
   }
@@ -135,14 +138,16 @@ void FaultInjector::inject(std::size_t index, FaultSink& sink, std::optional<dou
                  fmt::format("fault '{}': kill (SIGKILL) {} at sim {:.2f} s{}", f.spec.name, f.spec.target,
                              f.injected_sim_s,
                              f.spec.restart_after_s ? fmt::format(", restart after {} s", *f.spec.restart_after_s)
-                                                    : ""));
+                                                    : ""),
+                 f.injected_at);
   } else {
     sink.pause(f.spec.target);
     f.resume_due = after(f.injected_at, f.spec.duration_s);
     sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                  fmt::format("fault '{}': pause (SIGSTOP) {} at sim {:.2f} s {}", f.spec.name, f.spec.target,
                              f.injected_sim_s,
-                             f.spec.duration_s > 0.0 ? fmt::format("for {} s", f.spec.duration_s) : "until cleared"));
+                             f.spec.duration_s > 0.0 ? fmt::format("for {} s", f.spec.duration_s) : "until cleared"),
+                 f.injected_at);
   }
 }
 
@@ -151,7 +156,8 @@ void FaultInjector::inject_network(std::size_t index, FaultSink& sink) {
   const auto skip = [&](const std::string& why) {
     f.skipped = why;
     sink.publish(messages::EventKind::info, messages::EventCode::skipped,
-                 fmt::format("fault '{}': {} skipped: {}", f.spec.name, messages::fault_kind_name(f.spec.type), why));
+                 fmt::format("fault '{}': {} skipped: {}", f.spec.name, messages::fault_kind_name(f.spec.type), why),
+                 sink.now());
   };
   if (!deployment_) {
     skip("no --deployment (network faults need emulated hosts: qvsim hosts up 3, qvsim run --deployment FILE)");
@@ -167,28 +173,30 @@ void FaultInjector::inject_network(std::size_t index, FaultSink& sink) {
         return;
       }
       sink.add_loss(id, host, peer_host, f.spec.probability);
+      f.injected_at = sink.now();  // the fault starts when its rules are in (nft: tens of ms a call)
       sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                    fmt::format("fault '{}': {:.0f}% packet loss between {} ({}) and {} ({}) at sim {:.2f} s for {} s",
                                f.spec.name, 100.0 * f.spec.probability, host, f.spec.target, peer_host, f.spec.peer,
-                               f.injected_sim_s, f.spec.duration_s));
+                               f.injected_sim_s, f.spec.duration_s),
+                   f.injected_at);
     } else {
       if (host == deployment_->launcher_host) {
         skip(fmt::format("{} is the launcher's host (the launcher would be cut off from the run)", host));
         return;
       }
       sink.add_partition(id, host);
+      f.injected_at = sink.now();
       sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                    fmt::format("fault '{}': partition of host {} ({}) at sim {:.2f} s for {} s", f.spec.name, host,
-                               f.spec.target, f.injected_sim_s, f.spec.duration_s));
+                               f.spec.target, f.injected_sim_s, f.spec.duration_s),
+                   f.injected_at);
     }
   } catch (const std::exception& e) {
     skip(e.what());
     sink.remove(id);
     return;
   }
-  // The fault starts when its rules are in (nft takes a few tens of ms per call); the watchdog
-  // measures silences from here.
-  f.injected_at = sink.now();
+  // The watchdog measures silences from injected_at, when the rules were in.
   f.heal_due = after(f.injected_at, f.spec.duration_s);
 }
 
@@ -205,7 +213,8 @@ void FaultInjector::heal(std::size_t index, FaultSink& sink) {
   f.back_sim_s = sink.progress().sim_time_s;
   sink.publish(messages::EventKind::resumed, messages::EventCode::healed,
                fmt::format("fault '{}': {} removed after {:.2f} s ({} packets dropped)", f.spec.name,
-                           messages::fault_kind_name(f.spec.type), seconds_between(f.injected_at, *f.back_at), f.dropped_packets));
+                           messages::fault_kind_name(f.spec.type), seconds_between(f.injected_at, *f.back_at), f.dropped_packets),
+               *f.back_at);
 }
 
 messages::FaultCommand FaultInjector::topic_command(const FaultRecord& f, double tick_s, std::uint64_t tick,
@@ -309,7 +318,8 @@ void FaultInjector::take_commands(const std::vector<messages::FaultCommand>& com
     if (!f) {
       sink.publish(messages::EventKind::info, messages::EventCode::skipped,
                    fmt::format("qvsim/fault {}: {} for '{}'/'{}' refused (target and peer must be services)",
-                               c.fault_id, kind, c.target, c.peer));
+                               c.fault_id, kind, c.target, c.peer),
+                   sink.now());
       continue;
     }
     sink.log(fmt::format("qvsim/fault from {}: {} {} (fault {})", c.header.source, kind, c.target, c.fault_id));

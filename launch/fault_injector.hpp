@@ -99,8 +99,11 @@ class FaultSink {
   /// Removes fault `id`'s rules (throws when nft fails) / counts what they dropped (-1: unknown).
   virtual void remove(std::uint64_t id) = 0;
   virtual std::int64_t dropped_packets(std::uint64_t id) = 0;
-  /// A launcher Event on qvsim/event (logged too).
-  virtual void publish(messages::EventKind kind, messages::EventCode code, const std::string& text) = 0;
+  /// A launcher Event on qvsim/event (logged too), stamped with `at`: the instant of the step it
+  /// reports, the same reading the fault's figures use (injected_at, back_at), so that the
+  /// recording's times of the launcher's steps are the summary's (libs/report/fault_recovery).
+  virtual void publish(messages::EventKind kind, messages::EventCode code, const std::string& text,
+                       Clock::time_point at) = 0;
   /// A line of the launcher's log only.
   virtual void log(const std::string& text) = 0;
   /// Lockstep: the faults of the hold at `tick` are injected; let the dynamics go on.

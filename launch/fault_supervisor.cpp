@@ -72,8 +72,9 @@ class FaultSupervisor::Sink final : public FaultSink {
   void add_partition(std::uint64_t id, const std::string& host) override { net().add_partition(id, host); }
   void remove(std::uint64_t id) override { net().remove(id); }
   std::int64_t dropped_packets(std::uint64_t id) override { return net().dropped_packets(id); }
-  void publish(messages::EventKind kind, messages::EventCode code, const std::string& text) override {
-    s_.publish(kind, code, text);
+  void publish(messages::EventKind kind, messages::EventCode code, const std::string& text,
+               Clock::time_point at) override {
+    s_.publish(kind, code, text, at);
   }
   void log(const std::string& text) override { process::print_line("[qvsim run] " + text); }
   void release_hold(std::uint64_t tick) override {
@@ -136,7 +137,8 @@ FaultSupervisor::FaultSupervisor(const core::SimScenario& scenario, const bus::B
 
 FaultSupervisor::~FaultSupervisor() = default;
 
-void FaultSupervisor::publish(messages::EventKind kind, messages::EventCode code, const std::string& text) {
+void FaultSupervisor::publish(messages::EventKind kind, messages::EventCode code, const std::string& text,
+                              Clock::time_point at) {
   process::print_line("[qvsim run] " + text);
   const MonitorProgress p = monitor_.progress();
   messages::Event e;
@@ -148,7 +150,11 @@ void FaultSupervisor::publish(messages::EventKind kind, messages::EventCode code
                                                      : messages::Severity::info;
   e.code = static_cast<std::uint32_t>(code);
   e.text = text.substr(0, messages::kMaxEventTextChars);
-  event_out_.write(e);
+  // The wall clock of `at`: the two clocks read back to back, so the stamp is the instant the
+  // launcher measured, however late this publish runs (a loaded machine: tens of ms).
+  const auto stamp = std::chrono::system_clock::now() -
+                     std::chrono::duration_cast<std::chrono::system_clock::duration>(Clock::now() - at);
+  event_out_.write(e, stamp);
 }
 
 bool FaultSupervisor::pending(const ServiceSlot& slot) const {
@@ -163,13 +169,15 @@ bool FaultSupervisor::on_exit(ServiceSlot& slot, int code, bool run_over) {
       break;
     case RestartDecision::Action::give_up:
       publish(messages::EventKind::error, messages::EventCode::gave_up,
-              fmt::format("{} exited with code {}; {} restarts used, not restarting", slot.name, code, slot.restarts));
+              fmt::format("{} exited with code {}; {} restarts used, not restarting", slot.name, code, slot.restarts),
+              Clock::now());
       break;
     case RestartDecision::Action::restart:
       if (!d.fault) {  // a fault's kill was announced at its injection
         publish(messages::EventKind::fault, messages::EventCode::detected,
                 fmt::format("{} exited with code {}; restart {} in {:.2f} s", slot.name, code, slot.restarts + 1,
-                            d.delay_s));
+                            d.delay_s),
+                Clock::now());
       }
       break;
     case RestartDecision::Action::stay_down:
@@ -187,12 +195,14 @@ void FaultSupervisor::restart(ServiceSlot& slot, std::optional<std::size_t> faul
       RestartPolicy::restart_args(slot.name, fault ? injector_.faults().at(*fault).hold_tick : std::nullopt);
   slot.runner = slot.spawn(args.resume, args.rejoin_tick);
   ++slot.restarts;
+  const Clock::time_point back = Clock::now();
   if (fault) {
-    injector_.service_back(*fault, Clock::now(), monitor_.progress().sim_time_s);
+    injector_.service_back(*fault, back, monitor_.progress().sim_time_s);
   }
   publish(messages::EventKind::resumed, messages::EventCode::restarted,
           fmt::format("{} restarted (restart {}{})", slot.name, slot.restarts,
-                      args.resume ? ", resuming from its checkpoint" : ""));
+                      args.resume ? ", resuming from its checkpoint" : ""),
+          back);
 }
 
 void FaultSupervisor::step(std::vector<ServiceSlot>& slots, bool run_over) {
@@ -212,8 +222,9 @@ void FaultSupervisor::step(std::vector<ServiceSlot>& slots, bool run_over) {
       restart(*slot, r.fault);
     }
   }
-  for (const FaultNews& n : metrics_.track(injector_.faults(), Clock::now(), *observed_)) {
-    publish(n.kind, n.code, n.text);
+  const Clock::time_point polled = Clock::now();
+  for (const FaultNews& n : metrics_.track(injector_.faults(), polled, *observed_)) {
+    publish(n.kind, n.code, n.text, polled);
   }
 }
 

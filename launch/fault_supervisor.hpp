@@ -83,7 +83,9 @@ class FaultSupervisor final {
   class Observations;  // the monitor as fault_metrics' ObservedRun
 
   void restart(ServiceSlot& slot, std::optional<std::size_t> fault);
-  void publish(messages::EventKind kind, messages::EventCode code, const std::string& text);
+  /// A launcher Event stamped with the wall clock of `at` (FaultSink::publish).
+  void publish(messages::EventKind kind, messages::EventCode code, const std::string& text,
+               FaultSink::Clock::time_point at);
 
   double tick_s_;
   const RunMonitor& monitor_;

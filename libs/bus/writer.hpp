@@ -35,12 +35,14 @@ class Writer final {
   /// caller sets tick and sim time), validates, and publishes. An invalid sample is not sent:
   /// false, counted in stats().refused by reason. False also if the vendor refused it. A sample
   /// the fault shim drops or delays counts as written (its seq is used).
-  bool write(T sample) {
+  bool write(T sample) { return write(std::move(sample), std::chrono::system_clock::now()); }
+  /// The same, with the wall clock of an instant the caller read before (a launcher Event stamped
+  /// with the time of the step it reports, so that a recording's figures are the summary's).
+  bool write(T sample, std::chrono::system_clock::time_point stamp) {
     sample.header.seq = seq_ + 1;
     sample.header.source = service_;
     sample.header.wall_time_ns =
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-            .count();
+        std::chrono::duration_cast<std::chrono::nanoseconds>(stamp.time_since_epoch()).count();
     const messages::Verdict verdict = messages::validate(sample, limits_);
     if (!verdict.ok()) {
       ++counters_->refused[static_cast<std::size_t>(verdict.reason)];

@@ -17,9 +17,8 @@
 //                   published after the injection is the fault's return (kill, pause);
 //   healed (107)    "fault 'NAME': ... removed ...": a network fault's return;
 //   recovered (104) "fault 'NAME': recovered ...": the launcher's verdict, kept for comparison.
-// Times of the launcher's steps are its Events' publish times (header.wall_time_ns, the launcher's
-// CLOCK_REALTIME taken as it publishes: a few µs after the steady-clock reading summary.json's
-// figures start from). Stream samples have their writer's publish time (header.wall_time_ns) and
+// Times of the launcher's steps are its Events' stamps (header.wall_time_ns: the CLOCK_REALTIME of
+// the very steady-clock reading summary.json's figures start from, however late the publish ran). Stream samples have their writer's publish time (header.wall_time_ns) and
 // their receipt (MCAP log_time, the recorder's CLOCK_REALTIME). All processes of a run share one
 // kernel clock (network namespaces do not have clocks of their own), so the times compare.
 //
@@ -85,8 +84,10 @@ namespace qvsim::report {
 inline constexpr double kConvergedDeg = 1.0;
 /// How many samples before the injection give a stream's period.
 inline constexpr std::size_t kPeriodSamples = 20;
-/// |recorded back_after_s − summary back_after_s|: two clock readings of the launcher a few
-/// system calls apart (SIGKILL, spawn), and CLOCK_REALTIME vs CLOCK_MONOTONIC (NTP slews ≤ 500 ppm).
+/// |recorded back_after_s − summary back_after_s|: the launcher stamps its Events with the instants
+/// its figures use (launch/fault_supervisor.cpp), so what is left is CLOCK_REALTIME against
+/// CLOCK_MONOTONIC (NTP slews ≤ 500 ppm) and the two clock reads of each stamp. (Stamped at
+/// publish, a loaded machine put 21–22 ms between the two, past this bound.)
 inline constexpr double kBackTolerance_s = 0.02;
 /// The monitor may receive the deciding sample before the recorder does ...
 inline constexpr double kRecoveryEarlyTolerance_s = 0.05;

@@ -340,6 +340,37 @@ TEST(FaultInjector, NetworkFaultsApplyBetweenTheHostsAndHealAfterTheirDuration) 
   EXPECT_EQ(local.only("event 106").size(), 4u);
 }
 
+TEST(FaultInjector, EveryEventIsStampedWithTheInstantOfTheStepItReports) {
+  // Each SIGKILL, SIGSTOP/SIGCONT and nft call takes 40 ms (a loaded machine): the Events still
+  // carry the times the fault's figures use, so that a recording's figures are the summary's.
+  const Deployment d = three_hosts();
+  FaultInjector injector(scenario_with("  stall: {type: pause, target: sensors, at_s: 2, duration_s: 1}\n"
+                                       "  wan: {type: loss, target: controller, peer: dynamics, at_s: 4, duration_s: 2, "
+                                       "percent: 30}\n"),
+                         &d);
+  RecordingSink sink;
+  sink.action_time = std::chrono::milliseconds(40);
+  for (std::uint64_t k = 0; k <= 800; k += 10) {
+    poll(injector, sink, k, static_cast<double>(k) * kTick);
+  }
+  const auto& f = injector.faults();
+  ASSERT_TRUE(f[0].back_at && f[1].back_at);
+  const auto stamp_of = [&](messages::EventCode code, const std::string& text) {
+    for (std::size_t i = 0; i < sink.events.size(); ++i) {
+      if (sink.events[i].first == code && sink.events[i].second.find(text) != std::string::npos) {
+        return std::optional(sink.event_stamps[i]);
+      }
+    }
+    return std::optional<Clock::time_point>();
+  };
+  EXPECT_EQ(stamp_of(messages::EventCode::injected, "'stall'"), f[0].injected_at);
+  EXPECT_EQ(stamp_of(messages::EventCode::resumed, "sensors resumed"), f[0].back_at);
+  EXPECT_EQ(stamp_of(messages::EventCode::injected, "'wan'"), f[1].injected_at);
+  EXPECT_EQ(stamp_of(messages::EventCode::healed, "'wan'"), f[1].back_at);
+  // The loss starts once its rules are in: one nft call (40 ms) after the poll that injected it.
+  EXPECT_NEAR(since_t0(f[1].injected_at), 4.04, 1e-9);
+}
+
 TEST(FaultInjector, AClearEndsAPauseAtTheNextPollAndHealsANetworkFaultAtOnce) {
   const Deployment d = three_hosts();
   FaultInjector injector(scenario_with(""), &d);

@@ -70,6 +70,10 @@ class RecordingSink final : public FaultSink {
   std::vector<std::string> actions;
   std::vector<messages::FaultCommand> sent;
   std::vector<std::pair<messages::EventCode, std::string>> events;
+  std::vector<Clock::time_point> event_stamps;  ///< the `at` of each event
+  /// How long each action on a process or on nftables takes (the clock moves on by it): a
+  /// loaded machine's SIGKILL or nft call.
+  Clock::duration action_time{};
   std::vector<std::size_t> injected_faults;
   std::vector<std::size_t> kills;  ///< the fault index of each kill
 
@@ -83,9 +87,16 @@ class RecordingSink final : public FaultSink {
   void kill(const std::string& service, std::size_t index, const FaultRecord&) override {
     kills.push_back(index);
     actions.push_back("kill " + service);
+    clock += action_time;
   }
-  void pause(const std::string& service) override { actions.push_back("pause " + service); }
-  void resume(const std::string& service) override { actions.push_back("resume " + service); }
+  void pause(const std::string& service) override {
+    actions.push_back("pause " + service);
+    clock += action_time;
+  }
+  void resume(const std::string& service) override {
+    actions.push_back("resume " + service);
+    clock += action_time;
+  }
   bool listeners_matched() override { return matched; }
   bool send(const messages::FaultCommand& c) override {
     sent.push_back(c);
@@ -97,17 +108,23 @@ class RecordingSink final : public FaultSink {
       throw std::runtime_error("nft: no such namespace");
     }
     actions.push_back(fmt::format("loss {} {} {} {}", id, host, peer_host, p));
+    clock += action_time;
   }
   void add_partition(std::uint64_t id, const std::string& host) override {
     if (failing_rules.count(id) != 0) {
       throw std::runtime_error("nft: no such namespace");
     }
     actions.push_back(fmt::format("partition {} {}", id, host));
+    clock += action_time;
   }
-  void remove(std::uint64_t id) override { actions.push_back(fmt::format("remove {}", id)); }
+  void remove(std::uint64_t id) override {
+    actions.push_back(fmt::format("remove {}", id));
+    clock += action_time;
+  }
   std::int64_t dropped_packets(std::uint64_t id) override { return dropped.count(id) ? dropped.at(id) : -1; }
-  void publish(messages::EventKind, messages::EventCode code, const std::string& text) override {
+  void publish(messages::EventKind, messages::EventCode code, const std::string& text, Clock::time_point at) override {
     events.emplace_back(code, text);
+    event_stamps.push_back(at);
     actions.push_back(fmt::format("event {} {}", static_cast<std::uint32_t>(code), text));
   }
   void log(const std::string& text) override { logs.push_back(text); }
