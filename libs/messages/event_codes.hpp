@@ -1,7 +1,7 @@
 #pragma once
 // Event.code: what an event on qvsim/event is about, beyond its kind (event.hpp), so a consumer
 // can tell "the run is over" or "the estimator was restarted" from any other event without
-// parsing its text. One table for every publisher: the services (1–7), the launcher's fault
+// parsing its text. One table for every publisher: the services (1–8), the launcher's fault
 // supervision (100–107) and the services' fault shims (110–113). The numbers are on the wire and
 // in recordings: a code keeps its number for good.
 #include <cstdint>
@@ -23,6 +23,9 @@ enum class EventCode : std::uint32_t {
   fault_hold = 6,
   /// kind info, from the launcher: the dynamics may go on past the hold at header.tick.
   fault_release = 7,
+  /// kind error, from dynamics: a state failed its hostile-number checks (physics/result_guard.hpp,
+  /// or the truth sample's bounds): it is not published, the run stops, last good state kept.
+  state_refused = 8,
 
   // The launcher's fault supervision (launch/fault_injector.hpp).
   injected = 100,   ///< kind fault
