@@ -23,6 +23,7 @@
 #include "core/tick_schedule.hpp"
 #include "dynamics/dynamics_checkpoint.hpp"
 #include "physics/reaction_wheels.hpp"
+#include "physics/result_guard.hpp"
 #include "physics/variational_integrator.hpp"
 
 namespace qvsim::services {
@@ -58,7 +59,7 @@ class DynamicsRun final {
   DynamicsRun(const core::SimScenario& scenario, spdlog::logger& log, const DynamicsOptions& options,
               bus::Writer<messages::TruthState>& state_out, bus::Writer<messages::ServiceStatus>& status_out,
               bus::Writer<messages::Event>& event_out, bus::Reader<ActuatorCommand>& command_in,
-              const std::atomic<std::int64_t>& released_tick)
+              const std::atomic<std::int64_t>& released_tick, const messages::ValidationLimits& limits)
       : s_(scenario),
         log_(log),
         options_(options),
@@ -67,6 +68,7 @@ class DynamicsRun final {
         event_out_(event_out),
         command_in_(command_in),
         released_tick_(released_tick),
+        limits_(limits),
         schedule_(scenario),
         control_every_(schedule_.control_every()),
         status_every_(schedule_.status_every()),
@@ -198,6 +200,11 @@ class DynamicsRun final {
     const std::uint64_t checkpoint_every = options_.checkpoint_dir.empty() ? 0 : s_.dynamics.checkpoint_every_ticks;
     log_.info("running {} ticks of {} s ({}, real-time factor {}, state every {} tick(s))", schedule_.last_tick(),
               schedule_.tick_s(), lockstep() ? "lockstep" : "real-time", rtf, publish_every_);
+    if (const std::optional<std::string> reason = physics::unusable_state(vi_)) {
+      fail(fmt::format("tick {}: the initial state is refused: {}; nothing published, stopping", first_tick_, *reason),
+           EventCode::state_refused, first_tick_);
+      return;
+    }
     std::optional<TickPacer> pacer;  // on this thread, for the loop's lifetime only
     if (rtf > 0.0) {
       pacer.emplace(PacingOptions{.spin_margin_s = s_.dynamics.spin_margin_s,
@@ -322,10 +329,24 @@ class DynamicsRun final {
     return true;
   }
 
+  /// The writer refused tick k's truth: out of the bus's bounds (named by the verdict of a copy
+  /// stamped as the writer would) or not sent.
   bool fail_truth(std::uint64_t k) {
     truth_refused_ = true;
-    fail("tick " + std::to_string(k) + ": the truth state failed validation or could not be sent; stopping",
-         EventCode::integration_error, k);
+    messages::TruthState stamped = *last_truth_;
+    stamped.header.seq = 1;
+    stamped.header.source = "dynamics";
+    stamped.header.wall_time_ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+    const messages::Verdict verdict = messages::validate(stamped, limits_);
+    if (verdict.ok()) {
+      fail(fmt::format("tick {}: the truth state could not be sent; stopping", k), EventCode::integration_error, k);
+    } else {
+      fail(fmt::format("tick {}: the truth state is refused: {} ({}), past the bounds every reader accepts "
+                       "(messages::ValidationLimits); not published, last good state kept, stopping",
+                       k, messages::reason_name(verdict.reason), verdict.field),
+           EventCode::state_refused, k);
+    }
     return false;
   }
 
@@ -474,18 +495,30 @@ class DynamicsRun final {
     summary_.torque_limited_ticks += wheel_step.torque_limited > 0 ? 1 : 0;
     summary_.momentum_limited_ticks += wheel_step.momentum_limited > 0 ? 1 : 0;
     const double t = vi_.state().t_s;
+    physics::StepReport report;
+    before_ = vi_.state();  // as published at tick k (set_inputs re-forms ω from p)
+    before_carry_ = vi_.carry();
     try {
       vi_.set_inputs(
           physics::Signal3::ramp(wheels_.h_wheels_B(), wheels_.h_dot_wheels_B(wheel_step.torques_N_m), t), torque);
-      const physics::StepReport report = vi_.advance(h);
-      last_newton_iterations_ = static_cast<std::uint32_t>(report.newton_iterations);
-      summary_.newton_iterations += static_cast<std::uint64_t>(report.newton_iterations);
-      summary_.substeps += static_cast<std::uint64_t>(report.substeps);
+      report = vi_.advance(h);
     } catch (const std::exception& e) {  // IntegrationError; the VI state is left untouched
       fail("tick " + std::to_string(k) + ": integration failed: " + e.what() + "; last good state kept, stopping",
            EventCode::integration_error, k);
       return false;
     }
+    // The hostile-number checks of `qvsim propagate` on every step, published or not (the bus
+    // validates only what is sent): a refused result is put back, so the state kept is the last good one.
+    if (const std::optional<std::string> reason = physics::unusable_step(before_, vi_, report)) {
+      vi_.resume(before_, before_carry_);
+      fail(fmt::format("tick {}: the state of tick {} is refused: {}; not published, last good state kept, stopping",
+                       k, k + 1, *reason),
+           EventCode::state_refused, k);
+      return false;
+    }
+    last_newton_iterations_ = static_cast<std::uint32_t>(report.newton_iterations);
+    summary_.newton_iterations += static_cast<std::uint64_t>(report.newton_iterations);
+    summary_.substeps += static_cast<std::uint64_t>(report.substeps);
     wheels_.advance(wheel_step.torques_N_m, h);
     ++summary_.steps;
     return true;
@@ -525,6 +558,7 @@ class DynamicsRun final {
   bus::Writer<messages::Event>& event_out_;
   bus::Reader<ActuatorCommand>& command_in_;
   const std::atomic<std::int64_t>& released_tick_;
+  const messages::ValidationLimits& limits_;  // the bus's: what every reader accepts
   std::set<std::uint64_t> hold_ticks_;  // lockstep kill/pause ticks (core::lockstep_fault_tick)
   const core::TickSchedule schedule_;
   const std::uint64_t control_every_;
@@ -532,6 +566,8 @@ class DynamicsRun final {
   const std::uint64_t publish_every_;
   physics::ReactionWheels wheels_;
   physics::VariationalIntegrator vi_;
+  physics::AttitudeState before_;  // the state and carry a step starts from, to put back a refused result
+  physics::VariationalIntegrator::Carry before_carry_;
   ActuatorCommand held_;                 // zero torques until the first command
   std::deque<ActuatorCommand> pending_;  // valid commands not yet due
   std::uint64_t last_fresh_tick_ = 0;
@@ -607,6 +643,7 @@ DynamicsService::DynamicsService(const core::SimScenario& scenario, const bus::B
     : scenario_(scenario),
       log_(std::move(log)),
       options_(std::move(options)),
+      limits_(bus.config().limits),
       state_out_(bus.writer<messages::TruthState>()),
       status_out_(bus.writer<messages::ServiceStatus>()),
       event_out_(bus.writer<messages::Event>()),
@@ -631,7 +668,8 @@ DynamicsService::DynamicsService(const core::SimScenario& scenario, const bus::B
 }
 
 DynamicsSummary DynamicsService::run(std::stop_token stop) {
-  DynamicsRun run(scenario_, *log_, options_, state_out_, status_out_, event_out_, command_in_, released_tick_);
+  DynamicsRun run(scenario_, *log_, options_, state_out_, status_out_, event_out_, command_in_, released_tick_,
+                  limits_);
   return run.run(stop);
 }
 

@@ -28,8 +28,19 @@
 //
 // Commands the bus rejects (non-finite, out of range, ...) are counted by reason and never seen;
 // a valid command with the wrong number of wheel torques, or one for a tick already past, is
-// counted and dropped here. An IntegrationError publishes an error Event, keeps the last good
-// state (nothing non-finite is ever published) and ends the run with ok = false. The run always
+// counted and dropped here. An IntegrationError (a step Newton could not solve, even subdivided)
+// publishes an error Event{integration_error}, keeps the last good state and ends the run with
+// ok = false.
+//
+// Hostile numbers: a state is never published unless it passes the checks `qvsim propagate`
+// applies (physics/result_guard.hpp: finite t, q, ω, ω_D, energy and H_N; | |q| − 1 | within the
+// VI's tolerance; at most 90° and h·|ω| ≤ π/2 per unsplit step) — the initial (or resumed) state
+// once, every step's result on every tick, published or not — and, on the ticks it sends, the
+// bounds every reader accepts (the bus's messages::ValidationLimits, checked by the writer). A
+// refused state publishes an error Event{state_refused} whose text names the check, keeps the
+// last good state (a refused step is put back) and ends the run with ok = false: the summary's
+// failure says why, and the service exits 1. The checks are always on: they cost a few ns of a
+// tick that costs microseconds (docs/performance.md, "Numerics at every scale"). The run always
 // ends with Event{run_complete} and a final status.
 //
 // truth_sha256: SHA-256 over the raw bytes, in order, of every tick's tick number (published or
@@ -122,6 +133,7 @@ class DynamicsService final {
   core::SimScenario scenario_;
   std::shared_ptr<spdlog::logger> log_;
   DynamicsOptions options_;
+  messages::ValidationLimits limits_;  // the bus's
   bus::Writer<messages::TruthState> state_out_;
   bus::Writer<messages::ServiceStatus> status_out_;
   bus::Writer<messages::Event> event_out_;

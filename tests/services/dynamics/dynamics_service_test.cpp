@@ -2,8 +2,10 @@
 // momentum exchange with the wheels (inertial H conserved, the body matches an RK4 reference),
 // wheel saturation (analytic ramps), lockstep waits and their determinism, the lockstep timeout,
 // the stale-command timeout in real-time mode, bad commands (rejected, counted, never used), a
-// failing integrator (error event, nothing non-finite published) and publishing every n-th state
-// (the digest and the published states as when every state is published).
+// failing integrator (error event, nothing non-finite published), the hostile-number checks (a
+// refused initial state, a refused step, a state past the bus's bounds: never published, an
+// error event and the reason) and publishing every n-th state (the digest and the published
+// states as when every state is published).
 #include "dynamics/dynamics_service.hpp"
 
 #include <unistd.h>
@@ -365,6 +367,86 @@ TEST(DynamicsService, AFailingIntegratorStopsTheRunAndPublishesNothingNonFinite)
   EXPECT_TRUE(out.summary.final_state.omega_BN_B.isApprox(s.initial.omega_BN_B, 1e-14));
   EXPECT_TRUE(testing::has_event(out.events, messages::EventKind::error, EventCode::integration_error));
   EXPECT_TRUE(testing::has_event(out.events, messages::EventKind::info, EventCode::run_complete));
+}
+
+/// Nothing the run published is non-finite or past the bounds every reader accepts.
+void expect_only_sane_truth(const std::vector<TruthState>& truth) {
+  const messages::ValidationLimits limits;
+  for (const TruthState& x : truth) {
+    EXPECT_TRUE(x.q_BN.coeffs().allFinite() && x.omega_BN_B.allFinite() && x.H_N.allFinite() &&
+                std::isfinite(x.energy_J))
+        << "tick " << x.header.tick;
+    EXPECT_LE(x.omega_BN_B.norm(), limits.max_rate_rad_s) << "tick " << x.header.tick;
+  }
+}
+
+/// The run ended with an error Event{state_refused} and an error run_complete, both naming `why`.
+void expect_refused(const Outcome& out, const std::string& why) {
+  EXPECT_FALSE(out.summary.ok);
+  EXPECT_NE(out.summary.failure.find(why), std::string::npos) << out.summary.failure;
+  EXPECT_NE(to_json(out.summary).at("failure").get<std::string>().find(why), std::string::npos);
+  std::optional<messages::Event> refused, complete;
+  for (const messages::Event& e : out.events) {
+    if (e.code == static_cast<std::uint32_t>(EventCode::state_refused)) {
+      refused = e;
+    } else if (e.code == static_cast<std::uint32_t>(EventCode::run_complete)) {
+      complete = e;
+    }
+  }
+  ASSERT_TRUE(refused.has_value()) << "no state_refused event";
+  EXPECT_EQ(refused->kind, messages::EventKind::error);
+  EXPECT_EQ(refused->severity, messages::Severity::error);
+  EXPECT_NE(refused->text.find(why), std::string::npos) << refused->text;
+  ASSERT_TRUE(complete.has_value()) << "no run_complete event";
+  EXPECT_EQ(complete->severity, messages::Severity::error);
+  EXPECT_NE(complete->text.find("run ended at tick"), std::string::npos) << complete->text;
+  EXPECT_NE(complete->text.find(why), std::string::npos) << complete->text;
+  EXPECT_FALSE(testing::has_event(out.events, messages::EventKind::error, EventCode::integration_error));
+}
+
+TEST(DynamicsService, AnInitialStateWithInfiniteEnergyIsRefusedBeforeAnythingIsPublished) {
+  // Finite rates whose energy ½ ω·I ω is not (issue 15's ω0 ~ 1e154); the scenario loader
+  // refuses such a rate, a program that builds its scenario does not.
+  core::SimScenario s = testing::small_scenario(1.0);
+  s.initial.omega_BN_B = Eigen::Vector3d(1e154, 1e154, 1e154);
+  const Outcome out = run_dynamics(s, 21, constant(Eigen::Vector3d::Zero()));
+  expect_refused(out, "the kinetic energy is not finite (inf)");
+  EXPECT_NE(out.summary.failure.find("tick 0: the initial state is refused"), std::string::npos) << out.summary.failure;
+  EXPECT_TRUE(out.truth.empty()) << out.truth.size() << " states published";
+  EXPECT_EQ(out.summary.steps, 0u);
+}
+
+TEST(DynamicsService, AStepPastTheMethodsAccuracyIsRefusedAndPutBack) {
+  // 1.8e5 N m on I_x = 10 kg m²: the first step turns the body by ~64° (φ·φ = 0.28 passes the
+  // VI's own 90° limit, ½) but leaves it at |ω| = 180 rad/s, h·|ω| = 1.8 rad > π/2: past any
+  // integrator's accuracy.
+  core::SimScenario s = testing::small_scenario(1.0);
+  s.spacecraft.torque_disturbance_B = physics::Signal3::constant(Eigen::Vector3d(1.8e5, 0, 0));
+  const Outcome out = run_dynamics(s, 22, constant(Eigen::Vector3d::Zero()));
+  expect_refused(out, "vi: a step of h*|omega| = 1.8 rad");
+  EXPECT_NE(out.summary.failure.find("tick 0: the state of tick 1 is refused"), std::string::npos)
+      << out.summary.failure;
+  ASSERT_EQ(out.truth.size(), 1u);
+  expect_only_sane_truth(out.truth);
+  EXPECT_EQ(out.summary.steps, 0u);
+  EXPECT_EQ(out.summary.final_state.t_s, 0.0) << "the last good state is kept";
+  EXPECT_EQ(out.summary.final_state.omega_BN_B, out.truth[0].omega_BN_B);
+  EXPECT_EQ(out.summary.final_state.q_BN.coeffs(), out.truth[0].q_BN.coeffs());
+}
+
+TEST(DynamicsService, AStatePastTheBusBoundsIsRefusedWithTheFieldNamed) {
+  // 500 N m on I_x = 10 kg m²: ω_x = 0.05 + 0.5 k rad/s at tick k passes the 20 rad/s every
+  // reader accepts (messages::ValidationLimits) at tick 40; every step is well within the VI's
+  // accuracy (h·|ω| ≤ 0.2 rad).
+  core::SimScenario s = testing::small_scenario(1.0);
+  s.spacecraft.torque_disturbance_B = physics::Signal3::constant(Eigen::Vector3d(500, 0, 0));
+  const Outcome out = run_dynamics(s, 23, constant(Eigen::Vector3d::Zero()));
+  expect_refused(out, "out_of_range (omega_BN_B)");
+  expect_only_sane_truth(out.truth);
+  ASSERT_FALSE(out.truth.empty());
+  EXPECT_EQ(out.truth.back().header.tick, 39u);
+  EXPECT_EQ(out.summary.last_tick, 39u);
+  EXPECT_NE(out.summary.failure.find("tick 40: the truth state is refused"), std::string::npos) << out.summary.failure;
 }
 
 }  // namespace
