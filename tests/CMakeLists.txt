@@ -15,7 +15,7 @@ target_precompile_headers(qvsim_test_pch PRIVATE <gtest/gtest.h> <Eigen/Dense> <
 # row, the lockstep fault campaign on every vendor). They get the label "repeats": the default
 # stage runs them; the sanitizer stage, which runs each code path once already (QvsimRun.*,
 # SecureRun.*, LockstepCampaign.*), leaves them out for CI's time budget (tools/test.sh).
-set(qvsim_repeat_filter "All16/VendorAssignment.*:SecureStartUp.*:LockstepCampaignRepeats.*")
+set(qvsim_repeat_filter "All16/VendorAssignment.*:SecureStartUp.*:LockstepCampaignRepeats.*:CubeSatRunRepeats.*")
 
 # The longest tests start first: ctest -j starts the tests of highest COST first, and a clean tree
 # has no timings of its own, so without this the bounded soak (45 s under ASan) may start last and
@@ -24,7 +24,7 @@ set(qvsim_repeat_filter "All16/VendorAssignment.*:SecureStartUp.*:LockstepCampai
 set(qvsim_test_costs system_soak_test=45 tools_qvsim_paper_test=35 system_faults_test=28 system_security_test=22
     system_lockstep_campaign_test=18 physics_variational_integrator_test=16 system_recording_test=15
     system_discovery_test=15 system_qvsim_run_test=15 estimation_gyro_mekf_test=13
-    experiments_fig9_experiment_test=12 system_hosts_test=10)
+    experiments_fig9_experiment_test=12 system_cubesat_run_test=12 system_hosts_test=10)
 
 # qvsim_add_tests(LIBS lib...): every *_test.cpp in the calling folder becomes one GoogleTest
 # executable linked against LIBS, registered with ctest test by test. Tests carry the top folder's

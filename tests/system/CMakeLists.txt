@@ -23,3 +23,5 @@ endforeach()
 target_link_libraries(system_lockstep_campaign_test PRIVATE qvsim_report)
 # The fault tests judge each fault's recovery from the recording too (report/fault_recovery.hpp).
 target_link_libraries(system_faults_test PRIVATE qvsim_report)
+# The CubeSat runs are judged from their recordings (report/figures.hpp).
+target_link_libraries(system_cubesat_run_test PRIVATE qvsim_report)
