@@ -5,8 +5,6 @@
 
 namespace qvsim::physics {
 
-Quat quat_from_xyzw(double x, double y, double z, double w) { return Quat(w, x, y, z); }
-
 Quat quat_from_xyzw(const Vector4d& xyzw) { return Quat(xyzw[3], xyzw[0], xyzw[1], xyzw[2]); }
 
 Vector4d quat_to_xyzw(const Quat& q) { return q.coeffs(); }

@@ -20,8 +20,10 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using Eigen::Vector4d;
 
-/// Build from scalar-last components; no normalisation.
-Quat quat_from_xyzw(double x, double y, double z, double w);
+/// Build from scalar-last components; no normalisation. Inline: the VI forms f this way every
+/// step, and through a call the quaternion came back by four 8-byte stores read as two 16-byte
+/// loads, which stalled store forwarding (a quarter of the step's apply phase, perf annotate).
+inline Quat quat_from_xyzw(double x, double y, double z, double w) { return Quat(w, x, y, z); }
 Quat quat_from_xyzw(const Vector4d& xyzw);
 /// Scalar-last components.
 Vector4d quat_to_xyzw(const Quat& q);

@@ -78,6 +78,7 @@ VariationalIntegrator::VariationalIntegrator(const SpacecraftModel& model, Varia
   inertia_inv_B_ = model_.inertia_B.inverse();
   // (h/2)J_L → I_G as φ → 0: "singular" is relative to det I_G, so tiny bodies are not refused.
   singular_det_ = 1e-12 * model_.inertia_B.determinant();
+  inertia_diagonal_ = model_.inertia_B.isDiagonal(0.0);
   update_active_inputs();
   reset(AttitudeState{});
 }
@@ -168,8 +169,13 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
   inc.leaving_B = p_B_ + 0.5 * h * torque_at(t);
   const Vector3d g = 0.5 * h * inc.leaving_B;
 
-  // Warm start from the last increment, scaled to this step (φ ≈ (h/2)ω); else (h/2)ω.
-  if (h_last_s_ > 0.0) {
+  // Warm start from the last increment, scaled to this step (φ ≈ (h/2)ω); else (h/2)ω. A step
+  // of the last one's size (a fixed-step run) takes it as it is: the same bits as φ·(h/h) = φ·1,
+  // without a division on the path into Newton.
+  if (h == h_last_s_) {
+    inc.phi = phi_;
+    inc.gamma = gamma_;
+  } else if (h_last_s_ > 0.0) {
     inc.phi = phi_ * (h / h_last_s_);
     inc.gamma = gamma_ * (h / h_last_s_);
   } else {
@@ -193,6 +199,9 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
     const double i10 = inertia(1, 0), i11 = inertia(1, 1), i12 = inertia(1, 2);
     const double i20 = inertia(2, 0), i21 = inertia(2, 1), i22 = inertia(2, 2);
     const double t0 = rho_term.x(), t1 = rho_term.y(), t2 = rho_term.z();
+    // A diagonal inertia (principal body axes, the usual case) leaves out the products with its
+    // zero entries: the same values (x + 0·y = x), ~5 % of the step (bench/physics_bench.cpp).
+    const bool diagonal = inertia_diagonal_;
     const double g0 = g.x(), g1 = g.y(), g2 = g.z();
     double p0 = inc.phi.x(), p1 = inc.phi.y(), p2 = inc.phi.z();
     double y0 = 0.0, y1 = 0.0, y2 = 0.0;
@@ -213,9 +222,15 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
       }
       c = std::sqrt(1.0 - s2);
       // y = I φ + (h/2)ρ*,  r = c y + φ × y − g
-      y0 = i00 * p0 + i01 * p1 + i02 * p2 + t0;
-      y1 = i10 * p0 + i11 * p1 + i12 * p2 + t1;
-      y2 = i20 * p0 + i21 * p1 + i22 * p2 + t2;
+      if (diagonal) {
+        y0 = i00 * p0 + t0;
+        y1 = i11 * p1 + t1;
+        y2 = i22 * p2 + t2;
+      } else {
+        y0 = i00 * p0 + i01 * p1 + i02 * p2 + t0;
+        y1 = i10 * p0 + i11 * p1 + i12 * p2 + t1;
+        y2 = i20 * p0 + i21 * p1 + i22 * p2 + t2;
+      }
       const double r0 = c * y0 + (p1 * y2 - p2 * y1) - g0;
       const double r1 = c * y1 + (p2 * y0 - p0 * y2) - g1;
       const double r2 = c * y2 + (p0 * y1 - p1 * y0) - g2;
@@ -233,15 +248,28 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
       // so that no entry needs a division by c. Column j is c² I_j + c φ × I_j − φ_j y − c y × e_j.
       const double c2 = c * c;
       const double cy0 = c * y0, cy1 = c * y1, cy2 = c * y2;
-      const double k00 = c2 * i00 + c * (p1 * i20 - p2 * i10) - p0 * y0;
-      const double k10 = c2 * i10 + c * (p2 * i00 - p0 * i20) - p0 * y1 - cy2;
-      const double k20 = c2 * i20 + c * (p0 * i10 - p1 * i00) - p0 * y2 + cy1;
-      const double k01 = c2 * i01 + c * (p1 * i21 - p2 * i11) - p1 * y0 + cy2;
-      const double k11 = c2 * i11 + c * (p2 * i01 - p0 * i21) - p1 * y1;
-      const double k21 = c2 * i21 + c * (p0 * i11 - p1 * i01) - p1 * y2 - cy0;
-      const double k02 = c2 * i02 + c * (p1 * i22 - p2 * i12) - p2 * y0 - cy1;
-      const double k12 = c2 * i12 + c * (p2 * i02 - p0 * i22) - p2 * y1 + cy0;
-      const double k22 = c2 * i22 + c * (p0 * i12 - p1 * i02) - p2 * y2;
+      double k00, k10, k20, k01, k11, k21, k02, k12, k22;
+      if (diagonal) {
+        k00 = c2 * i00 - p0 * y0;
+        k10 = c * (p2 * i00) - p0 * y1 - cy2;
+        k20 = c * -(p1 * i00) - p0 * y2 + cy1;
+        k01 = c * -(p2 * i11) - p1 * y0 + cy2;
+        k11 = c2 * i11 - p1 * y1;
+        k21 = c * (p0 * i11) - p1 * y2 - cy0;
+        k02 = c * (p1 * i22) - p2 * y0 - cy1;
+        k12 = c * -(p0 * i22) - p2 * y1 + cy0;
+        k22 = c2 * i22 - p2 * y2;
+      } else {
+        k00 = c2 * i00 + c * (p1 * i20 - p2 * i10) - p0 * y0;
+        k10 = c2 * i10 + c * (p2 * i00 - p0 * i20) - p0 * y1 - cy2;
+        k20 = c2 * i20 + c * (p0 * i10 - p1 * i00) - p0 * y2 + cy1;
+        k01 = c2 * i01 + c * (p1 * i21 - p2 * i11) - p1 * y0 + cy2;
+        k11 = c2 * i11 + c * (p2 * i01 - p0 * i21) - p1 * y1;
+        k21 = c2 * i21 + c * (p0 * i11 - p1 * i01) - p1 * y2 - cy0;
+        k02 = c2 * i02 + c * (p1 * i22 - p2 * i12) - p2 * y0 - cy1;
+        k12 = c2 * i12 + c * (p2 * i02 - p0 * i22) - p2 * y1 + cy0;
+        k22 = c2 * i22 + c * (p0 * i12 - p1 * i02) - p2 * y2;
+      }
       // K δ = c r by Cramer's rule: with columns a, b, d of K the rows of adj K are b × d, d × a,
       // a × b, and det K = a·(b × d) = c³ det (h/2)J_L, so the singularity test is unchanged.
       const double a00 = k11 * k22 - k21 * k12, a01 = k21 * k02 - k01 * k22, a02 = k01 * k12 - k11 * k02;

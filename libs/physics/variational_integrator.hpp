@@ -125,6 +125,7 @@ class VariationalIntegrator final : public Propagator {
   VariationalOptions options_;
   Matrix3d inertia_inv_B_;
   double singular_det_ = 0.0;  // |det J| below this is a singular Newton Jacobian
+  bool inertia_diagonal_ = false;  // every off-diagonal entry exactly 0: the rigid solve skips them
   bool rotors_active_ = false;
   bool torque_active_ = false;
   AttitudeState state_;

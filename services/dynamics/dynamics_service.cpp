@@ -330,7 +330,8 @@ class DynamicsRun final {
   }
 
   /// The writer refused tick k's truth: out of the bus's bounds (named by the verdict of a copy
-  /// stamped as the writer would) or not sent.
+  /// stamped as the writer would) or not sent. The state stays, finite (the guard in step()
+  /// passed it), as the summary's final state.
   bool fail_truth(std::uint64_t k) {
     truth_refused_ = true;
     messages::TruthState stamped = *last_truth_;
@@ -343,7 +344,7 @@ class DynamicsRun final {
       fail(fmt::format("tick {}: the truth state could not be sent; stopping", k), EventCode::integration_error, k);
     } else {
       fail(fmt::format("tick {}: the truth state is refused: {} ({}), past the bounds every reader accepts "
-                       "(messages::ValidationLimits); not published, last good state kept, stopping",
+                       "(messages::ValidationLimits); not published, stopping",
                        k, messages::reason_name(verdict.reason), verdict.field),
            EventCode::state_refused, k);
     }

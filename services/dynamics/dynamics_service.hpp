@@ -37,8 +37,9 @@
 // VI's tolerance; at most 90° and h·|ω| ≤ π/2 per unsplit step) — the initial (or resumed) state
 // once, every step's result on every tick, published or not — and, on the ticks it sends, the
 // bounds every reader accepts (the bus's messages::ValidationLimits, checked by the writer). A
-// refused state publishes an error Event{state_refused} whose text names the check, keeps the
-// last good state (a refused step is put back) and ends the run with ok = false: the summary's
+// refused state publishes an error Event{state_refused} whose text names the check (a refused
+// step is put back: the last good state is kept; a state past the bus's bounds, finite, stays as
+// the summary's final state) and ends the run with ok = false: the summary's
 // failure says why, and the service exits 1. The checks are always on: they cost a few ns of a
 // tick that costs microseconds (docs/performance.md, "Numerics at every scale"). The run always
 // ends with Event{run_complete} and a final status.
