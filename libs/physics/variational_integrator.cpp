@@ -302,88 +302,100 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
       inc.failure = "solution is not on the physical branch (det J_L <= 0)";
       return false;
     }
-  } else {
-    const double i_d = model_.damper->inertia_kg_m2;
-    const double hc = h * model_.damper->damping_N_m_s;
-    const Vector3d g_gamma = 0.5 * h * pi_B_;
-    const double scale = std::max({g.lpNorm<Eigen::Infinity>(), g_gamma.lpNorm<Eigen::Infinity>(),
-                                   rho_term.lpNorm<Eigen::Infinity>()});
-    bool negligible_update = false;
-    double det = 0.0;
-    bool have_jacobian = false;
-    for (int it = 0;; ++it) {
-      const double s2 = inc.phi.squaredNorm();
-      const double sg2 = inc.gamma.squaredNorm();
-      if (!(s2 < 1.0) || !(sg2 < 1.0)) {
-        inc.failure = "Newton left the unit ball (|phi| or |gamma| >= 1)";
-        return false;
-      }
-      inc.c = std::sqrt(1.0 - s2);
-      inc.c_gamma = std::sqrt(1.0 - sg2);
-      inc.y = inertia * inc.phi + rho_term;
-      const Vector3d coupling = hc * (inc.gamma - inc.phi);
-      Vector6d r;
-      r.head<3>() = inc.c * inc.y + inc.phi.cross(inc.y) - coupling - g;
-      r.tail<3>() = i_d * inc.c_gamma * inc.gamma + coupling - g_gamma;
-      const double r_norm = r.lpNorm<Eigen::Infinity>();
-      if (!std::isfinite(r_norm)) {
-        inc.failure = "non-finite Newton residual";
-        return false;
-      }
-      if (r_norm <= tol * scale || (negligible_update && r_norm <= kFloorResidual * scale)) {
-        break;
-      }
-      if (it == max_iterations) {
-        inc.failure = "Newton did not converge within the iteration cap";
-        return false;
-      }
-      // J = [A + hC·1, −hC·1; −hC·1, D] with A = (h/2)J_L and the damper block
-      // D = I_D(c_γ 1 − γγᵀ/c_γ) + hC 1 = α 1 − β γγᵀ, whose inverse is closed form
-      // (Sherman–Morrison). Eliminating δγ leaves one 3×3 system, the Schur complement
-      //   S δφ = r_φ + hC D⁻¹ r_γ,  S = A + hC 1 − (hC)² D⁻¹,  δγ = D⁻¹(r_γ + hC δφ),
-      // and det J = det D · det S with det D = α²(α − β γ·γ).
-      const double alpha = i_d * inc.c_gamma + hc;
-      const double beta = i_d / inc.c_gamma;
-      const double d_radial = alpha - beta * sg2;  // D's eigenvalue along γ
-      const Matrix3d d_inv =
-          (Matrix3d::Identity() + (beta / d_radial) * inc.gamma * inc.gamma.transpose()) / alpha;
-      const Matrix3d schur = leaving_jacobian(inertia, inc.phi, inc.y, inc.c) + hc * Matrix3d::Identity() -
-                             (hc * hc) * d_inv;
-      Matrix3d schur_inv;
-      double det_schur = 0.0;
-      bool invertible = false;
-      schur.computeInverseAndDetWithCheck(schur_inv, det_schur, invertible, singular_det_);
-      det = alpha * alpha * d_radial * det_schur;
-      have_jacobian = true;
-      if (!invertible || !(d_radial > 0.0) || !std::isfinite(det)) {
-        inc.failure = "singular Newton Jacobian (fold of the discrete Legendre map)";
-        return false;
-      }
-      const Vector3d r_gamma = r.tail<3>();
-      const Vector3d delta_phi = schur_inv * (r.head<3>() + hc * (d_inv * r_gamma));
-      const Vector3d delta_gamma = d_inv * (r_gamma + hc * delta_phi);
-      Vector6d delta;
-      delta << delta_phi, delta_gamma;
-      inc.phi -= delta_phi;
-      inc.gamma -= delta_gamma;
-      ++inc.iterations;
-      const double x_norm = std::max(inc.phi.lpNorm<Eigen::Infinity>(), inc.gamma.lpNorm<Eigen::Infinity>());
-      negligible_update = delta.lpNorm<Eigen::Infinity>() <= kNegligibleUpdate * x_norm;
-    }
-    if (!have_jacobian) {
-      det = leaving_jacobian(inertia, inc.phi, inc.y, inc.c).determinant();
-    }
-    if (!(det > 0.0)) {
-      inc.failure = "solution is not on the physical branch (det J <= 0)";
-      return false;
-    }
-    if (inc.gamma.squaredNorm() > kMaxPhiSquared) {
-      inc.failure = "damper increment exceeds 90 degrees per step";
-      return false;
-    }
+  } else if (!solve_damped_step(h, g, rho_term, inc)) {
+    return false;
   }
   if (inc.phi.squaredNorm() > kMaxPhiSquared) {
     inc.failure = "step rotation exceeds 90 degrees (h*|omega| near or past the fold)";
+    return false;
+  }
+  return true;
+}
+
+// The damper's 6×6 Newton solve, out of solve_step: kept in the same function it made the
+// compiler's code for the rigid loop ~10 % slower per step (register pressure across the whole
+// function; bench/physics_bench.cpp), with the same bits.
+bool VariationalIntegrator::solve_damped_step(double h, const Vector3d& g, const Vector3d& rho_term,
+                                              Increment& inc) const {
+  const Matrix3d& inertia = model_.inertia_B;
+  const int max_iterations = options_.newton.max_iterations;
+  const double tol = options_.newton.tolerance;
+  const double i_d = model_.damper->inertia_kg_m2;
+  const double hc = h * model_.damper->damping_N_m_s;
+  const Vector3d g_gamma = 0.5 * h * pi_B_;
+  const double scale = std::max({g.lpNorm<Eigen::Infinity>(), g_gamma.lpNorm<Eigen::Infinity>(),
+                                 rho_term.lpNorm<Eigen::Infinity>()});
+  bool negligible_update = false;
+  double det = 0.0;
+  bool have_jacobian = false;
+  for (int it = 0;; ++it) {
+    const double s2 = inc.phi.squaredNorm();
+    const double sg2 = inc.gamma.squaredNorm();
+    if (!(s2 < 1.0) || !(sg2 < 1.0)) {
+      inc.failure = "Newton left the unit ball (|phi| or |gamma| >= 1)";
+      return false;
+    }
+    inc.c = std::sqrt(1.0 - s2);
+    inc.c_gamma = std::sqrt(1.0 - sg2);
+    inc.y = inertia * inc.phi + rho_term;
+    const Vector3d coupling = hc * (inc.gamma - inc.phi);
+    Vector6d r;
+    r.head<3>() = inc.c * inc.y + inc.phi.cross(inc.y) - coupling - g;
+    r.tail<3>() = i_d * inc.c_gamma * inc.gamma + coupling - g_gamma;
+    const double r_norm = r.lpNorm<Eigen::Infinity>();
+    if (!std::isfinite(r_norm)) {
+      inc.failure = "non-finite Newton residual";
+      return false;
+    }
+    if (r_norm <= tol * scale || (negligible_update && r_norm <= kFloorResidual * scale)) {
+      break;
+    }
+    if (it == max_iterations) {
+      inc.failure = "Newton did not converge within the iteration cap";
+      return false;
+    }
+    // J = [A + hC·1, −hC·1; −hC·1, D] with A = (h/2)J_L and the damper block
+    // D = I_D(c_γ 1 − γγᵀ/c_γ) + hC 1 = α 1 − β γγᵀ, whose inverse is closed form
+    // (Sherman–Morrison). Eliminating δγ leaves one 3×3 system, the Schur complement
+    //   S δφ = r_φ + hC D⁻¹ r_γ,  S = A + hC 1 − (hC)² D⁻¹,  δγ = D⁻¹(r_γ + hC δφ),
+    // and det J = det D · det S with det D = α²(α − β γ·γ).
+    const double alpha = i_d * inc.c_gamma + hc;
+    const double beta = i_d / inc.c_gamma;
+    const double d_radial = alpha - beta * sg2;  // D's eigenvalue along γ
+    const Matrix3d d_inv =
+        (Matrix3d::Identity() + (beta / d_radial) * inc.gamma * inc.gamma.transpose()) / alpha;
+    const Matrix3d schur = leaving_jacobian(inertia, inc.phi, inc.y, inc.c) + hc * Matrix3d::Identity() -
+                           (hc * hc) * d_inv;
+    Matrix3d schur_inv;
+    double det_schur = 0.0;
+    bool invertible = false;
+    schur.computeInverseAndDetWithCheck(schur_inv, det_schur, invertible, singular_det_);
+    det = alpha * alpha * d_radial * det_schur;
+    have_jacobian = true;
+    if (!invertible || !(d_radial > 0.0) || !std::isfinite(det)) {
+      inc.failure = "singular Newton Jacobian (fold of the discrete Legendre map)";
+      return false;
+    }
+    const Vector3d r_gamma = r.tail<3>();
+    const Vector3d delta_phi = schur_inv * (r.head<3>() + hc * (d_inv * r_gamma));
+    const Vector3d delta_gamma = d_inv * (r_gamma + hc * delta_phi);
+    Vector6d delta;
+    delta << delta_phi, delta_gamma;
+    inc.phi -= delta_phi;
+    inc.gamma -= delta_gamma;
+    ++inc.iterations;
+    const double x_norm = std::max(inc.phi.lpNorm<Eigen::Infinity>(), inc.gamma.lpNorm<Eigen::Infinity>());
+    negligible_update = delta.lpNorm<Eigen::Infinity>() <= kNegligibleUpdate * x_norm;
+  }
+  if (!have_jacobian) {
+    det = leaving_jacobian(inertia, inc.phi, inc.y, inc.c).determinant();
+  }
+  if (!(det > 0.0)) {
+    inc.failure = "solution is not on the physical branch (det J <= 0)";
+    return false;
+  }
+  if (inc.gamma.squaredNorm() > kMaxPhiSquared) {
+    inc.failure = "damper increment exceeds 90 degrees per step";
     return false;
   }
   return true;

@@ -113,6 +113,7 @@ class VariationalIntegrator final : public Propagator {
  private:
   struct Increment;  // one solved (sub)step, see the .cpp
   bool solve_step(double h, Increment& out) const;
+  bool solve_damped_step(double h, const Vector3d& g, const Vector3d& rho_term, Increment& inc) const;
   void apply_step(double h, const Increment& inc);
   void advance_recursive(double h, int depth, StepReport& report);
   std::string failure_message(double h, int depth, const char* reason) const;
