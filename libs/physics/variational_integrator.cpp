@@ -312,9 +312,9 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
   return true;
 }
 
-// The damper's 6×6 Newton solve, out of solve_step: kept in the same function it made the
-// compiler's code for the rigid loop ~10 % slower per step (register pressure across the whole
-// function; bench/physics_bench.cpp), with the same bits.
+// The damper's 6×6 Newton solve, out of solve_step: in the same function, clang-14's code for the
+// rigid loop was ~10 % slower per step with the same arithmetic and bits (physics_bench: 106–109
+// against 96–100 ns; docs/performance.md, "VI step speed-up, same bits").
 bool VariationalIntegrator::solve_damped_step(double h, const Vector3d& g, const Vector3d& rho_term,
                                               Increment& inc) const {
   const Matrix3d& inertia = model_.inertia_B;
