@@ -200,7 +200,7 @@ bool VariationalIntegrator::solve_step(double h, Increment& inc) const {
     const double i20 = inertia(2, 0), i21 = inertia(2, 1), i22 = inertia(2, 2);
     const double t0 = rho_term.x(), t1 = rho_term.y(), t2 = rho_term.z();
     // A diagonal inertia (principal body axes, the usual case) leaves out the products with its
-    // zero entries: the same values (x + 0·y = x), ~5 % of the step (bench/physics_bench.cpp).
+    // zero entries: the same values (x + 0·y = x), 3–4 % of the step (bench/physics_bench.cpp).
     const bool diagonal = inertia_diagonal_;
     const double g0 = g.x(), g1 = g.y(), g2 = g.z();
     double p0 = inc.phi.x(), p1 = inc.phi.y(), p2 = inc.phi.z();
