@@ -12,9 +12,10 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
+#include "core/json_file.hpp"
 #include "report/fault_recovery.hpp"
+#include "run_json.hpp"
 
 namespace qvsim::testing {
 
@@ -38,25 +39,25 @@ struct RecoveryCheck final {
 /// [−kRecoveryEarlyTolerance_s, +kRecoveryLateTolerance_s] of it (network faults:
 /// −kNetworkRecoveryEarlyTolerance_s). `lockstep`: the sim-time gap of every stream the barrier
 /// waits for at most its period (the loop stood still). Prints the figures as "[ measured ]".
-inline void check_fault_recovery(const std::vector<report::FaultRecovery>& recoveries, const YAML::Node& summary,
+inline void check_fault_recovery(const std::vector<report::FaultRecovery>& recoveries, const core::Json& summary,
                                  const std::string& name, double down_s, bool lockstep, RecoveryCheck* out = nullptr) {
   RecoveryCheck scratch;
   RecoveryCheck& c = out ? *out : scratch;
-  const YAML::Node s = summary["faults"][name];
   const auto it = std::find_if(recoveries.begin(), recoveries.end(), [&](const auto& f) { return f.name == name; });
-  if (it == recoveries.end() || !s.IsMap()) {
+  const core::Json& faults = summary.at("faults");
+  if (it == recoveries.end() || !faults.contains(name) || !faults.at(name).is_object()) {
     ADD_FAILURE() << name << ": " << (it == recoveries.end() ? "no injection Event in run.mcap" : "not in summary.json");
     return;
   }
+  const core::Json& s = faults.at(name);
   const report::FaultRecovery& f = *it;
   c.recorded = f;
   EXPECT_EQ(f.skipped, "") << name;
-  EXPECT_EQ(f.kind, s["type"].as<std::string>()) << name;
-  EXPECT_EQ(f.target, s["target"].as<std::string>()) << name;
+  EXPECT_EQ(f.kind, s.at("type").get<std::string>()) << name;
+  EXPECT_EQ(f.target, s.at("target").get<std::string>()) << name;
   EXPECT_FALSE(f.streams.empty()) << name << ": no stream of " << f.target << " before the injection";
-  const auto number = [](const YAML::Node& n) { return n && !n.IsNull() ? n.as<double>() : std::nan(""); };
-  c.monitor_back_after_s = number(s["back_after_s"]);
-  c.monitor_recovery_s = number(s["recovery_s"]);
+  c.monitor_back_after_s = number(s, "back_after_s");
+  c.monitor_recovery_s = number(s, "recovery_s");
   std::ostringstream streams;
   streams << std::fixed << std::setprecision(3);
   for (const report::StreamOutage& o : f.streams) {
@@ -88,7 +89,8 @@ inline void check_fault_recovery(const std::vector<report::FaultRecovery>& recov
   // A network fault's monitor rule also waits for its status readers to see the cut-off writers
   // matched and alive again, which the recording cannot show and which may follow the first
   // samples by up to a liveliness period: the monitor's own rematch time bounds that part.
-  const double rematch_s = network ? number(s["rematched_after_heal_s"]) : 0.0;
+  // (Only a partition's summary has a rematch time: a loss cuts no match.)
+  const double rematch_s = f.kind == "partition" ? number(s, "rematched_after_heal_s") : 0.0;
   // In real time the recorder and the monitor each discover a restarted writer on their own (a CI
   // run: the monitor had the new estimator's first estimate 0.21 s before the recorder; another,
   // 0.59 s after): the recovery times agree only up to two discovery times, which no fixed bound

@@ -48,20 +48,24 @@
 
 #include "bus/cdr_codec.hpp"
 #include "bus/topics.hpp"
+#include "core/json_file.hpp"
 #include "mcap/mcap_reader.hpp"
 #include "report/data.hpp"
 #include "report/fault_recovery.hpp"
 #include "../support/fault_recovery_checks.hpp"
+#include "../support/run_json.hpp"
 #include "../support/shell.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using qvsim::core::Json;
+using qvsim::testing::number;
 
 struct RunResult final {
   int exit_code = -1;
-  YAML::Node summary;
-  YAML::Node dynamics;
+  Json summary;   // null when the run wrote none
+  Json dynamics;  // null when the run wrote none
   fs::path dir;
 };
 
@@ -89,12 +93,8 @@ std::string prepare(RunResult& r, const std::string& label, int domain, int time
 
 void finish(RunResult& r, int status) {
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (fs::exists(r.dir / "out" / "summary.json")) {
-    r.summary = YAML::LoadFile((r.dir / "out" / "summary.json").string());
-  }
-  if (fs::exists(r.dir / "out" / "dynamics.json")) {
-    r.dynamics = YAML::LoadFile((r.dir / "out" / "dynamics.json").string());
-  }
+  r.summary = qvsim::core::read_json_file_if_present(r.dir / "out" / "summary.json").value_or(Json());
+  r.dynamics = qvsim::core::read_json_file_if_present(r.dir / "out" / "dynamics.json").value_or(Json());
 }
 
 /// scenarios/demo.yaml with `edit` applied, run as processes.
@@ -108,8 +108,8 @@ RunResult run_scenario(const std::string& label, int domain, int timeout_s, Edit
 }
 
 /// A service's DIR/out/<name>.json.
-YAML::Node service_json(const RunResult& r, const std::string& name) {
-  return YAML::LoadFile((r.dir / "out" / (name + ".json")).string());
+Json service_json(const RunResult& r, const std::string& name) {
+  return qvsim::core::read_json_file(r.dir / "out" / (name + ".json"));
 }
 
 /// A topic fault of the scenario.
@@ -123,8 +123,6 @@ void topic_fault(YAML::Node& s, const std::string& name, const std::string& type
   f["duration_s"] = duration_s;
   f[key] = value;
 }
-
-double number(const YAML::Node& n) { return n && !n.IsNull() ? n.as<double>() : std::nan(""); }
 
 /// Every fault of the run as its run.mcap shows it (report/fault_recovery.hpp).
 std::vector<qvsim::report::FaultRecovery> recoveries_of(const RunResult& r) {
@@ -154,23 +152,23 @@ TEST(Faults, KilledEstimatorRestartsByTriadAndReconverges) {
     s["faults"]["estimator_crash"]["restart_after_s"] = 2;
   });
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
-  const YAML::Node f = r.summary["faults"]["estimator_crash"];
-  ASSERT_TRUE(f.IsMap());
-  EXPECT_TRUE(f["injected"].as<bool>());
+  const Json& f = r.summary.at("faults").at("estimator_crash");
+  ASSERT_TRUE(f.is_object());
+  EXPECT_TRUE(f.at("injected").get<bool>());
   // Injected once the launcher saw sim time 30 s: not before, and within 4 sim s (1 s of wall clock
   // at 4x) however loaded the machine.
-  EXPECT_GE(number(f["time_s"]), 30.0);
-  EXPECT_LT(number(f["time_s"]), 34.0);
-  EXPECT_EQ(r.summary["services"]["estimator"]["restarts"].as<int>(), 1);
-  EXPECT_EQ(r.summary["services"]["estimator"]["exit_code"].as<int>(), 0);
-  EXPECT_GE(number(f["back_after_s"]), 2.0);
+  EXPECT_GE(number(f, "time_s"), 30.0);
+  EXPECT_LT(number(f, "time_s"), 34.0);
+  EXPECT_EQ(r.summary.at("services").at("estimator").at("restarts").get<int>(), 1);
+  EXPECT_EQ(r.summary.at("services").at("estimator").at("exit_code").get<int>(), 0);
+  EXPECT_GE(number(f, "back_after_s"), 2.0);
   // Seen by the launcher: the estimate stream went silent or the controller went to safe mode.
-  EXPECT_GT(number(f["detection_latency_s"]), 0.0);
-  EXPECT_LT(number(f["detection_latency_s"]), 2.0);
+  EXPECT_GT(number(f, "detection_latency_s"), 0.0);
+  EXPECT_LT(number(f, "detection_latency_s"), 2.0);
   // Requirement: within 1° within 30 s of sim time after the restart (and from then on).
-  EXPECT_LE(number(f["reconverged_sim_s"]), 30.0);
-  EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
-  EXPECT_GT(number(f["recovery_s"]), 0.0);
+  EXPECT_LE(number(f, "reconverged_sim_s"), 30.0);
+  EXPECT_LT(number(r.summary, "attitude_error_deg_final"), 1.0);
+  EXPECT_GT(number(f, "recovery_s"), 0.0);
   // From the recording: the estimates stop for at least the 2 s the estimator is dead and come
   // back, while the sim time goes on (real time); the loop is whole again when the monitor said.
   qvsim::testing::RecoveryCheck c;
@@ -195,14 +193,14 @@ TEST(Faults, KilledDynamicsResumesFromItsCheckpointWithoutAJump) {
     s["faults"]["dynamics_crash"]["restart_after_s"] = 1;
   });
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
-  ASSERT_TRUE(r.summary["complete"].as<bool>());
-  EXPECT_EQ(r.summary["services"]["dynamics"]["restarts"].as<int>(), 1);
-  const YAML::Node c = r.summary["truth_continuity"];
+  ASSERT_TRUE(r.summary.at("complete").get<bool>());
+  EXPECT_EQ(r.summary.at("services").at("dynamics").at("restarts").get<int>(), 1);
+  const Json& c = r.summary.at("truth_continuity");
   // Resumed from a checkpoint at or before the kill, not from the start.
-  const long resumed = c["resumed_from_tick"].as<long>();
+  const long resumed = c.at("resumed_from_tick").get<long>();
   EXPECT_GE(resumed, 1400);
   EXPECT_EQ(resumed % 100, 0);
-  EXPECT_EQ(r.summary["ticks"].as<long>(), 4001);
+  EXPECT_EQ(r.summary.at("ticks").get<long>(), 4001);
   // Continuity, from the recording (every state either process published; the recorder's reader
   // is reliable, the monitor's best effort and lossy at this speed): the restarted process (its
   // seq starts again) re-publishes from its checkpoint ticks the first process had published —
@@ -252,23 +250,23 @@ TEST(Faults, KilledDynamicsResumesFromItsCheckpointWithoutAJump) {
   // The reference: the same run without the fault (lockstep: the same trajectory).
   const RunResult ref = run_scenario("kill_dynamics_ref", 192, 60, lockstep);
   ASSERT_EQ(ref.exit_code, 0) << qvsim::testing::see(ref.dir / "log.txt");
-  const YAML::Node q = r.dynamics["final"]["q_BN_xyzw"];
-  const YAML::Node q_ref = ref.dynamics["final"]["q_BN_xyzw"];
+  const Json& q = r.dynamics.at("final").at("q_BN_xyzw");
+  const Json& q_ref = ref.dynamics.at("final").at("q_BN_xyzw");
   double dot = 0.0;
   double norm = 0.0;
   double norm_ref = 0.0;
   for (std::size_t i = 0; i < 4; ++i) {
-    dot += q[i].as<double>() * q_ref[i].as<double>();
-    norm += q[i].as<double>() * q[i].as<double>();
-    norm_ref += q_ref[i].as<double>() * q_ref[i].as<double>();
+    dot += q.at(i).get<double>() * q_ref.at(i).get<double>();
+    norm += q.at(i).get<double>() * q.at(i).get<double>();
+    norm_ref += q_ref.at(i).get<double>() * q_ref.at(i).get<double>();
   }
   // Normalised: a quaternion's norm drifts from 1 at round-off, and acos near 1 magnifies it.
   const double angle = 2.0 * std::acos(std::min(1.0, std::abs(dot) / std::sqrt(norm * norm_ref)));
   EXPECT_LT(angle, 1e-7) << "the resumed run ended elsewhere than the run without the fault";
   // The checkpoint carries the integrator's momenta and warm start and the digest's state: the
   // resumed run is the run without the fault, bit for bit.
-  EXPECT_EQ(r.summary["truth_sha256"].as<std::string>(), ref.summary["truth_sha256"].as<std::string>());
-  EXPECT_NEAR(r.dynamics["final"]["t_s"].as<double>(), 40.0, 1e-9);
+  EXPECT_EQ(r.summary.at("truth_sha256").get<std::string>(), ref.summary.at("truth_sha256").get<std::string>());
+  EXPECT_NEAR(r.dynamics.at("final").at("t_s").get<double>(), 40.0, 1e-9);
   cleanup(r);
   cleanup(ref);
 }
@@ -282,17 +280,17 @@ TEST(Faults, PausedSensorsLetTheEstimatorCoastAndRecover) {
     s["faults"]["sensors_stall"]["duration_s"] = 5;
   });
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
-  const YAML::Node f = r.summary["faults"]["sensors_stall"];
-  ASSERT_TRUE(f.IsMap());
-  EXPECT_EQ(r.summary["services"]["sensors"]["restarts"].as<int>(), 0);
-  EXPECT_GE(number(f["back_after_s"]), 5.0);  // not before its 5 s; the launcher may resume it late
-  EXPECT_LT(number(f["back_after_s"]), 7.0);
+  const Json& f = r.summary.at("faults").at("sensors_stall");
+  ASSERT_TRUE(f.is_object());
+  EXPECT_EQ(r.summary.at("services").at("sensors").at("restarts").get<int>(), 0);
+  EXPECT_GE(number(f, "back_after_s"), 5.0);  // not before its 5 s; the launcher may resume it late
+  EXPECT_LT(number(f, "back_after_s"), 7.0);
   // 5 s of wall clock at 4× is 20 s of sim time without measurements: the attitude σ grows.
-  EXPECT_GT(number(f["attitude_sigma_deg_max_during"]), 2.0 * number(f["attitude_sigma_deg_before"]));
-  EXPECT_GT(number(f["detection_latency_s"]), 0.0);
-  EXPECT_LT(number(f["detection_latency_s"]), 2.0);
-  EXPECT_LE(number(f["reconverged_sim_s"]), 20.0);
-  EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
+  EXPECT_GT(number(f, "attitude_sigma_deg_max_during"), 2.0 * number(f, "attitude_sigma_deg_before"));
+  EXPECT_GT(number(f, "detection_latency_s"), 0.0);
+  EXPECT_LT(number(f, "detection_latency_s"), 2.0);
+  EXPECT_LE(number(f, "reconverged_sim_s"), 20.0);
+  EXPECT_LT(number(r.summary, "attitude_error_deg_final"), 1.0);
   // From the recording: the measurements stop for the 5 s and come back.
   qvsim::testing::check_fault_recovery(recoveries_of(r), r.summary, "sensors_stall", 5.0, false);
   cleanup(r);
@@ -362,19 +360,19 @@ TEST(Faults, DelayedMeasurementsAreReplayedLateAndTheEstimateStillConverges) {
     topic_fault(s, "late_vectors", "delay", "sensors", "qvsim/measurement/vector", 10, 20, "delay_s", 0.2);
   });
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
-  const YAML::Node f = r.summary["faults"]["late_vectors"];
-  ASSERT_TRUE(f.IsMap());
-  EXPECT_TRUE(f["armed"].as<bool>());
+  const Json& f = r.summary.at("faults").at("late_vectors");
+  ASSERT_TRUE(f.is_object());
+  EXPECT_TRUE(f.at("armed").get<bool>());
   // Two vector sensors at 1 Hz, ticks [1000, 3000): 2 x 20 samples held back.
-  EXPECT_EQ(f["shim"]["delayed"].as<int>(), 40);
-  const YAML::Node est = f["receivers"]["estimator"];
-  std::cout << "[ measured ] delayed " << f["shim"]["delayed"] << ", late_replayed " << est["late_replayed"]
-            << ", dropped_late " << est["dropped_late"] << ", final error " << r.summary["attitude_error_deg_final"]
-            << " deg\n";
-  EXPECT_GE(est["late_replayed"].as<int>(), 36) << "each delayed measurement arrives behind later gyro samples";
-  EXPECT_EQ(est["dropped_late"].as<int>(), 0) << "0.8 s of sim time late is within max_lag_s";
-  EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
-  EXPECT_TRUE(r.summary["complete"].as<bool>());
+  EXPECT_EQ(f.at("shim").at("delayed").get<int>(), 40);
+  const Json& est = f.at("receivers").at("estimator");
+  std::cout << "[ measured ] delayed " << f.at("shim").at("delayed") << ", late_replayed " << est.at("late_replayed")
+            << ", dropped_late " << est.at("dropped_late") << ", final error "
+            << r.summary.at("attitude_error_deg_final") << " deg\n";
+  EXPECT_GE(est.at("late_replayed").get<int>(), 36) << "each delayed measurement arrives behind later gyro samples";
+  EXPECT_EQ(est.at("dropped_late").get<int>(), 0) << "0.8 s of sim time late is within max_lag_s";
+  EXPECT_LT(number(r.summary, "attitude_error_deg_final"), 1.0);
+  EXPECT_TRUE(r.summary.at("complete").get<bool>());
   cleanup(r);
 }
 
@@ -386,31 +384,32 @@ TEST(Faults, DropDuplicateAndReorderShowInTheReceiversCounters) {
     topic_fault(s, "shuffled_estimates", "reorder", "estimator", "qvsim/estimate", 15, 10, "probability", 0.5);
   });
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
-  const YAML::Node faults = r.summary["faults"];
+  const Json& faults = r.summary.at("faults");
   // Drop: 20 scheduled measurements in the window, about half gone; the recorder sees each as a
   // hole in the writer's sequence (lost or, for a best-effort topic, missing as its QoS allows).
-  const YAML::Node drop = faults["lossy_vectors"];
-  const int dropped = drop["shim"]["dropped"].as<int>();
+  const Json& drop = faults.at("lossy_vectors");
+  const int dropped = drop.at("shim").at("dropped").get<int>();
   EXPECT_GT(dropped, 2);
   EXPECT_LT(dropped, 18);
-  const YAML::Node rec_drop = drop["receivers"]["recorder"];
-  EXPECT_EQ(rec_drop["lost"].as<int>() + rec_drop["missing_allowed"].as<int>(), dropped);
+  const Json& rec_drop = drop.at("receivers").at("recorder");
+  EXPECT_EQ(rec_drop.at("lost").get<int>() + rec_drop.at("missing_allowed").get<int>(), dropped);
   // Duplicate with p = 1: every command of the 10 s window twice (the controller runs at 10 Hz).
-  const YAML::Node dup = faults["echoed_commands"];
-  const int duplicated = dup["shim"]["duplicated"].as<int>();
+  const Json& dup = faults.at("echoed_commands");
+  const int duplicated = dup.at("shim").at("duplicated").get<int>();
   EXPECT_NEAR(duplicated, 100, 3);
-  EXPECT_EQ(dup["receivers"]["recorder"]["duplicates"].as<int>(), duplicated);
+  EXPECT_EQ(dup.at("receivers").at("recorder").at("duplicates").get<int>(), duplicated);
   // Reorder: a held estimate arrives behind the next one, a late seq for the recorder.
-  const YAML::Node reo = faults["shuffled_estimates"];
-  const int reordered = reo["shim"]["reordered"].as<int>();
+  const Json& reo = faults.at("shuffled_estimates");
+  const int reordered = reo.at("shim").at("reordered").get<int>();
   EXPECT_GT(reordered, 5);
-  EXPECT_EQ(reo["receivers"]["recorder"]["late"].as<int>(), reordered);
-  EXPECT_EQ(reo["receivers"]["recorder"]["lost"].as<int>(), 0);
-  std::cout << "[ measured ] dropped " << dropped << " (recorder lost+missing " << rec_drop["lost"].as<int>() + rec_drop["missing_allowed"].as<int>()
-            << "), duplicated " << duplicated << " (recorder " << dup["receivers"]["recorder"]["duplicates"]
-            << "), reordered " << reordered << " (recorder late " << reo["receivers"]["recorder"]["late"]
-            << ", controller out of order " << reo["receivers"]["controller"]["inputs_out_of_order"] << ")\n";
-  EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
+  EXPECT_EQ(reo.at("receivers").at("recorder").at("late").get<int>(), reordered);
+  EXPECT_EQ(reo.at("receivers").at("recorder").at("lost").get<int>(), 0);
+  std::cout << "[ measured ] dropped " << dropped << " (recorder lost+missing "
+            << rec_drop.at("lost").get<int>() + rec_drop.at("missing_allowed").get<int>()
+            << "), duplicated " << duplicated << " (recorder " << dup.at("receivers").at("recorder").at("duplicates")
+            << "), reordered " << reordered << " (recorder late " << reo.at("receivers").at("recorder").at("late")
+            << ", controller out of order " << reo.at("receivers").at("controller").at("inputs_out_of_order") << ")\n";
+  EXPECT_LT(number(r.summary, "attitude_error_deg_final"), 1.0);
   cleanup(r);
 }
 
@@ -455,21 +454,22 @@ TEST(Faults, QvsimFaultAtRunTimePausesAServiceAndDropsItsSamples) {
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_FALSE(fs::exists(out / "control.json")) << "removed at the end of the run";
   // The pause: executed by the launcher and seen by it as a fault (watchdog or safe mode).
-  const YAML::Node p = r.summary["faults"]["runtime-8-pause"];
-  ASSERT_TRUE(p.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
-  EXPECT_TRUE(p["runtime"].as<bool>());
-  EXPECT_GE(number(p["back_after_s"]), 3.0);  // not before its 3 s; the launcher may resume it late
-  EXPECT_LT(number(p["back_after_s"]), 5.0);
-  std::cout << "[ measured ] runtime pause: detected after " << p["detection_latency_s"] << " s by "
-            << p["detected_by"] << ", back after " << p["back_after_s"] << " s\n";
-  EXPECT_GT(number(p["detection_latency_s"]), 0.0);
-  EXPECT_LT(number(p["detection_latency_s"]), 2.0);
+  const Json& p = r.summary.at("faults").at("runtime-8-pause");
+  ASSERT_TRUE(p.is_object()) << qvsim::testing::see(r.dir / "log.txt");
+  EXPECT_TRUE(p.at("runtime").get<bool>());
+  EXPECT_GE(number(p, "back_after_s"), 3.0);  // not before its 3 s; the launcher may resume it late
+  EXPECT_LT(number(p, "back_after_s"), 5.0);
+  std::cout << "[ measured ] runtime pause: detected after " << p.at("detection_latency_s") << " s by "
+            << p.at("detected_by") << ", back after " << p.at("back_after_s") << " s\n";
+  EXPECT_GT(number(p, "detection_latency_s"), 0.0);
+  EXPECT_LT(number(p, "detection_latency_s"), 2.0);
   qvsim::testing::check_fault_recovery(recoveries_of(r), r.summary, "runtime-8-pause", 3.0, false);
   // The drop: the 8 s of sim time from the first sample after its arrival, two sensors at 1 Hz
   // sampling at the same ticks: 16 (15 if the first sensor's sample of that tick just missed it).
-  const YAML::Node shim = service_json(r, "sensors")["fault_shim"];
-  EXPECT_GE(shim["topics"]["qvsim/measurement/vector"]["dropped"].as<int>(), 15);
-  EXPECT_LE(shim["topics"]["qvsim/measurement/vector"]["dropped"].as<int>(), 16);
+  const Json sensors = service_json(r, "sensors");
+  const Json& shim = sensors.at("fault_shim");
+  EXPECT_GE(shim.at("topics").at("qvsim/measurement/vector").at("dropped").get<int>(), 15);
+  EXPECT_LE(shim.at("topics").at("qvsim/measurement/vector").at("dropped").get<int>(), 16);
   cleanup(r);
 }
 
@@ -494,24 +494,24 @@ TEST(Faults, LossBetweenHostsLosesNoCommand) {
       hosts.run_flags());
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_TRUE(hosts.clean()) << "the nft tables are removed after the fault";
-  const YAML::Node f = r.summary["faults"]["wan"];
-  ASSERT_TRUE(f.IsMap());
-  EXPECT_FALSE(f["skipped"]) << f["skipped"];
-  EXPECT_GE(number(f["back_after_s"]), 6.0);  // the rules stay their 6 s, and go soon after
-  EXPECT_LT(number(f["back_after_s"]), 8.0);
+  const Json& f = r.summary.at("faults").at("wan");
+  ASSERT_TRUE(f.is_object());
+  EXPECT_FALSE(f.contains("skipped")) << f.dump();
+  EXPECT_GE(number(f, "back_after_s"), 6.0);  // the rules stay their 6 s, and go soon after
+  EXPECT_LT(number(f, "back_after_s"), 8.0);
   // The rules did drop packets: about 30% of what crossed between the two hosts.
-  EXPECT_GT(f["dropped_packets"].as<long>(), 50);
+  EXPECT_GT(f.at("dropped_packets").get<long>(), 50);
   // qvsim/command is reliable keep-all: the lost packets are sent again. The recorder (on h1,
   // behind the same loss) misses none, and the dynamics took every command the controller sent
   // but those in flight when the run ended.
-  EXPECT_EQ(f["recorder_command"]["lost"].as<long>(), 0);
-  const long published = f["commands_published"].as<long>();
-  std::cout << "[ measured ] loss: nft dropped " << f["dropped_packets"] << " packets; commands published "
-            << published << ", accepted " << f["commands_accepted"] << "; recorder lost "
-            << f["recorder_command"]["lost"] << "\n";
+  EXPECT_EQ(f.at("recorder_command").at("lost").get<long>(), 0);
+  const long published = f.at("commands_published").get<long>();
+  std::cout << "[ measured ] loss: nft dropped " << f.at("dropped_packets") << " packets; commands published "
+            << published << ", accepted " << f.at("commands_accepted") << "; recorder lost "
+            << f.at("recorder_command").at("lost") << "\n";
   EXPECT_GT(published, 400);
-  EXPECT_GE(f["commands_accepted"].as<long>(), published - 5);
-  EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
+  EXPECT_GE(f.at("commands_accepted").get<long>(), published - 5);
+  EXPECT_LT(number(r.summary, "attitude_error_deg_final"), 1.0);
   cleanup(r);
 }
 
@@ -534,27 +534,28 @@ TEST(Faults, PartitionedHostIsDetectedWithinTheLeaseAndRejoins) {
       hosts.run_flags());
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_TRUE(hosts.clean());
-  const YAML::Node f = r.summary["faults"]["cut"];
-  ASSERT_TRUE(f.IsMap());
-  EXPECT_FALSE(f["skipped"]) << f["skipped"];
-  EXPECT_GT(f["dropped_packets"].as<long>(), 0);
+  const Json& f = r.summary.at("faults").at("cut");
+  ASSERT_TRUE(f.is_object());
+  EXPECT_FALSE(f.contains("skipped")) << f.dump();
+  EXPECT_GT(f.at("dropped_packets").get<long>(), 0);
   // Seen at once by its symptoms (commands stop: the dynamics zeroes the torques) ...
-  EXPECT_LT(number(f["detection_latency_s"]), 2.0);
-  std::cout << "[ measured ] partition: detected after " << f["detection_latency_s"] << " s (" << f["detected_by"]
-            << "), liveliness lost after " << f["liveliness_lost_after_s"] << " s, unmatched after "
-            << f["unmatched_after_s"] << " s; healed after " << f["back_after_s"] << " s, rematched "
-            << f["rematched_after_heal_s"] << " s after the heal, recovered " << f["recovery_s"] << " s after the cut\n";
+  EXPECT_LT(number(f, "detection_latency_s"), 2.0);
+  std::cout << "[ measured ] partition: detected after " << f.at("detection_latency_s") << " s (" << f.at("detected_by")
+            << "), liveliness lost after " << f.at("liveliness_lost_after_s") << " s, unmatched after "
+            << f.at("unmatched_after_s") << " s; healed after " << f.at("back_after_s") << " s, rematched "
+            << f.at("rematched_after_heal_s") << " s after the heal, recovered " << f.at("recovery_s")
+            << " s after the cut\n";
   // ... and by DDS within the participant lease (bus::kParticipantLease = 5 s, from the last
   // packet before the cut; the vendors check leases on a timer: 1 s of slack, and 0.1 s polling).
-  EXPECT_GT(number(f["unmatched_after_s"]), 2.5);
-  EXPECT_LT(number(f["unmatched_after_s"]), 6.6);
+  EXPECT_GT(number(f, "unmatched_after_s"), 2.5);
+  EXPECT_LT(number(f, "unmatched_after_s"), 6.6);
   // Healed: the controller's status writer is matched and alive again, the loop runs again.
-  EXPECT_GE(number(f["back_after_s"]), 8.0);  // healed not before its 8 s, and soon after
-  EXPECT_LT(number(f["back_after_s"]), 10.0);
-  EXPECT_LT(number(f["rematched_after_heal_s"]), 6.0);
-  EXPECT_GT(number(f["recovery_s"]), number(f["back_after_s"]));
-  EXPECT_LT(number(r.summary["attitude_error_deg_final"]), 1.0);
-  EXPECT_EQ(r.summary["services"]["controller"]["exit_code"].as<int>(), 0);
+  EXPECT_GE(number(f, "back_after_s"), 8.0);  // healed not before its 8 s, and soon after
+  EXPECT_LT(number(f, "back_after_s"), 10.0);
+  EXPECT_LT(number(f, "rematched_after_heal_s"), 6.0);
+  EXPECT_GT(number(f, "recovery_s"), number(f, "back_after_s"));
+  EXPECT_LT(number(r.summary, "attitude_error_deg_final"), 1.0);
+  EXPECT_EQ(r.summary.at("services").at("controller").at("exit_code").get<int>(), 0);
   // From the recording (the recorder is on h1, cut off from the controller too): the controller's
   // commands and status silent for the 8 s, back after the heal.
   qvsim::testing::check_fault_recovery(recoveries_of(r), r.summary, "cut", 8.0, false);

@@ -26,10 +26,10 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include "../support/fault_recovery_checks.hpp"
 #include "../support/shell.hpp"
+#include "core/json_file.hpp"
 #include "report/data.hpp"
 #include "report/fault_recovery.hpp"
 #include "report/figures.hpp"
@@ -63,7 +63,7 @@ fs::path bounded_campaign(const fs::path& dir) {
 
 struct CampaignRun final {
   int exit_code = -1;
-  YAML::Node summary;
+  qvsim::core::Json summary;  // null when the run wrote none
   fs::path dir;
 };
 
@@ -80,28 +80,24 @@ CampaignRun run_campaign(const std::string& label, const std::string& dds, int d
                           (r.dir / "log.txt").string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (fs::exists(out / "summary.json")) {
-    r.summary = YAML::LoadFile((out / "summary.json").string());
-  }
+  r.summary = qvsim::core::read_json_file_if_present(out / "summary.json").value_or(qvsim::core::Json());
   return r;
 }
 
 void expect_every_fault_recovered(const CampaignRun& r) {
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
-  ASSERT_TRUE(r.summary.IsMap());
-  EXPECT_TRUE(r.summary["complete"].as<bool>());
-  const YAML::Node faults = r.summary["faults"];
+  ASSERT_TRUE(r.summary.is_object());
+  EXPECT_TRUE(r.summary.at("complete").get<bool>());
+  const qvsim::core::Json& faults = r.summary.at("faults");
   ASSERT_EQ(faults.size(), 5u);
-  for (const auto& entry : faults) {
-    const std::string name = entry.first.as<std::string>();
-    const YAML::Node f = entry.second;
-    EXPECT_TRUE(f["injected"].as<bool>()) << name;
-    EXPECT_DOUBLE_EQ(f["time_s"].as<double>(), f["at_s"].as<double>()) << name << ": not at its tick";
-    EXPECT_FALSE(f["recovery_s"].IsNull()) << name << " did not recover";
-    EXPECT_FALSE(f["service_lost"].as<bool>()) << name;
+  for (const auto& [name, f] : faults.items()) {
+    EXPECT_TRUE(f.at("injected").get<bool>()) << name;
+    EXPECT_DOUBLE_EQ(f.at("time_s").get<double>(), f.at("at_s").get<double>()) << name << ": not at its tick";
+    EXPECT_FALSE(f.at("recovery_s").is_null()) << name << " did not recover";
+    EXPECT_FALSE(f.at("service_lost").get<bool>()) << name;
   }
   for (const char* service : {"dynamics", "sensors", "estimator", "controller"}) {
-    EXPECT_EQ(r.summary["services"][service]["exit_code"].as<int>(), 0) << service;
+    EXPECT_EQ(r.summary.at("services").at(service).at("exit_code").get<int>(), 0) << service;
   }
 }
 
@@ -120,9 +116,9 @@ void expect_the_recording_agrees(const CampaignRun& r) {
   const double attitude_deg = f.attitude->final_rad * kRadToDeg;
   const double pointing_deg = *f.final_pointing_rad * kRadToDeg;
   EXPECT_LT(attitude_deg, 1.0);
-  EXPECT_NEAR(attitude_deg, r.summary["attitude_error_deg_final"].as<double>(), 1e-6);
-  EXPECT_NEAR(pointing_deg, r.summary["pointing_error_deg_final"].as<double>(), 1e-6);
-  EXPECT_EQ(r.summary["recording"]["lost"].as<long>(), 0);
+  EXPECT_NEAR(attitude_deg, r.summary.at("attitude_error_deg_final").get<double>(), 1e-6);
+  EXPECT_NEAR(pointing_deg, r.summary.at("pointing_error_deg_final").get<double>(), 1e-6);
+  EXPECT_EQ(r.summary.at("recording").at("lost").get<long>(), 0);
   const std::vector<qvsim::report::FaultRecovery> recoveries = qvsim::report::fault_recoveries(recording);
   EXPECT_EQ(recoveries.size(), 5u);
   for (const char* name : {"estimator_crash", "controller_crash", "dynamics_crash", "sensors_crash", "sensors_stall"}) {
@@ -146,7 +142,7 @@ TEST(LockstepCampaign, KillsAndAPauseRecoverAndTheRecordingAgreesWithTheMonitor)
   const CampaignRun run = run_campaign("once", "fastdds", 132);
   expect_every_fault_recovered(run);
   expect_the_recording_agrees(run);
-  EXPECT_EQ(run.summary["truth_sha256"].as<std::string>().size(), 64u);
+  EXPECT_EQ(run.summary.at("truth_sha256").get<std::string>().size(), 64u);
   remove_if_passed({&run});
 }
 
@@ -167,11 +163,11 @@ TEST(LockstepCampaignRepeats, TheTruthIsTheSameOnEveryRunAndVendor) {
       run_campaign("mixed", "dynamics=fastdds,sensors=cyclone,estimator=cyclone,controller=fastdds", 146);
   expect_every_fault_recovered(mixed);
   expect_the_recording_agrees(mixed);
-  const std::string sha = first.summary["truth_sha256"].as<std::string>();
+  const std::string sha = first.summary.at("truth_sha256").get<std::string>();
   EXPECT_EQ(sha.size(), 64u);
-  EXPECT_EQ(second.summary["truth_sha256"].as<std::string>(), sha) << "the same campaign twice";
-  EXPECT_EQ(cyclone.summary["truth_sha256"].as<std::string>(), sha) << "Cyclone and Fast DDS";
-  EXPECT_EQ(mixed.summary["truth_sha256"].as<std::string>(), sha) << "a mixed deployment and Fast DDS";
+  EXPECT_EQ(second.summary.at("truth_sha256").get<std::string>(), sha) << "the same campaign twice";
+  EXPECT_EQ(cyclone.summary.at("truth_sha256").get<std::string>(), sha) << "Cyclone and Fast DDS";
+  EXPECT_EQ(mixed.summary.at("truth_sha256").get<std::string>(), sha) << "a mixed deployment and Fast DDS";
   remove_if_passed({&first, &second, &cyclone, &mixed});
 }
 
