@@ -21,13 +21,16 @@
 #include <thread>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
+#include "../support/run_json.hpp"
 #include "../support/shell.hpp"
+#include "core/json_file.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using qvsim::core::Json;
+using qvsim::testing::number;
 
 /// Sim time of each run: the whole demo (detumble, slew, hold) for the thresholds to mean much.
 constexpr double kDurationS = 300.0;
@@ -35,7 +38,7 @@ constexpr int kRunTimeoutS = 150;
 
 struct RunResult final {
   int exit_code = -1;
-  YAML::Node summary;
+  Json summary;  // null when the run wrote none
   fs::path dir;
 };
 
@@ -51,31 +54,21 @@ RunResult run_qvsim(const std::string& label, const std::string& dds, int domain
                           (r.dir / "log.txt").string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (fs::exists(r.dir / "summary.json")) {
-    r.summary = YAML::LoadFile((r.dir / "summary.json").string());
-  }
+  r.summary = qvsim::core::read_json_file_if_present(r.dir / "summary.json").value_or(Json());
   return r;
-}
-
-double number(const YAML::Node& summary, const char* key) {
-  const YAML::Node n = summary[key];
-  if (!n || n.IsNull()) {
-    return std::nan("");
-  }
-  return n.as<double>();
 }
 
 /// The figures every complete demo run must show.
 void expect_closed_loop_works(const RunResult& r, double duration_s = kDurationS) {
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
-  ASSERT_TRUE(r.summary.IsMap()) << "no summary.json in " << r.dir;
-  EXPECT_TRUE(r.summary["complete"].as<bool>());
+  ASSERT_TRUE(r.summary.is_object()) << "no summary.json in " << r.dir;
+  EXPECT_TRUE(r.summary.at("complete").get<bool>());
   for (const char* service : {"dynamics", "sensors", "estimator", "controller"}) {
-    EXPECT_EQ(r.summary["services"][service]["exit_code"].as<int>(), 0) << service;
-    EXPECT_EQ(r.summary["services"][service]["restarts"].as<int>(), 0) << service;
+    EXPECT_EQ(r.summary.at("services").at(service).at("exit_code").get<int>(), 0) << service;
+    EXPECT_EQ(r.summary.at("services").at(service).at("restarts").get<int>(), 0) << service;
   }
   const double tick_s = 0.01;  // scenarios/demo.yaml
-  EXPECT_EQ(r.summary["ticks"].as<long>(), std::lround(duration_s / tick_s) + 1);
+  EXPECT_EQ(r.summary.at("ticks").get<long>(), std::lround(duration_s / tick_s) + 1);
   EXPECT_NEAR(number(r.summary, "sim_time_s"), duration_s, 1e-9);
   EXPECT_GT(number(r.summary, "real_time_factor"), 0.0);
   // Requirement: estimate error < 1° within 100 s of sim time (and from then on), final pointing < 2°.
@@ -83,15 +76,17 @@ void expect_closed_loop_works(const RunResult& r, double duration_s = kDurationS
   EXPECT_LT(number(r.summary, "attitude_error_deg_final"), 1.0);
   EXPECT_LT(number(r.summary, "pointing_error_deg_final"), 2.0);
   // The estimator took its sun/mag updates (1 Hz each, paired) and the loop closed every 0.1 s.
-  EXPECT_GT(r.summary["estimator_updates"].as<long>(), static_cast<long>(duration_s / 2));
-  EXPECT_EQ(r.summary["commands_applied"].as<long>(), std::lround(duration_s / 0.1));
+  EXPECT_GT(r.summary.at("estimator_updates").get<long>(), static_cast<long>(duration_s / 2));
+  EXPECT_EQ(r.summary.at("commands_applied").get<long>(), std::lround(duration_s / 0.1));
   // Lockstep on a clean bus: nothing stale, nothing rejected.
-  EXPECT_EQ(r.summary["stale_commands"].as<long>(), 0);
-  EXPECT_EQ(r.summary["rejected_samples"].as<long>(), 0);
-  EXPECT_EQ(r.summary["truth_sha256"].as<std::string>().size(), 64u);
+  EXPECT_EQ(r.summary.at("stale_commands").get<long>(), 0);
+  EXPECT_EQ(r.summary.at("rejected_samples").get<long>(), 0);
+  EXPECT_EQ(r.summary.at("truth_sha256").get<std::string>().size(), 64u);
 }
 
-std::string sha(const RunResult& r) { return r.summary.IsMap() ? r.summary["truth_sha256"].as<std::string>() : ""; }
+std::string sha(const RunResult& r) {
+  return r.summary.is_object() ? r.summary.at("truth_sha256").get<std::string>() : "";
+}
 
 // One run on the deployment against an in-process run. Two runs of one deployment agree because
 // each agrees with the in-process run, which repeats bit for bit (the test below); the
@@ -152,26 +147,27 @@ TEST(QvsimRun, AnIncompleteRunSaysWhyAndWhereItStopped) {
   ASSERT_EQ(killed, 0) << "no controller process to kill";
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0) << qvsim::testing::see(log);
   ASSERT_TRUE(fs::exists(dir / "summary.json")) << qvsim::testing::see(log);
-  const YAML::Node summary = YAML::LoadFile((dir / "summary.json").string());
-  EXPECT_FALSE(summary["complete"].as<bool>());
-  const YAML::Node why = summary["incomplete"];
-  ASSERT_TRUE(why.IsMap()) << "summary.json has no \"incomplete\"";
-  EXPECT_EQ(why["service"].as<std::string>(), "controller");
-  EXPECT_FALSE(why["reason"].as<std::string>().empty());
-  EXPECT_EQ(why["expected_last_tick"].as<long>(), 10000000);
+  const Json summary = qvsim::core::read_json_file(dir / "summary.json");
+  EXPECT_FALSE(summary.at("complete").get<bool>());
+  ASSERT_TRUE(summary.contains("incomplete") && summary.at("incomplete").is_object())
+      << "summary.json has no \"incomplete\"";
+  const Json& why = summary.at("incomplete");
+  EXPECT_EQ(why.at("service").get<std::string>(), "controller");
+  EXPECT_FALSE(why.at("reason").get<std::string>().empty());
+  EXPECT_EQ(why.at("expected_last_tick").get<long>(), 10000000);
   // The ticks that ran, as the dynamics itself recorded them.
-  const YAML::Node dynamics = YAML::LoadFile((dir / "dynamics.json").string());
-  const long last_tick = dynamics["last_tick"].as<long>();
+  const Json dynamics = qvsim::core::read_json_file(dir / "dynamics.json");
+  const long last_tick = dynamics.at("last_tick").get<long>();
   EXPECT_GT(last_tick, 0);
-  EXPECT_EQ(why["last_tick"].as<long>(), last_tick);
-  EXPECT_EQ(summary["ticks"].as<long>(), last_tick + 1);
-  EXPECT_NEAR(summary["sim_time_s"].as<double>(), 0.01 * static_cast<double>(last_tick), 1e-9);
-  EXPECT_EQ(summary["truth_sha256"].as<std::string>(), dynamics["truth_sha256"].as<std::string>());
-  EXPECT_NE(summary["truth_sha256"].as<std::string>(),
+  EXPECT_EQ(why.at("last_tick").get<long>(), last_tick);
+  EXPECT_EQ(summary.at("ticks").get<long>(), last_tick + 1);
+  EXPECT_NEAR(summary.at("sim_time_s").get<double>(), 0.01 * static_cast<double>(last_tick), 1e-9);
+  EXPECT_EQ(summary.at("truth_sha256").get<std::string>(), dynamics.at("truth_sha256").get<std::string>());
+  EXPECT_NE(summary.at("truth_sha256").get<std::string>(),
             "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855")  // SHA-256 of nothing
       << "the digest covers no tick";
   std::printf("[measured] incomplete run: stopped at tick %ld by the %s (%s)\n", last_tick,
-              why["service"].as<std::string>().c_str(), why["reason"].as<std::string>().c_str());
+              why.at("service").get<std::string>().c_str(), why.at("reason").get<std::string>().c_str());
   if (!HasFailure()) {
     fs::remove_all(dir);
   }

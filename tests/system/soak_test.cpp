@@ -31,11 +31,15 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "../support/run_json.hpp"
 #include "../support/shell.hpp"
+#include "core/json_file.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using qvsim::core::Json;
+using qvsim::testing::number;
 
 // ASan's quarantine keeps freed memory resident, so RSS grows by design in the sanitizer build
 // (gcc says so with __SANITIZE_ADDRESS__, clang with __has_feature).
@@ -93,8 +97,6 @@ YAML::Node soak_scenario(const SoakPlan& plan) {
   return s;
 }
 
-double number(const YAML::Node& n) { return n && !n.IsNull() ? n.as<double>() : std::nan(""); }
-
 void run_soak(const SoakPlan& plan) {
   const fs::path dir = fs::temp_directory_path() / ("qvsim_soak_" + std::to_string(::getpid()) + "_" + plan.label);
   fs::remove_all(dir);
@@ -114,65 +116,68 @@ void run_soak(const SoakPlan& plan) {
                           (dir / "log.txt").string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << qvsim::testing::see(dir / "log.txt");
-  const YAML::Node summary = YAML::LoadFile((out_dir / "summary.json").string());
-  const YAML::Node dynamics = YAML::LoadFile((out_dir / "dynamics.json").string());
-  const YAML::Node recorder = YAML::LoadFile((out_dir / "recorder.json").string());
+  const Json summary = qvsim::core::read_json_file(out_dir / "summary.json");
+  const Json dynamics = qvsim::core::read_json_file(out_dir / "dynamics.json");
+  const Json recorder = qvsim::core::read_json_file(out_dir / "recorder.json");
 
   // Completed, with every fault injected and every killed service back.
-  ASSERT_TRUE(summary["complete"].as<bool>()) << qvsim::testing::see(dir / "log.txt");
+  ASSERT_TRUE(summary.at("complete").get<bool>()) << qvsim::testing::see(dir / "log.txt");
   const int cycles = static_cast<int>(plan.duration_s / plan.period_s);
   int injected = 0;
-  for (const auto& f : summary["faults"]) {
-    injected += f.second["injected"].as<bool>() ? 1 : 0;
+  for (const Json& f : summary.at("faults")) {
+    injected += f.at("injected").get<bool>() ? 1 : 0;
   }
   EXPECT_EQ(injected, 3 * cycles);
-  EXPECT_EQ(summary["services"]["estimator"]["restarts"].as<int>(), cycles);
-  EXPECT_EQ(summary["services"]["controller"]["restarts"].as<int>(), cycles);
-  EXPECT_EQ(summary["services"]["dynamics"]["restarts"].as<int>(), 0);
-  for (const auto& s : summary["services"]) {
-    EXPECT_EQ(s.second["exit_code"].as<int>(), 0) << s.first.as<std::string>();
+  EXPECT_EQ(summary.at("services").at("estimator").at("restarts").get<int>(), cycles);
+  EXPECT_EQ(summary.at("services").at("controller").at("restarts").get<int>(), cycles);
+  EXPECT_EQ(summary.at("services").at("dynamics").at("restarts").get<int>(), 0);
+  for (const auto& [name, s] : summary.at("services").items()) {
+    EXPECT_EQ(s.at("exit_code").get<int>(), 0) << name;
   }
   // Still flying: the loop closed again after the last fault.
-  EXPECT_LT(number(summary["attitude_error_deg_final"]), 1.0);
-  EXPECT_LT(number(summary["pointing_error_deg_final"]), 2.0) << qvsim::testing::see(dir / "log.txt");
+  EXPECT_LT(number(summary, "attitude_error_deg_final"), 1.0);
+  EXPECT_LT(number(summary, "pointing_error_deg_final"), 2.0) << qvsim::testing::see(dir / "log.txt");
 
   // Memory and descriptors flat in every process that lived through all the faults.
-  const YAML::Node resources = summary["resources"];
-  ASSERT_TRUE(resources.IsMap()) << "no resources in summary.json";
+  ASSERT_TRUE(summary.contains("resources") && summary.at("resources").is_object()) << "no resources in summary.json";
+  const Json& resources = summary.at("resources");
   // The launcher keeps each matched estimate's error and σ for the summary (RunMonitor, ≤ 64 B
   // each): its allowance is that on top of the 5 %.
-  const double launcher_series_kb = 64.0 * summary["estimates_matched"].as<double>() / 1024.0;
+  const double launcher_series_kb = 64.0 * summary.at("estimates_matched").get<double>() / 1024.0;
   for (const char* name : {"dynamics", "recorder", "launcher"}) {
-    const YAML::Node r = resources[name];
-    ASSERT_TRUE(r.IsMap()) << name;
-    EXPECT_EQ(r["processes"].as<int>(), 1) << name;
-    ASSERT_TRUE(r["verdict"].as<bool>()) << name << " sampled too briefly: " << r["life_s"].as<double>() << " s";
+    ASSERT_TRUE(resources.contains(name) && resources.at(name).is_object()) << name;
+    const Json& r = resources.at(name);
+    EXPECT_EQ(r.at("processes").get<int>(), 1) << name;
+    ASSERT_TRUE(r.at("verdict").get<bool>())
+        << name << " sampled too briefly: " << r.at("life_s").get<double>() << " s";
     if (!kAddressSanitizer) {
       const double allowance_pct =
-          std::string_view(name) == "launcher" ? 100.0 * launcher_series_kb / r["rss_kb_warm"].as<double>() : 0.0;
-      EXPECT_LT(number(r["rss_growth_pct"]), 5.0 + allowance_pct)
-          << name << ": " << r["rss_kb_warm"].as<long>() << " kB warm, " << r["rss_kb_final"].as<long>() << " kB at the end";
+          std::string_view(name) == "launcher" ? 100.0 * launcher_series_kb / r.at("rss_kb_warm").get<double>() : 0.0;
+      EXPECT_LT(number(r, "rss_growth_pct"), 5.0 + allowance_pct)
+          << name << ": " << r.at("rss_kb_warm").get<long>() << " kB warm, " << r.at("rss_kb_final").get<long>()
+          << " kB at the end";
     }
-    EXPECT_LE(r["fds_final"].as<long>(), r["fds_warm"].as<long>() + 2) << name << ": descriptors grew";
+    EXPECT_LE(r.at("fds_final").get<long>(), r.at("fds_warm").get<long>() + 2) << name << ": descriptors grew";
     std::printf("%-10s RSS %ld kB warm, %ld kB final (%+.2f %%), peak %ld kB; fds %ld -> %ld; %.0f s\n", name,
-                r["rss_kb_warm"].as<long>(), r["rss_kb_final"].as<long>(), number(r["rss_growth_pct"]),
-                r["rss_kb_peak"].as<long>(), r["fds_warm"].as<long>(), r["fds_final"].as<long>(), number(r["life_s"]));
+                r.at("rss_kb_warm").get<long>(), r.at("rss_kb_final").get<long>(), number(r, "rss_growth_pct"),
+                r.at("rss_kb_peak").get<long>(), r.at("fds_warm").get<long>(), r.at("fds_final").get<long>(),
+                number(r, "life_s"));
   }
   // Every process of a restarted service sampled as a new one.
-  EXPECT_EQ(resources["estimator"]["processes"].as<int>(), cycles + 1);
-  EXPECT_EQ(resources["controller"]["processes"].as<int>(), cycles + 1);
+  EXPECT_EQ(resources.at("estimator").at("processes").get<int>(), cycles + 1);
+  EXPECT_EQ(resources.at("controller").at("processes").get<int>(), cycles + 1);
 
   // The recording is complete: nothing lost on a keep-all topic, every state the dynamics
   // published (one per state_publish_every_ticks) is in the file.
-  EXPECT_EQ(summary["recording"]["lost"].as<long>(), 0);
-  EXPECT_EQ(recorder["topics"]["qvsim/command"]["lost"].as<long>(), 0);
+  EXPECT_EQ(summary.at("recording").at("lost").get<long>(), 0);
+  EXPECT_EQ(recorder.at("topics").at("qvsim/command").at("lost").get<long>(), 0);
   // The real-time QoS set makes the state best effort: a gap is counted as missing_allowed, and
   // the very last state may leave with the process (no later sample shows its gap).
   const long every = scenario["dynamics"]["state_publish_every_ticks"].as<long>(1);
-  const YAML::Node state = recorder["topics"]["qvsim/state"];
-  EXPECT_GE(state["messages"].as<long>() + state["missing_allowed"].as<long>(),
-            dynamics["topics"]["qvsim/state"]["published"].as<long>() - 1);
-  EXPECT_GE(recorder["topics"]["qvsim/state"]["messages"].as<long>(), summary["ticks"].as<long>() / every);
+  const Json& state = recorder.at("topics").at("qvsim/state");
+  EXPECT_GE(state.at("messages").get<long>() + state.at("missing_allowed").get<long>(),
+            dynamics.at("topics").at("qvsim/state").at("published").get<long>() - 1);
+  EXPECT_GE(state.at("messages").get<long>(), summary.at("ticks").get<long>() / every);
   if (!::testing::Test::HasFailure()) {
     fs::remove_all(dir);
   }
