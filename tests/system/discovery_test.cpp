@@ -31,13 +31,14 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include "../support/shell.hpp"
+#include "core/json_file.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using qvsim::core::Json;
 
 using qvsim::testing::output_of;
 using qvsim::testing::sh;
@@ -70,7 +71,7 @@ struct BlockedHosts final {
 
 struct RunResult final {
   int exit_code = -1;
-  YAML::Node summary;
+  Json summary;  // null when the run wrote none
   fs::path dir;
   std::string log() const { return output_of("cat '" + (dir / "log.txt").string() + "'"); }
 };
@@ -84,9 +85,7 @@ RunResult qvsim_run(const std::string& label, const std::string& flags, int time
   r.exit_code = sh("timeout -k 5 " + std::to_string(timeout_s + grace_s) + " '" + QVSIM_BINARY + "' run '" +
                    source("scenarios/demo.yaml") + "' " + flags + " --out '" + r.dir.string() + "' --timeout " +
                    std::to_string(timeout_s) + " >'" + (r.dir / "log.txt").string() + "' 2>&1");
-  if (fs::exists(r.dir / "summary.json")) {
-    r.summary = YAML::LoadFile((r.dir / "summary.json").string());
-  }
+  r.summary = qvsim::core::read_json_file_if_present(r.dir / "summary.json").value_or(Json());
   return r;
 }
 
@@ -111,24 +110,24 @@ constexpr double kDurationS = 300.0;  // detumble, slew and hold: the thresholds
 /// The checks of hosts_test.cpp's three-host run, against an in-process run of the same scenario.
 void expect_converges_like_one_host(const RunResult& hosts, const std::string& prefix, const char* what) {
   ASSERT_EQ(hosts.exit_code, 0) << qvsim::testing::see(hosts.dir / "log.txt");
-  ASSERT_TRUE(hosts.summary.IsMap());
-  const YAML::Node& s = hosts.summary;
-  EXPECT_TRUE(s["complete"].as<bool>());
-  EXPECT_EQ(s["namespaces"]["dynamics"].as<std::string>(), prefix + "-h1");
-  EXPECT_EQ(s["namespaces"]["controller"].as<std::string>(), prefix + "-h3");
-  EXPECT_EQ(s["ticks"].as<long>(), std::lround(kDurationS / 0.01) + 1);
-  EXPECT_LE(s["attitude_converged_s"].as<double>(), 100.0);
-  EXPECT_LT(s["attitude_error_deg_final"].as<double>(), 1.0);
-  EXPECT_LT(s["pointing_error_deg_final"].as<double>(), 2.0);
-  EXPECT_EQ(s["commands_applied"].as<long>(), std::lround(kDurationS / 0.1));
-  EXPECT_EQ(s["rejected_samples"].as<long>(), 0);
+  ASSERT_TRUE(hosts.summary.is_object());
+  const Json& s = hosts.summary;
+  EXPECT_TRUE(s.at("complete").get<bool>());
+  EXPECT_EQ(s.at("namespaces").at("dynamics").get<std::string>(), prefix + "-h1");
+  EXPECT_EQ(s.at("namespaces").at("controller").get<std::string>(), prefix + "-h3");
+  EXPECT_EQ(s.at("ticks").get<long>(), std::lround(kDurationS / 0.01) + 1);
+  EXPECT_LE(s.at("attitude_converged_s").get<double>(), 100.0);
+  EXPECT_LT(s.at("attitude_error_deg_final").get<double>(), 1.0);
+  EXPECT_LT(s.at("pointing_error_deg_final").get<double>(), 2.0);
+  EXPECT_EQ(s.at("commands_applied").get<long>(), std::lround(kDurationS / 0.1));
+  EXPECT_EQ(s.at("rejected_samples").get<long>(), 0);
   if (const std::optional<double> t = dynamics_discovery_s(hosts.log())) {
     std::printf("[ %s ] dynamics matched every peer %.3f s after its bus was made\n", what, *t);
   }
 
   const RunResult one = qvsim_run(std::string(what) + "_inproc", "--no-record --duration 300 --domain 195 --dds inproc", 120);
   ASSERT_EQ(one.exit_code, 0) << qvsim::testing::see(one.dir / "log.txt");
-  EXPECT_EQ(s["truth_sha256"].as<std::string>(), one.summary["truth_sha256"].as<std::string>());
+  EXPECT_EQ(s.at("truth_sha256").get<std::string>(), one.summary.at("truth_sha256").get<std::string>());
   if (!::testing::Test::HasFailure()) {
     fs::remove_all(hosts.dir);
     fs::remove_all(one.dir);
@@ -150,13 +149,13 @@ TEST(SlowDiscovery, MulticastDeploymentDoesNotDiscoverWithMulticastBlocked) {
                                                  hosts.prefix,
                                 4, 40);
   EXPECT_EQ(r.exit_code, 1) << qvsim::testing::see(r.dir / "log.txt");
-  ASSERT_TRUE(r.summary.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
-  EXPECT_FALSE(r.summary["complete"].as<bool>());
+  ASSERT_TRUE(r.summary.is_object()) << qvsim::testing::see(r.dir / "log.txt");
+  EXPECT_FALSE(r.summary.at("complete").get<bool>());
   // The dynamics never left its wait for peers: not one step, not one state sample.
-  const YAML::Node dynamics = YAML::LoadFile((r.dir / "dynamics.json").string());
-  EXPECT_EQ(dynamics["steps"].as<long>(), 0) << "the services found each other despite the block";
-  EXPECT_EQ(dynamics["topics"]["qvsim/state"]["published"].as<long>(), 0);
-  EXPECT_EQ(r.summary["estimates_matched"].as<long>(), 0);
+  const Json dynamics = qvsim::core::read_json_file(r.dir / "dynamics.json");
+  EXPECT_EQ(dynamics.at("steps").get<long>(), 0) << "the services found each other despite the block";
+  EXPECT_EQ(dynamics.at("topics").at("qvsim/state").at("published").get<long>(), 0);
+  EXPECT_EQ(r.summary.at("estimates_matched").get<long>(), 0);
   for (int h = 1; h <= 3; ++h) {
     EXPECT_GT(hosts.dropped(h), 0) << "host " << h << ": no multicast was dropped, so the block did nothing";
   }
@@ -175,9 +174,9 @@ TEST(Discovery, ThreeHostMixedVendorRunWithStaticPeersConverges) {
                                              source("deploy/examples/three-hosts-peers.yaml") + "' --hosts-prefix " +
                                              hosts.prefix,
                                 120);
-  ASSERT_TRUE(r.summary.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
-  EXPECT_EQ(r.summary["services"]["sensors"]["backend"].as<std::string>(), "cyclone");
-  EXPECT_EQ(r.summary["services"]["dynamics"]["backend"].as<std::string>(), "fastdds");
+  ASSERT_TRUE(r.summary.is_object()) << qvsim::testing::see(r.dir / "log.txt");
+  EXPECT_EQ(r.summary.at("services").at("sensors").at("backend").get<std::string>(), "cyclone");
+  EXPECT_EQ(r.summary.at("services").at("dynamics").at("backend").get<std::string>(), "fastdds");
   for (int h = 1; h <= 3; ++h) {
     EXPECT_EQ(hosts.dropped(h), 0) << "host " << h << ": a peers participant sent or was sent multicast";
   }
@@ -200,7 +199,7 @@ TEST(Discovery, ThreeHostFastDdsRunWithADiscoveryServerConverges) {
                                               source("deploy/examples/three-hosts-discovery-server.yaml") +
                                               "' --hosts-prefix " + hosts.prefix,
                                 120);
-  ASSERT_TRUE(r.summary.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
+  ASSERT_TRUE(r.summary.is_object()) << qvsim::testing::see(r.dir / "log.txt");
   // The launcher started the server in h1 and stopped it at the end.
   const std::string log = r.log();
   EXPECT_NE(log.find("[discovery-server]"), std::string::npos) << "the server's output is not in the log";

@@ -28,13 +28,14 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include "../support/shell.hpp"
+#include "core/json_file.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using qvsim::core::Json;
 
 using qvsim::testing::output_of;
 using qvsim::testing::sh;
@@ -156,7 +157,7 @@ TEST(Hosts, QvsimHostsRunsTheSameScriptsAndRejectsBadInput) {
 
 struct RunResult final {
   int exit_code = -1;
-  YAML::Node summary;
+  Json summary;  // null when the run wrote none
   fs::path dir;
 };
 
@@ -168,9 +169,7 @@ RunResult qvsim_run(const std::string& label, const std::string& flags, int time
   r.exit_code = sh("timeout -k 5 " + std::to_string(timeout_s + 20) + " '" + QVSIM_BINARY + "' run '" +
                    QVSIM_SOURCE_DIR + "/scenarios/demo.yaml' " + flags + " --out '" + r.dir.string() +
                    "' --timeout " + std::to_string(timeout_s) + " >'" + (r.dir / "log.txt").string() + "' 2>&1");
-  if (fs::exists(r.dir / "summary.json")) {
-    r.summary = YAML::LoadFile((r.dir / "summary.json").string());
-  }
+  r.summary = qvsim::core::read_json_file_if_present(r.dir / "summary.json").value_or(Json());
   return r;
 }
 
@@ -187,25 +186,25 @@ TEST(Hosts, ThreeHostMixedVendorRunConvergesLikeOneHost) {
                                            "/deploy/examples/three-hosts.yaml' --hosts-prefix " + prefix,
                               120);
   ASSERT_EQ(hosts.exit_code, 0) << qvsim::testing::see(hosts.dir / "log.txt");
-  ASSERT_TRUE(hosts.summary.IsMap());
-  const YAML::Node& s = hosts.summary;
-  EXPECT_TRUE(s["complete"].as<bool>());
-  EXPECT_EQ(s["namespaces"]["dynamics"].as<std::string>(), prefix + "-h1");
-  EXPECT_EQ(s["namespaces"]["sensors"].as<std::string>(), prefix + "-h2");
-  EXPECT_EQ(s["namespaces"]["controller"].as<std::string>(), prefix + "-h3");
-  EXPECT_EQ(s["services"]["sensors"]["backend"].as<std::string>(), "cyclone");
-  EXPECT_EQ(s["services"]["dynamics"]["backend"].as<std::string>(), "fastdds");
-  EXPECT_EQ(s["ticks"].as<long>(), std::lround(kDurationS / 0.01) + 1);
-  EXPECT_LE(s["attitude_converged_s"].as<double>(), 100.0);
-  EXPECT_LT(s["attitude_error_deg_final"].as<double>(), 1.0);
-  EXPECT_LT(s["pointing_error_deg_final"].as<double>(), 2.0);
-  EXPECT_EQ(s["commands_applied"].as<long>(), std::lround(kDurationS / 0.1));
-  EXPECT_EQ(s["rejected_samples"].as<long>(), 0);
+  ASSERT_TRUE(hosts.summary.is_object());
+  const Json& s = hosts.summary;
+  EXPECT_TRUE(s.at("complete").get<bool>());
+  EXPECT_EQ(s.at("namespaces").at("dynamics").get<std::string>(), prefix + "-h1");
+  EXPECT_EQ(s.at("namespaces").at("sensors").get<std::string>(), prefix + "-h2");
+  EXPECT_EQ(s.at("namespaces").at("controller").get<std::string>(), prefix + "-h3");
+  EXPECT_EQ(s.at("services").at("sensors").at("backend").get<std::string>(), "cyclone");
+  EXPECT_EQ(s.at("services").at("dynamics").at("backend").get<std::string>(), "fastdds");
+  EXPECT_EQ(s.at("ticks").get<long>(), std::lround(kDurationS / 0.01) + 1);
+  EXPECT_LE(s.at("attitude_converged_s").get<double>(), 100.0);
+  EXPECT_LT(s.at("attitude_error_deg_final").get<double>(), 1.0);
+  EXPECT_LT(s.at("pointing_error_deg_final").get<double>(), 2.0);
+  EXPECT_EQ(s.at("commands_applied").get<long>(), std::lround(kDurationS / 0.1));
+  EXPECT_EQ(s.at("rejected_samples").get<long>(), 0);
 
   // The single-host reference: every service on the in-process bus. Lockstep: bit-identical.
   const RunResult one = qvsim_run("inproc", "--no-record --duration 300 --domain 181 --dds inproc", 120);
   ASSERT_EQ(one.exit_code, 0) << qvsim::testing::see(one.dir / "log.txt");
-  EXPECT_EQ(s["truth_sha256"].as<std::string>(), one.summary["truth_sha256"].as<std::string>());
+  EXPECT_EQ(s.at("truth_sha256").get<std::string>(), one.summary.at("truth_sha256").get<std::string>());
   if (!HasFailure()) {
     fs::remove_all(hosts.dir);
     fs::remove_all(one.dir);

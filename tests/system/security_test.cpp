@@ -35,15 +35,16 @@
 #include <thread>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include "../support/shell.hpp"
+#include "core/json_file.hpp"
 #include "bus/bus.hpp"
 #include "mcap/mcap_reader.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using qvsim::core::Json;
 using namespace std::chrono_literals;
 using qvsim::bus::BackendKind;
 
@@ -86,7 +87,7 @@ class Keystore final {
 
 struct RunResult final {
   int exit_code = -1;
-  YAML::Node summary;
+  Json summary;  // null when the run wrote none
   fs::path dir;
   double wall_s = 0;
 };
@@ -107,23 +108,22 @@ RunResult run_qvsim(const std::string& label, const std::string& flags, const st
   const int status = std::system(cmd.c_str());
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (fs::exists(r.dir / "summary.json")) {
-    r.summary = YAML::LoadFile((r.dir / "summary.json").string());
-  }
+  r.summary = qvsim::core::read_json_file_if_present(r.dir / "summary.json").value_or(Json());
   return r;
 }
 
 std::string sha(const RunResult& r) {
-  return r.summary.IsMap() && r.summary["truth_sha256"] ? r.summary["truth_sha256"].as<std::string>() : "";
+  const bool has = r.summary.is_object() && r.summary.contains("truth_sha256");
+  return has ? r.summary.at("truth_sha256").get<std::string>() : "";
 }
 
 void expect_converged(const RunResult& r) {
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
-  ASSERT_TRUE(r.summary.IsMap());
-  EXPECT_TRUE(r.summary["complete"].as<bool>());
-  EXPECT_EQ(r.summary["ticks"].as<long>(), std::lround(kDurationS / 0.01) + 1);
-  EXPECT_LT(r.summary["attitude_error_deg_final"].as<double>(), 1.0);
-  EXPECT_LT(r.summary["attitude_converged_s"].as<double>(), kDurationS);
+  ASSERT_TRUE(r.summary.is_object());
+  EXPECT_TRUE(r.summary.at("complete").get<bool>());
+  EXPECT_EQ(r.summary.at("ticks").get<long>(), std::lround(kDurationS / 0.01) + 1);
+  EXPECT_LT(r.summary.at("attitude_error_deg_final").get<double>(), 1.0);
+  EXPECT_LT(r.summary.at("attitude_converged_s").get<double>(), kDurationS);
   EXPECT_EQ(sha(r).size(), 64u);
 }
 
@@ -265,18 +265,20 @@ TEST(SecureRun, TheIntruderDoesDisturbAnOpenRun) {
   const RunResult r = run_qvsim("open_intruded", "--dds fastdds --domain 106", "",
                                 demo_waiting_for_one_more_reader("open_intruded_scenario"));
   intruder.stop();
-  ASSERT_TRUE(r.summary.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
-  ASSERT_GT(r.summary["sim_time_s"].as<double>(), 0.0) << "the run did not start: " << qvsim::testing::see(r.dir / "log.txt");
+  ASSERT_TRUE(r.summary.is_object()) << qvsim::testing::see(r.dir / "log.txt");
+  ASSERT_GT(r.summary.at("sim_time_s").get<double>(), 0.0)
+      << "the run did not start: " << qvsim::testing::see(r.dir / "log.txt");
   EXPECT_GT(intruder.truth_heard(), 0u) << "the intruder heard nothing of an open run";
   ASSERT_GE(intruder.matched_readers(), 1u) << "the run's dynamics never matched the intruder's command writer";
   // From what the run recorded: the dynamics took more commands than the controller published.
-  const YAML::Node dynamics = YAML::LoadFile((r.dir / "dynamics.json").string());
-  const YAML::Node controller = YAML::LoadFile((r.dir / "controller.json").string());
-  EXPECT_GT(dynamics["commands_accepted"].as<std::uint64_t>(), controller["commands_published"].as<std::uint64_t>())
+  const Json dynamics = qvsim::core::read_json_file(r.dir / "dynamics.json");
+  const Json controller = qvsim::core::read_json_file(r.dir / "controller.json");
+  EXPECT_GT(dynamics.at("commands_accepted").get<std::uint64_t>(),
+            controller.at("commands_published").get<std::uint64_t>())
       << "no command of the intruder reached the dynamics";
   EXPECT_NE(sha(r), reference_sha()) << "an open run was not disturbed by the intruder";
   std::printf("[measured] open intruded run: exit %d, %.2f sim s, %llu truth samples heard by the intruder\n",
-              r.exit_code, r.summary["sim_time_s"].as<double>(),
+              r.exit_code, r.summary.at("sim_time_s").get<double>(),
               static_cast<unsigned long long>(intruder.truth_heard()));
 }
 
@@ -295,8 +297,8 @@ void check_secure_starts(BackendKind backend, std::uint32_t domain, int starts) 
     const RunResult r = run_qvsim("start_" + vendor + "_" + std::to_string(i), flags, "",
                                   fs::path(QVSIM_SOURCE_DIR) / "scenarios/demo.yaml", kStartDurationS);
     wall_s += r.wall_s;
-    const bool ok = r.exit_code == 0 && r.summary.IsMap() && r.summary["complete"].as<bool>() &&
-                    r.summary["ticks"].as<long>() == std::lround(kStartDurationS / 0.01) + 1;
+    const bool ok = r.exit_code == 0 && r.summary.is_object() && r.summary.at("complete").get<bool>() &&
+                    r.summary.at("ticks").get<long>() == std::lround(kStartDurationS / 0.01) + 1;
     if (ok) {
       fs::remove_all(r.dir);
     } else {

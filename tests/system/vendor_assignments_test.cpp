@@ -22,14 +22,15 @@
 #include <string>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include "../support/shell.hpp"
+#include "core/json_file.hpp"
 #include "mcap/mcap_reader.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using qvsim::core::Json;
 
 constexpr double kDurationS = 20.0;
 constexpr int kRunTimeoutS = 60;
@@ -39,7 +40,7 @@ constexpr int kFirstDomain = 116;
 
 struct RunResult final {
   int exit_code = -1;
-  YAML::Node summary;
+  Json summary;  // null when the run wrote none
   fs::path dir;
 };
 
@@ -55,9 +56,7 @@ RunResult qvsim_run(const std::string& label, const std::string& dds, int domain
                           "' 2>&1";
   const int status = std::system(cmd.c_str());
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (fs::exists(r.dir / "summary.json")) {
-    r.summary = YAML::LoadFile((r.dir / "summary.json").string());
-  }
+  r.summary = qvsim::core::read_json_file_if_present(r.dir / "summary.json").value_or(Json());
   return r;
 }
 
@@ -94,22 +93,22 @@ class VendorAssignment : public ::testing::TestWithParam<int> {};
 
 TEST_P(VendorAssignment, ClosesTheLoopMatchesEveryEstimateRecordsEverythingAndMatchesInproc) {
   const RunResult& ref = reference();
-  ASSERT_TRUE(ref.summary.IsMap());
+  ASSERT_TRUE(ref.summary.is_object());
   const std::map<std::string, std::size_t> ref_topics = recorded(ref);
-  const long estimates = ref.summary["estimates_matched"].as<long>();
+  const long estimates = ref.summary.at("estimates_matched").get<long>();
   ASSERT_EQ(estimates, std::lround(kDurationS / 0.1) + 1);  // demo: an estimate every 0.1 s, tick 0 included
 
   const std::string dds = assignment(GetParam());
   const RunResult r = qvsim_run("a" + std::to_string(GetParam()), dds, kFirstDomain + GetParam());
   ASSERT_EQ(r.exit_code, 0) << dds << "\n" << qvsim::testing::see(r.dir / "log.txt");
-  ASSERT_TRUE(r.summary.IsMap());
-  EXPECT_TRUE(r.summary["complete"].as<bool>());
+  ASSERT_TRUE(r.summary.is_object());
+  EXPECT_TRUE(r.summary.at("complete").get<bool>());
   const int cyclone = __builtin_popcount(static_cast<unsigned>(GetParam()));
-  EXPECT_EQ(r.summary["monitor_backend"].as<std::string>(), cyclone > 2 ? "cyclone" : "fastdds");
-  EXPECT_EQ(r.summary["estimates_matched"].as<long>(), estimates) << dds << ": the monitor missed estimates";
-  EXPECT_LT(r.summary["pointing_error_deg_final"].as<double>(), 180.0);  // a number: the monitor heard the truth
-  EXPECT_EQ(r.summary["truth_sha256"].as<std::string>(), ref.summary["truth_sha256"].as<std::string>()) << dds;
-  EXPECT_EQ(r.summary["recording"]["lost"].as<long>(), 0) << dds;
+  EXPECT_EQ(r.summary.at("monitor_backend").get<std::string>(), cyclone > 2 ? "cyclone" : "fastdds");
+  EXPECT_EQ(r.summary.at("estimates_matched").get<long>(), estimates) << dds << ": the monitor missed estimates";
+  EXPECT_LT(r.summary.at("pointing_error_deg_final").get<double>(), 180.0);  // a number: the monitor heard the truth
+  EXPECT_EQ(r.summary.at("truth_sha256").get<std::string>(), ref.summary.at("truth_sha256").get<std::string>()) << dds;
+  EXPECT_EQ(r.summary.at("recording").at("lost").get<long>(), 0) << dds;
 
   const std::map<std::string, std::size_t> topics = recorded(r);
   for (const char* topic : {"qvsim/state", "qvsim/estimate", "qvsim/command", "qvsim/measurement/vector"}) {
