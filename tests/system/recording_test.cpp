@@ -12,12 +12,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -26,6 +28,7 @@
 
 #include "bus/bus.hpp"
 #include "bus/cdr_codec.hpp"
+#include "core/json_file.hpp"
 #include "mcap/mcap_reader.hpp"
 #include "../support/shell.hpp"
 
@@ -33,6 +36,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace qvsim;
+using core::Json;
 
 fs::path fresh_dir(const std::string& label) {
   const fs::path dir = fs::temp_directory_path() / ("qvsim_recording_" + std::to_string(::getpid()) + "_" + label);
@@ -74,7 +78,7 @@ std::vector<T> decoded(const mcap::FileContents& file) {
 struct NodeFacts final {
   int exit_code = -1;
   std::map<std::string, std::uint64_t> counts;  // topic -> messages
-  std::map<std::string, YAML::Node> last;       // topic -> last message (JSON)
+  std::map<std::string, Json> last;             // topic -> last message (JSON)
   std::map<std::string, double> sums;           // "topic field" -> sum
   std::uint64_t decode_errors = 0;
 };
@@ -105,7 +109,7 @@ NodeFacts decode_with_foxglove(const fs::path& file) {
     } else if (kind == "last") {
       std::string json;
       std::getline(words, json);
-      f.last[topic] = YAML::Load(json);
+      f.last[topic] = Json::parse(json);
     } else if (kind == "sum") {
       std::string field;
       double value = 0;
@@ -116,6 +120,18 @@ NodeFacts decode_with_foxglove(const fs::path& file) {
     }
   }
   return f;
+}
+
+/// An unsigned 64-bit field of the decoder's JSON, which writes those as decimal strings (a
+/// JavaScript number holds 53 bits); throws unless the string is all digits.
+std::uint64_t u64(const Json& field) {
+  const std::string& text = field.get_ref<const std::string&>();
+  std::uint64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size()) {
+    throw std::runtime_error("not an unsigned 64-bit decimal: '" + text + "'");
+  }
+  return value;
 }
 
 std::string node_skip_reason() {
@@ -137,29 +153,28 @@ TEST(QvsimRecording, ARunsRecordingDecodesInFullWithFoxglovesLibraries) {
   }
   const fs::path dir = fresh_dir("demo");
   ASSERT_EQ(run_qvsim(dir, "fastdds", 225, 40.0), 0) << qvsim::testing::see(dir / "log.txt");
-  const YAML::Node summary = YAML::LoadFile((dir / "summary.json").string());
-  const YAML::Node recorder = YAML::LoadFile((dir / "recorder.json").string());
-  EXPECT_EQ(summary["recording"]["lost"].as<std::uint64_t>(), 0u);
+  const Json summary = core::read_json_file(dir / "summary.json");
+  const Json recorder = core::read_json_file(dir / "recorder.json");
+  EXPECT_EQ(summary.at("recording").at("lost").get<std::uint64_t>(), 0u);
 
   const NodeFacts node = decode_with_foxglove(dir / "run.mcap");
   ASSERT_EQ(node.exit_code, 0);
   EXPECT_EQ(node.decode_errors, 0u);
   ASSERT_EQ(node.counts.size(), bus::kTopicCount);
   for (const auto& [topic, count] : node.counts) {
-    EXPECT_EQ(count, recorder["topics"][topic]["messages"].as<std::uint64_t>()) << topic;
+    EXPECT_EQ(count, recorder.at("topics").at(topic).at("messages").get<std::uint64_t>()) << topic;
   }
   // Against the run's own figures: one state per state_publish_every_ticks (and the last tick),
   // the last tick, the estimator's updates.
-  const auto ticks = summary["ticks"].as<std::uint64_t>();
+  const auto ticks = summary.at("ticks").get<std::uint64_t>();
   const auto every = YAML::LoadFile(std::string(QVSIM_SOURCE_DIR) + "/scenarios/demo.yaml")["dynamics"]
                                    ["state_publish_every_ticks"]
                                        .as<std::uint64_t>(1);
   const std::uint64_t last = ticks - 1;
   EXPECT_EQ(node.counts.at("qvsim/state"), last / every + 1 + (last % every != 0 ? 1 : 0));
-  EXPECT_EQ(node.last.at("qvsim/state")["header"]["tick"].as<std::uint64_t>(), last);
-  EXPECT_EQ(node.last.at("qvsim/estimate")["updates"].as<std::uint64_t>(),
-            summary["estimator_updates"].as<std::uint64_t>());
-  EXPECT_EQ(node.last.at("qvsim/state")["header"]["source"].as<std::string>(), "dynamics");
+  EXPECT_EQ(u64(node.last.at("qvsim/state").at("header").at("tick")), last);
+  EXPECT_EQ(u64(node.last.at("qvsim/estimate").at("updates")), summary.at("estimator_updates").get<std::uint64_t>());
+  EXPECT_EQ(node.last.at("qvsim/state").at("header").at("source").get<std::string>(), "dynamics");
 
   // Field values against our own decoder of the same bytes.
   const mcap::FileContents file = mcap::read_file(dir / "run.mcap");
