@@ -20,8 +20,8 @@
 #include <string>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
+#include "../support/run_json.hpp"
 #include "../support/shell.hpp"
 #include "messages/event_codes.hpp"
 #include "messages/validation.hpp"
@@ -31,6 +31,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+namespace core = qvsim::core;
 
 constexpr double kRadToDeg = 57.29577951308232;
 constexpr int kRunTimeoutS = 120;
@@ -47,7 +48,7 @@ constexpr double kEstimateBoundDeg = 0.5;
 
 struct RunResult final {
   int exit_code = -1;
-  YAML::Node summary;
+  core::Json summary;  ///< null when the run wrote none
   fs::path dir;
 };
 
@@ -81,7 +82,7 @@ RunResult run_qvsim(const std::string& label, const std::string& dds, int domain
   const int status = std::system(cmd.c_str());
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (fs::exists(r.dir / "run" / "summary.json")) {
-    r.summary = YAML::LoadFile((r.dir / "run" / "summary.json").string());
+    r.summary = core::read_json_file(r.dir / "run" / "summary.json");
   }
   return r;
 }
@@ -95,8 +96,8 @@ const qvsim::physics::Quat kTarget(0.8426149773176358, 0.2, -0.3, 0.4);  // w, x
 /// Closed and converged, from run.mcap.
 void expect_the_recording_shows_a_converged_loop(const RunResult& r) {
   ASSERT_EQ(r.exit_code, 0) << qvsim::testing::see(r.dir / "log.txt");
-  ASSERT_TRUE(r.summary.IsMap());
-  EXPECT_TRUE(r.summary["complete"].as<bool>());
+  ASSERT_TRUE(r.summary.is_object());
+  EXPECT_TRUE(r.summary.at("complete").get<bool>());
   const qvsim::report::Recording recording = recording_of(r);
   const qvsim::report::Series series = qvsim::report::build_series(recording, kTarget);
   const qvsim::report::Figures f = qvsim::report::compute_figures(recording, series);
@@ -113,13 +114,15 @@ void expect_the_recording_shows_a_converged_loop(const RunResult& r) {
   const double estimate_deg = f.attitude->final_rad * kRadToDeg;
   EXPECT_LT(pointing_deg, kPointingBoundDeg);
   EXPECT_LT(estimate_deg, kEstimateBoundDeg);
-  EXPECT_EQ(r.summary["recording"]["lost"].as<long>(), 0);
+  EXPECT_EQ(r.summary.at("recording").at("lost").get<long>(), 0);
   std::printf("[measured] cubesat %s, %.0f s: pointing %.4f deg, estimate error %.4f deg, truth %s\n",
               r.dir.filename().c_str(), kDurationS, pointing_deg, estimate_deg,
-              r.summary["truth_sha256"].as<std::string>().c_str());
+              r.summary.at("truth_sha256").get<std::string>().c_str());
 }
 
-std::string sha(const RunResult& r) { return r.summary.IsMap() ? r.summary["truth_sha256"].as<std::string>() : ""; }
+std::string sha(const RunResult& r) {
+  return r.summary.is_object() ? r.summary.at("truth_sha256").get<std::string>() : "";
+}
 
 void remove_if_passed(std::initializer_list<const RunResult*> runs) {
   if (!::testing::Test::HasFailure()) {
@@ -152,19 +155,19 @@ TEST(CubeSatRun, AnAbsurdTorqueStopsTheDynamicsBeforeAnUnusableStateIsPublished)
   // the body at ~180 rad/s, h·|ω| = 1.79 rad > π/2 (physics/result_guard.hpp).
   const RunResult r = run_qvsim("absurd_torque", "fastdds", 157, "  torque_disturbance_N_m: [750, 0, 0]\n");
   EXPECT_EQ(r.exit_code, 1) << qvsim::testing::see(r.dir / "log.txt");
-  ASSERT_TRUE(r.summary.IsMap()) << qvsim::testing::see(r.dir / "log.txt");
-  EXPECT_FALSE(r.summary["complete"].as<bool>());
-  const YAML::Node why = r.summary["incomplete"];
-  ASSERT_TRUE(why.IsMap()) << "summary.json has no \"incomplete\"";
-  EXPECT_EQ(why["service"].as<std::string>(), "dynamics");
-  const std::string reason = why["reason"].as<std::string>();
+  ASSERT_TRUE(r.summary.is_object()) << qvsim::testing::see(r.dir / "log.txt");
+  EXPECT_FALSE(r.summary.at("complete").get<bool>());
+  ASSERT_TRUE(r.summary.contains("incomplete")) << "summary.json has no \"incomplete\"";
+  const core::Json& why = r.summary.at("incomplete");
+  EXPECT_EQ(why.at("service").get<std::string>(), "dynamics");
+  const std::string reason = why.at("reason").get<std::string>();
   EXPECT_NE(reason.find("tick 0: the state of tick 1 is refused: vi: a step of h*|omega| = 1.79 rad"), std::string::npos)
       << reason;
-  EXPECT_EQ(r.summary["services"]["dynamics"]["exit_code"].as<int>(), 1);
-  const YAML::Node dynamics = YAML::LoadFile((r.dir / "run" / "dynamics.json").string());
-  EXPECT_FALSE(dynamics["ok"].as<bool>());
-  EXPECT_EQ(dynamics["failure"].as<std::string>(), reason);
-  EXPECT_EQ(dynamics["last_tick"].as<long>(), 0);
+  EXPECT_EQ(r.summary.at("services").at("dynamics").at("exit_code").get<int>(), 1);
+  const core::Json dynamics = core::read_json_file(r.dir / "run" / "dynamics.json");
+  EXPECT_FALSE(dynamics.at("ok").get<bool>());
+  EXPECT_EQ(dynamics.at("failure").get<std::string>(), reason);
+  EXPECT_EQ(dynamics.at("last_tick").get<long>(), 0);
 
   const qvsim::report::Recording recording = recording_of(r);
   ASSERT_FALSE(recording.truth.empty()) << "tick 0 is published before the refused step";
