@@ -45,7 +45,7 @@ bool allowed_in_summary(std::uint8_t o) {
 }
 
 bool allowed_in_chunk(std::uint8_t o) {
-  return o == op(Opcode::schema) || o == op(Opcode::channel) || o == op(Opcode::message);
+  return o == op(Opcode::schema) || o == op(Opcode::channel) || o == op(Opcode::message) || o > op(Opcode::data_end);
 }
 
 const char* section_name(std::uint8_t o) {
@@ -171,6 +171,14 @@ Bytes McapReader::read_at(std::uint64_t offset, std::uint64_t n) const {
 }
 
 std::optional<RecordAt> McapReader::next() {
+  std::optional<RecordAt> r = scan();
+  if (r && std::holds_alternative<OpaqueRecord>(r->record)) {
+    ++status_.skipped_records[std::get<OpaqueRecord>(r->record).opcode];
+  }
+  return r;
+}
+
+std::optional<RecordAt> McapReader::scan() {
   if (!pending_.empty()) {
     RecordAt r = std::move(pending_.front());
     pending_.pop_front();
@@ -339,6 +347,10 @@ void McapReader::check(RecordAt& r) {
             throw McapError(r.offset, "message on channel " + std::to_string(rec.channel_id) +
                                           ", which no earlier Channel record defines");
           }
+        } else if constexpr (std::is_same_v<T, Attachment>) {
+          if (rec.crc != 0 && attachment_crc(rec) != rec.crc) {
+            throw McapError(r.offset, "attachment " + rec.name + ": CRC mismatch (data damaged)");
+          }
         } else if constexpr (std::is_same_v<T, Chunk>) {
           unpack_chunk(rec, r.offset);
         }
@@ -434,6 +446,11 @@ std::optional<Summary> McapReader::read_summary() const {
             s.chunk_indexes.push_back(std::move(rec));
           } else if constexpr (std::is_same_v<T, MetadataIndex>) {
             s.metadata_indexes.push_back(std::move(rec));
+          } else if constexpr (std::is_same_v<T, AttachmentIndex>) {
+            if (rec.offset >= size || rec.length > size - rec.offset) {
+              throw McapError(r.offset, "attachment index points outside the file");
+            }
+            s.attachment_indexes.push_back(std::move(rec));
           } else if constexpr (std::is_same_v<T, Statistics>) {
             if (s.statistics) {
               throw McapError(r.offset, "a second Statistics record");
@@ -496,32 +513,38 @@ Metadata McapReader::read_metadata(const MetadataIndex& index) const {
       decode_record(b[0], std::span(b).subspan(kRecordPrefixBytes), index.offset + kRecordPrefixBytes));
 }
 
+void gather(FileContents& out, Record&& record) {
+  std::visit(
+      [&](auto& rec) {
+        using T = std::decay_t<decltype(rec)>;
+        if constexpr (std::is_same_v<T, Header>) {
+          out.header = std::move(rec);
+        } else if constexpr (std::is_same_v<T, Schema>) {
+          if (rec.id != 0) {
+            out.schemas.try_emplace(rec.id, std::move(rec));
+          }
+        } else if constexpr (std::is_same_v<T, Channel>) {
+          out.channels.try_emplace(rec.id, std::move(rec));
+        } else if constexpr (std::is_same_v<T, Message>) {
+          out.messages.push_back(std::move(rec));
+        } else if constexpr (std::is_same_v<T, Metadata>) {
+          out.metadata.push_back(std::move(rec));
+        } else if constexpr (std::is_same_v<T, Attachment>) {
+          out.attachments.push_back(std::move(rec));
+        } else if constexpr (std::is_same_v<T, Statistics>) {
+          out.statistics = std::move(rec);
+        } else if constexpr (std::is_same_v<T, Chunk>) {
+          ++out.chunk_count;
+        }
+      },
+      record);
+}
+
 FileContents read_file(const std::filesystem::path& path, ReadMode mode) {
   McapReader reader(path, mode);
   FileContents out;
   while (std::optional<RecordAt> r = reader.next()) {
-    std::visit(
-        [&](auto& rec) {
-          using T = std::decay_t<decltype(rec)>;
-          if constexpr (std::is_same_v<T, Header>) {
-            out.header = std::move(rec);
-          } else if constexpr (std::is_same_v<T, Schema>) {
-            if (rec.id != 0) {
-              out.schemas.try_emplace(rec.id, std::move(rec));
-            }
-          } else if constexpr (std::is_same_v<T, Channel>) {
-            out.channels.try_emplace(rec.id, std::move(rec));
-          } else if constexpr (std::is_same_v<T, Message>) {
-            out.messages.push_back(std::move(rec));
-          } else if constexpr (std::is_same_v<T, Metadata>) {
-            out.metadata.push_back(std::move(rec));
-          } else if constexpr (std::is_same_v<T, Statistics>) {
-            out.statistics = std::move(rec);
-          } else if constexpr (std::is_same_v<T, Chunk>) {
-            ++out.chunk_count;
-          }
-        },
-        r->record);
+    gather(out, std::move(r->record));
   }
   out.status = reader.status();
   return out;

@@ -5,12 +5,14 @@
 // What the linear scan checks, each failure an McapError with the file offset and the reason:
 //   structure  magic, Header first, data section up to DataEnd, summary section, Footer, magic,
 //              nothing after it; only the records the spec allows in each section (inside a chunk:
-//              Schema, Channel, Message);
+//              Schema, Channel, Message); records of opcodes the reader does not know (0x10-0x7F,
+//              which a later version of the spec may define, and the application range
+//              0x80-0xFF) are skipped wherever they are, as the spec asks, and counted;
 //   lengths    every record, string, map and array length against the bytes really present, so a
 //              hostile length can neither overrun a buffer nor make the reader allocate more than
 //              the file's size;
-//   checksums  chunk CRC (of the uncompressed records), data section CRC (in DataEnd), summary
-//              CRC (in Footer), when nonzero;
+//   checksums  chunk CRC (of the uncompressed records), attachment CRC, data section CRC (in
+//              DataEnd), summary CRC (in Footer), when nonzero;
 //   chunks     compression "", "zstd" or "lz4" (chunk_compression.hpp: the declared uncompressed
 //              size is bounded before anything is allocated, and must be what the data decodes to);
 //   meaning    a Channel's schema and a Message's channel defined earlier in the file, ids never
@@ -54,6 +56,8 @@ struct ScanStatus final {
   std::uint64_t file_size = 0;
   std::uint64_t valid_bytes = 0;  ///< end of the last complete top-level record (or chunk)
   std::optional<McapError> stop;  ///< tolerant mode: the problem that ended the scan early
+  /// Records of unknown opcodes returned so far (as OpaqueRecord), by opcode, in and outside chunks.
+  std::map<std::uint8_t, std::uint64_t> skipped_records;
   std::uint64_t unreadable_bytes() const { return file_size - valid_bytes; }
 };
 
@@ -64,6 +68,7 @@ struct Summary final {
   std::map<ChannelId, Channel> channels;
   std::vector<ChunkIndex> chunk_indexes;
   std::vector<MetadataIndex> metadata_indexes;
+  std::vector<AttachmentIndex> attachment_indexes;
   std::optional<Statistics> statistics;
   std::vector<SummaryOffset> summary_offsets;
 };
@@ -95,6 +100,7 @@ class McapReader final {
  private:
   enum class Section { magic, header, data, summary, end };
 
+  std::optional<RecordAt> scan();
   RecordAt step();
   void check(RecordAt& r);
   void check_footer(const Footer& footer, std::span<const std::uint8_t> prefix, std::span<const std::uint8_t> content);
@@ -122,10 +128,14 @@ struct FileContents final {
   std::map<ChannelId, Channel> channels;
   std::vector<Message> messages;  ///< file order
   std::vector<Metadata> metadata;
+  std::vector<Attachment> attachments;  ///< file order
   std::optional<Statistics> statistics;  ///< from the summary section, if there is one
   std::uint64_t chunk_count = 0;
   ScanStatus status;
 };
 FileContents read_file(const std::filesystem::path& path, ReadMode mode = ReadMode::strict);
+/// What read_file() gathers of one record (Header, Schema, Channel, Message, Metadata,
+/// Attachment, Statistics, Chunk; the rest is left out).
+void gather(FileContents& out, Record&& record);
 
 }  // namespace qvsim::mcap

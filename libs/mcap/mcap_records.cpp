@@ -1,5 +1,7 @@
 #include "mcap/mcap_records.hpp"
 
+#include "mcap/crc32.hpp"
+
 #include <cstring>
 #include <limits>
 #include <type_traits>
@@ -125,6 +127,28 @@ void put_content(Bytes& out, const ChunkIndex& r) {
   put_int(out, r.compressed_size);
   put_int(out, r.uncompressed_size);
 }
+// Attachment fields before the crc, which covers exactly these bytes.
+void put_attachment_fields(Bytes& out, const Attachment& r) {
+  put_int(out, r.log_time_ns);
+  put_int(out, r.create_time_ns);
+  put_string(out, r.name);
+  put_string(out, r.media_type);
+  put_int<std::uint64_t>(out, r.data.size());
+  put_bytes(out, r.data);
+}
+void put_content(Bytes& out, const Attachment& r) {
+  put_attachment_fields(out, r);
+  put_int(out, r.crc);
+}
+void put_content(Bytes& out, const AttachmentIndex& r) {
+  put_int(out, r.offset);
+  put_int(out, r.length);
+  put_int(out, r.log_time_ns);
+  put_int(out, r.create_time_ns);
+  put_int(out, r.data_size);
+  put_string(out, r.name);
+  put_string(out, r.media_type);
+}
 void put_content(Bytes& out, const Statistics& r) {
   put_int(out, r.message_count);
   put_int(out, r.schema_count);
@@ -163,6 +187,8 @@ constexpr Opcode opcode_for() {
   else if constexpr (std::is_same_v<T, Chunk>) return Opcode::chunk;
   else if constexpr (std::is_same_v<T, MessageIndex>) return Opcode::message_index;
   else if constexpr (std::is_same_v<T, ChunkIndex>) return Opcode::chunk_index;
+  else if constexpr (std::is_same_v<T, Attachment>) return Opcode::attachment;
+  else if constexpr (std::is_same_v<T, AttachmentIndex>) return Opcode::attachment_index;
   else if constexpr (std::is_same_v<T, Statistics>) return Opcode::statistics;
   else if constexpr (std::is_same_v<T, Metadata>) return Opcode::metadata;
   else if constexpr (std::is_same_v<T, MetadataIndex>) return Opcode::metadata_index;
@@ -386,9 +412,27 @@ Record decode_known(Opcode op, Cursor& c) {
       r.data_section_crc = c.read_int<std::uint32_t>("data_section_crc");
       return r;
     }
-    case Opcode::attachment:
-    case Opcode::attachment_index:
-      break;
+    case Opcode::attachment: {
+      Attachment r;
+      r.log_time_ns = c.read_int<std::uint64_t>("log_time");
+      r.create_time_ns = c.read_int<std::uint64_t>("create_time");
+      r.name = c.read_string("name");
+      r.media_type = c.read_string("media_type");
+      r.data = c.read_bytes64("data");
+      r.crc = c.read_int<std::uint32_t>("crc");
+      return r;
+    }
+    case Opcode::attachment_index: {
+      AttachmentIndex r;
+      r.offset = c.read_int<std::uint64_t>("offset");
+      r.length = c.read_int<std::uint64_t>("length");
+      r.log_time_ns = c.read_int<std::uint64_t>("log_time");
+      r.create_time_ns = c.read_int<std::uint64_t>("create_time");
+      r.data_size = c.read_int<std::uint64_t>("data_size");
+      r.name = c.read_string("name");
+      r.media_type = c.read_string("media_type");
+      return r;
+    }
   }
   return OpaqueRecord{static_cast<std::uint8_t>(op), c.read_rest()};
 }
@@ -430,6 +474,12 @@ void append_record(Bytes& out, const Record& record) {
   for (std::size_t i = 0; i < 8; ++i) {
     out[length_at + i] = static_cast<std::uint8_t>(n >> (8 * i));
   }
+}
+
+std::uint32_t attachment_crc(const Attachment& attachment) {
+  Bytes fields;
+  put_attachment_fields(fields, attachment);
+  return crc32(fields);
 }
 
 void append_message(Bytes& out, ChannelId channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,

@@ -167,16 +167,42 @@ struct DataEnd final {
   bool operator==(const DataEnd&) const = default;
 };
 
-/// A record this library carries without interpreting: Attachment, Attachment Index, and opcodes
-/// it does not know (0x80-0xFF are application extensions).
+/// A file attached to the recording (outside chunks; qvsim writes none itself, other tools do).
+struct Attachment final {
+  std::uint64_t log_time_ns = 0;
+  std::uint64_t create_time_ns = 0;
+  std::string name;
+  std::string media_type;
+  Bytes data;
+  /// CRC-32 of every field before it as encoded; 0 = not computed. append_record() writes the
+  /// value given here (McapWriter::write_attachment computes it).
+  std::uint32_t crc = 0;
+  bool operator==(const Attachment&) const = default;
+};
+
+/// Locates one Attachment record (summary section).
+struct AttachmentIndex final {
+  std::uint64_t offset = 0;  ///< file offset of the Attachment record
+  std::uint64_t length = 0;  ///< whole record, prefix included
+  std::uint64_t log_time_ns = 0;
+  std::uint64_t create_time_ns = 0;
+  std::uint64_t data_size = 0;
+  std::string name;
+  std::string media_type;
+  bool operator==(const AttachmentIndex&) const = default;
+};
+
+/// A record this library carries without interpreting: an opcode it does not know. The spec
+/// reserves 0x01-0x7F for the format (a later version may add records there) and leaves
+/// 0x80-0xFF to applications; readers skip what they do not know.
 struct OpaqueRecord final {
   std::uint8_t opcode = 0;
   Bytes content;
   bool operator==(const OpaqueRecord&) const = default;
 };
 
-using Record = std::variant<Header, Footer, Schema, Channel, Message, Chunk, MessageIndex, ChunkIndex,
-                            Statistics, Metadata, MetadataIndex, SummaryOffset, DataEnd, OpaqueRecord>;
+using Record = std::variant<Header, Footer, Schema, Channel, Message, Chunk, MessageIndex, ChunkIndex, Attachment,
+                            AttachmentIndex, Statistics, Metadata, MetadataIndex, SummaryOffset, DataEnd, OpaqueRecord>;
 
 /// A malformed, truncated or unsupported MCAP byte stream. offset() is the file offset where
 /// the problem was found, reason() what was wrong there; what() carries both.
@@ -197,6 +223,9 @@ std::uint8_t opcode_of(const Record& record);
 /// Appends the whole record (prefix and content) to `out`.
 void append_record(Bytes& out, const Record& record);
 
+/// The CRC an Attachment record carries: of its encoded fields before the crc field.
+std::uint32_t attachment_crc(const Attachment& attachment);
+
 /// Appends a Message record whose data is taken from `data`, without building a Message first
 /// (the writer's hot path: one copy of the sample, into the chunk buffer).
 void append_message(Bytes& out, ChannelId channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
@@ -204,8 +233,8 @@ void append_message(Bytes& out, ChannelId channel_id, std::uint32_t sequence, st
 
 /// Decodes one record's content. `content_offset` is the file offset of content[0], used only in
 /// error messages. Every length field is checked against the bytes actually present; any
-/// violation throws McapError naming the record, the field and the offset. Unknown opcodes,
-/// Attachment and Attachment Index come back as OpaqueRecord; opcode 0 is an error.
+/// violation throws McapError naming the record, the field and the offset. Unknown opcodes come
+/// back as OpaqueRecord; opcode 0 is an error.
 Record decode_record(std::uint8_t opcode, std::span<const std::uint8_t> content, std::uint64_t content_offset);
 
 }  // namespace qvsim::mcap

@@ -42,12 +42,7 @@ RecoverResult recover(const std::filesystem::path& input, const std::filesystem:
           } else if constexpr (std::is_same_v<T, Channel>) {
             if (!channel_ids.contains(rec.id)) {
               const SchemaId schema = rec.schema_id == 0 ? SchemaId{0} : schema_ids.at(rec.schema_id);
-              try {
-                channel_ids[rec.id] = writer.add_channel(rec.topic, schema, rec.message_encoding, rec.metadata);
-              } catch (const std::invalid_argument&) {
-                throw McapError(rec_at.offset, "a second, different channel on topic " + rec.topic +
-                                              " (qvsim files hold one channel per topic)");
-              }
+              channel_ids[rec.id] = writer.add_further_channel(rec.topic, schema, rec.message_encoding, rec.metadata);
               ++result.channels_kept;
             }
           } else if constexpr (std::is_same_v<T, Message>) {
@@ -57,9 +52,15 @@ RecoverResult recover(const std::filesystem::path& input, const std::filesystem:
           } else if constexpr (std::is_same_v<T, Metadata>) {
             writer.write_metadata(rec.name, rec.metadata);
             ++result.metadata_kept;
+          } else if constexpr (std::is_same_v<T, Attachment>) {
+            writer.write_attachment(std::move(rec));
+            ++result.attachments_kept;
           } else if constexpr (std::is_same_v<T, Chunk>) {
             writer.flush();  // keep the input's chunk boundaries
             ++result.chunks_kept;
+            ++result.input_chunks[rec.compression];
+          } else if constexpr (std::is_same_v<T, OpaqueRecord>) {
+            ++result.records_dropped[rec.opcode];
           }
         },
         rec_at.record);
@@ -74,6 +75,7 @@ RecoverResult recover(const std::filesystem::path& input, const std::filesystem:
   result.bytes_dropped = status.unreadable_bytes();
   result.input_complete = status.complete;
   result.stop = status.stop;
+  result.output_compression = options.compression;
   return result;
 }
 

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "mcap/split_parts.hpp"
+
 namespace qvsim::mcap {
 namespace {
 
@@ -21,14 +23,6 @@ void put_at(Bytes& b, std::size_t at, std::uint64_t value, std::size_t width) {
   for (std::size_t i = 0; i < width; ++i) {
     b[at + i] = static_cast<std::uint8_t>(value >> (8 * i));
   }
-}
-
-std::filesystem::path split_path(const std::filesystem::path& base, std::size_t index) {
-  char suffix[16];
-  std::snprintf(suffix, sizeof suffix, "_%03zu", index);
-  std::filesystem::path p = base;
-  p.replace_filename(base.stem().string() + suffix + base.extension().string());
-  return p;
 }
 
 // Makes the new directory entry durable too: without it a power loss can lose the whole file.
@@ -161,10 +155,6 @@ SchemaId McapWriter::add_omgidl_schema(std::string type_name, std::string_view i
 ChannelId McapWriter::add_channel(std::string topic, SchemaId schema_id, std::string message_encoding,
                                   KeyValues metadata) {
   require_open();
-  if (schema_id != 0 && schema_id > schemas_.size()) {
-    throw std::invalid_argument("McapWriter: channel " + topic + " refers to unknown schema " +
-                                std::to_string(schema_id));
-  }
   for (const Channel& c : channels_) {
     if (c.topic == topic) {
       if (c.schema_id == schema_id && c.message_encoding == message_encoding && c.metadata == metadata) {
@@ -172,6 +162,16 @@ ChannelId McapWriter::add_channel(std::string topic, SchemaId schema_id, std::st
       }
       throw std::invalid_argument("McapWriter: topic " + topic + " already has a different channel");
     }
+  }
+  return add_further_channel(std::move(topic), schema_id, std::move(message_encoding), std::move(metadata));
+}
+
+ChannelId McapWriter::add_further_channel(std::string topic, SchemaId schema_id, std::string message_encoding,
+                                          KeyValues metadata) {
+  require_open();
+  if (schema_id != 0 && schema_id > schemas_.size()) {
+    throw std::invalid_argument("McapWriter: channel " + topic + " refers to unknown schema " +
+                                std::to_string(schema_id));
   }
   if (channels_.size() >= 0xFFFF) {
     throw std::length_error("McapWriter: more than 65535 channels");
@@ -234,6 +234,15 @@ void McapWriter::write_metadata(std::string name, KeyValues metadata) {
   write_record_now(m);
   file_.metadata_indexes.push_back(MetadataIndex{at, file_.bytes - at, m.name});
   metadata_.push_back(std::move(m));
+}
+
+void McapWriter::write_attachment(Attachment a) {
+  require_open();
+  a.crc = attachment_crc(a);
+  const std::uint64_t at = file_.bytes;
+  write_record_now(a);
+  file_.attachment_indexes.push_back(
+      AttachmentIndex{at, file_.bytes - at, a.log_time_ns, a.create_time_ns, a.data.size(), a.name, a.media_type});
 }
 
 void McapWriter::flush_if_due() {
@@ -324,6 +333,7 @@ void McapWriter::finish_file() {
   st.schema_count = static_cast<std::uint16_t>(schemas_.size());
   st.channel_count = static_cast<std::uint32_t>(channels_.size());
   st.metadata_count = static_cast<std::uint32_t>(file_.metadata_indexes.size());
+  st.attachment_count = static_cast<std::uint32_t>(file_.attachment_indexes.size());
   for (const Channel& c : channels_) {
     st.channel_message_counts.try_emplace(c.id, 0);
   }
@@ -334,6 +344,7 @@ void McapWriter::finish_file() {
                                     file_.chunk_index_records.size()});
     tail.insert(tail.end(), file_.chunk_index_records.begin(), file_.chunk_index_records.end());
   }
+  group(Opcode::attachment_index, file_.attachment_indexes);
   group(Opcode::metadata_index, file_.metadata_indexes);
   group(Opcode::statistics, std::vector<Statistics>{st});
 
@@ -368,7 +379,7 @@ void McapWriter::finish_file() {
 void McapWriter::roll_file() {
   finish_file();
   roll_pending_ = false;
-  open_file(split_path(base_path_, paths_.size()));
+  open_file(split_part_path(base_path_, paths_.size()));
 }
 
 void McapWriter::close() {

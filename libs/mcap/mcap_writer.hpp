@@ -4,11 +4,12 @@
 //
 // File layout written:
 //   magic, Header,
-//   Schema / Channel records as they are added, Metadata records as they are written (all outside
-//   chunks, written to the file at once), then per chunk: Chunk + one Message Index per channel,
+//   Schema / Channel records as they are added, Metadata and Attachment records as they are
+//   written (all outside chunks, written to the file at once), then per chunk: Chunk + one
+//   Message Index per channel,
 //   on close(): DataEnd (CRC of all bytes before it), summary section grouped by opcode (Schema,
-//   Channel, Chunk Index, Metadata Index, Statistics), one Summary Offset per group, Footer (with
-//   the summary CRC), magic.
+//   Channel, Chunk Index, Attachment Index, Metadata Index, Statistics), one Summary Offset per
+//   group, Footer (with the summary CRC), magic.
 //
 // Crash safety. Bytes reach the file only as whole records or whole chunks, each with a single
 // write(2), and a Schema or Channel record is written before any chunk that uses it. So after a
@@ -35,8 +36,9 @@
 // Splitting. With split_size_bytes or split_duration_ns set, the writer closes the current file
 // properly and continues in <stem>_001<ext>, <stem>_002<ext>, ... once the file has grown to
 // split_size_bytes (checked after each chunk) or the message about to be written is
-// split_duration_ns of log time after the file's first message. Every file repeats all schemas,
-// channels and metadata records, so each one is complete on its own.
+// split_duration_ns of log time after the file's first message (split_parts.hpp names the
+// files). Every file repeats all schemas, channels and metadata records, so each one is complete
+// on its own; an attachment is in the file it was written to only.
 //
 // Not thread-safe: one thread writes (the recorder serializes its callbacks into it).
 #include <chrono>
@@ -98,6 +100,11 @@ class McapWriter final {
   /// ones throws std::invalid_argument, as does a schema_id that is neither 0 nor registered.
   ChannelId add_channel(std::string topic, SchemaId schema_id, std::string message_encoding = "cdr",
                         KeyValues metadata = {});
+  /// Registers a new channel whatever channels `topic` has already (the spec allows several
+  /// channels on one topic, e.g. two publishers; recover() carries a file's channels over one
+  /// for one). Throws std::invalid_argument for an unregistered schema_id.
+  ChannelId add_further_channel(std::string topic, SchemaId schema_id, std::string message_encoding,
+                                KeyValues metadata);
 
   /// Appends a message to the open chunk; `data` is stored byte for byte. Throws
   /// std::invalid_argument for an unknown channel. May close the chunk (size or age trigger)
@@ -107,6 +114,8 @@ class McapWriter final {
 
   /// Writes a Metadata record to the file at once (and to every later split file).
   void write_metadata(std::string name, KeyValues metadata);
+  /// Writes an Attachment record (its crc computed here) to the current file at once.
+  void write_attachment(Attachment attachment);
 
   /// Closes the open chunk if its first message is flush_period old.
   void flush_if_due();
@@ -136,6 +145,7 @@ class McapWriter final {
     Crc32 data_crc;
     Bytes chunk_index_records;  ///< encoded, for the summary
     std::vector<MetadataIndex> metadata_indexes;
+    std::vector<AttachmentIndex> attachment_indexes;
     Statistics statistics;
     std::uint64_t first_log_time_ns = 0;
   };

@@ -444,5 +444,106 @@ TEST(McapReader, RejectsWhatTheSpecForbids) {
   EXPECT_NE(reason_of(b).find("after the trailing magic"), std::string::npos);
 }
 
+// The spec reserves opcodes 0x01-0x7F for the format and leaves 0x80-0xFF to applications;
+// readers skip the ones they do not know. Outside chunks, inside uncompressed and compressed
+// chunks, and in the summary section: skipped, counted by opcode, the rest read as usual.
+TEST(McapReader, SkipsUnknownAndPrivateOpcodesInAndOutsideChunks) {
+  TempDir dir;
+  const auto path = dir / "private.mcap";
+  for (Compression c : {Compression::none, Compression::zstd, Compression::lz4}) {
+    SCOPED_TRACE(std::string(compression_config_name(c)));
+    const Message m1{1, 0, 10, 9, {1, 2, 3}};
+    const Message m2{1, 1, 20, 19, {4, 5}};
+    test::FileBuilder f;
+    f.record(Schema{1, "m::A", "omgidl", {'x'}})
+        .record(OpaqueRecord{0x80, {9, 9}})
+        .record(Channel{1, 1, "/a", "cdr", {}})
+        .chunk({OpaqueRecord{0x42, {}}, m1, OpaqueRecord{0xFF, {1, 2, 3, 4}}}, c)
+        .record(OpaqueRecord{0x7F, {7}})
+        .chunk({m2}, c);
+    f.write(path);
+    const FileContents got = read_file(path);
+    EXPECT_TRUE(got.status.complete);
+    EXPECT_EQ(got.messages, (std::vector<Message>{m1, m2}));
+    EXPECT_EQ(got.status.skipped_records,
+              (std::map<std::uint8_t, std::uint64_t>{{0x42, 1}, {0x7F, 1}, {0x80, 1}, {0xFF, 1}}));
+  }
+  // In the summary section too (between DataEnd and Footer).
+  Bytes b = file_start();
+  append_record(b, DataEnd{0});
+  const std::uint64_t summary_start = b.size();
+  append_record(b, OpaqueRecord{0x90, {1}});
+  append_record(b, Statistics{});
+  append_record(b, Footer{summary_start, 0, 0});
+  b.insert(b.end(), kMagic.begin(), kMagic.end());
+  test::write_bytes(path, b);
+  const FileContents got = read_file(path);
+  EXPECT_TRUE(got.status.complete);
+  EXPECT_EQ(got.status.skipped_records, (std::map<std::uint8_t, std::uint64_t>{{0x90, 1}}));
+  EXPECT_TRUE(McapReader(path).read_summary()->statistics.has_value());
+}
+
+// Skipping is for opcodes the reader does not know: a known record out of place in a chunk is
+// still an error.
+TEST(McapReader, AKnownRecordOutOfPlaceInAChunkIsStillRefused) {
+  TempDir dir;
+  const auto path = dir / "x.mcap";
+  test::FileBuilder().chunk({Metadata{"m", {}}}).write(path);
+  try {
+    read_file(path);
+    FAIL() << "accepted a Metadata record inside a chunk";
+  } catch (const McapError& e) {
+    EXPECT_NE(e.reason().find("record 0x0C is not allowed inside a chunk"), std::string::npos) << e.reason();
+  }
+}
+
+// Attachments: written with their CRC and indexed in the summary; read back field for field; a
+// damaged one is refused, one without a CRC (0) accepted.
+TEST(McapReader, ReadsAttachmentsAndChecksTheirCrc) {
+  TempDir dir;
+  const auto path = dir / "att.mcap";
+  const Attachment a{5, 6, "calibration.yaml", "application/yaml", {'k', ':', ' ', '1'}, 0};
+  {
+    McapWriter w(path, test::fast_options(1000));
+    w.write_attachment(a);
+    w.close();
+  }
+  const FileContents got = read_file(path);
+  ASSERT_EQ(got.attachments.size(), 1u);
+  Attachment expected = a;
+  expected.crc = attachment_crc(a);
+  EXPECT_NE(expected.crc, 0u);
+  EXPECT_EQ(got.attachments[0], expected);
+  ASSERT_TRUE(got.statistics.has_value());
+  EXPECT_EQ(got.statistics->attachment_count, 1u);
+  const Summary summary = McapReader(path).read_summary().value();
+  ASSERT_EQ(summary.attachment_indexes.size(), 1u);
+  const AttachmentIndex& ai = summary.attachment_indexes[0];
+  EXPECT_EQ(ai.name, a.name);
+  EXPECT_EQ(ai.media_type, a.media_type);
+  EXPECT_EQ(ai.data_size, a.data.size());
+  EXPECT_EQ(ai.log_time_ns, 5u);
+  EXPECT_EQ(ai.create_time_ns, 6u);
+  Bytes at = test::read_bytes(path);
+  EXPECT_EQ(at[ai.offset], 0x09);
+  EXPECT_EQ(ai.length, kRecordPrefixBytes + 8 + 8 + 4 + a.name.size() + 4 + a.media_type.size() + 8 + a.data.size() + 4);
+
+  // One data byte changed (and the data section CRC off, so that the attachment's own CRC speaks).
+  test::FileBuilder damaged;
+  Attachment bad = expected;
+  bad.data[0] ^= 1u;
+  damaged.record(bad);
+  damaged.write(path);
+  try {
+    read_file(path);
+    FAIL() << "accepted a damaged attachment";
+  } catch (const McapError& e) {
+    EXPECT_NE(e.reason().find("attachment calibration.yaml: CRC mismatch"), std::string::npos) << e.reason();
+  }
+  bad.crc = 0;
+  test::FileBuilder().record(bad).write(path);
+  EXPECT_EQ(read_file(path).attachments, std::vector<Attachment>{bad});
+}
+
 }  // namespace
 }  // namespace qvsim::mcap

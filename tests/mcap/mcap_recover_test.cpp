@@ -144,6 +144,8 @@ TEST(McapRecover, RecoversACompressedFileCutShort) {
       WriterOptions out_options = test::fast_options(1 << 20);
       out_options.compression = out_c;
       const RecoverResult r = recover(dir / "cut.mcap", dir / "out.mcap", out_options);
+      EXPECT_EQ(r.input_chunks, (std::map<std::string, std::uint64_t>{{std::string(compression_name(in_c)), 2}}));
+      EXPECT_EQ(r.output_compression, out_c);
       const std::size_t expected = full.read_chunk_messages(summary.chunk_indexes[0]).size() +
                                    full.read_chunk_messages(summary.chunk_indexes[1]).size();
       EXPECT_EQ(r.messages_kept, expected);
@@ -165,6 +167,72 @@ TEST(McapRecover, RefusesToOverwriteItsInput) {
   test::write_sample(dir / "in.mcap", test::fast_options(1000), 10);
   EXPECT_THROW(recover(dir / "in.mcap", dir / "in.mcap"), std::invalid_argument);
   EXPECT_EQ(read_file(dir / "in.mcap").messages.size(), 10u);
+}
+
+// Two channels on one topic (two publishers, or another tool's file) come back as two channels,
+// each with its own messages; a private record cannot be kept and is counted as dropped.
+TEST(McapRecover, KeepsTwoChannelsOnOneTopicAndCountsWhatItDrops) {
+  TempDir dir;
+  const Message a{1, 0, 10, 10, {1}};
+  const Message b{2, 0, 11, 11, {2, 2}};
+  const Message c{1, 1, 12, 12, {3, 3, 3}};
+  test::FileBuilder()
+      .record(Schema{1, "m::A", "omgidl", {'x'}})
+      .record(Channel{1, 1, "/shared", "cdr", {{"publisher", "one"}}})
+      .record(Channel{2, 1, "/shared", "cdr", {{"publisher", "two"}}})
+      .chunk({a, b, OpaqueRecord{0x81, {5}}, c})
+      .record(OpaqueRecord{0x81, {6}})
+      .write(dir / "in.mcap");
+  const RecoverResult r = recover(dir / "in.mcap", dir / "out.mcap", test::fast_options(1000));
+  EXPECT_TRUE(r.input_complete);
+  EXPECT_EQ(r.channels_kept, 2u);
+  EXPECT_EQ(r.messages_kept, 3u);
+  EXPECT_EQ(r.records_dropped, (std::map<std::uint8_t, std::uint64_t>{{0x81, 2}}));
+  EXPECT_FALSE(r.kept_everything());
+  const FileContents out = read_file(dir / "out.mcap");
+  ASSERT_EQ(out.channels.size(), 2u);
+  EXPECT_EQ(out.channels.at(1).metadata.at("publisher"), "one");
+  EXPECT_EQ(out.channels.at(2).metadata.at("publisher"), "two");
+  EXPECT_EQ(out.channels.at(2).topic, "/shared");
+  EXPECT_EQ(out.messages, (std::vector<Message>{a, b, c}));
+  EXPECT_TRUE(out.status.skipped_records.empty());
+}
+
+// Attachments and metadata come back; a complete input loses nothing, a cut one says so.
+TEST(McapRecover, KeepsAttachmentsAndMetadata) {
+  TempDir dir;
+  Attachment att{7, 8, "notes.txt", "text/plain", {'h', 'i'}, 0};
+  test::Sample s;
+  {
+    McapWriter w(dir / "in.mcap", test::fast_options(1000));
+    s = test::register_sample(w);
+    w.write_attachment(att);
+    for (std::uint64_t i = 0; i < 300; ++i) {
+      const Message m = test::sample_message(i);
+      w.write_message(m.channel_id, m.sequence, m.log_time_ns, m.publish_time_ns, m.data);
+    }
+    w.close();
+  }
+  att.crc = attachment_crc(att);
+  const RecoverResult whole = recover(dir / "in.mcap", dir / "whole.mcap", test::fast_options(1000));
+  EXPECT_TRUE(whole.kept_everything());
+  EXPECT_EQ(whole.attachments_kept, 1u);
+  EXPECT_EQ(whole.metadata_kept, s.metadata.size());
+  const FileContents out = read_file(dir / "whole.mcap");
+  EXPECT_EQ(out.attachments, std::vector<Attachment>{att});
+  EXPECT_EQ(out.metadata, s.metadata);
+  EXPECT_EQ(out.statistics->attachment_count, 1u);
+  EXPECT_EQ(McapReader(dir / "whole.mcap").read_summary()->attachment_indexes.size(), 1u);
+
+  Bytes b = test::read_bytes(dir / "in.mcap");
+  b.resize(b.size() - 100);  // into the summary: the data section is all there, the file is not complete
+  test::write_bytes(dir / "cut.mcap", b);
+  const RecoverResult cut = recover(dir / "cut.mcap", dir / "fixed.mcap", test::fast_options(1000));
+  EXPECT_FALSE(cut.kept_everything());
+  EXPECT_GT(cut.bytes_dropped, 0u);
+  EXPECT_EQ(cut.attachments_kept, 1u);
+  EXPECT_EQ(cut.messages_kept, 300u);
+  EXPECT_EQ(read_file(dir / "fixed.mcap").attachments, std::vector<Attachment>{att});
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // sample recording whose every message the test knows independently of the file.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -12,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "mcap/chunk_compression.hpp"
+#include "mcap/crc32.hpp"
 #include "mcap/mcap_records.hpp"
 #include "mcap/mcap_writer.hpp"
 
@@ -154,5 +157,45 @@ inline WriterOptions fast_options(std::uint64_t chunk_size_bytes) {
   o.fsync = false;
   return o;
 }
+
+/// A hand-built file: magic and Header, then the records and chunks as given, then DataEnd,
+/// Footer (no summary) and magic on bytes(). For what the writer never writes (records of
+/// unknown opcodes, several channels on one topic, chunks another tool packed).
+class FileBuilder final {
+ public:
+  FileBuilder() : bytes_(kMagic.begin(), kMagic.end()) { append_record(bytes_, Header{"", "hand-made"}); }
+  FileBuilder& record(const Record& r) {
+    append_record(bytes_, r);
+    return *this;
+  }
+  /// One Chunk of `records`, compressed with `c`, its time range that of its messages.
+  FileBuilder& chunk(const std::vector<Record>& records, Compression c = Compression::none) {
+    Bytes run;
+    std::uint64_t start = 0, end = 0;
+    bool any = false;
+    for (const Record& r : records) {
+      append_record(run, r);
+      if (const auto* m = std::get_if<Message>(&r)) {
+        start = any ? std::min(start, m->log_time_ns) : m->log_time_ns;
+        end = any ? std::max(end, m->log_time_ns) : m->log_time_ns;
+        any = true;
+      }
+    }
+    append_record(bytes_, Chunk{start, end, run.size(), crc32(run), std::string(compression_name(c)),
+                                compress_records(c, run)});
+    return *this;
+  }
+  Bytes bytes() const {
+    Bytes b = bytes_;
+    append_record(b, DataEnd{0});
+    append_record(b, Footer{0, 0, 0});
+    b.insert(b.end(), kMagic.begin(), kMagic.end());
+    return b;
+  }
+  void write(const std::filesystem::path& path) const { write_bytes(path, bytes()); }
+
+ private:
+  Bytes bytes_;
+};
 
 }  // namespace qvsim::mcap::test
