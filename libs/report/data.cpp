@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "bus/cdr_codec.hpp"
+#include "mcap/split_parts.hpp"
 
 namespace qvsim::report {
 namespace {
@@ -41,7 +42,6 @@ class Loader final {
   }
   void on(const mcap::Chunk&, const RecordAt&) { ++r_.chunks; }
   void on(const mcap::Metadata& m, const RecordAt&) { r_.metadata.push_back(m); }
-  void on(const mcap::Statistics& s, const RecordAt&) { r_.statistics = s; }
   void on(const mcap::Message& m, const RecordAt& at) {
     ++r_.messages;
     // The reader guarantees the channel was defined before the message.
@@ -114,22 +114,29 @@ std::optional<mcap::KeyValues> Recording::metadata_named(const std::string& name
   return std::nullopt;
 }
 
-Recording load_recording(const std::filesystem::path& file, mcap::ReadMode mode, const ScanProgress& progress) {
+Recording load_recording(const std::vector<std::filesystem::path>& parts, mcap::ReadMode mode,
+                         const ScanProgress& progress) {
   Recording r;
-  r.file = file;
-  mcap::McapReader reader(file, mode);
+  r.file = parts.at(0);
+  r.parts = parts;
+  mcap::PartsReader reader(parts, mode);
   Loader loader(r);
   while (std::optional<mcap::RecordAt> at = reader.next()) {
     loader(*at);
     if (progress && !at->in_chunk) {
-      progress(at->offset + at->length, reader.file_size());
+      progress(reader.bytes_before_part() + at->offset + at->length, reader.total_bytes());
     }
   }
   r.status = reader.status();
+  r.statistics = reader.statistics();
   if (progress) {
     progress(r.status.valid_bytes, r.status.file_size);
   }
   return r;
+}
+
+Recording load_recording(const std::filesystem::path& file, mcap::ReadMode mode, const ScanProgress& progress) {
+  return load_recording(std::vector<std::filesystem::path>{file}, mode, progress);
 }
 
 }  // namespace qvsim::report

@@ -1,8 +1,9 @@
 #pragma once
 // What `qvsim report` reads out of a recording (docs/recording.md): one linear scan of the MCAP
-// file with libs/mcap's validating reader, every message of a qvsim topic decoded with
-// bus::decode_cdr and judged by messages::validate, kept per topic with its MCAP log and
-// publish times, plus the run's metadata.
+// file — or of every part of a split recording in order, as one (mcap/split_parts.hpp) — with
+// libs/mcap's validating reader, every message of a qvsim topic decoded with bus::decode_cdr and
+// judged by messages::validate, kept per topic with its MCAP log and publish times, plus the
+// run's metadata.
 //
 // A message is kept only if it decodes and its validator passes (what a bus reader would hand
 // a service); every other one is counted on its channel and the first few are listed with the
@@ -57,14 +58,15 @@ struct ChannelTally final {
 /// A message left out of the report, and why.
 struct Rejected final {
   std::string topic;
-  std::uint64_t file_offset = 0;  ///< of its Message record
+  std::uint64_t file_offset = 0;  ///< of its Message record (in its part of a split recording)
   std::uint32_t sequence = 0;
   std::uint64_t log_time_ns = 0;
   std::string reason;
 };
 
 struct Recording final {
-  std::filesystem::path file;
+  std::filesystem::path file;               ///< the first part
+  std::vector<std::filesystem::path> parts;  ///< every part read, in order (file alone if not split)
   std::vector<Received<messages::TruthState>> truth;
   std::vector<Received<messages::VectorMeasurement>> vectors;
   std::vector<Received<messages::GyroMeasurement>> gyros;
@@ -79,9 +81,9 @@ struct Recording final {
   std::uint64_t rejected_count = 0;        ///< decode failures + invalid, all channels
   std::vector<Rejected> rejected;          ///< the first kMaxListedRejections of them
   std::vector<mcap::Metadata> metadata;    ///< file order
-  std::optional<mcap::Statistics> statistics;  ///< from the summary section, if any
+  std::optional<mcap::Statistics> statistics;  ///< the summary sections', if every part has one
   std::uint64_t chunks = 0;
-  mcap::ScanStatus status;
+  mcap::ScanStatus status;  ///< of all parts together (PartsReader::status)
 
   /// The "yaml" entry of the first "qvsim.scenario" metadata record, if any.
   std::optional<std::string> scenario_yaml() const;
@@ -116,11 +118,16 @@ decltype(auto) visit_series(R& r, bus::TopicId id, Fn&& fn) {
   return fn(r.faults);
 }
 
-/// Called now and then during the scan with the bytes read so far and the file's size.
+/// Called now and then during the scan with the bytes read so far and the size of all parts.
 using ScanProgress = std::function<void(std::uint64_t bytes_done, std::uint64_t bytes_total)>;
 
-/// Scans and decodes `file`. Throws std::system_error if it cannot be opened, mcap::McapError
-/// for a bad file (strict mode: any problem; tolerant mode: a file that is not MCAP at all).
+/// Scans and decodes the parts of one recording in order (mcap::recording_parts lists a split
+/// one's). Throws std::system_error if a part cannot be opened, mcap::McapError for a bad file
+/// (strict mode: any problem, its reason naming the part; tolerant mode: a first part that is
+/// not MCAP at all).
+Recording load_recording(const std::vector<std::filesystem::path>& parts, mcap::ReadMode mode,
+                         const ScanProgress& progress = {});
+/// load_recording of `file` alone.
 Recording load_recording(const std::filesystem::path& file, mcap::ReadMode mode, const ScanProgress& progress = {});
 
 }  // namespace qvsim::report

@@ -221,7 +221,11 @@ void write_summary_md(const fs::path& dir, const Recording& r, const Series& s, 
     md += "> **WARNING: " + warning + ".** Run `qvsim mcap recover` on it for a complete file.\n\n";
   }
   md += "## Recording\n\n";
-  md += fmt::format("- file: `{}`, {} bytes, {} chunks, {}\n", r.file.string(), r.status.file_size, r.chunks,
+  std::string parts;
+  for (std::size_t i = 1; i < r.parts.size(); ++i) {
+    parts += fmt::format("{}`{}`", i == 1 ? " and its split parts " : ", ", r.parts[i].filename().string());
+  }
+  md += fmt::format("- file: `{}`{}, {} bytes, {} chunks, {}\n", r.file.string(), parts, r.status.file_size, r.chunks,
                     r.statistics ? "summary section present" : "no summary section");
   md += fmt::format("- duration: {} s simulated (ticks {}..{}, {} truth ticks), {} s recorder time\n",
                     num(f.duration_sim_s, "{:.6g}"), f.first_tick, f.last_tick, f.ticks,

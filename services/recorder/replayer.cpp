@@ -1,5 +1,7 @@
 #include "recorder/replayer.hpp"
 
+#include "mcap/split_parts.hpp"
+
 #include <algorithm>
 #include <sstream>
 #include <stdexcept>
@@ -25,8 +27,8 @@ struct Replayer::AnyWriter final {
       writer;
 };
 
-Recording read_recording(const std::filesystem::path& file, mcap::ReadMode mode) {
-  const mcap::FileContents contents = mcap::read_file(file, mode);
+Recording read_recording(const std::vector<std::filesystem::path>& parts, mcap::ReadMode mode) {
+  const mcap::FileContents contents = mcap::read_parts(parts, mode);
   Recording out;
   out.status = contents.status;
   for (const mcap::Metadata& m : contents.metadata) {

@@ -41,8 +41,10 @@ struct Recording final {
   mcap::ScanStatus status;
 };
 
-/// Reads a recording; strict mode throws mcap::McapError (offset and reason) on any defect.
-Recording read_recording(const std::filesystem::path& file, mcap::ReadMode mode = mcap::ReadMode::strict);
+/// Reads a recording's parts in order as one (mcap/split_parts.hpp: a split recording is FILE and
+/// mcap::recording_parts(FILE)); strict mode throws mcap::McapError (offset and reason, naming
+/// the part) on any defect.
+Recording read_recording(const std::vector<std::filesystem::path>& parts, mcap::ReadMode mode = mcap::ReadMode::strict);
 
 /// "state", "qvsim/state", "measurement/vector", "measurements" (both measurement topics), ...
 /// Throws std::invalid_argument naming the unknown entry.

@@ -1,5 +1,7 @@
 #include "mcap/mcap_records.hpp"
 
+#include "mcap/crc32.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -84,6 +86,8 @@ std::vector<Record> one_of_each() {
           Chunk{5, 6, 3, 0x1234, "", {9, 8, 7}},
           MessageIndex{2, {{5, 0}, {6, 31}}},
           ci,
+          Attachment{3, 4, "cal.yaml", "application/yaml", {'a', 0, 1}, 0x5566},
+          AttachmentIndex{120, 60, 3, 4, 3, "cal.yaml", "application/yaml"},
           st,
           Metadata{"scenario", {{"text", "seed: 1\n"}}},
           MetadataIndex{64, 40, "scenario"},
@@ -192,7 +196,31 @@ TEST(McapRecords, MalformedArraysAndMapsAreRejected) {
 TEST(McapRecords, OpcodeZeroIsInvalidUnknownOpcodesAreOpaque) {
   EXPECT_THROW(decode_record(0x00, Bytes{}, 9), McapError);
   EXPECT_EQ(decode_record(0x42, Bytes{1, 2}, 9), Record(OpaqueRecord{0x42, {1, 2}}));
-  EXPECT_EQ(decode_record(0x09, Bytes{3}, 9), Record(OpaqueRecord{0x09, {3}}));  // Attachment: carried, not parsed
+  EXPECT_EQ(decode_record(0x7F, Bytes{3}, 9), Record(OpaqueRecord{0x7F, {3}}));
+}
+
+// The Attachment layout of the spec, built by hand: log_time, create_time, name, media_type,
+// uint64-length-prefixed data, then the CRC-32 of all of those bytes.
+TEST(McapRecords, AttachmentFollowsTheSpecLayout) {
+  Bytes b;
+  le(b, 5, 8);
+  le(b, 6, 8);
+  le(b, 1, 4);
+  b.push_back('n');
+  le(b, 2, 4);
+  b.push_back('t');
+  b.push_back('/');
+  le(b, 3, 8);
+  b.insert(b.end(), {1, 2, 3});
+  const std::uint32_t crc = crc32(b);
+  le(b, crc, 4);
+  const Attachment a{5, 6, "n", "t/", {1, 2, 3}, crc};
+  EXPECT_EQ(decode_record(0x09, b, 0), Record(a));
+  EXPECT_EQ(attachment_crc(a), crc);
+  const Bytes encoded = encode(a);
+  EXPECT_EQ(Bytes(encoded.begin() + kRecordPrefixBytes, encoded.end()), b);
+  b.pop_back();  // the CRC cut short
+  EXPECT_THROW(decode_record(0x09, b, 0), McapError);
 }
 
 }  // namespace

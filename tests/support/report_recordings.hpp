@@ -96,6 +96,7 @@ struct Synthetic final {
   std::vector<Sensor> sensors = {{1, {1.0, 0.0, 0.0}, {0.001, 0.0, 0.0}, 0.001},
                                  {2, {0.0, 1.0, 0.0}, {0.0, 0.0, -0.002}, 0.003}};
   std::string scenario_yaml;  ///< "" = no qvsim.scenario metadata
+  std::uint64_t split_size_bytes = 0;  ///< > 0: written as a split recording (FILE, FILE_001, ...)
 
   double t(std::uint64_t tick) const { return static_cast<double>(tick) * tick_s; }
   Eigen::Quaterniond truth_q(std::uint64_t tick) const {
@@ -129,7 +130,8 @@ inline messages::Header header(std::uint64_t seq, std::uint64_t tick, double t, 
 
 class Out final {
  public:
-  explicit Out(const std::filesystem::path& path) : writer_(path, options()) {}
+  explicit Out(const std::filesystem::path& path, std::uint64_t split_size_bytes = 0)
+      : writer_(path, options(split_size_bytes)) {}
 
   template <class T>
   void put(const T& sample, std::uint64_t log_ns) {
@@ -150,8 +152,9 @@ class Out final {
   mcap::McapWriter& writer() { return writer_; }
 
  private:
-  static mcap::WriterOptions options() {
+  static mcap::WriterOptions options(std::uint64_t split_size_bytes) {
     mcap::WriterOptions o;
+    o.split_size_bytes = split_size_bytes;
     o.fsync = false;
     o.chunk_size_bytes = 64 * 1024;  // several chunks, so a cut file keeps a valid prefix
     o.flush_period = std::chrono::hours(1);
@@ -164,7 +167,7 @@ class Out final {
 
 inline void write_synthetic(const std::filesystem::path& path, const Synthetic& s) {
   using detail::header;
-  detail::Out out(path);
+  detail::Out out(path, s.split_size_bytes);
   if (!s.scenario_yaml.empty()) {
     out.writer().write_metadata("qvsim.scenario", {{"yaml", s.scenario_yaml}});
   }

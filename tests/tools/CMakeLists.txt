@@ -10,3 +10,5 @@ foreach(src ${tool_tests})
 endforeach()
 # report_command_test writes synthetic recordings with tests/support/report_recordings.hpp.
 target_link_libraries(tools_report_command_test PRIVATE qvsim_report)
+# mcap_command_test builds its files with libs/mcap (tests/mcap/mcap_test_support.hpp).
+target_link_libraries(tools_mcap_command_test PRIVATE qvsim_mcap)

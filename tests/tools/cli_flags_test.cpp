@@ -102,8 +102,8 @@ const std::vector<HelpCase> kHelp = {
      {"FILE.mcap (required)", "--rate X", "--topics LIST", "--dds fastdds|cyclone|inproc", "--domain N",
       "--interfaces ADDR,...", "--wait-readers N", "--tolerant", "--secure DIR", "--identity NAME"}},
     {"mcap", {"info", "recover"}},
-    {"mcap info", {"FILE.mcap (required)"}},
-    {"mcap recover", {"FILE.mcap (required)", "--out FILE"}},
+    {"mcap info", {"FILE.mcap (required)", "--json"}},
+    {"mcap recover", {"FILE.mcap (required)", "--out FILE", "--compression none|zstd|lz4"}},
 };
 
 TEST_F(QvsimCliFlags, EveryVerbsHelpListsItsFlagsAndExitsZero) {

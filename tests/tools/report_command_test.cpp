@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include "../support/report_recordings.hpp"
+#include "core/json_file.hpp"
 
 namespace {
 
@@ -242,6 +243,61 @@ TEST_F(QvsimReport, BadFlagsAreExitTwo) {
   EXPECT_TRUE(has_substr(stderr_, "--out: required"));
   EXPECT_EQ(qvsim("report '" + (dir_ / "none.mcap").string() + "' --out '" + (dir_ / "o").string() + "'"), 2);
   EXPECT_TRUE(has_substr(stderr_, "cannot read"));
+}
+
+// report.json without what names or measures the files themselves.
+qvsim::core::Json figures_of(const fs::path& report_dir) {
+  qvsim::core::Json j = qvsim::core::Json::parse(slurp(report_dir / "report.json"));
+  for (const char* key : {"input", "file", "file_bytes", "valid_bytes"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+    j.erase(key);
+  }
+  return j;
+}
+
+// The recorder's split recording (run.mcap, run_001.mcap, ...) is one run: the report of its
+// RUNDIR has every figure and CSV of the same run recorded unsplit.
+TEST_F(QvsimReport, ASplitRecordingGivesTheFiguresOfTheUnsplitOne) {
+  Synthetic spec;
+  spec.scenario_yaml = scenario_with_target(target(spec));
+  fs::create_directories(dir_ / "whole");
+  fs::create_directories(dir_ / "split");
+  write(spec, "whole/run.mcap");
+  spec.split_size_bytes = 80'000;
+  write(spec, "split/run.mcap");
+  ASSERT_TRUE(fs::exists(dir_ / "split" / "run_002.mcap"));  // at least three parts
+  ASSERT_EQ(qvsim("report '" + (dir_ / "whole").string() + "' --out '" + (dir_ / "whole_report").string() +
+                  "' --no-plots"),
+            0)
+      << stderr_;
+  ASSERT_EQ(qvsim("report '" + (dir_ / "split").string() + "' --out '" + (dir_ / "split_report").string() +
+                  "' --no-plots"),
+            0)
+      << stderr_;
+  EXPECT_TRUE(has_substr(stderr_, "and its split parts run_001.mcap, run_002.mcap"));
+  const qvsim::core::Json whole = figures_of(dir_ / "whole_report");
+  const qvsim::core::Json split = figures_of(dir_ / "split_report");
+  EXPECT_EQ(split, whole) << "split:\n" << split.dump(1) << "\nwhole:\n" << whole.dump(1);
+  EXPECT_EQ(split.at("messages"), whole.at("messages"));
+  EXPECT_GT(whole.at("messages").get<std::uint64_t>(), 1000u);
+  for (const char* csv : {"truth.csv", "estimate.csv", "attitude_error.csv", "commands.csv", "residuals.csv",
+                          "latency.csv", "events.csv", "faults.csv"}) {
+    EXPECT_EQ(slurp(dir_ / "split_report" / csv), slurp(dir_ / "whole_report" / csv)) << csv;
+  }
+  EXPECT_TRUE(has_substr(slurp(dir_ / "split_report" / "summary.md"), "and its split parts `run_001.mcap`"));
+
+  // A damaged part is an error naming it; --tolerant reports up to it.
+  qvsim::report_test::copy_prefix(dir_ / "split" / "run_001.mcap", dir_ / "cut.mcap",
+                                  fs::file_size(dir_ / "split" / "run_001.mcap") / 2);
+  fs::rename(dir_ / "cut.mcap", dir_ / "split" / "run_001.mcap");
+  EXPECT_EQ(qvsim("report '" + (dir_ / "split").string() + "' --out '" + (dir_ / "cut_report").string() + "'"), 2);
+  EXPECT_TRUE(has_substr(stderr_, "(run_001.mcap): "));
+  EXPECT_TRUE(has_substr(stderr_, "no report written"));
+  EXPECT_EQ(qvsim("report '" + (dir_ / "split").string() + "' --out '" + (dir_ / "cut_report").string() +
+                  "' --tolerant --no-plots"),
+            0)
+      << stderr_;
+  EXPECT_TRUE(has_substr(stderr_, "WARNING: the recording is INCOMPLETE"));
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "bus/bus.hpp"
 #include "cli/cli_args.hpp"
 #include "common/service_main.hpp"
+#include "mcap/split_parts.hpp"
 #include "recorder/replayer.hpp"
 
 namespace qvsim::cli {
@@ -94,8 +95,12 @@ int run(const Flags& flags) {
   const auto wait_readers = static_cast<std::uint32_t>(flags.wait_readers.value_or(0));
   services::Recording recording;
   try {
-    recording =
-        services::read_recording(file, flags.tolerant ? mcap::ReadMode::tolerant : mcap::ReadMode::strict);
+    // A split recording (FILE, FILE's stem + _001, ...) is replayed part after part as one.
+    const std::vector<std::filesystem::path> parts = mcap::recording_parts(file);
+    if (parts.size() > 1) {
+      std::fprintf(stderr, "qvsim replay: %s and %zu split parts after it\n", file.c_str(), parts.size() - 1);
+    }
+    recording = services::read_recording(parts, flags.tolerant ? mcap::ReadMode::tolerant : mcap::ReadMode::strict);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim replay: %s: %s\n", file.c_str(), e.what());
     return kExitBadInput;
@@ -152,7 +157,8 @@ Verb add_replay_command(Command qvsim) {
   Command app = add_command(qvsim, "replay", "republish a recording's samples on the bus");
   app.footer(kFooter);
   const auto flags = std::make_shared<Flags>();
-  add_text(app, "FILE.mcap", flags->file, "", "the recording").required();
+  add_text(app, "FILE.mcap", flags->file, "", "the recording (with its split parts FILE_001.mcap, ... if any)")
+      .required();
   add_number(app, "--rate", flags->rate, core::Bound::non_negative, "X",
              "speed relative to the recording (default 1; 0 = as fast as possible)");
   add_text(app, "--topics", flags->topics, "LIST",

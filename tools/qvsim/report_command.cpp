@@ -18,6 +18,7 @@
 #include "plot_script.hpp"
 #include "core/json_file.hpp"
 #include "core/sim_scenario.hpp"
+#include "mcap/split_parts.hpp"
 #include "report/data.hpp"
 #include "report/fault_rows.hpp"
 #include "report/figures.hpp"
@@ -32,7 +33,8 @@ using Clock = std::chrono::steady_clock;
 using namespace report;
 
 constexpr const char* kFooter =
-    "Reads a qvsim recording (RUNDIR: its run.mcap) and writes into DIR: PNG plots and index.html\n"
+    "Reads a qvsim recording (RUNDIR: its run.mcap), with its split parts (run_001.mcap, ...) if any,\n"
+    "and writes into DIR: PNG plots and index.html\n"
     "(attitude error with 3-sigma bounds, body rates, wheels and torques, energy and momentum,\n"
     "measurement residuals, latency histograms, event timeline), summary.md with the key figures,\n"
     "report.json and the CSVs behind the plots. A bad or truncated file is an error (exit 2)\n"
@@ -189,10 +191,17 @@ int make_report(const Settings& s) {
     context.faults = fault_rows_of(run_dir);
   }
 
-  std::fprintf(stderr, "qvsim report: reading %s (%s mode)\n", file.c_str(), s.tolerant ? "tolerant" : "strict");
+  // A split recording (the recorder's --split-size-mb / --split-duration-s) is read as one.
+  const std::vector<fs::path> parts = mcap::recording_parts(file);
+  std::string part_names;
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    part_names += (i == 1 ? " and its split parts " : ", ") + parts[i].filename().string();
+  }
+  std::fprintf(stderr, "qvsim report: reading %s%s (%s mode)\n", file.c_str(), part_names.c_str(),
+               s.tolerant ? "tolerant" : "strict");
   Recording recording;
   try {
-    recording = load_recording(file, s.tolerant ? mcap::ReadMode::tolerant : mcap::ReadMode::strict, ScanPrinter(file));
+    recording = load_recording(parts, s.tolerant ? mcap::ReadMode::tolerant : mcap::ReadMode::strict, ScanPrinter(file));
   } catch (const mcap::McapError& e) {
     std::fprintf(stderr,
                  "qvsim report: %s: not a readable MCAP recording: at byte %llu: %s\n"

@@ -1,7 +1,9 @@
 #pragma once
 // `qvsim report FILE.mcap|RUNDIR --out DIR [--tolerant] [--no-plots]`: the analysis of one
 // recording (docs/recording.md). RUNDIR is a `qvsim run` directory: its run.mcap is read, and its
-// scenario.yaml stands in when the recording carries no "qvsim.scenario" metadata.
+// scenario.yaml stands in when the recording carries no "qvsim.scenario" metadata. A split
+// recording (FILE, then FILE's stem + _001, _002, ...: mcap/split_parts.hpp) is read part after
+// part as one run, with the same figures as the same run recorded unsplit.
 //
 // Reads the file with libs/mcap's validating reader. Strict by default: a bad or truncated file
 // (also one a killed recorder left without its Footer) is an error naming the file, the byte
