@@ -12,3 +12,6 @@ endforeach()
 target_link_libraries(tools_report_command_test PRIVATE qvsim_report)
 # mcap_command_test builds its files with libs/mcap (tests/mcap/mcap_test_support.hpp).
 target_link_libraries(tools_mcap_command_test PRIVATE qvsim_mcap)
+# replay_command_test receives the replay on a Fast DDS bus of its own (run it in a network
+# namespace, as tools/test.sh runs every test).
+target_link_libraries(tools_replay_command_test PRIVATE qvsim_bus qvsim_mcap)
