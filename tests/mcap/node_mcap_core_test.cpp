@@ -246,5 +246,68 @@ TEST(NodeMcapCore, FoxgloveReaderAgreesOnACutFileAndItsRecovery) {
   }
 }
 
+// What Foxglove's writer puts in a file and ours does not (tests/mcap/node/write_features.mjs:
+// two channels on one topic, an attachment, zstd chunks): our reader reads all of it, recover
+// keeps all of it, and @mcap/core finds all of it again in the recovered file.
+TEST(NodeMcapCore, OurReaderAndRecoverKeepWhatFoxgloveWrote) {
+  QVSIM_REQUIRE_NODE_TOOLING();
+  TempDir dir;
+  const auto path = dir / "features.mcap";
+  const std::string cmd = std::string("'") + QVSIM_NODE_EXECUTABLE + "' '" + QVSIM_MCAP_NODE_DIR +
+                          "/write_features.mjs' '" + path.string() + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string yaml = "gain: 2\nbias: 0.25\n";
+  const Bytes yaml_bytes(yaml.begin(), yaml.end());
+
+  const FileContents got = read_file(path);
+  ASSERT_TRUE(got.status.complete);
+  ASSERT_EQ(got.channels.size(), 2u);
+  EXPECT_EQ(got.channels.at(1).topic, "/shared");
+  EXPECT_EQ(got.channels.at(2).topic, "/shared");
+  EXPECT_EQ(got.channels.at(1).metadata.at("publisher"), "a");
+  EXPECT_EQ(got.channels.at(2).metadata.at("publisher"), "b");
+  ASSERT_EQ(got.messages.size(), 30u);
+  for (std::uint8_t i = 0; i < 30; ++i) {
+    const Message& m = got.messages[i];
+    EXPECT_EQ(m.channel_id, 1 + i % 2);
+    EXPECT_EQ(m.sequence, i);
+    EXPECT_EQ(m.log_time_ns, 1000u + i);
+    EXPECT_EQ(m.data, (Bytes{i, static_cast<std::uint8_t>(i + 1), static_cast<std::uint8_t>(i + 2)}));
+  }
+  ASSERT_EQ(got.attachments.size(), 1u);
+  const Attachment& a = got.attachments[0];
+  EXPECT_EQ(a.name, "calibration.yaml");
+  EXPECT_EQ(a.media_type, "application/yaml");
+  EXPECT_EQ(a.log_time_ns, 5u);
+  EXPECT_EQ(a.create_time_ns, 6u);
+  EXPECT_EQ(a.data, yaml_bytes);
+  EXPECT_EQ(a.crc, attachment_crc(a));  // @mcap/core writes the CRC; the reader checked it
+  ASSERT_EQ(got.metadata.size(), 1u);
+  EXPECT_EQ(got.metadata[0].metadata.at("writer"), "@mcap/core");
+  EXPECT_EQ(got.statistics->attachment_count, 1u);
+
+  const auto fixed = dir / "recovered.mcap";
+  const RecoverResult r = recover(path, fixed, test::fast_options(2000));
+  EXPECT_TRUE(r.kept_everything());
+  EXPECT_EQ(r.channels_kept, 2u);
+  EXPECT_EQ(r.attachments_kept, 1u);
+  EXPECT_GT(r.input_chunks.at("zstd"), 1u);
+  const NodeRun run = run_check(dir, fixed);
+  ASSERT_EQ(run.exit_code, 0) << run.stderr_text;
+  EXPECT_EQ(fact(run, "indexed", "messages"), "30");
+  EXPECT_EQ(fact(run, "indexed", "attachments"), "1");
+  const auto attachments = facts(run, "stream", "attachment");
+  ASSERT_EQ(attachments.size(), 1u);
+  EXPECT_EQ(attachments[0], (std::vector<std::string>{"calibration.yaml", "application/yaml", "19",
+                                                       std::to_string(crc32(yaml_bytes))}));
+  const auto channels = facts(run, "stream", "channel");
+  ASSERT_EQ(channels.size(), 2u);
+  for (const auto& c : channels) {
+    EXPECT_EQ(c[0], "/shared");
+    EXPECT_EQ(c[4], "15");
+  }
+  EXPECT_EQ(facts(run, "indexed", "metadata"), (std::vector<std::vector<std::string>>{{"versions", "1"}}));
+}
+
 }  // namespace
 }  // namespace qvsim::mcap

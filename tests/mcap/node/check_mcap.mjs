@@ -6,11 +6,13 @@
 //   stream messages N
 //   stream channel TOPIC SCHEMA_NAME SCHEMA_ENCODING MESSAGE_ENCODING COUNT DATA_CRC
 //   stream metadata NAME KEY_COUNT
+//   stream attachment NAME MEDIA_TYPE SIZE DATA_CRC
 //   stream data_section_crc ok|mismatch|absent
 //   indexed messages N                  (only for complete files: through the summary and index)
 //   indexed channel TOPIC COUNT DATA_CRC
 //   indexed statistics MESSAGE_COUNT START_NS END_NS
 //   indexed metadata NAME KEY_COUNT
+//   indexed attachments N                (Attachment Index records in the summary)
 // DATA_CRC is zlib's CRC-32 of the channel's message payloads concatenated in file order.
 // Exits non-zero, with the reader's error on stderr, if @mcap/core rejects the file.
 import { open, readFile } from "node:fs/promises";
@@ -34,6 +36,7 @@ stream.append(bytes);
 const channels = new Map(); // id -> { channel, count, crc }
 const schemas = new Map();
 const metadata = [];
+const attachments = [];
 let messages = 0;
 let dataEnd;
 for (let record; (record = stream.nextRecord()); ) {
@@ -54,6 +57,9 @@ for (let record; (record = stream.nextRecord()); ) {
     case "Metadata":
       metadata.push(record);
       break;
+    case "Attachment":
+      attachments.push(record);
+      break;
     case "DataEnd":
       dataEnd = record;
       break;
@@ -71,6 +77,9 @@ for (const { channel, count, crc } of channels.values()) {
   );
 }
 for (const m of metadata) console.log(`stream metadata ${m.name} ${m.metadata.size}`);
+for (const a of attachments) {
+  console.log(`stream attachment ${a.name} ${a.mediaType} ${a.data.byteLength} ${crc32(a.data) >>> 0}`);
+}
 
 if (!stream.done()) process.exit(0);
 
@@ -108,4 +117,5 @@ for (const [id, channel] of indexed.channelsById) {
 const st = indexed.statistics;
 if (st) console.log(`indexed statistics ${st.messageCount} ${st.messageStartTime} ${st.messageEndTime}`);
 for await (const m of indexed.readMetadata()) console.log(`indexed metadata ${m.name} ${m.metadata.size}`);
+console.log(`indexed attachments ${indexed.attachmentIndexes.length}`);
 await handle.close();
