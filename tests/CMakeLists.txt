@@ -64,7 +64,7 @@ function(qvsim_add_tests)
   endforeach()
 endfunction()
 
-foreach(area physics estimation core messages bus mcap process cli report experiments services launch tools system)
+foreach(area physics estimation core messages bus mcap process cli report experiments services launch tools deploy system)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
