@@ -4,11 +4,13 @@
 // bound, ending on a number; the user script reads only IDL fields of its input topics and the
 // plots of its output topic only fields it declares; the mosaic holds exactly the configured
 // panels. A renamed IDL field fails here (checked below on a copy of the IDL with one renamed).
+// And the script, run by Node as Foxglove runs it, computes the analytic attitude error.
 #include <algorithm>
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <regex>
 #include <set>
@@ -18,6 +20,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/node_tooling.hpp"
+#include "../support/report_recordings.hpp"
 #include "bus/cdr_codec.hpp"
 #include "bus/topics.hpp"
 #include "core/json_file.hpp"
@@ -311,6 +315,53 @@ TEST(FoxgloveLayout, TheCheckFindsARenamedFieldAndABadPath) {
   EXPECT_NE(problems[0].find("no qvsim topic (or script output) qvsim/sate"), std::string::npos) << problems[0];
   EXPECT_NE(problems[1].find("no field h_wheel_B"), std::string::npos) << problems[1];
   EXPECT_NE(problems[2].find("torque_B is an array: index it"), std::string::npos) << problems[2];
+}
+
+// The user script computes what `qvsim report` computes: run by Node (tests/mcap/node/
+// run_layout_script.mjs: compiled by typescript, fed the messages as Foxglove's omgidl decoder
+// gives them) over the report tests' synthetic recording, its last output of every estimate tick
+// is the analytic attitude error δθ_B = −R(q)ᵀ error_N and ±3σ_B, in degrees.
+TEST(FoxgloveLayout, TheScriptPlotsTheAnalyticAttitudeError) {
+  QVSIM_REQUIRE_NODE_TOOLING(QVSIM_NODE_EXECUTABLE, QVSIM_MCAP_NODE_DIR);
+  const report_test::TempDir dir;
+  const report_test::Synthetic s;
+  report_test::write_synthetic(dir / "run.mcap", s);
+  const std::string out = testing::output_of(
+      std::string("'") + QVSIM_NODE_EXECUTABLE + "' '" + QVSIM_MCAP_NODE_DIR + "/run_layout_script.mjs' '" +
+      (fs::path(QVSIM_SOURCE_DIR) / "deploy" / "foxglove" / "qvsim_layout.json").string() + "' '" +
+      (dir / "run.mcap").string() + "'");
+  std::map<std::uint64_t, std::vector<double>> last;  // tick -> its last output's numbers
+  std::size_t outputs = 0;
+  std::stringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    std::stringstream words(line);
+    std::string word;
+    words >> word;
+    ASSERT_EQ(word, "output") << line;
+    std::uint64_t tick = 0;
+    double t = 0.0;
+    words >> tick >> t;
+    std::vector<double> v;
+    for (double x = 0.0; words >> x;) {
+      v.push_back(x);
+    }
+    ASSERT_EQ(v.size(), 9u) << line;  // dtheta_deg, sigma3_deg, neg_sigma3_deg
+    EXPECT_DOUBLE_EQ(t, s.t(tick));
+    last[tick] = v;
+    ++outputs;
+  }
+  ASSERT_EQ(last.size(), s.estimate_ticks()) << out;
+  EXPECT_EQ(outputs, s.estimate_ticks() + 1);  // the duplicated tick's wrong estimate first
+  constexpr double kDeg = 180.0 / std::numbers::pi;
+  for (const auto& [tick, v] : last) {
+    SCOPED_TRACE("tick " + std::to_string(tick));
+    const Eigen::Vector3d expected = s.expected_dtheta_B(tick) * kDeg;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(v[static_cast<std::size_t>(i)], expected[i], 1e-9);
+      EXPECT_NEAR(v[static_cast<std::size_t>(3 + i)], 3.0 * s.sigma_B[i] * kDeg, 1e-12);
+      EXPECT_EQ(v[static_cast<std::size_t>(6 + i)], -v[static_cast<std::size_t>(3 + i)]);
+    }
+  }
 }
 
 }  // namespace

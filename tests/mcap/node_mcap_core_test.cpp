@@ -7,7 +7,7 @@
 #include <map>
 #include <sstream>
 
-#include "../support/shell.hpp"
+#include "../support/node_tooling.hpp"
 #include "mcap/mcap_reader.hpp"
 #include "mcap/mcap_recover.hpp"
 #include "mcap_test_support.hpp"
@@ -22,18 +22,6 @@ struct NodeRun final {
   std::vector<std::vector<std::string>> lines;  ///< stdout, split on spaces
   std::string stderr_text;
 };
-
-std::string skip_reason() {
-  if (std::string(QVSIM_NODE_EXECUTABLE).empty()) {
-    return "node was not found when CMake configured the build (install nodejs and re-run cmake)";
-  }
-  for (const char* package : {"@mcap/core", "@foxglove/wasm-zstd", "@foxglove/wasm-lz4", "lz4js"}) {
-    if (!std::filesystem::exists(std::filesystem::path(QVSIM_MCAP_NODE_DIR) / "node_modules" / package)) {
-      return std::string(package) + " is not installed: run `npm ci` in " + QVSIM_MCAP_NODE_DIR;
-    }
-  }
-  return "";
-}
 
 NodeRun run_check(const TempDir& dir, const std::filesystem::path& file) {
   const auto err = dir / "node_stderr.txt";
@@ -97,15 +85,8 @@ std::map<std::string, PerTopic> per_topic(const test::Sample& s, std::size_t n_m
   return out;
 }
 
-// Node and the npm modules: a failure where CI promises them (tools/test.sh installs them), a
-// skip elsewhere. A macro: GTEST_SKIP and FAIL return from the test body itself.
-#define QVSIM_REQUIRE_NODE_TOOLING()                                       \
-  if (const std::string why = skip_reason(); !why.empty()) {               \
-    if (qvsim::testing::tooling_promised()) {                              \
-      FAIL() << why << " (CI=true: tools/test.sh installs it)";            \
-    }                                                                      \
-    GTEST_SKIP() << why;                                                   \
-  }
+// Every test starts with it (tests/support/node_tooling.hpp).
+#define QVSIM_REQUIRE_NODE() QVSIM_REQUIRE_NODE_TOOLING(QVSIM_NODE_EXECUTABLE, QVSIM_MCAP_NODE_DIR)
 
 /// Writes the sample with `compression` and checks everything @mcap/core finds in it, linearly
 /// and through the index, against what was written.
@@ -114,7 +95,7 @@ void expect_foxglove_reads_sample(Compression compression);
 // Uncompressed and with each compression: @mcap/core (with Foxglove's wasm zstd and lz4
 // decoders) gets every message, payload byte for byte, on the right topics.
 TEST(NodeMcapCore, FoxgloveReaderDecodesOurFile) {
-  QVSIM_REQUIRE_NODE_TOOLING();
+  QVSIM_REQUIRE_NODE();
   for (Compression compression : {Compression::none, Compression::zstd, Compression::lz4}) {
     SCOPED_TRACE(std::string("chunk compression ") + std::string(compression_config_name(compression)));
     expect_foxglove_reads_sample(compression);
@@ -125,7 +106,7 @@ TEST(NodeMcapCore, FoxgloveReaderDecodesOurFile) {
 // npm codecs in tests/mcap/node/codecs.mjs) our reader reads as the original: the same records
 // in every chunk compressed as asked, through the linear scan and through the index.
 TEST(NodeMcapCore, OurReaderReadsWhatFoxgloveRewroteCompressed) {
-  QVSIM_REQUIRE_NODE_TOOLING();
+  QVSIM_REQUIRE_NODE();
   TempDir dir;
   const auto path = dir / "run.mcap";
   const test::Sample s = test::write_sample(path, test::fast_options(2000), 3000);
@@ -212,7 +193,7 @@ void expect_foxglove_reads_sample(Compression compression) {
 // A file cut inside a chunk (as a kill leaves it): Foxglove's stream reader sees exactly the
 // messages our tolerant reader keeps, and the recovered file opens in its indexed reader.
 TEST(NodeMcapCore, FoxgloveReaderAgreesOnACutFileAndItsRecovery) {
-  QVSIM_REQUIRE_NODE_TOOLING();
+  QVSIM_REQUIRE_NODE();
   TempDir dir;
   const auto path = dir / "run.mcap";
   const test::Sample s = test::write_sample(path, test::fast_options(2000), 600);
@@ -250,7 +231,7 @@ TEST(NodeMcapCore, FoxgloveReaderAgreesOnACutFileAndItsRecovery) {
 // two channels on one topic, an attachment, zstd chunks): our reader reads all of it, recover
 // keeps all of it, and @mcap/core finds all of it again in the recovered file.
 TEST(NodeMcapCore, OurReaderAndRecoverKeepWhatFoxgloveWrote) {
-  QVSIM_REQUIRE_NODE_TOOLING();
+  QVSIM_REQUIRE_NODE();
   TempDir dir;
   const auto path = dir / "features.mcap";
   const std::string cmd = std::string("'") + QVSIM_NODE_EXECUTABLE + "' '" + QVSIM_MCAP_NODE_DIR +

@@ -1,6 +1,7 @@
 #pragma once
 // A synthetic recording for the `qvsim report` tests, written with McapWriter and
-// bus::encode_cdr the way docs/recording.md describes, whose every figure is known analytically:
+// bus::encode_cdr the way docs/recording.md describes (with the real IDL as every channel's schema),
+// whose every figure is known analytically:
 //
 //   truth      every tick 0..last_tick (tick_s apart): q_BN(t) = exp(spin·t ẑ) from identity, ω = spin ẑ
 //              (a pure spin about a principal axis), E_k = E₀(1 + energy_slope·k),
@@ -37,6 +38,7 @@
 #include <Eigen/Geometry>
 
 #include "bus/cdr_codec.hpp"
+#include "bus/idl_schema.hpp"
 #include "bus/topics.hpp"
 #include "mcap/mcap_writer.hpp"
 
@@ -144,8 +146,8 @@ class Out final {
     writer_.write_message(channel, seq, log_ns, publish_ns, data);
   }
   mcap::ChannelId channel(bus::TopicId id) {
-    const mcap::SchemaId schema =
-        writer_.add_omgidl_schema(std::string(bus::type_name(id)), "// synthetic recording: not read by the report\n");
+    // The real IDL, so that Foxglove's libraries decode the file too (tests/deploy).
+    const mcap::SchemaId schema = writer_.add_omgidl_schema(std::string(bus::type_name(id)), bus::idl_schema_text());
     return writer_.add_channel(std::string(bus::topic_name(id)), schema, "cdr");
   }
   mcap::ChannelId foreign_channel() { return writer_.add_channel("other/telemetry", 0, "json"); }
