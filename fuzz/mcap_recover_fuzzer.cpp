@@ -1,7 +1,8 @@
 // libFuzzer target: bytes → mcap::recover. recover() may refuse an input only with McapError (not
-// an MCAP file, or two different channels on one topic); whatever it writes must be a complete
-// file that a strict scan reads, holding exactly the messages of the input's valid prefix (as a
-// tolerant scan of the input returns them), in order and byte for byte, on the same topics.
+// an MCAP file); whatever it writes must be a complete file that a strict scan reads, holding
+// exactly the messages of the input's valid prefix (as a tolerant scan of the input returns
+// them), in order and byte for byte, on the same topics, one channel for each of the input's,
+// its attachments, and counting as dropped exactly the unknown records the scan skipped.
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -49,6 +50,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   require(result.bytes_dropped == in.status.unreadable_bytes(), "bytes_dropped disagrees with a tolerant scan");
   require(result.messages_kept == out.messages.size(), "messages_kept is not the recovered file's count");
   require(in.messages.size() == out.messages.size(), "recovered file lost or invented messages");
+  require(in.channels.size() == out.channels.size(), "recovered file merged or invented channels");
+  require(result.records_dropped == in.status.skipped_records, "records_dropped disagrees with a tolerant scan");
+  require(in.attachments.size() == out.attachments.size(), "recovered file lost or invented attachments");
+  for (std::size_t i = 0; i < in.attachments.size(); ++i) {
+    require(in.attachments[i].name == out.attachments[i].name && in.attachments[i].data == out.attachments[i].data,
+            "a recovered attachment differs from the input's");
+  }
   for (std::size_t i = 0; i < in.messages.size(); ++i) {
     const Message& a = in.messages[i];
     const Message& b = out.messages[i];

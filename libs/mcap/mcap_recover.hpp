@@ -38,8 +38,9 @@ struct RecoverResult final {
   std::map<std::uint8_t, std::uint64_t> records_dropped;  ///< unknown-opcode records, by opcode
   bool input_complete = false;      ///< the input was already a complete, valid file
   std::optional<McapError> stop;    ///< the problem that ended the input's valid prefix
-  /// Nothing of the input was lost: it was complete and every record was kept.
-  bool kept_everything() const { return input_complete && bytes_dropped == 0 && records_dropped.empty(); }
+  /// Nothing of the input was lost: every byte lay in a complete record and every record was
+  /// kept (an input cut exactly after a record loses only its index and summary, rebuilt here).
+  bool kept_everything() const { return bytes_dropped == 0 && records_dropped.empty(); }
 };
 
 /// Writes the recovered file to `output` (created or truncated; must not be `input`).

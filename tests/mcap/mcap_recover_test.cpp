@@ -235,5 +235,25 @@ TEST(McapRecover, KeepsAttachmentsAndMetadata) {
   EXPECT_EQ(read_file(dir / "fixed.mcap").attachments, std::vector<Attachment>{att});
 }
 
+// A file that ends right after a complete chunk (a kill between two writes) lost only its index
+// and summary: nothing of it is dropped.
+TEST(McapRecover, ACutAtARecordBoundaryDropsNothing) {
+  TempDir dir;
+  const test::Sample s = test::write_sample(dir / "in.mcap", test::fast_options(1000), 300);
+  McapReader full(dir / "in.mcap");
+  const Summary summary = full.read_summary().value();
+  const ChunkIndex& third = summary.chunk_indexes.at(2);
+  Bytes b = test::read_bytes(dir / "in.mcap");
+  b.resize(third.chunk_start_offset);
+  test::write_bytes(dir / "cut.mcap", b);
+  const RecoverResult r = recover(dir / "cut.mcap", dir / "out.mcap", test::fast_options(1 << 20));
+  EXPECT_FALSE(r.input_complete);
+  EXPECT_EQ(r.bytes_dropped, 0u);
+  EXPECT_TRUE(r.kept_everything());
+  const std::size_t expected = full.read_chunk_messages(summary.chunk_indexes[0]).size() +
+                               full.read_chunk_messages(summary.chunk_indexes[1]).size();
+  EXPECT_EQ(read_file(dir / "out.mcap").messages, first_n(s.messages, expected));
+}
+
 }  // namespace
 }  // namespace qvsim::mcap

@@ -372,6 +372,10 @@ TEST(McapWriter, RejectsMisuse) {
   const ChannelId c = w.add_channel("/a", a);
   EXPECT_EQ(w.add_channel("/a", a), c);
   EXPECT_THROW(w.add_channel("/a", b), std::invalid_argument);  // one channel per topic
+  const ChannelId further = w.add_further_channel("/a", a, "cdr", {});  // unless asked for: the spec allows it
+  EXPECT_NE(further, c);
+  EXPECT_NE(w.add_further_channel("/a", a, "cdr", {}), further);  // one more each time
+  EXPECT_THROW(w.add_further_channel("/a", 9, "cdr", {}), std::invalid_argument);
   EXPECT_THROW(w.add_channel("/z", 9), std::invalid_argument);  // unknown schema
   EXPECT_THROW(w.write_message(7, 0, 1, 1, Bytes{1}), std::invalid_argument);
   w.close();

@@ -248,11 +248,12 @@ TEST(QvsimRecording, KillNineLeavesAFileReadableUpToTheLastFlush) {
   for (std::size_t i = 0; i < states.size(); ++i) {
     EXPECT_EQ(states[i].header.tick, i);  // in order, no hole
   }
-  // Strict readers refuse it; recover makes a complete file with the same messages.
+  // Strict readers refuse it; recover makes a complete file with the same messages, and exits 1
+  // because it dropped the cut tail.
   EXPECT_THROW((void)mcap::read_file(file, mcap::ReadMode::strict), mcap::McapError);
   ASSERT_EQ(shell("'" + std::string(QVSIM_BINARY) + "' mcap recover '" + file.string() + "' --out '" +
                   (dir / "fixed.mcap").string() + "' >/dev/null"),
-            0);
+            cut.status.unreadable_bytes() == 0 ? 0 : 1);
   const mcap::FileContents fixed = mcap::read_file(dir / "fixed.mcap", mcap::ReadMode::strict);
   EXPECT_TRUE(fixed.status.complete);
   EXPECT_EQ(fixed.messages, cut.messages);

@@ -270,7 +270,8 @@ int recover(const fs::path& file, const fs::path& out, mcap::Compression compres
               static_cast<unsigned long long>(r.schemas_kept), static_cast<unsigned long long>(r.channels_kept),
               static_cast<unsigned long long>(r.metadata_kept), static_cast<unsigned long long>(r.attachments_kept));
   if (r.kept_everything()) {
-    std::printf("%s: the input was complete; nothing dropped\n", file.c_str());
+    std::printf("%s: nothing dropped%s\n", file.c_str(),
+                r.input_complete ? " (the input was complete)" : " (the input ended after a complete record)");
     return kExitOk;
   }
   std::uint64_t records = 0;
