@@ -12,34 +12,40 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The run-wide id of a part's definition `local` (see the header): an equal definition of an
-// earlier part not yet taken in this part, the one with the same id first; else `local` if free,
-// else the lowest free id from `lowest`. Returns the id and whether the definition is new.
+// Gives a part's definition `rec` (a Schema or Channel this part has not defined before) its
+// run-wide id (see the header): an equal definition of an earlier part not yet taken in this
+// part, the one with the same id first; else its own id if free, else the lowest free id from
+// `lowest`. Records the mapping in `part_ids` and a new definition in `run`; true if it is new.
 template <class Id, class Def, class Same>
-std::pair<Id, bool> run_id(Id local, Id lowest, const std::map<Id, Def>& run, const std::map<Id, Id>& part_ids,
-                           Same&& same) {
+bool to_run_id(Def& rec, Id lowest, std::map<Id, Def>& run, std::map<Id, Id>& part_ids, Same&& same) {
   const auto taken = [&](Id id) {
     return std::any_of(part_ids.begin(), part_ids.end(), [&](const auto& kv) { return kv.second == id; });
   };
-  if (const auto it = run.find(local); it != run.end() && same(it->second) && !taken(local)) {
-    return {local, false};
+  std::optional<Id> id;
+  if (const auto it = run.find(rec.id); it != run.end() && same(it->second) && !taken(rec.id)) {
+    id = rec.id;
   }
-  for (const auto& [id, def] : run) {
-    if (same(def) && !taken(id)) {
-      return {id, false};
+  for (auto it = run.begin(); !id && it != run.end(); ++it) {
+    if (same(it->second) && !taken(it->first)) {
+      id = it->first;
     }
   }
-  if (local >= lowest && !run.contains(local)) {
-    return {local, true};
-  }
-  Id id = lowest;
-  while (run.contains(id)) {
-    if (id == std::numeric_limits<Id>::max()) {
-      throw std::length_error("more than 65535 distinct schemas or channels in the parts of one recording");
+  const bool is_new = !id;
+  if (is_new) {
+    id = rec.id >= lowest && !run.contains(rec.id) ? rec.id : lowest;
+    while (run.contains(*id)) {
+      if (*id == std::numeric_limits<Id>::max()) {
+        throw std::length_error("more than 65535 distinct schemas or channels in the parts of one recording");
+      }
+      ++*id;
     }
-    ++id;
   }
-  return {id, true};
+  part_ids[rec.id] = *id;
+  rec.id = *id;
+  if (is_new) {
+    run.emplace(*id, rec);
+  }
+  return is_new;
 }
 
 }  // namespace
@@ -172,18 +178,12 @@ bool PartsReader::keep(RecordAt& r) {
           if (rec.id == 0) {
             return true;  // invalid and ignored (the spec); readers skip it
           }
-          if (const auto it = schema_ids_.find(rec.id); it != schema_ids_.end()) {
+          if (schema_ids_.contains(rec.id)) {
             return false;  // this part defined it already (identically: McapReader checked)
           }
-          const auto [id, is_new] = run_id<SchemaId>(rec.id, 1, schemas_, schema_ids_, [&](const Schema& s) {
+          return to_run_id<SchemaId>(rec, 1, schemas_, schema_ids_, [&](const Schema& s) {
             return s.name == rec.name && s.encoding == rec.encoding && s.data == rec.data;
           });
-          schema_ids_[rec.id] = id;
-          rec.id = id;
-          if (is_new) {
-            schemas_.emplace(id, rec);
-          }
-          return is_new;
         } else if constexpr (std::is_same_v<T, Channel>) {
           if (channel_ids_.contains(rec.id)) {
             return false;
@@ -191,16 +191,10 @@ bool PartsReader::keep(RecordAt& r) {
           if (rec.schema_id != 0) {
             rec.schema_id = schema_ids_.at(rec.schema_id);  // McapReader: defined earlier in the part
           }
-          const auto [id, is_new] = run_id<ChannelId>(rec.id, 0, channels_, channel_ids_, [&](const Channel& c) {
+          return to_run_id<ChannelId>(rec, 0, channels_, channel_ids_, [&](const Channel& c) {
             return c.schema_id == rec.schema_id && c.topic == rec.topic && c.message_encoding == rec.message_encoding &&
                    c.metadata == rec.metadata;
           });
-          channel_ids_[rec.id] = id;
-          rec.id = id;
-          if (is_new) {
-            channels_.emplace(id, rec);
-          }
-          return is_new;
         } else if constexpr (std::is_same_v<T, Message>) {
           rec.channel_id = channel_ids_.at(rec.channel_id);
           return true;

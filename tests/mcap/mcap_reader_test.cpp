@@ -25,6 +25,16 @@ Bytes file_start() {
   return b;
 }
 
+// Why a strict read refuses `path` ("accepted" if it does not).
+std::string refusal(const std::filesystem::path& path) {
+  try {
+    read_file(path, ReadMode::strict);
+  } catch (const McapError& e) {
+    return e.reason();
+  }
+  return "accepted";
+}
+
 WriterOptions compressed_options(std::uint64_t chunk_size_bytes, Compression c) {
   WriterOptions o = test::fast_options(chunk_size_bytes);
   o.compression = c;
@@ -392,14 +402,9 @@ TEST(McapReader, SummaryOffsetPastTheFooterIsRejected) {
 TEST(McapReader, RejectsWhatTheSpecForbids) {
   TempDir dir;
   const auto path = dir / "x.mcap";
-  auto reason_of = [&](const Bytes& b) -> std::string {
+  auto reason_of = [&](const Bytes& b) {
     test::write_bytes(path, b);
-    try {
-      read_file(path, ReadMode::strict);
-    } catch (const McapError& e) {
-      return e.reason();
-    }
-    return "accepted";
+    return refusal(path);
   };
   Bytes b = file_start();
   append_record(b, Message{4, 0, 1, 1, {}});
@@ -489,12 +494,7 @@ TEST(McapReader, AKnownRecordOutOfPlaceInAChunkIsStillRefused) {
   TempDir dir;
   const auto path = dir / "x.mcap";
   test::FileBuilder().chunk({Metadata{"m", {}}}).write(path);
-  try {
-    read_file(path);
-    FAIL() << "accepted a Metadata record inside a chunk";
-  } catch (const McapError& e) {
-    EXPECT_NE(e.reason().find("record 0x0C is not allowed inside a chunk"), std::string::npos) << e.reason();
-  }
+  EXPECT_NE(refusal(path).find("record 0x0C is not allowed inside a chunk"), std::string::npos) << refusal(path);
 }
 
 // Attachments: written with their CRC and indexed in the summary; read back field for field; a
@@ -528,18 +528,14 @@ TEST(McapReader, ReadsAttachmentsAndChecksTheirCrc) {
   EXPECT_EQ(at[ai.offset], 0x09);
   EXPECT_EQ(ai.length, kRecordPrefixBytes + 8 + 8 + 4 + a.name.size() + 4 + a.media_type.size() + 8 + a.data.size() + 4);
 
-  // One data byte changed (and the data section CRC off, so that the attachment's own CRC speaks).
+  // One data byte changed (in a hand-built file without a data section CRC: the attachment's
+  // own CRC must catch it).
   test::FileBuilder damaged;
   Attachment bad = expected;
   bad.data[0] ^= 1u;
   damaged.record(bad);
   damaged.write(path);
-  try {
-    read_file(path);
-    FAIL() << "accepted a damaged attachment";
-  } catch (const McapError& e) {
-    EXPECT_NE(e.reason().find("attachment calibration.yaml: CRC mismatch"), std::string::npos) << e.reason();
-  }
+  EXPECT_NE(refusal(path).find("attachment calibration.yaml: CRC mismatch"), std::string::npos) << refusal(path);
   bad.crc = 0;
   test::FileBuilder().record(bad).write(path);
   EXPECT_EQ(read_file(path).attachments, std::vector<Attachment>{bad});

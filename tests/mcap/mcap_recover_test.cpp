@@ -104,11 +104,9 @@ TEST(McapRecover, CompleteFileComesBackIdentical) {
 TEST(McapRecover, GarbageAfterACutIsDropped) {
   TempDir dir;
   const test::Sample s = test::write_sample(dir / "in.mcap", test::fast_options(1000), 300);
-  McapReader full(dir / "in.mcap");
-  const Summary summary = full.read_summary().value();
-  const ChunkIndex& third = summary.chunk_indexes.at(2);
-  Bytes b = test::read_bytes(dir / "in.mcap");
-  b.resize(third.chunk_start_offset + third.chunk_length / 2);  // cut inside the third chunk
+  const std::uint64_t third_length = McapReader(dir / "in.mcap").read_summary()->chunk_indexes.at(2).chunk_length;
+  const ChunkIndex third = test::write_cut_in_chunk(dir / "in.mcap", dir / "bad.mcap", 2, third_length / 2);
+  Bytes b = test::read_bytes(dir / "bad.mcap");
   const std::uint64_t valid = third.chunk_start_offset;
   std::mt19937 rng(5);
   for (int i = 0; i < 5000; ++i) {
@@ -117,8 +115,7 @@ TEST(McapRecover, GarbageAfterACutIsDropped) {
   test::write_bytes(dir / "bad.mcap", b);
 
   const RecoverResult r = recover(dir / "bad.mcap", dir / "out.mcap", test::fast_options(1 << 20));
-  const std::size_t expected = full.read_chunk_messages(summary.chunk_indexes[0]).size() +
-                               full.read_chunk_messages(summary.chunk_indexes[1]).size();
+  const std::size_t expected = test::messages_before_chunk(dir / "in.mcap", 2);
   EXPECT_EQ(r.messages_kept, expected);
   EXPECT_EQ(r.bytes_dropped, b.size() - valid);
   ASSERT_TRUE(r.stop.has_value());
@@ -135,19 +132,13 @@ TEST(McapRecover, RecoversACompressedFileCutShort) {
       WriterOptions o = test::fast_options(1000);
       o.compression = in_c;
       const test::Sample s = test::write_sample(dir / "in.mcap", o, 300);
-      McapReader full(dir / "in.mcap");
-      const Summary summary = full.read_summary().value();
-      const ChunkIndex& third = summary.chunk_indexes.at(2);
-      Bytes b = test::read_bytes(dir / "in.mcap");
-      b.resize(third.chunk_start_offset + third.chunk_length / 2);
-      test::write_bytes(dir / "cut.mcap", b);
+      const ChunkIndex third = test::write_cut_in_chunk(dir / "in.mcap", dir / "cut.mcap", 2, 40);
       WriterOptions out_options = test::fast_options(1 << 20);
       out_options.compression = out_c;
       const RecoverResult r = recover(dir / "cut.mcap", dir / "out.mcap", out_options);
       EXPECT_EQ(r.input_chunks, (std::map<std::string, std::uint64_t>{{std::string(compression_name(in_c)), 2}}));
       EXPECT_EQ(r.output_compression, out_c);
-      const std::size_t expected = full.read_chunk_messages(summary.chunk_indexes[0]).size() +
-                                   full.read_chunk_messages(summary.chunk_indexes[1]).size();
+      const std::size_t expected = test::messages_before_chunk(dir / "in.mcap", 2);
       EXPECT_EQ(r.messages_kept, expected);
       EXPECT_EQ(r.chunks_kept, 2u);
       EXPECT_EQ(r.stop->offset(), third.chunk_start_offset);
@@ -240,19 +231,13 @@ TEST(McapRecover, KeepsAttachmentsAndMetadata) {
 TEST(McapRecover, ACutAtARecordBoundaryDropsNothing) {
   TempDir dir;
   const test::Sample s = test::write_sample(dir / "in.mcap", test::fast_options(1000), 300);
-  McapReader full(dir / "in.mcap");
-  const Summary summary = full.read_summary().value();
-  const ChunkIndex& third = summary.chunk_indexes.at(2);
-  Bytes b = test::read_bytes(dir / "in.mcap");
-  b.resize(third.chunk_start_offset);
-  test::write_bytes(dir / "cut.mcap", b);
+  test::write_cut_in_chunk(dir / "in.mcap", dir / "cut.mcap", 2, 0);
   const RecoverResult r = recover(dir / "cut.mcap", dir / "out.mcap", test::fast_options(1 << 20));
   EXPECT_FALSE(r.input_complete);
   EXPECT_EQ(r.bytes_dropped, 0u);
   EXPECT_TRUE(r.kept_everything());
-  const std::size_t expected = full.read_chunk_messages(summary.chunk_indexes[0]).size() +
-                               full.read_chunk_messages(summary.chunk_indexes[1]).size();
-  EXPECT_EQ(read_file(dir / "out.mcap").messages, first_n(s.messages, expected));
+  EXPECT_EQ(read_file(dir / "out.mcap").messages,
+            first_n(s.messages, test::messages_before_chunk(dir / "in.mcap", 2)));
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 
 #include "mcap/chunk_compression.hpp"
 #include "mcap/crc32.hpp"
+#include "mcap/mcap_reader.hpp"
 #include "mcap/mcap_records.hpp"
 #include "mcap/mcap_writer.hpp"
 
@@ -106,6 +107,7 @@ struct Sample final {
   std::vector<Channel> channels;  ///< ids 1..3, channel k uses schema k
   std::vector<Metadata> metadata;
   std::vector<Message> messages;  ///< in write order
+  std::vector<std::filesystem::path> paths;  ///< the files written (more than one when splitting)
 };
 
 /// Message i of the sample: channel 1 + i % 3, per-channel sequence, log times 1 ms apart
@@ -146,6 +148,7 @@ inline Sample write_sample(const std::filesystem::path& path, WriterOptions opti
     s.messages.push_back(std::move(m));
   }
   w.close();
+  s.paths = w.paths();
   return s;
 }
 
@@ -156,6 +159,28 @@ inline WriterOptions fast_options(std::uint64_t chunk_size_bytes) {
   o.flush_period = std::chrono::hours(1);
   o.fsync = false;
   return o;
+}
+
+/// Writes to `to` the first bytes of `from` up to `into` bytes into its chunk number `chunk`
+/// (0-based, from `from`'s summary), as a kill leaves a file; returns that chunk's index.
+inline ChunkIndex write_cut_in_chunk(const std::filesystem::path& from, const std::filesystem::path& to,
+                                     std::size_t chunk, std::uint64_t into) {
+  const ChunkIndex ci = McapReader(from).read_summary().value().chunk_indexes.at(chunk);
+  Bytes b = read_bytes(from);
+  b.resize(ci.chunk_start_offset + into);
+  write_bytes(to, b);
+  return ci;
+}
+
+/// How many messages the chunks before chunk number `chunk` of `path` hold.
+inline std::size_t messages_before_chunk(const std::filesystem::path& path, std::size_t chunk) {
+  McapReader reader(path);
+  const Summary summary = reader.read_summary().value();
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < chunk; ++i) {
+    n += reader.read_chunk_messages(summary.chunk_indexes.at(i)).size();
+  }
+  return n;
 }
 
 /// A hand-built file: magic and Header, then the records and chunks as given, then DataEnd,

@@ -23,18 +23,12 @@ TEST(SplitParts, NamesAndListsThePartsTheWriterWrites) {
   EXPECT_EQ(split_part_path(dir / "run.mcap", 12), dir / "run_012.mcap");
   EXPECT_EQ(split_part_path(dir / "run.mcap", 1234), dir / "run_1234.mcap");
 
-  McapWriter w(dir / "run.mcap", split_options(8000));
-  test::register_sample(w);
-  for (std::uint64_t i = 0; i < 600; ++i) {
-    const Message m = test::sample_message(i);
-    w.write_message(m.channel_id, m.sequence, m.log_time_ns, m.publish_time_ns, m.data);
-  }
-  w.close();
-  ASSERT_GE(w.paths().size(), 3u);
-  EXPECT_EQ(recording_parts(dir / "run.mcap"), w.paths());
+  const std::vector<fs::path> paths = test::write_sample(dir / "run.mcap", split_options(8000), 600).paths;
+  ASSERT_GE(paths.size(), 3u);
+  EXPECT_EQ(recording_parts(dir / "run.mcap"), paths);
   // A gap ends the list: what follows it is not this recording's.
-  fs::rename(w.paths()[2], dir / "elsewhere.mcap");
-  EXPECT_EQ(recording_parts(dir / "run.mcap"), (std::vector<fs::path>{w.paths()[0], w.paths()[1]}));
+  fs::rename(paths[2], dir / "elsewhere.mcap");
+  EXPECT_EQ(recording_parts(dir / "run.mcap"), (std::vector<fs::path>{paths[0], paths[1]}));
 }
 
 // The parts of a split recording read as the same recording written unsplit: the same messages
@@ -116,14 +110,7 @@ TEST(SplitParts, PartsNumberedDifferentlyAreMappedByContent) {
 // part's bytes, and reads nothing of the parts after it.
 TEST(SplitParts, ADamagedPartIsNamedAndEndsTheScan) {
   TempDir dir;
-  McapWriter w(dir / "run.mcap", split_options(6000));
-  test::register_sample(w);
-  for (std::uint64_t i = 0; i < 900; ++i) {
-    const Message m = test::sample_message(i);
-    w.write_message(m.channel_id, m.sequence, m.log_time_ns, m.publish_time_ns, m.data);
-  }
-  w.close();
-  const std::vector<fs::path> parts = w.paths();
+  const std::vector<fs::path> parts = test::write_sample(dir / "run.mcap", split_options(6000), 900).paths;
   ASSERT_GE(parts.size(), 3u);
   const std::uint64_t first = fs::file_size(parts[0]);
   Bytes b = test::read_bytes(parts[1]);

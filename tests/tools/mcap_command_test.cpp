@@ -2,15 +2,13 @@
 // content the test knows: a hand-built one (chunks of all three compressions, two channels on one
 // topic, an attachment, metadata, private records in and outside chunks), one written by
 // McapWriter (with its summary), a cut one and one that is not MCAP at all.
-#include <sys/wait.h>
-
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include "../mcap/mcap_test_support.hpp"
+#include "../support/shell.hpp"
 #include "core/json_file.hpp"
 #include "mcap/mcap_reader.hpp"
 
@@ -20,27 +18,15 @@ namespace {
 namespace fs = std::filesystem;
 using test::TempDir;
 
-struct CmdResult final {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string text_of(const fs::path& p) {
-  const Bytes b = test::read_bytes(p);
-  return {b.begin(), b.end()};
-}
+using qvsim::testing::ProcessResult;
 
 class QvsimMcap : public ::testing::Test {
  protected:
-  CmdResult qvsim(const std::string& args) {
-    const std::string cmd = std::string("'") + QVSIM_BINARY + "' " + args + " >'" + (dir_ / "stdout").string() +
-                            "' 2>'" + (dir_ / "stderr").string() + "'";
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text_of(dir_ / "stdout"), text_of(dir_ / "stderr")};
+  ProcessResult qvsim(const std::string& args) const {
+    return qvsim::testing::run_captured(QVSIM_BINARY, args, dir_.path());
   }
   core::Json info_json(const fs::path& file, int expected_exit) {
-    const CmdResult r = qvsim("mcap info --json '" + file.string() + "'");
+    const ProcessResult r = qvsim("mcap info --json '" + file.string() + "'");
     EXPECT_EQ(r.exit_code, expected_exit) << r.err;
     return core::Json::parse(r.out);
   }
@@ -131,7 +117,7 @@ TEST_F(QvsimMcap, InfoJsonDescribesAHandBuiltFile) {
   EXPECT_EQ(scan.at("skipped_records"), core::Json::parse(R"({"0x80": 1, "0xA0": 1})"));
 
   // The text form says the same in words.
-  const CmdResult text = qvsim("mcap info '" + file.string() + "'");
+  const ProcessResult text = qvsim("mcap info '" + file.string() + "'");
   EXPECT_EQ(text.exit_code, 0);
   EXPECT_NE(text.out.find("complete, 6 messages in 3 chunks"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("attachment calibration.yaml (application/yaml, 42 bytes)"), std::string::npos);
@@ -172,11 +158,9 @@ TEST_F(QvsimMcap, InfoJsonGivesTheStatisticsAndChunkSizesOfAWrittenFile) {
 TEST_F(QvsimMcap, ACutFileIsDescribedAndRecoveredWithWhatWasDropped) {
   const fs::path file = dir_ / "run.mcap";
   test::write_sample(file, test::fast_options(2000), 600);
-  const ChunkIndex third = McapReader(file).read_summary().value().chunk_indexes.at(2);
   const fs::path cut = dir_ / "cut.mcap";
-  Bytes b = test::read_bytes(file);
-  b.resize(third.chunk_start_offset + third.chunk_length / 2);
-  test::write_bytes(cut, b);
+  const ChunkIndex third = test::write_cut_in_chunk(file, cut, 2, 100);
+  const Bytes b = test::read_bytes(cut);
 
   const core::Json j = info_json(cut, 1);
   const core::Json& scan = j.at("scan");
@@ -187,7 +171,7 @@ TEST_F(QvsimMcap, ACutFileIsDescribedAndRecoveredWithWhatWasDropped) {
   EXPECT_FALSE(scan.at("stop").at("reason").get<std::string>().empty());
 
   const fs::path fixed = dir_ / "fixed.mcap";
-  const CmdResult r = qvsim("mcap recover '" + cut.string() + "' --out '" + fixed.string() + "' --compression lz4");
+  const ProcessResult r = qvsim("mcap recover '" + cut.string() + "' --out '" + fixed.string() + "' --compression lz4");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.out.find("(input chunks: 2 uncompressed; written lz4-compressed)"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("dropped " + std::to_string(b.size() - third.chunk_start_offset) +
@@ -198,7 +182,8 @@ TEST_F(QvsimMcap, ACutFileIsDescribedAndRecoveredWithWhatWasDropped) {
   EXPECT_EQ(out.at("chunks").size(), 1u);
   EXPECT_EQ(out.at("chunks").at("lz4").at("count"), 2);
 
-  const CmdResult whole = qvsim("mcap recover '" + file.string() + "' --out '" + (dir_ / "whole.mcap").string() + "'");
+  const ProcessResult whole =
+      qvsim("mcap recover '" + file.string() + "' --out '" + (dir_ / "whole.mcap").string() + "'");
   EXPECT_EQ(whole.exit_code, 0) << whole.err;
   EXPECT_NE(whole.out.find("nothing dropped"), std::string::npos) << whole.out;
   EXPECT_NE(whole.out.find("written zstd-compressed"), std::string::npos) << whole.out;  // the default
@@ -208,11 +193,11 @@ TEST_F(QvsimMcap, BadInputIsExitTwoNamingTheFileAndReason) {
   const fs::path junk = dir_ / "junk.mcap";
   test::write_bytes(junk, Bytes{'n', 'o', 't', ' ', 'm', 'c', 'a', 'p'});
   for (const char* verb : {"info --json", "recover"}) {
-    const CmdResult r = qvsim(std::string("mcap ") + verb + " '" + junk.string() + "'");
+    const ProcessResult r = qvsim(std::string("mcap ") + verb + " '" + junk.string() + "'");
     EXPECT_EQ(r.exit_code, 2) << verb;
     EXPECT_NE(r.err.find(junk.string() + ": MCAP error at byte 0: not an MCAP file"), std::string::npos) << r.err;
   }
-  const CmdResult flag = qvsim("mcap recover '" + junk.string() + "' --compression brotli");
+  const ProcessResult flag = qvsim("mcap recover '" + junk.string() + "' --compression brotli");
   EXPECT_EQ(flag.exit_code, 2);
   EXPECT_NE(flag.err.find("--compression"), std::string::npos) << flag.err;
   EXPECT_NE(flag.err.find("expected none, zstd or lz4, got 'brotli'"), std::string::npos) << flag.err;
