@@ -172,9 +172,9 @@ bool PartsReader::keep(RecordAt& r) {
           return false;
         } else if constexpr (std::is_same_v<T, MessageIndex>) {
           return false;
-        } else if (in_summary_) {
-          return false;
         } else if constexpr (std::is_same_v<T, Schema>) {
+          // In either section: a summary may define what the data section does not (another
+          // writer puts a channel without messages there only).
           if (rec.id == 0) {
             return true;  // invalid and ignored (the spec); readers skip it
           }
@@ -206,7 +206,9 @@ bool PartsReader::keep(RecordAt& r) {
           metadata_.push_back(rec);
           return true;
         } else {
-          return true;  // Chunk, Attachment, records of unknown opcodes
+          // Chunk, Attachment, records of unknown opcodes; in the summary section only the latter
+          // (and indexes, which point into their own part).
+          return !in_summary_;
         }
       },
       r.record);

@@ -19,7 +19,10 @@
 //            record equal to one of an earlier part is that part's repeat and is left out; the
 //            Header only of the first part;
 //   left out records that hold offsets or ids of their own part (Message Index, the summary
-//            section, DataEnd, Footer); statistics() combines the parts' Statistics instead.
+//            section's indexes, DataEnd, Footer); statistics() combines the parts' Statistics
+//            instead. A summary's Schema and Channel records are definitions like any other: one
+//            the data section did not make (a channel without messages, as @mcap/core writes
+//            it) comes back from there.
 // Problems. Strict: the first problem of any part throws McapError, its reason starting with the
 // part ("part 2 of 3 (run_001.mcap): ..."). Tolerant: the scan ends where a part's scan ends
 // early, as for one file: status() counts the bytes of every part, valid_bytes those before the

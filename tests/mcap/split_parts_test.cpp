@@ -141,5 +141,31 @@ TEST(SplitParts, ADamagedPartIsNamedAndEndsTheScan) {
   EXPECT_EQ(got.messages.back(), second_alone.messages.back());
 }
 
+// A channel without messages that a writer put in the summary section only (as @mcap/core does):
+// read from there, as one file's linear scan reads it.
+TEST(SplitParts, DefinitionsOnlyInTheSummaryAreRead) {
+  TempDir dir;
+  Bytes b(kMagic.begin(), kMagic.end());
+  append_record(b, Header{"", "hand-made"});
+  append_record(b, Schema{1, "m::A", "omgidl", {'a'}});
+  append_record(b, Channel{1, 1, "/a", "cdr", {}});
+  append_record(b, Message{1, 0, 10, 10, {1}});
+  append_record(b, DataEnd{0});
+  const std::uint64_t summary_start = b.size();
+  append_record(b, Schema{1, "m::A", "omgidl", {'a'}});
+  append_record(b, Schema{2, "m::B", "omgidl", {'b'}});
+  append_record(b, Channel{1, 1, "/a", "cdr", {}});
+  append_record(b, Channel{2, 2, "/quiet", "cdr", {}});
+  append_record(b, Footer{summary_start, 0, 0});
+  b.insert(b.end(), kMagic.begin(), kMagic.end());
+  test::write_bytes(dir / "r.mcap", b);
+  const FileContents one = read_file(dir / "r.mcap");
+  const FileContents got = read_parts({dir / "r.mcap"});
+  ASSERT_EQ(got.channels.size(), 2u);
+  EXPECT_EQ(got.channels, one.channels);
+  EXPECT_EQ(got.schemas, one.schemas);
+  EXPECT_EQ(got.messages, one.messages);
+}
+
 }  // namespace
 }  // namespace qvsim::mcap
