@@ -318,18 +318,20 @@ TEST(FoxgloveLayout, TheCheckFindsARenamedFieldAndABadPath) {
 }
 
 // The user script computes what `qvsim report` computes: run by Node (tests/mcap/node/
-// run_layout_script.mjs: compiled by typescript, fed the messages as Foxglove's omgidl decoder
-// gives them) over the report tests' synthetic recording, its last output of every estimate tick
-// is the analytic attitude error δθ_B = −R(q)ᵀ error_N and ±3σ_B, in degrees.
+// run_layout_script.mjs: type-checked and compiled by typescript, fed the messages as Foxglove's
+// omgidl decoder gives them) over the report tests' synthetic recording, its last output of
+// every estimate tick is the analytic attitude error δθ_B = −R(q)ᵀ error_N and ±3σ_B, in degrees.
 TEST(FoxgloveLayout, TheScriptPlotsTheAnalyticAttitudeError) {
   QVSIM_REQUIRE_NODE_TOOLING(QVSIM_NODE_EXECUTABLE, QVSIM_MCAP_NODE_DIR);
   const report_test::TempDir dir;
   const report_test::Synthetic s;
   report_test::write_synthetic(dir / "run.mcap", s);
-  const std::string out = testing::output_of(
-      std::string("'") + QVSIM_NODE_EXECUTABLE + "' '" + QVSIM_MCAP_NODE_DIR + "/run_layout_script.mjs' '" +
-      (fs::path(QVSIM_SOURCE_DIR) / "deploy" / "foxglove" / "qvsim_layout.json").string() + "' '" +
-      (dir / "run.mcap").string() + "'");
+  const auto run_script = [&](const fs::path& layout) {
+    return std::string("'") + QVSIM_NODE_EXECUTABLE + "' '" + QVSIM_MCAP_NODE_DIR + "/run_layout_script.mjs' '" +
+           layout.string() + "' '" + (dir / "run.mcap").string() + "'";
+  };
+  const fs::path layout = fs::path(QVSIM_SOURCE_DIR) / "deploy" / "foxglove" / "qvsim_layout.json";
+  const std::string out = testing::output_of(run_script(layout));
   std::map<std::uint64_t, std::vector<double>> last;  // tick -> its last output's numbers
   std::size_t outputs = 0;
   std::stringstream lines(out);
@@ -362,6 +364,17 @@ TEST(FoxgloveLayout, TheScriptPlotsTheAnalyticAttitudeError) {
       EXPECT_EQ(v[static_cast<std::size_t>(6 + i)], -v[static_cast<std::size_t>(3 + i)]);
     }
   }
+
+  // The script is type-checked before it runs (strict, as Foxglove's editor checks it): a field
+  // its types do not declare is an error, not an undefined at run time.
+  core::Json broken = core::Json::parse(slurp(layout));
+  std::string& code = broken["userNodes"].begin()->at("sourceCode").get_ref<std::string&>();
+  ASSERT_NE(code.find("quat(truth.q_BN)"), std::string::npos);
+  code.replace(code.find("quat(truth.q_BN)"), 16, "quat(truth.q_B)");
+  std::ofstream(dir / "broken.json") << broken.dump();
+  EXPECT_EQ(testing::sh(run_script(dir / "broken.json") + " 2>'" + (dir / "err.txt").string() + "' >/dev/null"), 1);
+  EXPECT_NE(slurp(dir / "err.txt").find("Property 'q_B' does not exist on type 'Truth'"), std::string::npos)
+      << slurp(dir / "err.txt");
 }
 
 }  // namespace

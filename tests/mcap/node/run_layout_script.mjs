@@ -1,10 +1,11 @@
 // Runs the user script of a Foxglove layout over a recording as Foxglove's app would feed it:
-// the script's TypeScript compiled by `typescript` (pinned), every message of its input topics
+// the script's TypeScript type-checked (strict) and compiled by `typescript` (pinned), every
+// message of its input topics
 // decoded from its omgidl schema by @foxglove/omgidl-serialization (what the app uses), in file
 // order, as { topic, receiveTime, message, schemaName }. Usage: node run_layout_script.mjs LAYOUT FILE
 // Prints `output TICK V...` for each message the script returns: the numbers of its output's
 // fields in declaration order, arrays flattened (integers as such, others to 17 significant digits).
-// Exits non-zero if the layout has no single script, the script does not compile, or the file
+// Exits non-zero if the layout has no single script, the script does not type-check, or the file
 // cannot be read.
 import { mkdtemp, readFile, rm, writeFile } from "node:fs/promises";
 import { tmpdir } from "node:os";
@@ -28,14 +29,25 @@ if (scripts.length !== 1) {
   console.error(`run_layout_script: expected one user script in ${layoutPath}, found ${scripts.length}`);
   process.exit(1);
 }
-const compiled = ts.transpileModule(scripts[0].sourceCode, {
-  compilerOptions: { module: ts.ModuleKind.ESNext, target: ts.ScriptTarget.ES2020 },
-  reportDiagnostics: true,
-});
-if (compiled.diagnostics?.length) {
-  for (const d of compiled.diagnostics) console.error(ts.flattenDiagnosticMessageText(d.messageText, "\n"));
+const source = scripts[0].sourceCode;
+// Type-checked first, strictly (the script is self-contained: it imports nothing), as Foxglove's
+// editor would flag what it shows; then compiled to JavaScript.
+const options = { module: ts.ModuleKind.ESNext, target: ts.ScriptTarget.ES2020, strict: true, noEmit: true };
+const host = ts.createCompilerHost(options);
+const hostGetSourceFile = host.getSourceFile;
+host.getSourceFile = (name, version, ...rest) =>
+  name === "script.ts" ? ts.createSourceFile(name, source, version) : hostGetSourceFile(name, version, ...rest);
+const diagnostics = ts.getPreEmitDiagnostics(ts.createProgram(["script.ts"], options, host));
+if (diagnostics.length) {
+  for (const d of diagnostics) {
+    const line = d.file && d.start !== undefined ? d.file.getLineAndCharacterOfPosition(d.start).line + 1 : "?";
+    console.error(`script line ${line}: ${ts.flattenDiagnosticMessageText(d.messageText, "\n")}`);
+  }
   process.exit(1);
 }
+const compiled = ts.transpileModule(source, {
+  compilerOptions: { module: ts.ModuleKind.ESNext, target: ts.ScriptTarget.ES2020 },
+});
 const dir = await mkdtemp(join(tmpdir(), "qvsim_layout_script_"));
 const modulePath = join(dir, "script.mjs");
 await writeFile(modulePath, compiled.outputText);
