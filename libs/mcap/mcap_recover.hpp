@@ -17,8 +17,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
-#include <string>
 #include <optional>
+#include <string>
 
 #include "mcap/mcap_reader.hpp"
 #include "mcap/mcap_writer.hpp"
