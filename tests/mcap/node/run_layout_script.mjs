@@ -32,7 +32,13 @@ if (scripts.length !== 1) {
 const source = scripts[0].sourceCode;
 // Type-checked first, strictly (the script is self-contained: it imports nothing), as Foxglove's
 // editor would flag what it shows; then compiled to JavaScript.
-const options = { module: ts.ModuleKind.ESNext, target: ts.ScriptTarget.ES2020, strict: true, noEmit: true };
+const options = {
+  module: ts.ModuleKind.ESNext,
+  target: ts.ScriptTarget.ES2020,
+  strict: true,
+  noEmit: true,
+  skipLibCheck: true, // the script is what is checked, not TypeScript's own lib files
+};
 const host = ts.createCompilerHost(options);
 const hostGetSourceFile = host.getSourceFile;
 host.getSourceFile = (name, version, ...rest) =>
