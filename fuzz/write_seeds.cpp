@@ -1,6 +1,7 @@
 // Writes the binary seed corpora of the fuzzers (fuzz/corpus/<target>/): for each topic one valid
 // sample and a few single-field corruptions of it in the message fuzzers' field encoding, and
-// for the MCAP targets a small recording made by our McapWriter, closed and unfinished. The
+// for the MCAP targets a small recording made by our McapWriter, closed and unfinished, and a
+// hand-built file with what other writers put in theirs. The
 // committed files are this program's output (regenerate: qvsim_fuzz_seeds fuzz/corpus).
 //   usage: qvsim_fuzz_seeds DIR
 #include <cmath>
@@ -19,6 +20,7 @@
 
 #include "message_codec.hpp"
 #include "mcap/chunk_compression.hpp"
+#include "mcap/crc32.hpp"
 #include "mcap/mcap_reader.hpp"
 #include "mcap/mcap_writer.hpp"
 
@@ -270,6 +272,33 @@ void chunk_seeds(const fs::path& dir) {
   }
 }
 
+/// What other writers put in files and ours does not: two channels on one topic, an attachment,
+/// records of unknown opcodes inside and outside a chunk.
+std::vector<std::uint8_t> other_writers_file() {
+  using namespace qvsim::mcap;
+  Bytes b(kMagic.begin(), kMagic.end());
+  append_record(b, Header{"", "seed"});
+  append_record(b, Schema{1, "qvsim::msg::Tick", "omgidl", Bytes(40, 'x')});
+  append_record(b, Channel{1, 1, "qvsim/state", "cdr", {{"publisher", "a"}}});
+  append_record(b, Channel{2, 1, "qvsim/state", "cdr", {{"publisher", "b"}}});
+  append_record(b, OpaqueRecord{0x80, {1, 2, 3}});
+  Bytes records;
+  for (std::uint32_t i = 0; i < 4; ++i) {
+    append_record(records,
+                  Message{static_cast<ChannelId>(1 + i % 2), i, 1000 + i, 999 + i, Bytes(8, static_cast<std::uint8_t>(i))});
+  }
+  append_record(records, OpaqueRecord{0x42, {7}});
+  append_record(b, Chunk{1000, 1003, records.size(), crc32(records), "", records});
+  Attachment a{5, 6, "calibration.yaml", "application/yaml", Bytes(12, 'y'), 0};
+  a.crc = attachment_crc(a);
+  append_record(b, a);
+  append_record(b, Metadata{"scenario", {{"name", "seed"}}});
+  append_record(b, DataEnd{0});
+  append_record(b, Footer{0, 0, 0});
+  b.insert(b.end(), kMagic.begin(), kMagic.end());
+  return b;
+}
+
 void mcap_seeds(const fs::path& root) {
   const fs::path scratch = fs::temp_directory_path() / ("qvsim_fuzz_seed_" + std::to_string(::getpid()) + ".mcap");
   const std::vector<std::uint8_t> unfinished = recording(scratch, false);
@@ -288,6 +317,7 @@ void mcap_seeds(const fs::path& root) {
     save(root / target / "closed.mcap", closed);
     save(root / target / "unfinished.mcap", unfinished);
     save(root / target / "no_crc.mcap", no_crc);
+    save(root / target / "other_writers.mcap", other_writers_file());
     for (const auto& [name, bytes] : compressed) {
       save(root / target / name, bytes);
     }
