@@ -3,6 +3,7 @@
 // sample recording whose every message the test knows independently of the file.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -12,6 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "mcap/chunk_compression.hpp"
+#include "mcap/crc32.hpp"
+#include "mcap/mcap_reader.hpp"
 #include "mcap/mcap_records.hpp"
 #include "mcap/mcap_writer.hpp"
 
@@ -103,6 +107,7 @@ struct Sample final {
   std::vector<Channel> channels;  ///< ids 1..3, channel k uses schema k
   std::vector<Metadata> metadata;
   std::vector<Message> messages;  ///< in write order
+  std::vector<std::filesystem::path> paths;  ///< the files written (more than one when splitting)
 };
 
 /// Message i of the sample: channel 1 + i % 3, per-channel sequence, log times 1 ms apart
@@ -143,6 +148,7 @@ inline Sample write_sample(const std::filesystem::path& path, WriterOptions opti
     s.messages.push_back(std::move(m));
   }
   w.close();
+  s.paths = w.paths();
   return s;
 }
 
@@ -154,5 +160,67 @@ inline WriterOptions fast_options(std::uint64_t chunk_size_bytes) {
   o.fsync = false;
   return o;
 }
+
+/// Writes to `to` the first bytes of `from` up to `into` bytes into its chunk number `chunk`
+/// (0-based, from `from`'s summary), as a kill leaves a file; returns that chunk's index.
+inline ChunkIndex write_cut_in_chunk(const std::filesystem::path& from, const std::filesystem::path& to,
+                                     std::size_t chunk, std::uint64_t into) {
+  const ChunkIndex ci = McapReader(from).read_summary().value().chunk_indexes.at(chunk);
+  Bytes b = read_bytes(from);
+  b.resize(ci.chunk_start_offset + into);
+  write_bytes(to, b);
+  return ci;
+}
+
+/// How many messages the chunks before chunk number `chunk` of `path` hold.
+inline std::size_t messages_before_chunk(const std::filesystem::path& path, std::size_t chunk) {
+  McapReader reader(path);
+  const Summary summary = reader.read_summary().value();
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < chunk; ++i) {
+    n += reader.read_chunk_messages(summary.chunk_indexes.at(i)).size();
+  }
+  return n;
+}
+
+/// A hand-built file: magic and Header, then the records and chunks as given, then DataEnd,
+/// Footer (no summary) and magic on bytes(). For what the writer never writes (records of
+/// unknown opcodes, several channels on one topic, chunks another tool packed).
+class FileBuilder final {
+ public:
+  FileBuilder() : bytes_(kMagic.begin(), kMagic.end()) { append_record(bytes_, Header{"", "hand-made"}); }
+  FileBuilder& record(const Record& r) {
+    append_record(bytes_, r);
+    return *this;
+  }
+  /// One Chunk of `records`, compressed with `c`, its time range that of its messages.
+  FileBuilder& chunk(const std::vector<Record>& records, Compression c = Compression::none) {
+    Bytes run;
+    std::uint64_t start = 0, end = 0;
+    bool any = false;
+    for (const Record& r : records) {
+      append_record(run, r);
+      if (const auto* m = std::get_if<Message>(&r)) {
+        start = any ? std::min(start, m->log_time_ns) : m->log_time_ns;
+        end = any ? std::max(end, m->log_time_ns) : m->log_time_ns;
+        any = true;
+      }
+    }
+    append_record(bytes_, Chunk{start, end, run.size(), crc32(run), std::string(compression_name(c)),
+                                compress_records(c, run)});
+    return *this;
+  }
+  Bytes bytes() const {
+    Bytes b = bytes_;
+    append_record(b, DataEnd{0});
+    append_record(b, Footer{0, 0, 0});
+    b.insert(b.end(), kMagic.begin(), kMagic.end());
+    return b;
+  }
+  void write(const std::filesystem::path& path) const { write_bytes(path, bytes()); }
+
+ private:
+  Bytes bytes_;
+};
 
 }  // namespace qvsim::mcap::test

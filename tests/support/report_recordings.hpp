@@ -1,6 +1,7 @@
 #pragma once
 // A synthetic recording for the `qvsim report` tests, written with McapWriter and
-// bus::encode_cdr the way docs/recording.md describes, whose every figure is known analytically:
+// bus::encode_cdr the way docs/recording.md describes (with the real IDL as every channel's schema),
+// whose every figure is known analytically:
 //
 //   truth      every tick 0..last_tick (tick_s apart): q_BN(t) = exp(spin·t ẑ) from identity, ω = spin ẑ
 //              (a pure spin about a principal axis), E_k = E₀(1 + energy_slope·k),
@@ -35,6 +36,7 @@
 #include <Eigen/Geometry>
 
 #include "bus/cdr_codec.hpp"
+#include "bus/idl_schema.hpp"
 #include "bus/topics.hpp"
 #include "mcap/mcap_writer.hpp"
 #include "temp_dir.hpp"
@@ -75,6 +77,7 @@ struct Synthetic final {
   std::vector<Sensor> sensors = {{1, {1.0, 0.0, 0.0}, {0.001, 0.0, 0.0}, 0.001},
                                  {2, {0.0, 1.0, 0.0}, {0.0, 0.0, -0.002}, 0.003}};
   std::string scenario_yaml;  ///< "" = no qvsim.scenario metadata
+  std::uint64_t split_size_bytes = 0;  ///< > 0: written as a split recording (FILE, FILE_001, ...)
 
   double t(std::uint64_t tick) const { return static_cast<double>(tick) * tick_s; }
   Eigen::Quaterniond truth_q(std::uint64_t tick) const {
@@ -108,7 +111,8 @@ inline messages::Header header(std::uint64_t seq, std::uint64_t tick, double t, 
 
 class Out final {
  public:
-  explicit Out(const std::filesystem::path& path) : writer_(path, options()) {}
+  explicit Out(const std::filesystem::path& path, std::uint64_t split_size_bytes = 0)
+      : writer_(path, options(split_size_bytes)) {}
 
   template <class T>
   void put(const T& sample, std::uint64_t log_ns) {
@@ -121,16 +125,17 @@ class Out final {
     writer_.write_message(channel, seq, log_ns, publish_ns, data);
   }
   mcap::ChannelId channel(bus::TopicId id) {
-    const mcap::SchemaId schema =
-        writer_.add_omgidl_schema(std::string(bus::type_name(id)), "// synthetic recording: not read by the report\n");
+    // The real IDL, so that Foxglove's libraries decode the file too (tests/deploy).
+    const mcap::SchemaId schema = writer_.add_omgidl_schema(std::string(bus::type_name(id)), bus::idl_schema_text());
     return writer_.add_channel(std::string(bus::topic_name(id)), schema, "cdr");
   }
   mcap::ChannelId foreign_channel() { return writer_.add_channel("other/telemetry", 0, "json"); }
   mcap::McapWriter& writer() { return writer_; }
 
  private:
-  static mcap::WriterOptions options() {
+  static mcap::WriterOptions options(std::uint64_t split_size_bytes) {
     mcap::WriterOptions o;
+    o.split_size_bytes = split_size_bytes;
     o.fsync = false;
     o.chunk_size_bytes = 64 * 1024;  // several chunks, so a cut file keeps a valid prefix
     o.flush_period = std::chrono::hours(1);
@@ -143,7 +148,7 @@ class Out final {
 
 inline void write_synthetic(const std::filesystem::path& path, const Synthetic& s) {
   using detail::header;
-  detail::Out out(path);
+  detail::Out out(path, s.split_size_bytes);
   if (!s.scenario_yaml.empty()) {
     out.writer().write_metadata("qvsim.scenario", {{"yaml", s.scenario_yaml}});
   }

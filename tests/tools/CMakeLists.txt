@@ -10,3 +10,8 @@ foreach(src ${tool_tests})
 endforeach()
 # report_command_test writes synthetic recordings with tests/support/report_recordings.hpp.
 target_link_libraries(tools_report_command_test PRIVATE qvsim_report)
+# mcap_command_test builds its files with libs/mcap (tests/mcap/mcap_test_support.hpp).
+target_link_libraries(tools_mcap_command_test PRIVATE qvsim_mcap)
+# replay_command_test receives the replay on a Fast DDS bus of its own (run it in a network
+# namespace, as tools/test.sh runs every test).
+target_link_libraries(tools_replay_command_test PRIVATE qvsim_bus qvsim_mcap)
