@@ -22,9 +22,9 @@ std::string name_of(ServiceId service) { return std::string(messages::service_na
 
 double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-/// What `service`'s summary counts of its inputs; false for a service that counts none (the
+/// What `service`'s summary counts of its input `topic`; false for a service that counts none (the
 /// sensors) or wrote no summary.
-bool input_counters(core::Json& out, ServiceId service, const ServiceReports& reports) {
+bool input_counters(core::Json& out, ServiceId service, messages::TopicId topic, const ServiceReports& reports) {
   switch (service) {
     case ServiceId::dynamics:
       if (const auto& d = reports.dynamics) {
@@ -34,7 +34,11 @@ bool input_counters(core::Json& out, ServiceId service, const ServiceReports& re
       }
       return false;
     case ServiceId::estimator:
-      if (const auto& e = reports.estimator) {
+      if (const auto& e = reports.estimator; e && topic == messages::TopicId::command) {  // known inputs
+        out = {{"commands_taken", e->commands_taken}, {"commands_refused", e->commands_refused},
+               {"input_replays", e->input_replays}, {"inputs_too_late", e->inputs_too_late}};
+        return true;
+      } else if (e) {
         out = {{"measurements_used", e->counters.measurements_used}, {"late_replayed", e->counters.late_replayed},
                {"gyro_late_replayed", e->counters.gyro_late_replayed}, {"dropped_late", e->counters.dropped_late},
                {"duplicates", e->counters.duplicates}, {"measurements_missing", e->measurements_missing},
@@ -85,7 +89,7 @@ core::Json outcome_json(const FaultRecord& f, const ServiceReports& reports) {
     // each with what its summary counts of its inputs.
     if (const std::optional<messages::TopicId> topic = messages::topic_from_name(f.spec.topic)) {
       for (const ServiceId service : messages::kServiceIds) {
-        if (core::Json consumer; messages::subscribes(service, *topic) && input_counters(consumer, service, reports)) {
+        if (core::Json consumer; messages::subscribes(service, *topic) && input_counters(consumer, service, *topic, reports)) {
           receivers[name_of(service)] = consumer;
         }
       }

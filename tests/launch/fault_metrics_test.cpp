@@ -387,15 +387,19 @@ TEST(FaultMetrics, AShimThatNeverSawTheFaultAndAMissingSummaryReportNoCounters) 
 }
 
 TEST(FaultMetrics, ATopicFaultsReceiversAreTheServicesThatSubscribeToTheTopic) {
+  services::EstimatorSummary estimator;
+  estimator.commands_taken = 5;
+  estimator.counters.late_replayed = 1;
   const auto summary = [](const char* name, const core::Json& body) {
     return services::summary_json({.service = name, .ok = true}, body);
   };
   const ServiceReports reports = parse_service_reports(
       {{"dynamics", summary("dynamics", services::to_json(services::DynamicsSummary{}))},
        {"sensors", summary("sensors", services::to_json(services::SensorsSummary{}))},
-       {"estimator", summary("estimator", services::to_json(services::EstimatorSummary{}))},
+       {"estimator", summary("estimator", services::to_json(estimator))},
        {"controller", summary("controller", services::to_json(services::ControllerSummary{}))},
        {"recorder", summary("recorder", services::to_json(services::RecorderSummary{}))}});
+  core::Json last;  // the receivers of the newest call
   const auto receivers = [&](const std::string& target, const std::string& topic) {
     std::vector<FaultRecord> faults(1);
     faults[0] = injected("f", messages::FaultKind::reorder, target, 1000);
@@ -410,10 +414,16 @@ TEST(FaultMetrics, ATopicFaultsReceiversAreTheServicesThatSubscribeToTheTopic) {
     for (const auto& [name, counters] : j.at("f").at("receivers").items()) {
       names.insert(name);
     }
+    last = j.at("f").at("receivers");
     return names;
   };
   using S = std::set<std::string>;
   EXPECT_EQ(receivers("controller", "qvsim/command"), (S{"recorder", "dynamics", "estimator"}));
+  // Each receiver with its counters of that input: the estimator's of the commands (known inputs).
+  EXPECT_EQ(last.at("estimator").at("commands_taken"), 5);
+  EXPECT_FALSE(last.at("estimator").contains("late_replayed"));
+  receivers("sensors", "qvsim/measurement/vector");
+  EXPECT_EQ(last.at("estimator").at("late_replayed"), 1);
   EXPECT_EQ(receivers("estimator", "qvsim/estimate"), (S{"recorder", "controller"}));
   EXPECT_EQ(receivers("sensors", "qvsim/measurement/gyro"), (S{"recorder", "estimator"}));
   // The sensors take the state too but count nothing of it; the controller (use_truth) does.
