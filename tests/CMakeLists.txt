@@ -25,7 +25,8 @@ set(qvsim_test_costs system_soak_test=45 tools_qvsim_paper_test=35 system_faults
     system_lockstep_campaign_test=18 physics_variational_integrator_test=16 system_recording_test=15
     system_discovery_test=15 system_qvsim_run_test=15 estimation_gyro_mekf_test=13
     experiments_fig9_experiment_test=12 system_hosts_test=10
-    system_cubesat_run_test=15)  # not yet measured under ASan: as QvsimRun's Fast DDS run, its equal in the default build
+    # Not yet measured under ASan (estimates from the default build: 12 s, 5 s, up to 33 s loaded):
+    system_cubesat_run_test=15 services_full_loop_test=20 deploy_foxglove_layout_test=10)
 
 # qvsim_add_tests(LIBS lib...): every *_test.cpp in the calling folder becomes one GoogleTest
 # executable linked against LIBS, registered with ctest test by test. Tests carry the top folder's
