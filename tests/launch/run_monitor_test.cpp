@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/test_bus.hpp"
 #include "common/run_events.hpp"
 #include "physics/quaternion.hpp"
 
@@ -27,14 +28,6 @@ core::SimScenario scenario() {
   s.estimator.output_period_s = 0.1;
   s.controller.target_q_RN = physics::Quat::Identity();
   return s;
-}
-
-bus::Bus inproc_bus(std::uint32_t domain) {
-  bus::BusConfig config;
-  config.backend = bus::BackendKind::inproc;
-  config.domain_id = domain;
-  config.service = "test";
-  return bus::Bus(config);
 }
 
 /// The truth of tick k: a slow rotation about z, so that no two ticks share an attitude.
@@ -67,7 +60,7 @@ messages::Event event(messages::EventKind kind, messages::Severity severity, ser
 class RunMonitorTest : public ::testing::Test {
  protected:
   RunMonitorTest()
-      : bus_(inproc_bus(201)),
+      : bus_(qvsim::testing::make_test_bus(201, "test", false)),
         monitor_(scenario(), bus_, bus_),
         truth_out_(bus_.writer<messages::TruthState>("dynamics")),
         estimate_out_(bus_.writer<messages::AttitudeEstimate>("estimator")) {}

@@ -7,21 +7,18 @@
 #include <spdlog/logger.h>
 #include <spdlog/sinks/null_sink.h>
 
+#include "../support/test_bus.hpp"
 #include "bus/bus.hpp"
 #include "common/run_events.hpp"
 #include "core/sim_scenario.hpp"
 
 namespace qvsim::services::testing {
 
+using qvsim::testing::stamp;
 /// A DDS backend creates a participant: such a test runs in a network namespace (loopback only).
 inline bus::Bus make_bus(std::uint32_t domain, const std::string& service, bool lockstep,
                          bus::BackendKind backend = bus::BackendKind::inproc) {
-  bus::BusConfig config;
-  config.backend = backend;
-  config.domain_id = domain;
-  config.service = service;
-  config.qos_set = lockstep ? bus::QosSet::lockstep : bus::QosSet::realtime;
-  return bus::Bus(config);
+  return qvsim::testing::make_test_bus(domain, service, lockstep, backend);
 }
 
 /// Warnings and errors still show; info chatter does not.

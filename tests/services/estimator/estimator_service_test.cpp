@@ -26,6 +26,7 @@
 #include "estimation/vector_sensor.hpp"
 #include "physics/quaternion.hpp"
 #include "physics/rk4_integrator.hpp"
+#include "service_test_support.hpp"
 
 namespace qvsim::services {
 namespace {
@@ -164,23 +165,6 @@ Stream measurements(const core::SimScenario& s, const std::vector<physics::Attit
   return out;
 }
 
-bus::Bus make_bus(std::uint32_t domain, bool lockstep) {
-  bus::BusConfig c;
-  c.backend = bus::BackendKind::inproc;
-  c.domain_id = domain;
-  c.service = "test";
-  c.qos_set = lockstep ? bus::QosSet::lockstep : bus::QosSet::realtime;
-  return bus::Bus(c);
-}
-
-void stamp(messages::Header& h, std::uint64_t seq) {
-  h.seq = seq;
-  h.source = "test";
-  h.wall_time_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                       std::chrono::system_clock::now().time_since_epoch())
-                       .count();
-}
-
 /// The test's side of the bus: measurement writers and an estimate collector (callback mode, so
 /// nothing is dropped).
 class Peer {
@@ -226,7 +210,7 @@ struct RunResult {
 /// Runs the service while `script` publishes; a null script publishes the whole stream in order.
 RunResult run_estimator(const core::SimScenario& s, std::uint32_t domain, const Stream& stream,
                   const std::function<void(Peer&)>& script = {}, EstimatorOptions options = {}) {
-  const bus::Bus bus = make_bus(domain, s.dynamics.lockstep);
+  const bus::Bus bus = testing::make_bus(domain, "test", s.dynamics.lockstep);
   Peer peer(bus);
   EstimatorService service(s, bus, make_service_logger("estimator", spdlog::level::err), options);
   RunResult run;
@@ -469,7 +453,7 @@ TEST(EstimatorService, BadSamplesAreRejectedCountedAndNeverReachTheFilter) {
   const RunResult clean = run_estimator(s, 37, stream);
   std::uint64_t seq = 5000;
   const auto raw = [&](messages::VectorMeasurement m, Peer& p) {
-    stamp(m.header, ++seq);
+    testing::stamp(m.header, ++seq);
     p.vector_out.write_raw(m);
   };
   const RunResult dirty = run_estimator(s, 38, stream, [&](Peer& p) {
@@ -507,12 +491,12 @@ TEST(EstimatorService, BadSamplesAreRejectedCountedAndNeverReachTheFilter) {
       if (g.header.tick == 120) {
         messages::GyroMeasurement bad = g;
         bad.omega_m_B.z() = std::numeric_limits<double>::infinity();
-        stamp(bad.header, ++seq);
+        testing::stamp(bad.header, ++seq);
         p.gyro_out.write_raw(bad);  // non_finite (bus)
         bad = g;
         bad.header.tick = 121;  // right time for 121, but a tick whose sample already came
         bad.header.sim_time_s = 12.0;
-        stamp(bad.header, ++seq);
+        testing::stamp(bad.header, ++seq);
         p.gyro_out.write_raw(bad);  // bad_timestamp: sim time is not tick·h (service)
       }
     }
@@ -737,7 +721,7 @@ TEST(EstimatorService, KnownInputsTurnOffWhenTheCommandHistoryDoesNotStartAtTick
 }
 
 TEST(EstimatorService, RefusesAScenarioItCannotRun) {
-  const bus::Bus bus = make_bus(41, true);
+  const bus::Bus bus = testing::make_bus(41, "test", true);
   core::SimScenario s = scenario({});
   s.sensors.vectors.pop_back();
   EXPECT_THROW(EstimatorService(s, bus, make_service_logger("estimator", spdlog::level::off)), std::invalid_argument);

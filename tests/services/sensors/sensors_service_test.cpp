@@ -19,6 +19,7 @@
 #include "common/run_events.hpp"
 #include "common/service_main.hpp"
 #include "physics/quaternion.hpp"
+#include "service_test_support.hpp"
 
 namespace qvsim::services {
 namespace {
@@ -59,15 +60,6 @@ core::SimScenario scenario(std::uint64_t seed, double duration_s = 20.0) {
   return s;
 }
 
-bus::Bus make_bus(std::uint32_t domain) {
-  bus::BusConfig c;
-  c.backend = bus::BackendKind::inproc;
-  c.domain_id = domain;
-  c.service = "test";
-  c.qos_set = bus::QosSet::lockstep;
-  return bus::Bus(c);
-}
-
 messages::TruthState truth_at(std::uint64_t k, double h) {
   messages::TruthState s;
   s.header.tick = k;
@@ -75,15 +67,6 @@ messages::TruthState truth_at(std::uint64_t k, double h) {
   s.q_BN = truth_q(s.header.sim_time_s);
   s.omega_BN_B = kOmega_B;
   return s;
-}
-
-/// A correctly stamped header for write_raw (which stamps nothing).
-void stamp(messages::Header& h, std::uint64_t seq) {
-  h.seq = seq;
-  h.source = "test";
-  h.wall_time_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                       std::chrono::system_clock::now().time_since_epoch())
-                       .count();
 }
 
 struct Collected {
@@ -134,7 +117,7 @@ std::uint64_t ticks_of(const core::SimScenario& s) {
 /// `inject(k, writer)` may add raw samples after tick k.
 template <class Inject>
 Collected run_sensors(const core::SimScenario& s, std::uint32_t domain, std::uint64_t burst, Inject inject) {
-  const bus::Bus bus = make_bus(domain);
+  const bus::Bus bus = testing::make_bus(domain, "test", true);
   Collector collector(bus);
   SensorsService service(s, bus, make_service_logger("sensors", spdlog::level::err));
   auto truth_out = bus.writer<messages::TruthState>();
@@ -272,31 +255,31 @@ TEST(SensorsService, BadTruthIsRejectedCountedAndNeverSampled) {
     if (k == 10) {  // a non-unit quaternion for the next tick (the bus rejects it)
       messages::TruthState bad = truth_at(11, s.dynamics.tick_s);
       bad.q_BN.coeffs() *= 1.01;
-      stamp(bad.header, ++seq);
+      testing::stamp(bad.header, ++seq);
       out.write_raw(bad);
     }
     if (k == 20) {  // NaN in the rate (the bus rejects it)
       messages::TruthState bad = truth_at(21, s.dynamics.tick_s);
       bad.omega_BN_B.x() = std::nan("");
-      stamp(bad.header, ++seq);
+      testing::stamp(bad.header, ++seq);
       out.write_raw(bad);
     }
     if (k == 30) {  // sim time not tick·h (this service rejects it)
       messages::TruthState bad = truth_at(31, s.dynamics.tick_s);
       bad.header.sim_time_s += 0.05;
-      stamp(bad.header, ++seq);
+      testing::stamp(bad.header, ++seq);
       out.write_raw(bad);
     }
     if (k == 40) {  // tick 40 again, disturbed: stale, rejected
       messages::TruthState bad = truth_at(40, s.dynamics.tick_s);
       bad.q_BN = truth_q(99.0);
-      stamp(bad.header, ++seq);
+      testing::stamp(bad.header, ++seq);
       out.write_raw(bad);
     }
     if (k == 50) {  // negative sim time (the bus rejects it)
       messages::TruthState bad = truth_at(51, s.dynamics.tick_s);
       bad.header.sim_time_s = -1.0;
-      stamp(bad.header, ++seq);
+      testing::stamp(bad.header, ++seq);
       out.write_raw(bad);
     }
   };
@@ -314,7 +297,7 @@ TEST(SensorsService, BadTruthIsRejectedCountedAndNeverSampled) {
 
 TEST(SensorsService, EndsOnRunCompleteOrStop) {
   const core::SimScenario s = scenario(9, 1000.0);
-  const bus::Bus bus = make_bus(18);
+  const bus::Bus bus = testing::make_bus(18, "test", true);
   Collector collector(bus);
   SensorsOptions options;
   options.end_grace = 50ms;
