@@ -53,6 +53,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using messages::ServiceId;
 
 /// Estimate error below which the estimate counts as converged (the requirement's 1°).
 constexpr double kConvergedDeg = 1.0;
@@ -364,34 +365,31 @@ class InprocServices final {
       : level_(parse_level(options.log_level)),
         service_options_(inproc_options(options)),
         recording_(options.record ? std::make_optional<InprocRecording>(
-                                        services::service_bus_config(service_options_, "recorder", scenario),
+                                        services::service_bus_config(service_options_, messages::kRecorderName, scenario),
                                         options.out_dir, options.scenario_path, scenario_yaml,
                                         scenario.recording.compression, level_)
                                   : std::nullopt),
-        estimator_bus_(bus_for("estimator", scenario)),
-        controller_bus_(bus_for("controller", scenario)),
-        sensors_bus_(bus_for("sensors", scenario)),
-        dynamics_bus_(bus_for("dynamics", scenario)),
-        estimator_(scenario, estimator_bus_, log_for("estimator")),
-        controller_(scenario, controller_bus_, log_for("controller")),
-        sensors_(scenario, sensors_bus_, log_for("sensors")),
-        dynamics_(scenario, dynamics_bus_, log_for("dynamics")) {}
+        estimator_bus_(bus_for(ServiceId::estimator, scenario)),
+        controller_bus_(bus_for(ServiceId::controller, scenario)),
+        sensors_bus_(bus_for(ServiceId::sensors, scenario)),
+        dynamics_bus_(bus_for(ServiceId::dynamics, scenario)),
+        estimator_(scenario, estimator_bus_, log_for(ServiceId::estimator)),
+        controller_(scenario, controller_bus_, log_for(ServiceId::controller)),
+        sensors_(scenario, sensors_bus_, log_for(ServiceId::sensors)),
+        dynamics_(scenario, dynamics_bus_, log_for(ServiceId::dynamics)) {}
 
-  /// The slot of service `name` (kServices), its thread started.
-  ServiceSlot start(const std::string& name, const std::string& out_dir) {
+  /// The slot of `service`, its thread started.
+  ServiceSlot start(ServiceId service, const std::string& out_dir) {
     ServiceSlot slot;
-    slot.name = name;
+    slot.name = std::string(messages::service_name(service));
     const auto body = [&]() -> std::function<int(std::stop_token)> {
-      if (name == "estimator") {
-        return service_thread_body(estimator_, name, out_dir, log_for("estimator"));
+      switch (service) {
+        case ServiceId::estimator: return service_thread_body(estimator_, slot.name, out_dir, log_for(service));
+        case ServiceId::controller: return service_thread_body(controller_, slot.name, out_dir, log_for(service));
+        case ServiceId::sensors: return service_thread_body(sensors_, slot.name, out_dir, log_for(service));
+        case ServiceId::dynamics: break;
       }
-      if (name == "controller") {
-        return service_thread_body(controller_, name, out_dir, log_for("controller"));
-      }
-      if (name == "sensors") {
-        return service_thread_body(sensors_, name, out_dir, log_for("sensors"));
-      }
-      return service_thread_body(dynamics_, name, out_dir, log_for("dynamics"));
+      return service_thread_body(dynamics_, slot.name, out_dir, log_for(service));
     }();
     slot.runner = std::make_unique<ThreadRunner>(body);
     return slot;
@@ -407,10 +405,12 @@ class InprocServices final {
     o.domain_id = options.domain_id;
     return o;
   }
-  bus::Bus bus_for(const char* name, const core::SimScenario& scenario) const {
-    return bus::Bus(services::service_bus_config(service_options_, name, scenario));
+  bus::Bus bus_for(ServiceId service, const core::SimScenario& scenario) const {
+    return bus::Bus(services::service_bus_config(service_options_, messages::service_name(service), scenario));
   }
-  std::shared_ptr<spdlog::logger> log_for(const char* name) const { return services::make_service_logger(name, level_); }
+  std::shared_ptr<spdlog::logger> log_for(ServiceId service) const {
+    return services::make_service_logger(messages::service_name(service), level_);
+  }
 
   spdlog::level::level_enum level_;
   services::ServiceOptions service_options_;
@@ -427,8 +427,9 @@ class InprocServices final {
 std::vector<ServiceSlot> start_processes(const LaunchOptions& options, const fs::path& scenario_file,
                                          const RunMonitor& monitor, bool recording) {
   std::vector<ServiceSlot> slots;
-  for (const char* name : kServices) {
-    if (std::string_view(name) == "dynamics") {
+  for (const ServiceId service : kStartOrder) {
+    const char* name = messages::service_name(service).data();  // a NUL-terminated literal
+    if (service == ServiceId::dynamics) {
       if (recording) {
         wait_for_recorder_match(fs::path(options.out_dir));
       }
@@ -505,8 +506,8 @@ bool run_threads(const LaunchOptions& options, const core::SimScenario& scenario
                  ServiceReports& reports) {
   InprocServices services(options, scenario, scenario_yaml);
   std::vector<ServiceSlot> slots;
-  for (const char* name : kServices) {
-    slots.push_back(services.start(name, options.out_dir));
+  for (const ServiceId service : kStartOrder) {
+    slots.push_back(services.start(service, options.out_dir));
   }
   const bool stopped = supervise_run(options, scenario, monitor, signals, slots, SupervisionHooks{}, outcomes);
   slots.clear();  // joins the threads
