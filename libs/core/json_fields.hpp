@@ -17,8 +17,10 @@
 // strings, Eigen vectors (arrays), std::optional<T> (absent key when empty), maps from text to a
 // member type (an object), and any type that has fields() of its own (a nested object). Reading is tolerant and says what it could not
 // read: a missing key (other than an optional's) or a member of the wrong type leaves that field
-// as it was and adds "PATH/key: reason" to the problems.
+// as it was and adds "PATH/key: reason" to the problems. A double written as null (non-finite,
+// core/json_file.hpp) reads back as NaN.
 #include <concepts>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -214,14 +216,31 @@ class FieldReader final {
       value = v;
       return true;
     } else {
-      // A type mismatch (text where a number belongs) is not read as a silent zero.
-      if ((std::is_arithmetic_v<T> && !std::is_same_v<T, bool> && !member.is_number()) ||
-          (std::is_same_v<T, bool> && !member.is_boolean()) ||
-          (std::is_unsigned_v<T> && !std::is_same_v<T, bool> && member.is_number_integer() &&
-           !member.is_number_unsigned() && member.get<std::int64_t>() < 0)) {
-        problems_.push_back(at + ": " + std::string(member.type_name()) + " where a " +
-                            (std::is_same_v<T, bool> ? "boolean" : "number") + " belongs");
+      // A type mismatch (text where a number belongs, a fraction or a negative number where a
+      // count belongs) is not read as a silent zero or a truncation.
+      const auto refuse = [&](const char* belongs) {
+        problems_.push_back(at + ": " + std::string(member.type_name()) + " where " + belongs + " belongs");
         return false;
+      };
+      if constexpr (std::is_same_v<T, bool>) {
+        if (!member.is_boolean()) {
+          return refuse("a boolean");
+        }
+      } else if constexpr (std::is_integral_v<T>) {
+        if (!member.is_number_integer()) {
+          return refuse("an integer");
+        }
+        if (std::is_unsigned_v<T> && !member.is_number_unsigned()) {
+          return refuse("a count (non-negative)");
+        }
+      } else if constexpr (std::is_floating_point_v<T>) {
+        if (member.is_null()) {  // a non-finite number is written as null (core/json_file.hpp)
+          value = std::numeric_limits<T>::quiet_NaN();
+          return true;
+        }
+        if (!member.is_number()) {
+          return refuse("a number");
+        }
       }
       try {
         value = member.get<T>();

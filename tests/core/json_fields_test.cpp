@@ -4,6 +4,7 @@
 // out-of-range members.
 #include "core/json_fields.hpp"
 
+#include <cmath>
 #include <map>
 #include <optional>
 #include <string>
@@ -119,6 +120,8 @@ TEST(JsonFields, NamesWhatItCouldNotReadAndReadsTheRest) {
   j["colour"] = "blue";             // not a known value
   j.erase("name");
   j["parts"] = 3;                   // not an object
+  j["by_topic"]["qvsim/state"]["count"] = 2.5;    // a fraction for a count
+  j["by_topic"]["qvsim/command"]["mean"] = nullptr;  // a non-finite mean: NaN
   j["started_s"] = nullptr;         // an optional's null: empty, no problem
   Outer read;
   read.offset = 99;
@@ -131,19 +134,21 @@ TEST(JsonFields, NamesWhatItCouldNotReadAndReadsTheRest) {
     }
     return false;
   };
-  EXPECT_TRUE(has("x.json/offset: string where a number belongs"));
+  EXPECT_TRUE(has("x.json/offset: string where an integer belongs"));
   EXPECT_TRUE(has("x.json/done: number where a boolean belongs"));
-  EXPECT_TRUE(has("x.json/inner/count: "));
+  EXPECT_TRUE(has("x.json/inner/count: number where a count (non-negative) belongs"));
   EXPECT_TRUE(has("x.json/omega: not an array of 3 numbers"));
   EXPECT_TRUE(has("x.json/colour: not a known value: \"blue\""));
   EXPECT_TRUE(has("x.json/name: missing"));
   EXPECT_TRUE(has("x.json/parts: not an object"));
-  EXPECT_EQ(problems.size(), 7u);
+  EXPECT_TRUE(has("x.json/by_topic/qvsim/state/count: number where an integer belongs"));
+  EXPECT_EQ(problems.size(), 8u);
   EXPECT_EQ(read.offset, 99) << "a member that could not be read keeps its value";
   EXPECT_EQ(read.inner.count, 0u);
   EXPECT_DOUBLE_EQ(read.inner.mean, 0.5) << "the rest is read";
   EXPECT_FALSE(read.started_s.has_value());
   EXPECT_EQ(read.by_topic.size(), 2u);
+  EXPECT_TRUE(std::isnan(read.by_topic.at("qvsim/command").mean));
 }
 
 TEST(JsonFields, ADocumentThatIsNotAnObjectIsOneProblem) {

@@ -175,7 +175,7 @@ TEST(ServiceReports, AMemberOfTheWrongTypeIsNamedAndTheRestStillRead) {
   EXPECT_EQ(r.dynamics->commands_applied, 0u) << "a negative count was read as unsigned";
   EXPECT_EQ(r.dynamics->stale_command_ticks, 4u);  // the other members still read
   const std::string& why = r.of("dynamics").unreadable;
-  EXPECT_NE(why.find("dynamics.json/last_tick: string where a number belongs"), std::string::npos) << why;
+  EXPECT_NE(why.find("dynamics.json/last_tick: string where an integer belongs"), std::string::npos) << why;
   EXPECT_NE(why.find("; dynamics.json/commands_applied: "), std::string::npos) << why;
   EXPECT_NE(why.find("dynamics.json/truth_sha256: missing"), std::string::npos) << why;
   EXPECT_TRUE(r.of("dynamics").written);
