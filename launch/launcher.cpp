@@ -140,8 +140,8 @@ bus::BackendKind monitor_backend(const LaunchOptions& options) {
   return cyclone > 2 ? bus::BackendKind::cyclone : bus::BackendKind::fastdds;
 }
 
-/// Writes DIR/summary.json (run_summary.hpp); returns whether the run completed.
-bool write_summary(const LaunchOptions& options, const core::SimScenario& scenario, const RunMonitor& monitor,
+/// Writes DIR/summary.json (run_summary.hpp) and returns what it judged.
+RunSummary write_summary(const LaunchOptions& options, const core::SimScenario& scenario, const RunMonitor& monitor,
                    const std::vector<ServiceOutcome>& outcomes, double wall_s, bool stopped, ServiceReports reports,
                    const core::Json& faults, const core::Json& resources) {
   RunFacts facts;
@@ -173,9 +173,18 @@ bool write_summary(const LaunchOptions& options, const core::SimScenario& scenar
       facts.namespaces[name] = options.deployment->netns_of(d.host);
     }
   }
-  const RunSummary summary = summarize(std::move(facts));
+  RunSummary summary = summarize(std::move(facts));
   core::write_json_file(options.out_dir, "summary", to_json(summary));
-  return summary.complete;
+  return summary;
+}
+
+/// The last line of a run: complete or not, and why not (summary.json "incomplete").
+std::string verdict(const RunSummary& s) {
+  if (s.complete) {
+    return "complete";
+  }
+  const std::string who = s.incomplete && !s.incomplete->service.empty() ? s.incomplete->service + ": " : "";
+  return "NOT complete (" + who + (s.incomplete ? s.incomplete->reason : std::string("no reason recorded")) + ")";
 }
 
 // --- the two ways to run the services -----------------------------------------------------
@@ -662,18 +671,18 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
     discovery_server->signal(SIGTERM);
     discovery_server->wait_for(std::chrono::seconds(5));
   }
-  bool complete = false;
+  std::optional<RunSummary> summary;
   try {
-    complete = write_summary(options, scenario, *monitor, outcomes, wall_s, stopped, std::move(reports), faults,
-                             resources);
+    summary = write_summary(options, scenario, *monitor, outcomes, wall_s, stopped, std::move(reports), faults,
+                            resources);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim run: %s\n", e.what());
     return LaunchStatus::failed;
   }
   print_progress(*monitor, scenario.duration_s, start);
-  process::print_line(fmt::format("[qvsim run] {} in {:.2f} s wall; summary in {}/summary.json",
-                         complete ? "complete" : "NOT complete", wall_s, options.out_dir));
-  return complete ? LaunchStatus::complete : LaunchStatus::not_complete;
+  process::print_line(fmt::format("[qvsim run] {} in {:.2f} s wall; summary in {}/summary.json", verdict(*summary),
+                                  wall_s, options.out_dir));
+  return summary->complete ? LaunchStatus::complete : LaunchStatus::not_complete;
 }
 
 }  // namespace qvsim::launch

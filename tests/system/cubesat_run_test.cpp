@@ -168,6 +168,10 @@ TEST(CubeSatRun, AnAbsurdTorqueStopsTheDynamicsBeforeAnUnusableStateIsPublished)
   EXPECT_FALSE(dynamics.at("ok").get<bool>());
   EXPECT_EQ(dynamics.at("failure").get<std::string>(), reason);
   EXPECT_EQ(dynamics.at("last_tick").get<long>(), 0);
+  // The launcher's last line says why, as summary.json does.
+  EXPECT_NE(qvsim::testing::read_text(r.dir / "log.txt").find("NOT complete (dynamics: " + reason + ")"),
+            std::string::npos)
+      << qvsim::testing::see(r.dir / "log.txt");
 
   const qvsim::report::Recording recording = recording_of(r);
   ASSERT_FALSE(recording.truth.empty()) << "tick 0 is published before the refused step";
