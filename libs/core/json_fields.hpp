@@ -15,10 +15,10 @@
 //
 // and core::write_fields(s) / core::read_fields(json, s) walk it. Member types: numbers, bool,
 // strings, Eigen vectors (arrays), std::optional<T> (absent key when empty), maps from text to a
-// member type (an object), and any type that has fields() of its own (a nested object). Reading is tolerant and says what it could not
-// read: a missing key (other than an optional's) or a member of the wrong type leaves that field
-// as it was and adds "PATH/key: reason" to the problems. A double written as null (non-finite,
-// core/json_file.hpp) reads back as NaN.
+// member type (an object), and any type that has fields() of its own (a nested object).
+// Reading is tolerant and says what it could not read: a missing key (other than an optional's)
+// or a member of the wrong type leaves that field as it was and adds "PATH/key: reason" to the
+// problems. A double written as null (non-finite, core/json_file.hpp) reads back as NaN.
 #include <concepts>
 #include <limits>
 #include <map>
