@@ -670,7 +670,12 @@ TEST(EstimatorService, KnownInputsInRealTimeReplayCommandsThatComeLate) {
       if (m.sensor_id != 2) {
         continue;  // the pair of the tick is complete with the magnetometer's
       }
-      p.wait_for_estimate(m.header.tick);  // the filter has predicted up to here: the commands are late
+      // The filter has predicted up to here: the commands are late. Not at the first pair: in real
+      // time the output of its tick may run between its two measurements, before TRIAD can start
+      // the filter, and then no estimate of that tick ever comes (a loaded CI machine did that).
+      if (m.header.tick > stream.vectors.front().header.tick) {
+        p.wait_for_estimate(m.header.tick);
+      }
       for (; next < c.size() && c[next].apply_tick + 10 <= m.header.tick; ++next) command_out.write(c[next]);
     }
     for (; next < c.size(); ++next) command_out.write(c[next]);
