@@ -180,7 +180,8 @@ void run_soak(const SoakPlan& plan) {
   // The dynamics published one state per `every` ticks; the file holds each of them or counts its
   // gap (a best-effort sample may be dropped: a clean-clone CI run recorded 7996 of 8000, with the
   // four gaps counted), so the accounting above is the check, not the received count alone.
-  EXPECT_GE(dynamics.at("topics").at("qvsim/state").at("published").get<long>(), summary.at("ticks").get<long>() / every);
+  EXPECT_GE(dynamics.at("topics").at("qvsim/state").at("published").get<long>(),
+            summary.at("ticks").get<long>() / every);
   if (!::testing::Test::HasFailure()) {
     fs::remove_all(dir);
   }
