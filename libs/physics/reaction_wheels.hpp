@@ -49,9 +49,14 @@ class ReactionWheels final {
   /// h_w per wheel (N m s).
   const Eigen::VectorXd& momenta() const { return h_; }
   /// G h: the wheels' momentum relative to the body, body axes (N m s); SpacecraftModel's ρ.
-  Eigen::Vector3d h_wheels_B() const { return spin_axes_B_ * h_; }
+  /// (No wheels: zero. Eigen's 3×0 product reads rows of a null block, which UBSan refuses.)
+  Eigen::Vector3d h_wheels_B() const {
+    return h_.size() == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(spin_axes_B_ * h_);
+  }
   /// G τ: its rate under wheel torques τ (N m); the body feels the opposite.
-  Eigen::Vector3d h_dot_wheels_B(const Eigen::VectorXd& torques_N_m) const { return spin_axes_B_ * torques_N_m; }
+  Eigen::Vector3d h_dot_wheels_B(const Eigen::VectorXd& torques_N_m) const {
+    return torques_N_m.size() == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(spin_axes_B_ * torques_N_m);
+  }
 
  private:
   std::vector<ReactionWheel> wheels_;
