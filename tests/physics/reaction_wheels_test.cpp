@@ -110,6 +110,15 @@ TEST(ReactionWheels, SumsSkewedAxes) {
   EXPECT_THROW(ReactionWheels(wheels, Eigen::Vector3d::Zero()), std::invalid_argument);
 }
 
+TEST(ReactionWheels, ASpacecraftWithoutWheelsHasNoWheelMomentumOrRate) {
+  // A torque-only spacecraft (the known-input estimator's tests): the sums over no wheels are zero
+  // (and under UBSan not a product over an empty matrix).
+  const ReactionWheels none({}, Eigen::VectorXd());
+  EXPECT_EQ(none.size(), 0u);
+  EXPECT_EQ(none.h_wheels_B(), Eigen::Vector3d::Zero());
+  EXPECT_EQ(none.h_dot_wheels_B(Eigen::VectorXd()), Eigen::Vector3d::Zero());
+}
+
 TEST(ReactionWheels, SpinningUpAWheelTurnsABodyAtRestTheOtherWay) {
   // Body at rest, I = diag(2, 3, 4) kg m², one wheel on x at τ = 0.01 N m for 10 s, no external
   // torque. Total momentum stays zero and ω stays along x (no gyroscopic term), so by hand
