@@ -21,25 +21,26 @@ std::string format_g(const char* format, double a, double b = 0.0) {
 
 std::optional<std::string> unusable_state(const Propagator& propagator) {
   const AttitudeState& s = propagator.state();
-  const std::string name(propagator.name());
+  // The method's name is made into text only for a refusal: this runs on every dynamics tick.
+  const auto name = [&] { return std::string(propagator.name()); };
   if (!std::isfinite(s.t_s) || !s.q_BN.coeffs().allFinite()) {
-    return name + ": the time or the attitude is not finite";
+    return name() + ": the time or the attitude is not finite";
   }
   if (!s.omega_BN_B.allFinite() || !s.omega_DN_B.allFinite()) {
-    return name + ": a body or damper rate is not finite";
+    return name() + ": a body or damper rate is not finite";
   }
   const double norm = s.q_BN.norm();
   if (!(std::abs(norm - 1.0) <= propagator.quaternion_norm_tolerance())) {
-    return name + format_g(": |q| = %.17g has left 1 by more than the method's tolerance %.3g", norm,
+    return name() + format_g(": |q| = %.17g has left 1 by more than the method's tolerance %.3g", norm,
                            propagator.quaternion_norm_tolerance());
   }
   const double energy = propagator.energy();
   if (!std::isfinite(energy)) {
-    return name + format_g(": the kinetic energy is not finite (%g) at |omega| = %.3g rad/s", energy,
+    return name() + format_g(": the kinetic energy is not finite (%g) at |omega| = %.3g rad/s", energy,
                            s.omega_BN_B.stableNorm());
   }
   if (!propagator.angular_momentum_N().allFinite()) {
-    return name + ": the angular momentum is not finite";
+    return name() + ": the angular momentum is not finite";
   }
   return std::nullopt;
 }
