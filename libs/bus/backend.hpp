@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bus/bus_config.hpp"
+#include "bus/peer_report.hpp"
 #include "bus/qos_profile.hpp"
 #include "bus/stats.hpp"
 #include "bus/topics.hpp"
@@ -76,6 +77,9 @@ class Backend {
   virtual std::unique_ptr<ReaderEndpoint> create_raw_reader(TopicId topic, const TopicQos& qos,
                                                             std::shared_ptr<RawSampleSink> sink) = 0;
   virtual TransportReport transport() const = 0;
+  /// The remote participants this one discovered, in the order found. Fast DDS reports them
+  /// (and their authentication); Cyclone's and the in-process backend report none.
+  virtual std::vector<PeerReport> peers() const { return {}; }
 };
 
 }  // namespace detail

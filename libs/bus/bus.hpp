@@ -74,6 +74,8 @@ class Bus final {
   const QosProfile& qos() const { return qos_; }
   /// The participant's transport as the vendor holds it (network rule, docs/dds.md).
   TransportReport transport() const { return backend_->transport(); }
+  /// The remote participants discovered so far (backend.hpp); describe_peers() words them.
+  std::vector<PeerReport> peers() const { return backend_->peers(); }
   /// The faults of this participant's publishing path (bus/fault_shim.hpp); its writers consult it.
   FaultShim& faults() const { return *shim_; }
 

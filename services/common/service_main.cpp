@@ -324,6 +324,12 @@ int run_service_main(int argc, const char* const* argv, std::string_view service
   }
   envelope.ok = result.ok;
   envelope.stopped_by_signal = stop.stop_requested();
+  // Who this participant found, and on a secure bus when each handshake ended: a start that
+  // stalled names its pair and the phase (docs/dds.md "Secure start-up").
+  if (!result.ok || !options.secure_dir.empty()) {
+    log->log(result.ok ? spdlog::level::info : spdlog::level::warn, "participants: {}",
+             bus::describe_peers(bus->peers()));
+  }
   if (faults) {
     envelope.fault_shim = faults->summary();
     faults.reset();

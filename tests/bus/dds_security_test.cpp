@@ -296,6 +296,27 @@ TEST(DdsSecurityConfig, MissingFilesAreNamedAndInprocRefusesSecurity) {
 
 class DdsSecurity : public ::testing::TestWithParam<BackendKind> {};
 
+/// The secure writer's view of its peers: the secure reader ("dynamics") discovered and
+/// authorized, after it was discovered; the open intruder never authorized.
+void expect_reader_authorized_and_intruder_not(const std::vector<PeerReport>& peers) {
+  const std::string described = describe_peers(peers);
+  const auto named = [&](const std::string& name) -> const PeerReport* {
+    for (const PeerReport& p : peers) {
+      if (p.name == name) {
+        return &p;
+      }
+    }
+    return nullptr;
+  };
+  const PeerReport* reader = named("dynamics");
+  ASSERT_NE(reader, nullptr) << "the secure reader's participant is not among the peers: " << described;
+  EXPECT_EQ(reader->authentication, Authentication::authorized) << described;
+  EXPECT_GE(reader->authenticated_s, reader->discovered_s) << described;
+  if (const PeerReport* intruder = named("intruder")) {
+    EXPECT_NE(intruder->authentication, Authentication::authorized) << described;
+  }
+}
+
 TEST_P(DdsSecurity, SecurePairExchangesCommandsAndAnIntruderGetsNothingIn) {
   const BackendKind backend = GetParam();
   const std::uint32_t domain = backend == BackendKind::fastdds ? 100 : 101;
@@ -332,6 +353,9 @@ TEST_P(DdsSecurity, SecurePairExchangesCommandsAndAnIntruderGetsNothingIn) {
   EXPECT_EQ(secure.count("intruder"), 0u) << "an unauthenticated participant's command got in";
   EXPECT_EQ(open.count("controller"), 0u) << "the intruder read the secure writer's commands";
   EXPECT_GT(open.count("intruder") ? open.at("intruder") : 0, 0) << "the intruder did not run (its own samples)";
+  if (backend == BackendKind::fastdds) {  // Fast DDS reports its peers' handshakes (bus/peer_report.hpp)
+    expect_reader_authorized_and_intruder_not(bus.peers());
+  }
   std::printf("[measured] %s: secure writer matched the secure reader %.2f s after its participant was made\n",
               std::string(backend_name(backend)).c_str(), match_s);
   fs::remove_all(tmp);

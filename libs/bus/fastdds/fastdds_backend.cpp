@@ -29,6 +29,7 @@
 
 #include "bus/fastdds/fastdds_conversions.hpp"
 #include "bus/fastdds/fastdds_discovery.hpp"
+#include "bus/fastdds/fastdds_peers.hpp"
 #include "bus/fastdds/fastdds_security.hpp"
 #include "bus/fastdds/fastdds_wire.hpp"
 
@@ -182,7 +183,7 @@ void fill_reader_stats(dds::DataReader& reader, ReaderStats& stats) {
 
 class FastParticipant final {
  public:
-  explicit FastParticipant(const BusConfig& config) {
+  explicit FastParticipant(const BusConfig& config) : peer_listener_(config.security.has_value()) {
     // Fast DDS 2.9 turns a SIMPLE participant into a discovery-server client when this is set,
     // which would send discovery to whatever address it names.
     const char* server = std::getenv("ROS_DISCOVERY_SERVER");
@@ -192,7 +193,8 @@ class FastParticipant final {
           "(unset it)");
     }
     participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
-        static_cast<dds::DomainId_t>(config.domain_id), participant_qos(config));
+        static_cast<dds::DomainId_t>(config.domain_id), participant_qos(config), &peer_listener_,
+        dds::StatusMask::none());  // discovery callbacks only: no reader or writer status reaches it
     if (participant_ == nullptr) {
       throw BusError("fastdds: cannot create a participant on domain " + std::to_string(config.domain_id));
     }
@@ -239,6 +241,7 @@ class FastParticipant final {
   dds::Publisher* publisher() const { return publisher_; }
   dds::Subscriber* subscriber() const { return subscriber_; }
   const dds::DomainParticipant* participant() const { return participant_; }
+  std::vector<PeerReport> peers() const { return peer_listener_.peers(); }
 
  private:
   void destroy() {
@@ -249,6 +252,7 @@ class FastParticipant final {
     }
   }
 
+  fastdds::PeerListener peer_listener_;  // outlives the participant, which calls it
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
@@ -462,6 +466,8 @@ class FastBackend final : public detail::Backend {
     }
     return report;
   }
+
+  std::vector<PeerReport> peers() const override { return participant_->peers(); }
 
  private:
   std::shared_ptr<FastParticipant> participant_;
