@@ -108,7 +108,8 @@ constexpr std::array<Backend, 4> kBackends = {{
 constexpr double kJitterS = 8.0;                 // sim = wall seconds of a jitter run
 constexpr double kJitterTickS = 0.001;           // the 1 kHz tick
 constexpr double kTargetSpeedRatio = 1.0 / 3.0;  // distributed lockstep within 3× of in-process
-constexpr double kTargetJitterP99 = 0.10;        // p99 lateness < 10 % of the tick
+constexpr double kTargetJitterP99 = 0.10;        // p99 lateness < 10 % of the tick (issue 4)
+constexpr double kTargetPacingRatio = 1.2;       // lateness p50 and p99 <= 1.2x the bare loop's (issue 17)
 
 /// One setting of the dynamics' real-time pacing (--jitter-variants).
 struct JitterVariant final {
@@ -734,6 +735,7 @@ void jitter_part(const Options& o, Domains& domains) {
                   : "SCHED_OTHER");
   std::map<std::string, std::vector<double>> p50, p99, mx;
   std::vector<std::string> labels;
+  std::map<std::string, std::string> variant_of;  // a qvsim run's label -> its pacing variant
   const auto add = [&](const std::string& label, double a, double b, double c) {
     if (!p50.contains(label)) {
       labels.push_back(label);
@@ -757,6 +759,8 @@ void jitter_part(const Options& o, Domains& domains) {
       const fs::path scenario = write_jitter_scenario(o, v);
       for (const Backend* b : order(rep)) {
         const std::string label = std::string(b->label) + " " + v.name;
+        variant_of[label] = v.name;
+        variant_of[label + " +rec"] = v.name;
         const std::string tag = std::string(b->label) + "_jitter_" + v.name + "_" + std::to_string(rep);
         const std::uint32_t domain = domains.next();
         std::optional<bench::LatencyMonitor> monitor;  // inproc: its hub is in the launcher's process
@@ -767,8 +771,10 @@ void jitter_part(const Options& o, Domains& domains) {
           monitor.emplace(config, bus::QosSet::realtime);
         }
         const LaunchResult r = launch(o, tag, *b, scenario, kJitterS, domain, "warn", o.jitter_scheduling);
-        if (std::string(b->label) == "fastdds" && &v == &o.jitter_variants.front()) {
-          // The same run recorded (issue 5: jitter with vs without the recorder).
+        if ((std::string(b->label) == "fastdds" || std::string(b->label) == "inproc") &&
+            &v == &o.jitter_variants.front()) {
+          // The same run recorded (issue 5: jitter with vs without the recorder; issue 17: both
+          // in process and as processes).
           const LaunchResult rec = launch(o, tag + "_rec", *b, scenario, kJitterS, domains.next(), "warn",
                                           o.jitter_scheduling, true);
           if (const auto d = load_json(rec.dir / "dynamics.json"); rec.ok && d) {
@@ -824,6 +830,28 @@ void jitter_part(const Options& o, Domains& domains) {
                 label.c_str(), median(p50[label]), min_of(p50[label]), max_of(p50[label]), median(p99[label]),
                 min_of(p99[label]), max_of(p99[label]), median(mx[label]), min_of(mx[label]), max_of(mx[label]),
                 kTargetJitterP99, max_of(p99[label]) < kTargetJitterP99 ? "PASS" : "MISS");
+  }
+  // Issue 17's target, one this machine can judge: qvsim's lateness against the bare loop with
+  // the same pacing (TickPacer settings, scheduling class) in the same run, medians over the reps.
+  // A lateness under kLatenessFloor of the period counts as the floor: below a microsecond the
+  // clock and the scheduler decide, and a ratio of two such numbers means nothing.
+  constexpr double kLatenessFloor = 1e-3;
+  const auto floored = [&](double x) { return std::max(x, kLatenessFloor); };
+  std::printf("\n  qvsim / the bare loop of the same pacing (medians; lateness below %.0f us counts as %.0f us), "
+              "target <= %.1f:\n",
+              1e6 * kLatenessFloor * kJitterTickS, 1e6 * kLatenessFloor * kJitterTickS, kTargetPacingRatio);
+  for (const JitterVariant& v : o.jitter_variants) {
+    const std::string bare_label = "bare " + v.name;
+    for (const std::string& label : labels) {
+      if (!variant_of.contains(label) || variant_of.at(label) != v.name) {
+        continue;
+      }
+      const double r50 = floored(median(p50[label])) / floored(median(p50[bare_label]));
+      const double r99 = floored(median(p99[label])) / floored(median(p99[bare_label]));
+      std::printf("  %-24s p50 %.2f  p99 %.2f  (bare %s p50 %.4f, p99 %.4f of the period): %s\n", label.c_str(), r50,
+                  r99, v.name.c_str(), median(p50[bare_label]), median(p99[bare_label]),
+                  r50 <= kTargetPacingRatio && r99 <= kTargetPacingRatio ? "PASS" : "MISS");
+    }
   }
 }
 
