@@ -195,8 +195,6 @@ class DynamicsRun final {
 
   void loop(const std::stop_token& stop) {
     const double rtf = s_.dynamics.real_time_factor;
-    // Tick first_tick_ (0, or a resumed checkpoint's) is due now.
-    const Clock::time_point t0 = Clock::now() - (rtf > 0.0 ? seconds(schedule_.time_of(first_tick_) / rtf) : Clock::duration{});
     const std::uint64_t checkpoint_every = options_.checkpoint_dir.empty() ? 0 : s_.dynamics.checkpoint_every_ticks;
     log_.info("running {} ticks of {} s ({}, real-time factor {}, state every {} tick(s))", schedule_.last_tick(),
               schedule_.tick_s(), lockstep() ? "lockstep" : "real-time", rtf, publish_every_);
@@ -213,6 +211,10 @@ class DynamicsRun final {
                     log_);
       summary_.pacing = pacer->report();
     }
+    // Tick first_tick_ (0, or a resumed checkpoint's) is due now: read after the pacer is set up,
+    // whose mlockall under SCHED_FIFO takes tens of ms here and made the first ticks that late
+    // (the 17-24 ms maximum lateness of every 1 kHz FIFO run).
+    const Clock::time_point t0 = Clock::now() - (rtf > 0.0 ? seconds(schedule_.time_of(first_tick_) / rtf) : Clock::duration{});
     for (std::uint64_t k = first_tick_;; ++k) {
       if (stop.stop_requested()) {
         summary_.stopped = true;
