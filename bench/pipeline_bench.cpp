@@ -378,6 +378,23 @@ std::vector<const Backend*> order(int rep) {
 
 // --- speed ---------------------------------------------------------------------------------
 
+/// CPU milliseconds per simulated second of each process of a run (summary.json
+/// services.<name>.cpu_s_per_sim_s: wait4's user + system time), added to `into` by name.
+void add_cpu_per_sim_s(const fs::path& run_dir, std::map<std::string, std::vector<double>>& into) {
+  const auto summary = load_json(run_dir / "summary.json");
+  if (!summary || !summary->contains("services")) {
+    return;
+  }
+  if (summary->contains("launcher_cpu_s") && summary->at("sim_time_s").get<double>() > 0) {
+    into["launcher"].push_back(1e3 * summary->at("launcher_cpu_s").get<double>() / summary->at("sim_time_s").get<double>());
+  }
+  for (const auto& [name, service] : summary->at("services").items()) {
+    if (service.contains("cpu_s_per_sim_s")) {
+      into[name].push_back(1e3 * service.at("cpu_s_per_sim_s").get<double>());
+    }
+  }
+}
+
 void speed_part(const Options& o, Domains& domains) {
   const double full_s = o.full_s > 0 ? o.full_s : demo_scenario(0).duration_s;
   const double tick_s = demo_scenario(0).dynamics.tick_s;
@@ -389,6 +406,7 @@ void speed_part(const Options& o, Domains& domains) {
     int ended_by_launcher = 0;
   };
   std::map<std::string, Series> series;
+  std::map<std::string, std::map<std::string, std::vector<double>>> cpu;  // backend -> process -> ms per sim s
   std::vector<std::pair<std::string, std::string>> shas;  // label, digest
   for (int rep = 0; rep < o.reps; ++rep) {
     for (const Backend* b : order(rep)) {
@@ -409,6 +427,7 @@ void speed_part(const Options& o, Domains& domains) {
       s.fixed_s.push_back(r.wall_s - r.sim_s / steady);
       s.ended_by_launcher += r.ended_by_launcher ? 1 : 0;
       shas.emplace_back(b->label, r.sha);
+      add_cpu_per_sim_s(r.dir, cpu[b->label]);
       std::printf(
           "  rep %d %-8s wall %7.3f s: end-to-end %7.1f, steady %7.1f (ticks %llu.. in %.3f s), fixed %6.3f s%s\n",
           rep + 1, b->label, r.wall_s, e2e, steady, static_cast<unsigned long long>(r.steady->from_tick),
@@ -464,7 +483,15 @@ void speed_part(const Options& o, Domains& domains) {
                   median(s.steady) / median(base.steady) >= kTargetSpeedRatio ? "PASS" : "MISS");
     }
   }
-  std::printf("\n");
+  std::printf("\n  CPU ms per simulated second, per process (median over the reps; in process the launcher "
+              "is every service):\n");
+  for (const auto& [backend, processes] : cpu) {
+    std::printf("  %-8s", backend.c_str());
+    for (const auto& [name, values] : processes) {
+      std::printf("  %s %.2f", name.c_str(), median(values));
+    }
+    std::printf("\n");
+  }
 }
 
 // --- latency -------------------------------------------------------------------------------

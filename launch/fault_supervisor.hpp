@@ -56,6 +56,8 @@ struct ServiceSlot final {
   std::unique_ptr<ServiceRunner> runner;
   std::uint32_t restarts = 0;
   std::optional<int> last_exit_code;
+  /// The CPU time of its ended processes, restarts included (none for a thread).
+  std::optional<double> cpu_s;
 };
 
 class FaultSupervisor final {

@@ -4,6 +4,7 @@
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <array>
@@ -140,6 +141,14 @@ bus::BackendKind monitor_backend(const LaunchOptions& options) {
   return cyclone > 2 ? bus::BackendKind::cyclone : bus::BackendKind::fastdds;
 }
 
+/// This process's user + system CPU time so far, s.
+double own_cpu_s() {
+  struct rusage usage {};
+  ::getrusage(RUSAGE_SELF, &usage);
+  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
 /// Writes DIR/summary.json (run_summary.hpp) and returns what it judged.
 RunSummary write_summary(const LaunchOptions& options, const core::SimScenario& scenario, const RunMonitor& monitor,
                    const std::vector<ServiceOutcome>& outcomes, double wall_s, bool stopped, ServiceReports reports,
@@ -155,6 +164,7 @@ RunSummary write_summary(const LaunchOptions& options, const core::SimScenario& 
   facts.monitor_backend = monitor_backend(options);
   facts.outcomes = outcomes;
   facts.wall_s = wall_s;
+  facts.launcher_cpu_s = own_cpu_s();
   facts.stopped = stopped;
   facts.monitor = monitor.figures(kConvergedDeg);
   facts.monitor_sim_time_s = monitor.progress().sim_time_s;
@@ -471,7 +481,7 @@ bool supervise_run(const LaunchOptions& options, const core::SimScenario& scenar
   for (std::size_t i = 0; i < slots.size(); ++i) {
     outcomes.push_back(ServiceOutcome{slots[i].name,
                                       options.inproc ? bus::BackendKind::inproc : options.backends.at(slots[i].name),
-                                      r.exit_codes[i], slots[i].restarts});
+                                      r.exit_codes[i], slots[i].restarts, slots[i].cpu_s});
   }
   return r.stopped;
 }
@@ -499,8 +509,9 @@ bool run_processes(const LaunchOptions& options, const fs::path& scenario_file, 
                                      SupervisionHooks{.faults = &faults, .resources = &resources, .extra_pids = extra_pids},
                                      outcomes);
   if (recorder) {
-    outcomes.push_back(ServiceOutcome{std::string(messages::kRecorderName), recorder_backend,
-                                      stop_recorder_process(*recorder)});
+    const int code = stop_recorder_process(*recorder);
+    outcomes.push_back(ServiceOutcome{std::string(messages::kRecorderName), recorder_backend, code, 0,
+                                      recorder->cpu_s()});
   }
   reports = read_service_reports(options.out_dir);  // every process has written its summary now
   faults_json = faults.to_json(reports);
@@ -521,7 +532,7 @@ bool run_threads(const LaunchOptions& options, const core::SimScenario& scenario
   const bool stopped = supervise_run(options, scenario, monitor, signals, slots, SupervisionHooks{}, outcomes);
   slots.clear();  // joins the threads
   if (const std::optional<int> code = services.finish_recording()) {
-    outcomes.push_back(ServiceOutcome{std::string(messages::kRecorderName), bus::BackendKind::inproc, *code});
+    outcomes.push_back(ServiceOutcome{std::string(messages::kRecorderName), bus::BackendKind::inproc, *code, 0, std::nullopt});
   }
   reports = read_service_reports(options.out_dir);
   return stopped;

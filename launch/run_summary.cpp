@@ -63,6 +63,12 @@ core::Json to_json(const RunSummary& s) {
     if (const std::string& why = r.of(o.name).unreadable; !why.empty()) {
       services[o.name]["unreadable"] = why;
     }
+    if (o.cpu_s) {  // the cost of the run per process (issue 17: nothing traded away)
+      services[o.name]["cpu_s"] = *o.cpu_s;
+      if (s.sim_time_s > 0.0) {
+        services[o.name]["cpu_s_per_sim_s"] = *o.cpu_s / s.sim_time_s;
+      }
+    }
   }
   core::Json j = core::Json::object();
   j["scenario"] = f.scenario;
@@ -76,6 +82,7 @@ core::Json to_json(const RunSummary& s) {
   j["sim_time_s"] = s.sim_time_s;
   j["wall_time_s"] = f.wall_s;
   j["real_time_factor"] = f.wall_s > 0 ? s.sim_time_s / f.wall_s : std::nan("");
+  j["launcher_cpu_s"] = f.launcher_cpu_s;
   j["ticks"] = s.ticks;
   j["attitude_error_deg_final"] = or_nan(f.monitor.attitude_error_deg_final);
   j["attitude_error_deg_rms"] = or_nan(f.monitor.attitude_error_deg_rms);

@@ -28,6 +28,7 @@ struct ServiceOutcome final {
   bus::BackendKind backend = bus::BackendKind::fastdds;
   int exit_code = -1;  ///< of its last process (or thread); -1: it never exited on its own
   std::uint32_t restarts = 0;
+  std::optional<double> cpu_s;  ///< user + system CPU of its processes (none: a thread of the launcher)
 };
 
 struct IncompleteReason final {
@@ -49,6 +50,7 @@ struct RunFacts final {
   bus::BackendKind monitor_backend = bus::BackendKind::fastdds;
   std::vector<ServiceOutcome> outcomes;
   double wall_s = 0.0;
+  double launcher_cpu_s = 0.0;  ///< the launcher's own CPU (in process: every service's too)
   bool stopped = false;
   MonitorFigures monitor;
   double monitor_sim_time_s = 0.0;  ///< the monitor's newest truth: sim time when dynamics wrote no last tick

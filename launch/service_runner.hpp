@@ -35,6 +35,8 @@ class ServiceRunner {
   virtual bool signal(int sig) = 0;
   /// The process to sample (resource_usage.hpp); a thread has none of its own.
   virtual std::optional<pid_t> pid() const = 0;
+  /// A process's CPU time (user + system, s) once it has ended; a thread has none of its own.
+  virtual std::optional<double> cpu_s() const = 0;
 };
 
 class ProcessRunner final : public ServiceRunner {
@@ -45,6 +47,7 @@ class ProcessRunner final : public ServiceRunner {
   int finish(std::chrono::milliseconds grace) override { return child_->wait_for(grace); }
   bool signal(int sig) override;
   std::optional<pid_t> pid() const override { return child_->pid(); }
+  std::optional<double> cpu_s() const override { return child_->cpu_s(); }
 
  private:
   std::unique_ptr<process::ChildProcess> child_;
@@ -61,6 +64,7 @@ class ThreadRunner final : public ServiceRunner {
   int finish(std::chrono::milliseconds grace) override;
   bool signal(int) override { return false; }
   std::optional<pid_t> pid() const override { return std::nullopt; }
+  std::optional<double> cpu_s() const override { return std::nullopt; }
 
  private:
   std::atomic<int> code_{-1};

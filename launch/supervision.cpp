@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "messages/topology.hpp"
 #include "process/child_process.hpp"
 
 namespace qvsim::launch {
@@ -15,6 +16,13 @@ int wait_signal(const sigset_t& set, std::chrono::milliseconds timeout) {
   const timespec ts{static_cast<time_t>(timeout.count() / 1000), static_cast<long>(timeout.count() % 1000) * 1'000'000};
   const int sig = sigtimedwait(&set, nullptr, &ts);
   return sig > 0 ? sig : 0;
+}
+
+/// Adds the CPU time of the slot's runner, which has just ended, to the slot's.
+void add_cpu(ServiceSlot& slot) {
+  if (const std::optional<double> cpu = slot.runner->cpu_s()) {
+    slot.cpu_s = slot.cpu_s.value_or(0.0) + *cpu;
+  }
 }
 
 }  // namespace
@@ -56,13 +64,14 @@ SupervisionResult supervise(std::vector<ServiceSlot>& slots, const sigset_t& sig
       }
       handled[i] = slot.restarts + 1;
       result.exit_codes[i] = *code;
+      add_cpu(slot);
       process::print_line(fmt::format("[qvsim run] {} exited with code {}", slot.name, *code));
       const bool dealt_with = faults != nullptr && !stopping && faults->on_exit(slot, *code, dynamics_done.has_value());
       if (pending(slot)) {
         all_done = false;
         continue;
       }
-      if (slot.name == "dynamics") {
+      if (slot.name == messages::service_name(messages::ServiceId::dynamics)) {
         dynamics_done = Clock::now();
       }
       if (*code != 0 && !stopping && !dealt_with) {
@@ -77,6 +86,7 @@ SupervisionResult supervise(std::vector<ServiceSlot>& slots, const sigset_t& sig
       for (std::size_t i = 0; i < slots.size(); ++i) {
         if (!slots[i].runner->poll()) {
           result.exit_codes[i] = slots[i].runner->finish(limits.stop_grace);
+          add_cpu(slots[i]);
           process::print_line(fmt::format("[qvsim run] {} exited with code {}", slots[i].name, result.exit_codes[i]));
         }
       }

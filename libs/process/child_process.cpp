@@ -2,6 +2,7 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -96,12 +97,21 @@ void ChildProcess::signal(int sig) const {
   }
 }
 
+bool ChildProcess::reap(int options) {
+  int status = 0;
+  struct rusage usage {};
+  if (::wait4(pid_, &status, options, &usage) != pid_) {
+    return false;
+  }
+  exit_code_ = exit_code_of(status);
+  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  cpu_s_ = seconds(usage.ru_utime) + seconds(usage.ru_stime);
+  return true;
+}
+
 std::optional<int> ChildProcess::poll() {
   if (!exit_code_) {
-    int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-      exit_code_ = exit_code_of(status);
-    }
+    reap(WNOHANG);
   }
   return exit_code_;
 }
@@ -111,9 +121,7 @@ int ChildProcess::wait_for(std::chrono::milliseconds timeout) {
   while (!poll()) {
     if (std::chrono::steady_clock::now() >= deadline) {
       ::kill(pid_, SIGKILL);
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-      exit_code_ = exit_code_of(status);
+      reap(0);
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

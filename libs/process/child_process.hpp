@@ -39,11 +39,17 @@ class ChildProcess final {
   std::optional<int> poll();
   /// Waits up to `timeout` for the exit; then SIGKILL and reap. Returns the exit code.
   int wait_for(std::chrono::milliseconds timeout);
+  /// The CPU time (user + system, s) the child used, once it has been reaped (wait4's rusage:
+  /// exact, where sampling /proc would miss a short-lived child's last stretch).
+  std::optional<double> cpu_s() const { return cpu_s_; }
 
  private:
+  /// wait4 with `options`; true (exit code and CPU time set) if the child was reaped.
+  bool reap(int options);
   std::string name_;
   pid_t pid_ = -1;
   std::optional<int> exit_code_;
+  std::optional<double> cpu_s_;
   std::jthread pump_;  // reads both pipes until EOF
 };
 

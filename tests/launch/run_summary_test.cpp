@@ -22,7 +22,7 @@ RunFacts complete_run() {
   f.domain = 7;
   f.wall_s = 20.0;
   for (const char* s : {"estimator", "controller", "sensors", "dynamics"}) {
-    f.outcomes.push_back(ServiceOutcome{s, bus::BackendKind::cyclone, 0, 0});
+    f.outcomes.push_back(ServiceOutcome{s, bus::BackendKind::cyclone, 0, 0, std::nullopt});
     f.reports.services[s].written = true;
     f.reports.services[s].ok = true;
   }
@@ -53,6 +53,15 @@ TEST(RunSummary, ACompleteRunHasNoReasonAndItsFiguresInPlace) {
   EXPECT_FALSE(j.contains("faults"));
   EXPECT_FALSE(j.contains("recording"));
   EXPECT_EQ(j.begin().key(), "scenario");  // in the documented order
+}
+
+TEST(RunSummary, AProcessCpuTimeIsGivenInAllAndPerSimulatedSecondAThreadHasNone) {
+  RunFacts f = complete_run();
+  f.outcomes[3].cpu_s = 1.5;  // dynamics, a process: 1.5 s CPU over 300 s of sim time
+  const core::Json j = to_json(summarize(f));
+  EXPECT_DOUBLE_EQ(j.at("services").at("dynamics").at("cpu_s").get<double>(), 1.5);
+  EXPECT_DOUBLE_EQ(j.at("services").at("dynamics").at("cpu_s_per_sim_s").get<double>(), 0.005);
+  EXPECT_FALSE(j.at("services").at("estimator").contains("cpu_s")) << "a thread's CPU is not its own: not 0, absent";
 }
 
 TEST(RunSummary, AStoppedRunSaysSoEvenWhenAServiceAlsoFailed) {

@@ -33,6 +33,18 @@ TEST(ChildProcess, ASignalReachesIt) {
   EXPECT_EQ(child.wait_for(5s), 128 + SIGTERM);
 }
 
+TEST(ChildProcess, GivesTheCpuTimeItUsedOnceReapedAndNoneBefore) {
+  // A busy shell loop, then a sleep: its CPU time is the loop's, less than its wall time.
+  ChildProcess child("t", "/bin/sh", {"-c", "i=0; while [ $i -lt 100000 ]; do i=$((i+1)); done; sleep 0.3"});
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_FALSE(child.cpu_s().has_value());
+  EXPECT_EQ(child.wait_for(30s), 0);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(child.cpu_s().has_value());
+  EXPECT_GT(*child.cpu_s(), 0.005);
+  EXPECT_LT(*child.cpu_s(), wall_s - 0.2);  // the 0.3 s sleep is wall time, not CPU
+}
+
 TEST(ChildProcess, AProgramThatCannotRunIsAnError) {
   EXPECT_THROW(ChildProcess("t", "/nonexistent/service", {}), std::runtime_error);
 }
