@@ -92,6 +92,8 @@ void require_sane(const core::SimScenario& s) {
   require(std::isfinite(s.dynamics.real_time_factor) && s.dynamics.real_time_factor >= 0.0,
           "real_time_factor negative");
   require(s.dynamics.real_time_factor > 0.0 || s.dynamics.lockstep, "nothing paces the run");
+  require(s.dynamics.disturbance_psd_rad2_s3 >= 0.0 && s.dynamics.disturbance_psd_rad2_s3 <= 1.0,
+          "a disturbance PSD negative, non-finite or above 1 rad²/s³");
   require(s.dynamics.real_time_factor == 0.0 || s.duration_s / s.dynamics.real_time_factor <= 1e9,
           "the run's wall time beyond 1e9 s");
   for (const double t : {s.dynamics.stale_command_timeout_s, s.dynamics.lockstep_timeout_s,

@@ -49,6 +49,9 @@ constexpr long kMaxRestarts = 1000;
 // Largest rotation per tick the VI is asked to take at the initial rate (vi_spec §7 feasibility
 // is φ·φ ≤ ½; this keeps a wide margin for the rate to grow under control torques).
 constexpr double kMaxRotationPerTick_rad = 0.5;
+// dynamics.disturbance_torque's angular-acceleration PSD, rad²/s³: more is a typo (the estimator's
+// reference q_w is 1e-10, mekf_spec §6.4), and it keeps √(q/h) finite for every tick.
+constexpr double kMaxDisturbancePsd = 1.0;
 // Two reference directions closer than this (sin of the angle) leave TRIAD ill-conditioned.
 constexpr double kMinSinBetweenReferences = 0.05;
 
@@ -214,7 +217,7 @@ void read_dynamics(const ConfigMap& dyn, DynamicsConfig& out) {
       {"tick_s", "real_time_factor", "lockstep", "stale_command_timeout_s", "status_period_s", "lockstep_timeout_s",
        "monitor_state_readers", "monitor_estimate_readers", "monitor_measurement_readers", "monitor_command_readers",
        "checkpoint_every_ticks", "state_publish_every_ticks", "spin_margin_s",
-       "fifo_priority"});
+       "fifo_priority", "disturbance_torque"});
   out.tick_s = seconds_or(dyn, "tick_s", out.tick_s);
   out.real_time_factor = non_negative_or(dyn, "real_time_factor", out.real_time_factor);
   out.lockstep = boolean(dyn, "lockstep", out.lockstep);
@@ -251,6 +254,13 @@ void read_dynamics(const ConfigMap& dyn, DynamicsConfig& out) {
       out.spin_margin_s >= out.tick_s / out.real_time_factor) {
     dyn.fail("spin_margin_s", "must be below one tick of wall clock, tick_s / real_time_factor = " +
                                   num(out.tick_s / out.real_time_factor) + " s (got " + num(out.spin_margin_s) + ")");
+  }
+  if (const auto disturbance = dyn.optional_map("disturbance_torque")) {
+    disturbance->allow_only({"angular_acceleration_psd_rad2_s3"});
+    out.disturbance_psd_rad2_s3 =
+        at_most(*disturbance, "angular_acceleration_psd_rad2_s3",
+                disturbance->number("angular_acceleration_psd_rad2_s3", Bound::non_negative), kMaxDisturbancePsd,
+                "rad²/s³: a rate random walk of 1 rad/s per √s, far past any spacecraft's disturbance");
   }
 }
 

@@ -83,6 +83,11 @@ struct DynamicsConfig final {
   /// 1..99: the tick thread runs SCHED_FIFO at this priority with memory locked (a warning, not a
   /// failure, where that is not permitted); 0 = the normal policy.
   int fifo_priority = 0;
+  /// dynamics.disturbance_torque.angular_acceleration_psd_rad2_s3, q: a random external torque
+  /// J·√(q/h)·n_k, n_k ~ N(0, I₃), held over each tick k and drawn from the seed
+  /// (dynamics/disturbance_torque.hpp), white angular acceleration of PSD q in body axes: what
+  /// the estimator's process_noise_q_w models (q = q_w matches it). 0 (the default): off.
+  double disturbance_psd_rad2_s3 = 0.0;
 };
 
 struct VectorSensorConfig final {

@@ -1,6 +1,6 @@
-add_library(qvsim_dynamics_service dynamics_service.cpp dynamics_checkpoint.cpp)
+add_library(qvsim_dynamics_service dynamics_service.cpp dynamics_checkpoint.cpp disturbance_torque.cpp)
 target_include_directories(qvsim_dynamics_service PUBLIC ${PROJECT_SOURCE_DIR}/services)
-target_link_libraries(qvsim_dynamics_service PUBLIC qvsim_service_common qvsim_physics PRIVATE qvsim_warnings)
+target_link_libraries(qvsim_dynamics_service PUBLIC qvsim_service_common qvsim_physics PRIVATE qvsim_estimation qvsim_warnings)
 
 add_executable(qvsim-dynamics main.cpp)
 target_link_libraries(qvsim-dynamics PRIVATE qvsim_dynamics_service qvsim_warnings)

@@ -22,6 +22,7 @@
 #include "common/tick_pacer.hpp"
 #include "core/tick_schedule.hpp"
 #include "dynamics/dynamics_checkpoint.hpp"
+#include "dynamics/disturbance_torque.hpp"
 #include "physics/reaction_wheels.hpp"
 #include "physics/result_guard.hpp"
 #include "physics/variational_integrator.hpp"
@@ -81,6 +82,10 @@ class DynamicsRun final {
     x0.omega_DN_B = scenario.initial.omega_DN_B;
     vi_.reset(x0);
     held_.wheel_torques = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(wheels_.size()));
+    if (scenario.dynamics.disturbance_psd_rad2_s3 > 0.0) {
+      disturbance_.emplace(scenario.spacecraft.inertia_B, scenario.dynamics.disturbance_psd_rad2_s3,
+                           scenario.dynamics.tick_s, scenario.seed);
+    }
     for (const core::FaultSpec& f : scenario.faults) {
       if (const std::optional<std::uint64_t> k = core::lockstep_fault_tick(scenario, f)) {
         hold_ticks_.insert(*k);
@@ -486,6 +491,9 @@ class DynamicsRun final {
     const double h = schedule_.tick_s();
     Eigen::VectorXd commanded = held_.wheel_torques;
     physics::Signal3 torque = s_.spacecraft.torque_disturbance_B;
+    if (disturbance_) {  // off: not even a + 0.0, so the digests without it stay as they were
+      torque.offset += disturbance_->torque_B(k);
+    }
     if (stale_) {
       commanded.setZero();
       ++summary_.stale_command_ticks;
@@ -567,6 +575,7 @@ class DynamicsRun final {
   const std::uint64_t publish_every_;
   physics::ReactionWheels wheels_;
   physics::VariationalIntegrator vi_;
+  std::optional<DisturbanceTorque> disturbance_;  // dynamics.disturbance_torque; none when off
   physics::AttitudeState before_;  // the state and carry a step starts from, to put back a refused result
   physics::VariationalIntegrator::Carry before_carry_;
   ActuatorCommand held_;                 // zero torques until the first command

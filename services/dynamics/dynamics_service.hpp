@@ -4,7 +4,9 @@
 // Every tick k (t_k = k·h, h = dynamics.tick_s) it publishes TruthState(k), then steps the
 // variational integrator from k to k+1 with
 //   ρ(t) = G h_w(t_k) + G τ_w (t − t_k)      (wheels under a held torque, physics/reaction_wheels.hpp)
-//   τ(t) = torque_B + τ_disturbance(t)       (the command's external torque plus the scenario's)
+//   τ(t) = torque_B + τ_disturbance(t) + τ_k (the command's external torque plus the scenario's
+//                                             signal, plus dynamics.disturbance_torque's random
+//                                             torque held over tick k: disturbance_torque.hpp)
 // so that the body feels −G τ_w exactly and the inertial momentum changes only by the external
 // torque. Commands are held (zero-order hold) from their apply_tick until the next one.
 //

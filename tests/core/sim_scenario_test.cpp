@@ -491,6 +491,32 @@ TEST(SimScenario, ReadsThePacingKeysAndBoundsThem) {
   expect_refused(dyn("  fifo_priority: -1\n"), "fifo_priority", "dynamics.fifo_priority", "must be >= 0");
 }
 
+TEST(SimScenario, ReadsTheRandomDisturbanceTorqueAndBoundsIt) {
+  // Off unless given; given, its angular-acceleration PSD in rad²/s³ (the estimator's q_w unit).
+  EXPECT_EQ(parse_sim_scenario(kGood, "good.yaml").dynamics.disturbance_psd_rad2_s3, 0.0);
+  const auto dyn = [](const std::string& keys) {
+    return with("  status_period_s: 1\n", "  status_period_s: 1\n  disturbance_torque: " + keys + "\n");
+  };
+  EXPECT_EQ(parse_sim_scenario(dyn("{angular_acceleration_psd_rad2_s3: 1.0e-10}"), "good.yaml")
+                .dynamics.disturbance_psd_rad2_s3,
+            1e-10);
+  EXPECT_EQ(parse_sim_scenario(dyn("{angular_acceleration_psd_rad2_s3: 0}"), "good.yaml").dynamics.disturbance_psd_rad2_s3,
+            0.0);
+  expect_refused(dyn("{angular_acceleration_psd_rad2_s3: -1e-10}"), "disturbance_torque",
+                 "dynamics.disturbance_torque.angular_acceleration_psd_rad2_s3", "must be >= 0");
+  expect_refused(dyn("{angular_acceleration_psd_rad2_s3: 2}"), "disturbance_torque",
+                 "dynamics.disturbance_torque.angular_acceleration_psd_rad2_s3", "must be at most 1");
+  expect_refused(dyn("{angular_acceleration_psd_rad2_s3: inf}"), "disturbance_torque",
+                 "dynamics.disturbance_torque.angular_acceleration_psd_rad2_s3", "finite");
+  expect_refused(dyn("{angular_acceleration_psd_rad2_s3: lots}"), "disturbance_torque",
+                 "dynamics.disturbance_torque.angular_acceleration_psd_rad2_s3", "expected a number");
+  expect_refused(dyn("{torque_psd: 1e-10}"), "disturbance_torque", "dynamics.disturbance_torque.torque_psd",
+                 "unknown key");
+  expect_refused(dyn("{}"), "disturbance_torque", "dynamics.disturbance_torque.angular_acceleration_psd_rad2_s3",
+                 "missing");
+  expect_refused(dyn("1.0e-10"), "disturbance_torque", "dynamics.disturbance_torque", "expected a mapping");
+}
+
 TEST(SimScenario, LoadsAFileAndNamesAMissingOne) {
   EXPECT_THROW(load_sim_scenario("/nonexistent/scenario.yaml"), ConfigError);
   try {

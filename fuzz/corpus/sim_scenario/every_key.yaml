@@ -26,6 +26,7 @@ dynamics:
   monitor_measurement_readers: 1
   monitor_command_readers: 1
   checkpoint_every_ticks: 1000
+  disturbance_torque: {angular_acceleration_psd_rad2_s3: 1.0e-10}
 sensors:
   vectors:
     sun: {sensor_id: 1, r_N: [1, 0, 0], sigma: 0.005, bias_B: [0.001, 0, 0], misalignment_rad: [0.001, 0, 0], period_s: 1}

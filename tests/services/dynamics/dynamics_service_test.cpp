@@ -8,6 +8,8 @@
 // states as when every state is published).
 #include "dynamics/dynamics_service.hpp"
 
+#include "dynamics/disturbance_torque.hpp"
+
 #include <unistd.h>
 
 #include <chrono>
@@ -273,6 +275,38 @@ TEST(DynamicsService, AResumedRunContinuesTheDigestAndSaysHowFarTheRunGot) {
   EXPECT_EQ(resumed.summary.last_tick, 100u);
   EXPECT_EQ(resumed.summary.truth_sha256, whole.summary.truth_sha256);
   std::filesystem::remove_all(dir);
+}
+
+TEST(DynamicsService, TheRandomDisturbanceIsTheTorqueOfItsTickAndTheSeedsAlone) {
+  // dynamics.disturbance_torque: tick k is stepped with DisturbanceTorque's τ_k as external torque.
+  // Wheel torques are internal, so the VI's inertial momentum changes by exactly that torque,
+  // ΔH_N = (h/2)(R(q_k) + R(q_k+1)) τ_k (vi_spec §4: p_k+1 = R(f)ᵀ(p_k + hτ/2) + hτ/2), to round-off.
+  core::SimScenario off = testing::small_scenario(1.0);
+  core::SimScenario on = off;
+  on.dynamics.disturbance_psd_rad2_s3 = 1e-6;  // τ ~ J·0.01 rad/s² = 0.1 N m: ΔH ~ 1e-3 N m s per tick
+  const auto reply = [](const TruthState& x) {
+    return std::vector<ActuatorCommand>{command(x.header.tick, -0.5 * x.omega_BN_B)};
+  };
+  const Outcome a = run_dynamics(on, 22, reply);
+  ASSERT_TRUE(a.summary.ok) << a.summary.failure;
+  ASSERT_EQ(a.truth.size(), 101u);
+  const DisturbanceTorque disturbance(on.spacecraft.inertia_B, 1e-6, 0.01, on.seed);
+  double worst = 0.0;
+  for (std::size_t k = 0; k + 1 < a.truth.size(); ++k) {
+    const Eigen::Vector3d expected = 0.005 * (a.truth[k].q_BN.toRotationMatrix() + a.truth[k + 1].q_BN.toRotationMatrix()) *
+                                     disturbance.torque_B(k);
+    worst = std::max(worst, (a.truth[k + 1].H_N - a.truth[k].H_N - expected).norm());
+  }
+  EXPECT_LT(worst, 1e-13) << "each tick feels its own torque";
+  EXPECT_GT((a.truth.back().H_N - a.truth.front().H_N).norm(), 1e-3);
+  // Same seed, same torques (bits); another seed or none, another trajectory.
+  EXPECT_EQ(run_dynamics(on, 23, reply).summary.truth_sha256, a.summary.truth_sha256);
+  core::SimScenario other_seed = on;
+  other_seed.seed += 1;
+  EXPECT_NE(run_dynamics(other_seed, 24, reply).summary.truth_sha256, a.summary.truth_sha256);
+  const Outcome quiet = run_dynamics(off, 25, reply);
+  EXPECT_NE(quiet.summary.truth_sha256, a.summary.truth_sha256);
+  EXPECT_LT((quiet.truth.back().H_N - quiet.truth.front().H_N).norm(), 1e-13) << "off: H_N conserved";
 }
 
 TEST(DynamicsService, BadCommandsAreRejectedCountedAndNeverUsed) {
