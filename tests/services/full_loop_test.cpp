@@ -3,8 +3,10 @@
 // < 1° from 100 s on and final pointing error < 2°, hold with margin. Then issue 15's known inputs:
 // the same two bodies without a gyro at the open-loop study's process noise q_w = 1e-10 rad²/s³,
 // the estimator propagating with the commands it hears (estimator.known_inputs), converge as well
-// (in process and on Fast DDS), and its NEES over a seeded set of closed-loop runs stays inside
-// the χ² band through the detumble and the slew, where the torque-free filter's does not.
+// (in process and on Fast DDS). Their NEES over a seeded set of closed-loop runs: with a truth
+// disturbance of the PSD q_w models (dynamics.disturbance_torque) it stays inside the χ² band
+// through the slews; without one (the shipped truth has no process noise) the filter is
+// conservative; the torque-free filter's is far outside either way.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -30,9 +32,13 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 /// The 6-state NEES of a posterior estimate (not a prediction) against the truth of its tick:
 /// x = [δθ; δω], q_true = q̂ ⊗ exp(δθ) (mekf_spec §1), NEES = xᵀ P⁻¹ x.
+/// Also the attitude's and the rate's own 3-state NEES (δθ against P_θθ, δω against P_ωω): which
+/// half of the state a departure from the band comes from.
 struct NeesPoint final {
   std::uint64_t tick = 0;
   double nees = 0.0;
+  double attitude = 0.0;
+  double rate = 0.0;
 };
 
 struct FullLoopRun final {
@@ -95,7 +101,10 @@ FullLoopRun run_full_loop(const core::SimScenario& s, const std::string& name, s
       Eigen::Matrix<double, 6, 1> dx;
       dx.head<3>() = physics::log_map(est.q_BN.conjugate() * t.q_BN);
       dx.tail<3>() = t.omega_BN_B - est.omega_BN_B;
-      run.nees.push_back({est.header.tick, dx.dot(est.covariance.ldlt().solve(dx))});
+      const Eigen::Vector3d dtheta = dx.head<3>(), domega = dx.tail<3>();
+      run.nees.push_back({est.header.tick, dx.dot(est.covariance.ldlt().solve(dx)),
+                          dtheta.dot(est.covariance.topLeftCorner<3, 3>().ldlt().solve(dtheta)),
+                          domega.dot(est.covariance.bottomRightCorner<3, 3>().ldlt().solve(domega))});
     }
   }
   run.final_error = physics::angle_between(x.back().q_BN, s.controller.target_q_RN);
@@ -106,9 +115,9 @@ FullLoopRun run_full_loop(const core::SimScenario& s, const std::string& name, s
   }
   std::printf(
       "full loop, %s: pointing from %.1f s, within 2 deg from %.1f s, final pointing error %.4f deg; estimate "
-      "error after 100 s at most %.4f deg, rate error %.2e rad/s\n",
+      "error after 100 s at most %.4f deg, rate error %.2e rad/s; truth_sha256 %s\n",
       name.c_str(), run.controller.pointing_start_s, run.settled_s, run.final_error / kDeg,
-      run.worst_estimate_after_100 / kDeg, worst_estimate_rate_after_100);
+      run.worst_estimate_after_100 / kDeg, worst_estimate_rate_after_100, run.dynamics.truth_sha256.c_str());
   return run;
 }
 
@@ -143,12 +152,15 @@ TEST(FullLoop, CubeSat3uConvergesOnTheEstimate) {
 
 // Issue 15: the shipped scenario without a gyro, the dynamics-driven filter at process noise q_w,
 // with or without the commands as known inputs; seed as given (it draws every sensor's noise).
-core::SimScenario without_gyro(const std::string& name, bool known_inputs, double q_w, std::uint64_t seed) {
+// disturbance_psd > 0: the truth gets dynamics.disturbance_torque of that angular-acceleration PSD.
+core::SimScenario without_gyro(const std::string& name, bool known_inputs, double q_w, std::uint64_t seed,
+                               double disturbance_psd = 0.0) {
   core::SimScenario s = shipped(name);
   s.sensors.gyro.reset();
   s.estimator.filter = estimation::FilterId::vi_s;
   s.estimator.known_inputs = known_inputs;
   s.estimator.process_noise_q_w = q_w;
+  s.dynamics.disturbance_psd_rad2_s3 = disturbance_psd;
   s.seed = seed;
   return s;
 }
@@ -198,13 +210,17 @@ double chi2_quantile(double k, double z) {
 struct NeesBand final {
   std::size_t inside = 0;
   std::size_t above = 0;  // over the band's upper end: the filter overconfident
+  std::size_t below = 0;  // under its lower end: the filter conservative
   std::size_t times = 0;
-  double mean_per_dof = 0.0;  // the NEES sum / (6 · runs), averaged over the times: ≈ 1 if consistent
+  double mean_per_dof = 0.0;      // the NEES sum / (6 · runs), averaged over the times: ≈ 1 if consistent
+  double attitude_per_dof = 0.0;  // the same for the attitude's own NEES (/ (3 · runs))
+  double rate_per_dof = 0.0;      // and the rate's
   double max_sum = 0.0;
   std::string text() const {
-    char out[200];
-    std::snprintf(out, sizeof out, "%zu/%zu inside, %zu above, mean NEES/dof %.3f, max sum %.4g", inside, times, above,
-                  mean_per_dof, max_sum);
+    char out[240];
+    std::snprintf(out, sizeof out,
+                  "%zu/%zu inside, %zu above, %zu below, mean NEES/dof %.3f (attitude %.3f, rate %.3f), max sum %.4g",
+                  inside, times, above, below, mean_per_dof, attitude_per_dof, rate_per_dof, max_sum);
     return out;
   }
 };
@@ -213,29 +229,41 @@ struct NeesBand final {
 // every run: the sensors' schedule), against the two-sided χ²(6·runs) band of ±z standard normal
 // quantiles.
 NeesBand nees_band(const std::vector<FullLoopRun>& runs, double from_s, double to_s, double tick_s, double z) {
-  std::map<std::uint64_t, std::pair<double, std::size_t>> sum;  // tick → (sum, runs with a posterior there)
+  struct Sum final {
+    double nees = 0.0, attitude = 0.0, rate = 0.0;
+    std::size_t runs = 0;  // with a posterior at the tick
+  };
+  std::map<std::uint64_t, Sum> sum;
   for (const FullLoopRun& r : runs) {
     for (const NeesPoint& p : r.nees) {
-      auto& [v, n] = sum[p.tick];
-      v += p.nees;
-      ++n;
+      Sum& v = sum[p.tick];
+      v.nees += p.nees;
+      v.attitude += p.attitude;
+      v.rate += p.rate;
+      ++v.runs;
     }
   }
   const double dof = 6.0 * static_cast<double>(runs.size());
   const double lo = chi2_quantile(dof, -z), hi = chi2_quantile(dof, z);
   NeesBand b;
-  for (const auto& [tick, vn] : sum) {
+  for (const auto& [tick, v] : sum) {
     const double t = static_cast<double>(tick) * tick_s;
-    if (t < from_s || t > to_s || vn.second != runs.size()) {
+    if (t < from_s || t > to_s || v.runs != runs.size()) {
       continue;
     }
     ++b.times;
-    b.inside += vn.first >= lo && vn.first <= hi ? 1 : 0;
-    b.above += vn.first > hi ? 1 : 0;
-    b.mean_per_dof += vn.first / dof;
-    b.max_sum = std::max(b.max_sum, vn.first);
+    b.inside += v.nees >= lo && v.nees <= hi ? 1 : 0;
+    b.above += v.nees > hi ? 1 : 0;
+    b.below += v.nees < lo ? 1 : 0;
+    b.mean_per_dof += v.nees / dof;
+    b.attitude_per_dof += v.attitude / (dof / 2.0);
+    b.rate_per_dof += v.rate / (dof / 2.0);
+    b.max_sum = std::max(b.max_sum, v.nees);
   }
-  b.mean_per_dof /= static_cast<double>(std::max<std::size_t>(b.times, 1));
+  const auto n = static_cast<double>(std::max<std::size_t>(b.times, 1));
+  b.mean_per_dof /= n;
+  b.attitude_per_dof /= n;
+  b.rate_per_dof /= n;
   return b;
 }
 
@@ -244,15 +272,18 @@ struct NeesFigures final {
   double slew_from_s = 1e9, slew_to_s = 0.0;
 };
 
-// `seeds` seeded closed-loop runs of the shipped scenario without a gyro at q_w = 1e-10. The slews:
-// from the earliest detumble → pointing switch to the latest time the attitude came within 2° of
-// the target for good (the wheels work hardest there; the detumble before it is in the whole run).
-NeesFigures closed_loop_nees(const std::string& name, bool known_inputs, int seeds, std::uint32_t domain) {
+// `seeds` seeded closed-loop runs of the shipped scenario without a gyro at process noise q_w, the
+// truth with dynamics.disturbance_torque of PSD disturbance_psd (0: none). The slews: from the
+// earliest detumble → pointing switch to the latest time the attitude came within 2° of the
+// target for good (the wheels work hardest there; the detumble before it is in the whole run).
+NeesFigures closed_loop_nees(const std::string& name, bool known_inputs, double q_w, double disturbance_psd, int seeds,
+                             std::uint32_t domain) {
   std::vector<FullLoopRun> runs;
   NeesFigures f;
   for (int i = 0; i < seeds; ++i) {
-    runs.push_back(run_full_loop(without_gyro(name, known_inputs, kOpenLoopQw, 100 + static_cast<std::uint64_t>(i)),
-                                 name, domain + static_cast<std::uint32_t>(i)));
+    runs.push_back(
+        run_full_loop(without_gyro(name, known_inputs, q_w, 100 + static_cast<std::uint64_t>(i), disturbance_psd),
+                      name, domain + static_cast<std::uint32_t>(i)));
     f.slew_from_s = std::min(f.slew_from_s, runs.back().controller.pointing_start_s);
     f.slew_to_s = std::max(f.slew_to_s, runs.back().settled_s);
   }
@@ -261,33 +292,67 @@ NeesFigures closed_loop_nees(const std::string& name, bool known_inputs, int see
   f.run99 = nees_band(runs, 0.5, 1e9, tick_s, z99);  // after the TRIAD start at t = 0
   f.slew99 = nees_band(runs, f.slew_from_s, f.slew_to_s, tick_s, z99);
   f.slew999 = nees_band(runs, f.slew_from_s, f.slew_to_s, tick_s, z999);
-  std::printf("NEES %s, %s, q_w = 1e-10, %d seeds: whole run (99 %%) %s; slews %.0f-%.0f s: 99 %% %s; 99.9 %% %s\n",
-              name.c_str(), known_inputs ? "known inputs" : "torque-free", seeds, f.run99.text().c_str(), f.slew_from_s,
-              f.slew_to_s, f.slew99.text().c_str(), f.slew999.text().c_str());
+  std::printf(
+      "NEES %s, %s, q_w = %.0e, disturbance PSD %.0e, %d seeds: whole run (99 %%) %s; slews %.0f-%.0f s: 99 %% %s; "
+      "99.9 %% %s\n",
+      name.c_str(), known_inputs ? "known inputs" : "torque-free", q_w, disturbance_psd, seeds, f.run99.text().c_str(),
+      f.slew_from_s, f.slew_to_s, f.slew99.text().c_str(), f.slew999.text().c_str());
   return f;
 }
 
-TEST(FullLoop, KnownInputsKeepTheClosedLoopNeesInsideItsBandThroughTheSlews) {
+TEST(FullLoop, WithoutADisturbanceTheKnownInputFilterIsConservativeAndTheTorqueFreeOneDiverges) {
   // 10 seeds (the sensors' noise, and so the loop's trajectory), demo and CubeSat bodies, no gyro,
   // q_w = 1e-10: the sum of the 10 runs' NEES at a posterior tick is χ²(60) for a consistent
-  // filter. The closed-loop truth has no process noise, so a filter with q_w > 0 is conservative
-  // there (mekf_spec §6.4: NEES below nominal; it reaches 1 per dof as q_w → 0, §6.2 has the
-  // figures): the test holds the known-input filter to the band's upper end (never overconfident)
-  // and to a mean NEES/dof of a consistent-to-conservative filter in the slews. The torque-free
-  // filter at the same q_w is outside nearly all the time (documented, and held to it so that
-  // the comparison keeps its meaning).
+  // filter. The shipped truth has no process noise, so a filter told q_w > 0 is conservative:
+  // never above the band, a whole-run mean NEES/dof well below 1 (0.57 and 0.62 measured), and
+  // the rate (the states Q drives) more so than the attitude. That it is the missing noise and
+  // nothing else (R, P₀, Q_d's discretisation, the known-input Jacobian) is the next test's
+  // point: with the disturbance q_w models in the truth, the same filter is consistent. The
+  // torque-free filter at the same q_w is outside nearly all the time (held to it so that the
+  // comparison keeps its meaning; the disturbance changes nothing there, mekf_spec §6.2).
   for (const char* name : {"demo.yaml", "cubesat_3u.yaml"}) {
     SCOPED_TRACE(name);
-    const NeesFigures known = closed_loop_nees(name, true, 10, 60);
+    const NeesFigures known = closed_loop_nees(name, true, kOpenLoopQw, 0.0, 10, 60);
     EXPECT_EQ(known.run99.above, 0u) << known.run99.text();
+    EXPECT_LT(known.run99.mean_per_dof, 0.8) << known.run99.text();
+    EXPECT_LT(known.run99.rate_per_dof, known.run99.attitude_per_dof) << known.run99.text();
     EXPECT_GE(known.slew999.inside, known.slew999.times / 2) << known.slew999.text();
     EXPECT_GT(known.slew99.mean_per_dof, 0.4) << known.slew99.text();
     EXPECT_LT(known.slew99.mean_per_dof, 1.2) << known.slew99.text();
-    const NeesFigures free = closed_loop_nees(name, false, 10, 70);
+    const NeesFigures free = closed_loop_nees(name, false, kOpenLoopQw, 0.0, 10, 70);
     EXPECT_GE(free.slew99.above, free.slew99.times * 95 / 100) << free.slew99.text();
     EXPECT_GT(free.slew99.max_sum, 1e4 * chi2_quantile(60.0, 2.5758)) << free.slew99.text();
     RecordProperty(std::string(name) + "_known_inputs", known.run99.text() + "; slews " + known.slew99.text());
     RecordProperty(std::string(name) + "_torque_free", free.run99.text() + "; slews " + free.slew99.text());
+  }
+}
+
+TEST(FullLoop, WithTheDisturbanceItsProcessNoiseModelsTheClosedLoopNeesStaysInsideItsBandThroughTheSlews) {
+  // Issue 15's figure: the truth with dynamics.disturbance_torque of angular-acceleration PSD
+  // q_w = 1e-10 rad²/s³ (white, held per 10 ms tick: disturbance_torque.hpp derives that this is
+  // the noise mekf_spec §6.4's Q_d stands for), the known-input filter at q_w = 1e-10, the same
+  // 10 seeds. Criterion, per body:
+  //   slews: ≥ 95 % of the times inside the two-sided 99 % band of χ²(60), none outside the
+  //          99.9 % band;
+  //   whole run: mean NEES/dof in [0.8, 1.2].
+  // Why these: a consistent filter is outside the 99 % band at 1 % of the times on average, but
+  // the sums at successive 1 Hz times are correlated (the filter's memory at this q_w and R is
+  // ~10 s), so excursions come as a cluster of several times, not as scattered single times:
+  // 5 % (3-4 of the 68-83 slew times) allows one cluster, and a cluster that also leaves the
+  // 99.9 % band is ten times rarer. Measured over 12 sets of 10 seeds (100-109, ..., 1200-1209)
+  // × 2 bodies: 23 of the 24 batches pass both; the other (seeds 600-609, CubeSat) has a 13 s
+  // stretch just below the band (70/83 inside, one time below 99.9 %) — the chance this test
+  // takes, with the shipped seeds as measured (demo 68/68, CubeSat 80/83). The whole-run mean
+  // over 300 times is the sharp test of Q's size: 0.90-1.10 in those 24 batches (standard
+  // deviation 0.055), 0.57 and 0.62 without the disturbance (the test above).
+  for (const char* name : {"demo.yaml", "cubesat_3u.yaml"}) {
+    SCOPED_TRACE(name);
+    const NeesFigures f = closed_loop_nees(name, true, kOpenLoopQw, kOpenLoopQw, 10, 80);
+    EXPECT_GE(f.slew99.inside * 100, f.slew99.times * 95) << f.slew99.text();
+    EXPECT_EQ(f.slew999.inside, f.slew999.times) << f.slew999.text();
+    EXPECT_GT(f.run99.mean_per_dof, 0.8) << f.run99.text();
+    EXPECT_LT(f.run99.mean_per_dof, 1.2) << f.run99.text();
+    RecordProperty(std::string(name) + "_known_inputs_disturbed", f.run99.text() + "; slews " + f.slew99.text());
   }
 }
 
