@@ -344,7 +344,7 @@ TEST(FullLoop, WithTheDisturbanceItsProcessNoiseModelsTheClosedLoopNeesStaysInsi
   // stretch just below the band (70/83 inside, one time below 99.9 %) — the chance this test
   // takes, with the shipped seeds as measured (demo 68/68, CubeSat 80/83). The whole-run mean
   // over 300 times is the sharp test of Q's size: 0.90-1.10 in those 24 batches (standard
-  // deviation 0.055), 0.57 and 0.62 without the disturbance (the test above).
+  // deviation 0.054), 0.57 and 0.62 without the disturbance (the test above).
   for (const char* name : {"demo.yaml", "cubesat_3u.yaml"}) {
     SCOPED_TRACE(name);
     const NeesFigures f = closed_loop_nees(name, true, kOpenLoopQw, kOpenLoopQw, 10, 80);
