@@ -4,8 +4,9 @@
 // the stale-command timeout in real-time mode, bad commands (rejected, counted, never used), a
 // failing integrator (error event, nothing non-finite published), the hostile-number checks (a
 // refused initial state, a refused step, a state past the bus's bounds: never published, an
-// error event and the reason) and publishing every n-th state (the digest and the published
-// states as when every state is published).
+// error event and the reason), publishing every n-th state (the digest and the published
+// states as when every state is published) and the random disturbance torque (each tick's own
+// torque in the inertial momentum, the seed's draws, also after a resume).
 #include "dynamics/dynamics_service.hpp"
 
 #include "dynamics/disturbance_torque.hpp"
@@ -277,7 +278,7 @@ TEST(DynamicsService, AResumedRunContinuesTheDigestAndSaysHowFarTheRunGot) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(DynamicsService, TheRandomDisturbanceIsTheTorqueOfItsTickAndTheSeedsAlone) {
+TEST(DynamicsService, TheRandomDisturbanceIsTheTorqueOfItsTickAndTheSeedsAloneAlsoAfterAResume) {
   // dynamics.disturbance_torque: tick k is stepped with DisturbanceTorque's τ_k as external torque.
   // Wheel torques are internal, so the VI's inertial momentum changes by exactly that torque,
   // ΔH_N = (h/2)(R(q_k) + R(q_k+1)) τ_k (vi_spec §4: p_k+1 = R(f)ᵀ(p_k + hτ/2) + hτ/2), to round-off.
@@ -307,6 +308,25 @@ TEST(DynamicsService, TheRandomDisturbanceIsTheTorqueOfItsTickAndTheSeedsAlone) 
   const Outcome quiet = run_dynamics(off, 25, reply);
   EXPECT_NE(quiet.summary.truth_sha256, a.summary.truth_sha256);
   EXPECT_LT((quiet.truth.back().H_N - quiet.truth.front().H_N).norm(), 1e-13) << "off: H_N conserved";
+
+  // Killed after the checkpoint of tick 60 and resumed: the torques of ticks 60..99 are drawn
+  // again from (seed, tick), nothing of the disturbance is in the checkpoint, and the digest is
+  // the uninterrupted run's.
+  on.dynamics.checkpoint_every_ticks = 20;
+  on.dynamics.lockstep_timeout_s = 0.3;
+  const std::string dir = ::testing::TempDir() + "qvsim_disturbed_resume_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const Outcome whole = run_dynamics_with(on, 26, reply, {});
+  const Outcome cut = run_dynamics_with(
+      on, 27, [&reply](const TruthState& x) { return x.header.tick >= 60 ? std::vector<ActuatorCommand>{} : reply(x); },
+      {.checkpoint_dir = dir, .resume = false});
+  EXPECT_EQ(cut.summary.last_tick, 60u);
+  const Outcome resumed = run_dynamics_with(on, 28, reply, {.checkpoint_dir = dir, .resume = true});
+  ASSERT_TRUE(resumed.summary.ok) << resumed.summary.failure;
+  EXPECT_EQ(resumed.summary.resumed_from_tick, std::optional<std::uint64_t>(60));
+  EXPECT_EQ(resumed.summary.truth_sha256, whole.summary.truth_sha256);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(DynamicsService, BadCommandsAreRejectedCountedAndNeverUsed) {
