@@ -14,13 +14,16 @@ endforeach()
 # in-process runs.
 if(TARGET pipeline_bench)
   find_package(yaml-cpp REQUIRED)
-  target_sources(pipeline_bench PRIVATE pipeline_latency.cpp pipeline_child.cpp)
-  target_link_libraries(pipeline_bench PRIVATE qvsim_bus qvsim_service_common qvsim_dynamics_service
+  target_sources(pipeline_bench PRIVATE pipeline_latency.cpp pipeline_child.cpp chain_relay.cpp)
+  target_link_libraries(pipeline_bench PRIVATE qvsim_bus qvsim_process qvsim_service_common qvsim_dynamics_service
                                                qvsim_sensors_service qvsim_estimator_service
                                                qvsim_controller_service yaml-cpp)
   target_compile_definitions(pipeline_bench PRIVATE QVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                     QVSIM_BIN_DIR="$<TARGET_FILE_DIR:qvsim>")
-  add_dependencies(pipeline_bench qvsim)
+  add_dependencies(pipeline_bench qvsim chain_relay_child)
+  # The relay part's processes (chain_relay.hpp): the bus alone, next to pipeline_bench.
+  add_executable(chain_relay_child chain_relay_child.cpp)
+  target_link_libraries(chain_relay_child PRIVATE qvsim_bus qvsim_warnings)
 endif()
 
 # estimation_bench: the filters on the Fig. 9 scenario (libs/experiments).

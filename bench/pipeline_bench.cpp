@@ -21,6 +21,7 @@
 //           monitor's readers before their first sample (write_latency_scenario). The coverage is
 //           reported; a run whose monitor heard under half of the chains fails the bench (the
 //           monitor's state reader is best effort). No run is repeated.
+//  relay    the vendors' own 3-hop chain beside qvsim: chain_relay.hpp.
 //  jitter   a demo variant with dynamics.tick_s = 1 ms, real-time factor 1, lockstep off, 8 s,
 //           through `qvsim run`: the dynamics' own tick-lateness figures (dynamics.json
 //           tick_jitter_p50_s / _p99_s / _max_s: nearest-rank quantiles of the lateness of
@@ -45,7 +46,7 @@
 // --domain-base (default 200; the tests use < 200). Every participant binds to loopback (the
 // BusConfig and service defaults; nothing here changes them).
 //
-//   pipeline_bench [--reps N] [--parts speed,latency,jitter] [--bindir DIR] [--work DIR]
+//   pipeline_bench [--reps N] [--parts speed,latency,jitter,relay] [--bindir DIR] [--work DIR]
 //                  [--domain-base N] [--domain-count N] [--backends inproc,fastdds,cyclone,mixed]
 //                  [--quick] [--timer-slack-ns N] [--fifo P] [--jitter-variants V,V,...]
 // Exit status 1 if any run failed or a digest differed; missed targets only print MISS.
@@ -75,6 +76,7 @@
 #include "dynamics/dynamics_service.hpp"
 #include "estimator/estimator_service.hpp"
 #include "messages/topology.hpp"
+#include "chain_relay.hpp"
 #include "pipeline_child.hpp"
 #include "pipeline_latency.hpp"
 #include "sensors/sensors_service.hpp"
@@ -140,7 +142,7 @@ JitterVariant parse_variant(const std::string& text) {
 
 struct Options final {
   int reps = 3;
-  bool speed = true, latency = true, jitter = true;
+  bool speed = true, latency = true, jitter = true, relay = true;
   fs::path bindir;
   fs::path work;
   std::uint32_t domain_base = 200;
@@ -189,6 +191,7 @@ Options parse(int argc, char** argv) {
       o.speed = p.find("speed") != std::string::npos;
       o.latency = p.find("latency") != std::string::npos;
       o.jitter = p.find("jitter") != std::string::npos;
+      o.relay = p.find("relay") != std::string::npos;
     } else if (a == "--bindir") {
       o.bindir = value();
     } else if (a == "--work") {
@@ -213,7 +216,7 @@ Options parse(int argc, char** argv) {
       o.full_s = 60.0;
     } else {
       throw std::invalid_argument("unknown flag " + a +
-                                  " (--reps N, --parts speed,latency,jitter, --bindir DIR, --work DIR, "
+                                  " (--reps N, --parts speed,latency,jitter,relay, --bindir DIR, --work DIR, "
                                   "--domain-base N, --domain-count N, --backends LIST, --quick, "
                                   "--timer-slack-ns N, --fifo P, --jitter-variants LIST)");
     }
@@ -377,7 +380,8 @@ std::vector<const Backend*> order(int rep) {
 
 // --- speed ---------------------------------------------------------------------------------
 
-void speed_part(const Options& o, Domains& domains) {
+/// Returns the median steady speed per backend label (the relay part's ratios).
+std::map<std::string, double> speed_part(const Options& o, Domains& domains) {
   const double full_s = o.full_s > 0 ? o.full_s : demo_scenario(0).duration_s;
   const double tick_s = demo_scenario(0).dynamics.tick_s;
   std::printf("\n== Lockstep free-run speed: qvsim run scenarios/demo.yaml, %g s of sim time, sim s per wall s ==\n",
@@ -454,6 +458,12 @@ void speed_part(const Options& o, Domains& domains) {
         max_of(steady_ratio), median(s.fixed_s), min_of(s.fixed_s), max_of(s.fixed_s), s.ended_by_launcher,
         s.steady.size());
   }
+  std::map<std::string, double> steady_medians;
+  for (const auto& [label, s] : series) {
+    if (!s.steady.empty()) {
+      steady_medians[label] = median(s.steady);
+    }
+  }
   std::printf("  target: distributed lockstep within 3x of in-process (ratio >= %.3f):", kTargetSpeedRatio);
   for (const Backend& b : kBackends) {
     const Series& s = series[b.label];
@@ -464,6 +474,7 @@ void speed_part(const Options& o, Domains& domains) {
     }
   }
   std::printf("\n");
+  return steady_medians;
 }
 
 // --- latency -------------------------------------------------------------------------------
@@ -844,8 +855,14 @@ int main(int argc, char** argv) {
   Domains domains(o.domain_base, o.domain_count);
   g_backends = o.backends;
   try {
+    std::map<std::string, double> steady;
     if (o.speed) {
-      speed_part(o, domains);
+      steady = speed_part(o, domains);
+    }
+    if (o.relay && !bench::relay_part({.bindir = o.bindir, .work = o.work, .reps = o.reps, .backends = o.backends,
+                                       .next_domain = [&domains] { return domains.next(); }},
+                                      steady, demo_scenario(0).controller.period_s)) {
+      g_failed = true;
     }
     if (o.latency) {
       latency_part(o, domains);
