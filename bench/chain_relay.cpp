@@ -25,17 +25,30 @@ using Clock = std::chrono::steady_clock;
 
 struct Assignment final {
   const char* label;                   // the speed part's backend label
-  std::array<const char*, 3> vendors;  // head (dynamics), estimator, controller
+  std::array<const char*, 5> vendors;  // head (dynamics), estimator, controller; the fan-out's sinks
 };
 
-// mixed: qvsim's mixed run is dynamics=fastdds, sensors=cyclone, estimator=fastdds, controller=cyclone.
+// mixed: qvsim's mixed run is dynamics=fastdds, sensors=cyclone, estimator=fastdds, controller=cyclone,
+// and its launcher monitor is Fast DDS (the vendor of most services, Fast DDS on a tie).
 constexpr std::array<Assignment, 3> kAssignments = {{
-    {"fastdds", {"fastdds", "fastdds", "fastdds"}},
-    {"cyclone", {"cyclone", "cyclone", "cyclone"}},
-    {"mixed", {"fastdds", "fastdds", "cyclone"}},
+    {"fastdds", {"fastdds", "fastdds", "fastdds", "fastdds", "fastdds"}},
+    {"cyclone", {"cyclone", "cyclone", "cyclone", "cyclone", "cyclone"}},
+    {"mixed", {"fastdds", "fastdds", "cyclone", "cyclone", "fastdds"}},
 }};
-constexpr std::array<const char*, 2> kModes = {"listener", "wait"};
-constexpr std::array<const char*, 3> kRoles = {"head", "estimator", "controller"};
+
+struct Variant final {
+  const char* name;
+  const char* mode;  // chain_relay_child --mode
+  bool fanout;       // with qvsim's other readers: the sensors (state) and the launcher's monitor
+};
+constexpr std::array<Variant, 3> kVariants = {{
+    {"listener", "listener", false},
+    {"wait", "wait", false},
+    {"wait+fanout", "wait", true},
+}};
+// The processes: role and --topics of each (the last two only with the fan-out).
+constexpr std::array<const char*, 5> kRoles = {"head", "estimator", "controller", "sink", "sink"};
+constexpr std::array<const char*, 5> kSinkTopics = {"", "", "", "state", "state,estimate"};
 constexpr double kGoalRatio = 2.0;
 
 struct Run final {
@@ -45,23 +58,28 @@ struct Run final {
 };
 
 /// The three processes to completion, at most `bound`; each is SIGTERMed (then SIGKILLed) past it.
-Run run_relay(const RelayOptions& o, const Assignment& a, const char* mode, const std::string& tag,
+Run run_relay(const RelayOptions& o, const Assignment& a, const Variant& v, const std::string& tag,
               std::uint32_t domain) {
   const fs::path dir = o.work / tag;
   fs::create_directories(dir);
   const fs::path periods_file = dir / "periods.txt";
-  std::array<pid_t, 3> pids{-1, -1, -1};
+  std::array<pid_t, 5> pids{-1, -1, -1, -1, -1};
+  const std::size_t processes = v.fanout ? 5 : 3;
   Run r;
   try {
     // The consumers first: the head's first state then finds its reader soonest.
-    for (std::size_t i = kRoles.size(); i-- > 0;) {
+    for (std::size_t i = processes; i-- > 0;) {
       std::vector<std::string> args{"--role",    kRoles[i], "--dds",    a.vendors[i], "--domain",
-                                    std::to_string(domain), "--mode", mode, "--periods",
+                                    std::to_string(domain), "--mode", v.mode, "--periods",
                                     std::to_string(o.periods), "--warmup", std::to_string(o.warmup)};
       if (i == 0) {
-        args.insert(args.end(), {"--out", periods_file.string()});
+        args.insert(args.end(), {"--out", periods_file.string(), "--readers", v.fanout ? "3" : "1"});
+      } else if (i == 1) {
+        args.insert(args.end(), {"--readers", v.fanout ? "2" : "1"});
+      } else if (i >= 3) {
+        args.insert(args.end(), {"--topics", kSinkTopics[i]});
       }
-      const std::string log = (dir / (std::string(kRoles[i]) + ".log")).string();
+      const std::string log = (dir / (std::to_string(i) + "_" + kRoles[i] + ".log")).string();
       const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
       if (fd < 0) {
         throw std::runtime_error("cannot open " + log);
@@ -146,9 +164,9 @@ bool relay_part(const RelayOptions& o, const std::map<std::string, double>& qvsi
       if (!selected(o, a)) {
         continue;
       }
-      for (const char* mode : kModes) {
-        const std::string key = std::string(a.label) + " " + mode;
-        const Run r = run_relay(o, a, mode, std::string("relay_") + a.label + "_" + mode + "_" + std::to_string(rep),
+      for (const Variant& v : kVariants) {
+        const std::string key = std::string(a.label) + " " + v.name;
+        const Run r = run_relay(o, a, v, std::string("relay_") + a.label + "_" + v.name + "_" + std::to_string(rep),
                                 o.next_domain());
         if (!r.ok) {
           std::printf("  FAILED: relay %s rep %d: %s\n", key.c_str(), rep + 1, r.why.c_str());
@@ -159,28 +177,37 @@ bool relay_part(const RelayOptions& o, const std::map<std::string, double>& qvsi
         means[key].push_back(mean(r.periods_s));
         p50s[key].push_back(p.p50);
         p99s[key].push_back(p.p99);
-        std::printf("  rep %d %-18s mean %7.1f  p50 %7.1f  p90 %7.1f  p99 %7.1f  max %8.1f\n", rep + 1, key.c_str(),
+        std::printf("  rep %d %-20s mean %7.1f  p50 %7.1f  p90 %7.1f  p99 %7.1f  max %8.1f\n", rep + 1, key.c_str(),
                     1e6 * means[key].back(), 1e6 * p.p50, 1e6 * p.p90, 1e6 * p.p99, 1e6 * p.max);
         std::fflush(stdout);
       }
     }
   }
   const auto med = [](const std::vector<double>& v) { return quantile(v, 0.5); };
-  std::printf("\n  %-8s %-28s %-28s %-14s %-22s %s\n", "backend", "listener mean/p50/p99 (med)",
-              "wait mean/p50/p99 (med)", "qvsim period", "qvsim / relay mean", "goal <= 2x listener");
+  std::printf("\n  medians over the reps, us: relay mean / p50 / p99 per variant; qvsim = control period / steady speed\n");
+  std::printf("  %-8s", "backend");
+  for (const Variant& v : kVariants) {
+    std::printf(" %-26s", v.name);
+  }
+  std::printf(" %-9s %-22s %s\n", "qvsim", "qvsim / relay mean", "goal qvsim <= 2x listener");
   for (const Assignment& a : kAssignments) {
-    const std::string l = std::string(a.label) + " listener", w = std::string(a.label) + " wait";
-    if (!selected(o, a) || means[l].empty() || means[w].empty()) {
+    const std::string listener = std::string(a.label) + " listener";
+    if (!selected(o, a) || means[listener].empty()) {
       continue;
+    }
+    std::printf("  %-8s", a.label);
+    for (const Variant& v : kVariants) {
+      const std::string key = std::string(a.label) + " " + v.name;
+      std::printf(" %7.1f %7.1f %8.1f  ", 1e6 * med(means[key]), 1e6 * med(p50s[key]), 1e6 * med(p99s[key]));
     }
     const auto q = qvsim_steady_speed.find(a.label);
     const double qvsim_period_s = q == qvsim_steady_speed.end() ? NAN : control_period_s / q->second;
-    const double vs_listener = qvsim_period_s / med(means[l]);
-    std::printf("  %-8s %7.1f %7.1f %7.1f       %7.1f %7.1f %7.1f       %7.1f us     %5.2f (wait %5.2f)       %s\n",
-                a.label, 1e6 * med(means[l]), 1e6 * med(p50s[l]), 1e6 * med(p99s[l]), 1e6 * med(means[w]),
-                1e6 * med(p50s[w]), 1e6 * med(p99s[w]), 1e6 * qvsim_period_s, vs_listener,
-                qvsim_period_s / med(means[w]),
-                std::isnan(vs_listener) ? "-" : (vs_listener <= kGoalRatio ? "PASS" : "FAIL"));
+    const double vs_listener = qvsim_period_s / med(means[listener]);
+    std::printf(" %7.1f   %5.2f", 1e6 * qvsim_period_s, vs_listener);
+    for (std::size_t i = 1; i < kVariants.size(); ++i) {
+      std::printf(" / %5.2f", qvsim_period_s / med(means[std::string(a.label) + " " + kVariants[i].name]));
+    }
+    std::printf("   %s\n", std::isnan(vs_listener) ? "-" : (vs_listener <= kGoalRatio ? "PASS" : "FAIL"));
   }
   std::fflush(stdout);
   return ok;

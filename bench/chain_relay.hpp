@@ -4,9 +4,11 @@
 // three processes of chain_relay_child, with qvsim's bus, topics, types, lockstep QoS and sample
 // sizes and none of its logic, on each vendor assignment the speed part runs (fastdds, cyclone,
 // and mixed with the roles of the mixed run: dynamics and estimator Fast DDS, controller
-// Cyclone). Two ways to relay, each alone:
+// Cyclone). Three variants, each run alone:
 //   listener  inside the bus reader's callback, on the vendor's receive thread: the vendor's floor;
-//   wait      from a thread blocked in Reader::wait, as qvsim's services do.
+//   wait      from a thread blocked in Reader::wait, as qvsim's services do;
+//   wait+fanout  the same with qvsim's other readers as two more processes that only count:
+//             the sensors (every state) and the launcher's monitor (every state and estimate).
 // Per run: the head's period times (steady clock between consecutive state writes) after a
 // warm-up, as mean, p50 and p99. Then qvsim's own time per control period in lockstep —
 // control period ÷ the speed part's steady speed (sim s per wall s) — as a ratio to the relay's

@@ -6,6 +6,9 @@
 //               TruthState(k+1), ...; times each period (steady clock, just before each state write)
 //   estimator   every TruthState(k) in → one AttitudeEstimate(k) out (a 6 × 6 covariance, as vi-s)
 //   controller  every AttitudeEstimate(k) in → one ActuatorCommand{k, apply k} out (3 wheels)
+//   sink        reads (--topics) state and/or estimate, in callbacks that only count: the fan-out
+//               of qvsim's run, whose sensors read every state and whose launcher monitor reads
+//               every state and estimate, without their work
 //
 // --mode listener relays inside the bus reader's callback, on the vendor's receive thread (the
 // vendor's floor, like ddsperf's listener mode); --mode wait relays from a thread blocked in
@@ -13,7 +16,9 @@
 // (lockstep's rule, docs/dds.md), and lingers until its samples are acknowledged before exit.
 //
 //   chain_relay_child --role head|estimator|controller --dds fastdds|cyclone --domain N
-//                     --periods N --warmup N --mode listener|wait [--out FILE]
+//                     --periods N --warmup N --mode listener|wait [--out FILE] [--readers N]
+//                     [--topics state,estimate]
+// --readers: how many readers the head's state (the estimator's estimate) waits for (default 1).
 // head writes FILE: the N measured periods in ns, one a line, after the warm-up. Exit 0 when
 // every period ran, 1 on a timeout or a bus error, 2 on a bad command line.
 #include <atomic>
@@ -25,6 +30,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "bus/bus.hpp"
@@ -41,10 +47,11 @@ constexpr milliseconds kPeriodBound{10000};
 constexpr double kControlPeriodS = 0.1;  // the demo's; only stamped into sim_time_s
 
 struct Args final {
-  std::string role, mode = "wait", out;
+  std::string role, mode = "wait", out, topics;
   bus::BackendKind backend = bus::BackendKind::cyclone;
   std::uint32_t domain = 0;
   std::uint64_t periods = 0, warmup = 0;
+  std::uint32_t readers = 1;
 };
 
 Args parse(int argc, char** argv) {
@@ -59,6 +66,10 @@ Args parse(int argc, char** argv) {
       a.role = v;
     } else if (flag == "--mode") {
       a.mode = v;
+    } else if (flag == "--topics") {
+      a.topics = v;
+    } else if (flag == "--readers") {
+      a.readers = static_cast<std::uint32_t>(std::stoul(v));
     } else if (flag == "--out") {
       a.out = v;
     } else if (flag == "--dds") {
@@ -77,8 +88,8 @@ Args parse(int argc, char** argv) {
       throw std::invalid_argument("unknown flag " + flag);
     }
   }
-  if (a.role != "head" && a.role != "estimator" && a.role != "controller") {
-    throw std::invalid_argument("--role: head, estimator or controller");
+  if (a.role != "head" && a.role != "estimator" && a.role != "controller" && a.role != "sink") {
+    throw std::invalid_argument("--role: head, estimator, controller or sink");
   }
   if (a.mode != "listener" && a.mode != "wait") {
     throw std::invalid_argument("--mode: listener or wait");
@@ -158,12 +169,13 @@ template <class In, class Out, class Make>
 int relay(const Args& a, Make make) {
   const bus::Bus bus(config_of(a));
   bus::Writer<Out> out = bus.writer<Out>();
+  const std::uint32_t readers = std::is_same_v<Out, messages::AttitudeEstimate> ? a.readers : 1;
   const std::uint64_t total = a.warmup + a.periods;
   Progress progress;
   bool ok = false;
   if (a.mode == "listener") {
     // The writer must not be used before it has its reader: samples queue in the reader meanwhile.
-    if (!out.wait_for_readers(1, kMatchBound)) {
+    if (!out.wait_for_readers(readers, kMatchBound)) {
       std::fprintf(stderr, "%s: no reader matched\n", a.role.c_str());
       return 1;
     }
@@ -175,7 +187,7 @@ int relay(const Args& a, Make make) {
     ok = progress.wait_for(total, kPeriodBound + milliseconds(1000 * (total / 1000 + 1)));
   } else {
     bus::Reader<In> in = bus.reader<In>();
-    if (!out.wait_for_readers(1, kMatchBound)) {
+    if (!out.wait_for_readers(readers, kMatchBound)) {
       std::fprintf(stderr, "%s: no reader matched\n", a.role.c_str());
       return 1;
     }
@@ -196,6 +208,30 @@ int relay(const Args& a, Make make) {
     std::fprintf(stderr, "%s: timed out\n", a.role.c_str());
   }
   return ok ? 0 : 1;
+}
+
+/// Counts every state (warm-up + periods + 1) and estimate (warm-up + periods) it was told to read.
+int sink(const Args& a) {
+  const bus::Bus bus(config_of(a));
+  const std::uint64_t total = a.warmup + a.periods;
+  Progress progress;
+  const bool states = a.topics.find("state") != std::string::npos;
+  const bool estimates = a.topics.find("estimate") != std::string::npos;
+  const auto count = [&progress](const auto&) { progress.add(); };
+  std::optional<bus::Reader<messages::TruthState>> state_in;
+  std::optional<bus::Reader<messages::AttitudeEstimate>> estimate_in;
+  if (states) {
+    state_in.emplace(bus.reader<messages::TruthState>({count, {}}));
+  }
+  if (estimates) {
+    estimate_in.emplace(bus.reader<messages::AttitudeEstimate>({count, {}}));
+  }
+  const std::uint64_t expected = (states ? total + 1 : 0) + (estimates ? total : 0);
+  if (expected == 0 || !progress.wait_for(expected, kPeriodBound + milliseconds(1000 * (total / 1000 + 1)))) {
+    std::fprintf(stderr, "sink: %s\n", expected == 0 ? "--topics names neither state nor estimate" : "timed out");
+    return 1;
+  }
+  return 0;
 }
 
 int head(const Args& a) {
@@ -219,7 +255,7 @@ int head(const Args& a) {
           progress.add();
         },
         {}});
-    if (!state_out.wait_for_readers(1, kMatchBound) || !reader.wait_for_writers(1, kMatchBound)) {
+    if (!state_out.wait_for_readers(a.readers, kMatchBound) || !reader.wait_for_writers(1, kMatchBound)) {
       std::fprintf(stderr, "head: not matched\n");
       return 1;
     }
@@ -228,7 +264,7 @@ int head(const Args& a) {
     ok = progress.wait_for(total, kPeriodBound + milliseconds(1000 * (total / 1000 + 1)));
   } else {
     bus::Reader<messages::ActuatorCommand> command_in = bus.reader<messages::ActuatorCommand>();
-    if (!state_out.wait_for_readers(1, kMatchBound) || !command_in.wait_for_writers(1, kMatchBound)) {
+    if (!state_out.wait_for_readers(a.readers, kMatchBound) || !command_in.wait_for_writers(1, kMatchBound)) {
       std::fprintf(stderr, "head: not matched\n");
       return 1;
     }
@@ -276,6 +312,9 @@ int main(int argc, char** argv) {
   try {
     if (a.role == "head") {
       return head(a);
+    }
+    if (a.role == "sink") {
+      return sink(a);
     }
     if (a.role == "estimator") {
       return relay<messages::TruthState, messages::AttitudeEstimate>(a, estimate_of);
