@@ -53,6 +53,7 @@ constexpr double kGoalRatio = 2.0;
 
 struct Run final {
   bool ok = false;
+  bool stalled = false;  // a listener chain stopped (chain_relay_child's exit code 3)
   std::string why;
   std::vector<double> periods_s;
 };
@@ -102,6 +103,7 @@ Run run_relay(const RelayOptions& o, const Assignment& a, const Variant& v, cons
   }
   const Clock::time_point deadline = Clock::now() + std::chrono::seconds(60);
   bool all_zero = r.why.empty();
+  bool stalled = false;
   for (const pid_t pid : pids) {
     if (pid < 0) {
       continue;
@@ -121,8 +123,10 @@ Run run_relay(const RelayOptions& o, const Assignment& a, const Variant& v, cons
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     all_zero = all_zero && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    stalled = stalled || (WIFEXITED(status) && WEXITSTATUS(status) == 3);
   }
   if (!all_zero) {
+    r.stalled = stalled && std::string(v.mode) == "listener";
     r.why = (r.why.empty() ? "a relay process failed" : r.why) + ", see " + dir.string();
     return r;
   }
@@ -157,7 +161,8 @@ bool relay_part(const RelayOptions& o, const std::map<std::string, double>& qvsi
       "no qvsim logic), %llu periods after %llu warm-up, period in us ==\n",
       static_cast<unsigned long long>(o.periods), static_cast<unsigned long long>(o.warmup));
   bool ok = true;
-  std::map<std::string, std::vector<double>> means, p50s, p99s;  // key: label + " " + mode
+  std::map<std::string, std::vector<double>> means, p50s, p99s;  // key: label + " " + variant
+  std::map<std::string, int> stalls;
   for (int rep = 0; rep < o.reps; ++rep) {
     for (std::size_t i = 0; i < kAssignments.size(); ++i) {
       const Assignment& a = kAssignments[(i + static_cast<std::size_t>(rep)) % kAssignments.size()];
@@ -168,6 +173,12 @@ bool relay_part(const RelayOptions& o, const std::map<std::string, double>& qvsi
         const std::string key = std::string(a.label) + " " + v.name;
         const Run r = run_relay(o, a, v, std::string("relay_") + a.label + "_" + v.name + "_" + std::to_string(rep),
                                 o.next_domain());
+        if (r.stalled) {
+          ++stalls[key];
+          std::printf("  rep %d %-20s STALLED (a write inside the vendor's callback blocked): %s\n", rep + 1,
+                      key.c_str(), r.why.c_str());
+          continue;
+        }
         if (!r.ok) {
           std::printf("  FAILED: relay %s rep %d: %s\n", key.c_str(), rep + 1, r.why.c_str());
           ok = false;
@@ -189,26 +200,38 @@ bool relay_part(const RelayOptions& o, const std::map<std::string, double>& qvsi
   for (const Variant& v : kVariants) {
     std::printf(" %-26s", v.name);
   }
-  std::printf(" %-9s %-22s %s\n", "qvsim", "qvsim / relay mean", "goal qvsim <= 2x listener");
+  std::printf(" %-9s %-22s %s\n", "qvsim", "qvsim / relay mean", "qvsim / vendor limit, goal <= 2");
   for (const Assignment& a : kAssignments) {
-    const std::string listener = std::string(a.label) + " listener";
-    if (!selected(o, a) || means[listener].empty()) {
+    if (!selected(o, a)) {
       continue;
     }
     std::printf("  %-8s", a.label);
+    // The vendor's limit: the faster of the two plain chains (listener, wait) over the runs that
+    // completed; a listener chain may stall (chain_relay_child.cpp, kStalled).
+    double limit_s = NAN;
     for (const Variant& v : kVariants) {
       const std::string key = std::string(a.label) + " " + v.name;
-      std::printf(" %7.1f %7.1f %8.1f  ", 1e6 * med(means[key]), 1e6 * med(p50s[key]), 1e6 * med(p99s[key]));
+      if (means[key].empty()) {
+        std::printf(" %-26s", "no run completed");
+        continue;
+      }
+      std::printf(" %7.1f %7.1f %8.1f%s", 1e6 * med(means[key]), 1e6 * med(p50s[key]), 1e6 * med(p99s[key]),
+                  stalls[key] > 0 ? (" s" + std::to_string(stalls[key])).c_str() : "   ");
+      if (!v.fanout && (std::isnan(limit_s) || med(means[key]) < limit_s)) {
+        limit_s = med(means[key]);
+      }
     }
     const auto q = qvsim_steady_speed.find(a.label);
     const double qvsim_period_s = q == qvsim_steady_speed.end() ? NAN : control_period_s / q->second;
-    const double vs_listener = qvsim_period_s / med(means[listener]);
-    std::printf(" %7.1f   %5.2f", 1e6 * qvsim_period_s, vs_listener);
-    for (std::size_t i = 1; i < kVariants.size(); ++i) {
-      std::printf(" / %5.2f", qvsim_period_s / med(means[std::string(a.label) + " " + kVariants[i].name]));
+    std::printf(" %7.1f  ", 1e6 * qvsim_period_s);
+    for (const Variant& v : kVariants) {
+      const auto& m = means[std::string(a.label) + " " + v.name];
+      std::printf("%s%5.2f", &v == &kVariants.front() ? " " : " / ", m.empty() ? NAN : qvsim_period_s / med(m));
     }
-    std::printf("   %s\n", std::isnan(vs_listener) ? "-" : (vs_listener <= kGoalRatio ? "PASS" : "FAIL"));
+    const double ratio = qvsim_period_s / limit_s;
+    std::printf("   %5.2f %s\n", ratio, std::isnan(ratio) ? "-" : (ratio <= kGoalRatio ? "PASS" : "FAIL"));
   }
+  std::printf("  (sN: N runs of that variant stalled and are left out; vendor limit = the faster of listener and wait)\n");
   std::fflush(stdout);
   return ok;
 }

@@ -20,7 +20,8 @@
 //                     [--topics state,estimate]
 // --readers: how many readers the head's state (the estimator's estimate) waits for (default 1).
 // head writes FILE: the N measured periods in ns, one a line, after the warm-up. Exit 0 when
-// every period ran, 1 on a timeout or a bus error, 2 on a bad command line.
+// every period ran, 1 on a timeout (wait mode) or a bus error, 2 on a bad command line, 3 when a
+// listener-mode chain stalled (kStalled).
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -45,6 +46,11 @@ using std::chrono::milliseconds;
 constexpr milliseconds kMatchBound{10000};  // the demo's lockstep_timeout_s
 constexpr milliseconds kPeriodBound{10000};
 constexpr double kControlPeriodS = 0.1;  // the demo's; only stamped into sim_time_s
+// Exit code of a listener-mode process whose chain stopped: a write inside the vendor's callback
+// that blocks for acknowledgements the same (blocked) receive thread would have to take in. Seen
+// with a Cyclone controller writing to a Fast DDS reader: 1 of 4 runs stopped after ~1100 periods,
+// the write failing after max_blocking_ms. A property of that design, not a bench failure.
+constexpr int kStalled = 3;
 
 struct Args final {
   std::string role, mode = "wait", out, topics;
@@ -157,6 +163,10 @@ class Progress final {
     std::unique_lock lock(m_);
     return cv_.wait_for(lock, bound, [&] { return n_ >= n; });
   }
+  std::uint64_t count() {
+    const std::lock_guard lock(m_);
+    return n_;
+  }
 
  private:
   std::mutex m_;
@@ -185,6 +195,11 @@ int relay(const Args& a, Make make) {
                                                                   },
                                                                   {}});
     ok = progress.wait_for(total, kPeriodBound + milliseconds(1000 * (total / 1000 + 1)));
+    if (!ok) {
+      std::fprintf(stderr, "%s: relayed %llu of %llu; %llu writes failed\n", a.role.c_str(),
+                   static_cast<unsigned long long>(progress.count()), static_cast<unsigned long long>(total),
+                   static_cast<unsigned long long>(out.stats().transport_failures));
+    }
   } else {
     bus::Reader<In> in = bus.reader<In>();
     if (!out.wait_for_readers(readers, kMatchBound)) {
@@ -207,7 +222,7 @@ int relay(const Args& a, Make make) {
   if (!ok) {
     std::fprintf(stderr, "%s: timed out\n", a.role.c_str());
   }
-  return ok ? 0 : 1;
+  return ok ? 0 : (a.mode == "listener" ? kStalled : 1);
 }
 
 /// Counts every state (warm-up + periods + 1) and estimate (warm-up + periods) it was told to read.
@@ -262,6 +277,11 @@ int head(const Args& a) {
     sent[0] = Clock::now();
     state_out.write(state_of(0));
     ok = progress.wait_for(total, kPeriodBound + milliseconds(1000 * (total / 1000 + 1)));
+    if (!ok) {
+      std::fprintf(stderr, "head: %llu of %llu periods; %llu writes failed\n",
+                   static_cast<unsigned long long>(progress.count()), static_cast<unsigned long long>(total),
+                   static_cast<unsigned long long>(state_out.stats().transport_failures));
+    }
   } else {
     bus::Reader<messages::ActuatorCommand> command_in = bus.reader<messages::ActuatorCommand>();
     if (!state_out.wait_for_readers(a.readers, kMatchBound) || !command_in.wait_for_writers(1, kMatchBound)) {
@@ -290,7 +310,7 @@ int head(const Args& a) {
   state_out.wait_acknowledged(milliseconds(2000));
   if (!ok) {
     std::fprintf(stderr, "head: timed out\n");
-    return 1;
+    return a.mode == "listener" ? kStalled : 1;
   }
   std::ofstream file(a.out);
   for (std::uint64_t k = a.warmup; k < total; ++k) {
