@@ -17,7 +17,10 @@
 //
 //   chain_relay_child --role head|estimator|controller --dds fastdds|cyclone --domain N
 //                     --periods N --warmup N --mode listener|wait [--out FILE] [--readers N]
-//                     [--topics state,estimate]
+//                     [--topics state,estimate] [--qos-set lockstep|realtime] [--qos-file FILE]
+// --qos-set: the QoS set of deploy/qos/qvsim_qos.yaml (default lockstep, qvsim's lockstep runs';
+// realtime only to see what the lockstep set costs). --qos-file: another table of that format
+// (one policy changed at a time: what each costs).
 // --readers: how many readers the head's state (the estimator's estimate) waits for (default 1).
 // head writes FILE: the N measured periods in ns, one a line, after the warm-up. Exit 0 when
 // every period ran, 1 on a timeout (wait mode) or a bus error, 2 on a bad command line, 3 when a
@@ -53,11 +56,12 @@ constexpr double kControlPeriodS = 0.1;  // the demo's; only stamped into sim_ti
 constexpr int kStalled = 3;
 
 struct Args final {
-  std::string role, mode = "wait", out, topics;
+  std::string role, mode = "wait", out, topics, qos_file;
   bus::BackendKind backend = bus::BackendKind::cyclone;
   std::uint32_t domain = 0;
   std::uint64_t periods = 0, warmup = 0;
   std::uint32_t readers = 1;
+  bus::QosSet qos_set = bus::QosSet::lockstep;
 };
 
 Args parse(int argc, char** argv) {
@@ -74,6 +78,13 @@ Args parse(int argc, char** argv) {
       a.mode = v;
     } else if (flag == "--topics") {
       a.topics = v;
+    } else if (flag == "--qos-set") {
+      if (v != "lockstep" && v != "realtime") {
+        throw std::invalid_argument("--qos-set: lockstep or realtime");
+      }
+      a.qos_set = v == "lockstep" ? bus::QosSet::lockstep : bus::QosSet::realtime;
+    } else if (flag == "--qos-file") {
+      a.qos_file = v;
     } else if (flag == "--readers") {
       a.readers = static_cast<std::uint32_t>(std::stoul(v));
     } else if (flag == "--out") {
@@ -145,7 +156,8 @@ bus::BusConfig config_of(const Args& a) {
   c.backend = a.backend;
   c.domain_id = a.domain;
   c.service = a.role == "head" ? "dynamics" : a.role;
-  c.qos_set = bus::QosSet::lockstep;
+  c.qos_set = a.qos_set;
+  c.qos_file = a.qos_file;
   return c;
 }
 
