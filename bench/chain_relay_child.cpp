@@ -161,7 +161,7 @@ bus::BusConfig config_of(const Args& a) {
   return c;
 }
 
-/// Counts relayed samples; the main thread waits for the last.
+/// Counts relayed samples; the main thread waits for the last, as long as samples keep coming.
 class Progress final {
  public:
   void add() {
@@ -171,9 +171,17 @@ class Progress final {
     }
     cv_.notify_all();
   }
-  bool wait_for(std::uint64_t n, milliseconds bound) {
+  /// Until n samples (true) or none for `idle` (false): a loaded machine slows a run, a stalled
+  /// chain stops it.
+  bool wait_for(std::uint64_t n, milliseconds idle) {
     std::unique_lock lock(m_);
-    return cv_.wait_for(lock, bound, [&] { return n_ >= n; });
+    while (n_ < n) {
+      const std::uint64_t seen = n_;
+      if (!cv_.wait_for(lock, idle, [&] { return n_ != seen; })) {
+        return false;
+      }
+    }
+    return true;
   }
   std::uint64_t count() {
     const std::lock_guard lock(m_);
@@ -206,7 +214,7 @@ int relay(const Args& a, Make make) {
                                                                     progress.add();
                                                                   },
                                                                   {}});
-    ok = progress.wait_for(total, kPeriodBound + milliseconds(1000 * (total / 1000 + 1)));
+    ok = progress.wait_for(total, kPeriodBound);
     if (!ok) {
       std::fprintf(stderr, "%s: relayed %llu of %llu; %llu writes failed\n", a.role.c_str(),
                    static_cast<unsigned long long>(progress.count()), static_cast<unsigned long long>(total),
@@ -254,8 +262,10 @@ int sink(const Args& a) {
     estimate_in.emplace(bus.reader<messages::AttitudeEstimate>({count, {}}));
   }
   const std::uint64_t expected = (states ? total + 1 : 0) + (estimates ? total : 0);
-  if (expected == 0 || !progress.wait_for(expected, kPeriodBound + milliseconds(1000 * (total / 1000 + 1)))) {
-    std::fprintf(stderr, "sink: %s\n", expected == 0 ? "--topics names neither state nor estimate" : "timed out");
+  if (expected == 0 || !progress.wait_for(expected, kPeriodBound)) {
+    std::fprintf(stderr, "sink: %s (%llu of %llu samples)\n",
+                 expected == 0 ? "--topics names neither state nor estimate" : "timed out",
+                 static_cast<unsigned long long>(progress.count()), static_cast<unsigned long long>(expected));
     return 1;
   }
   return 0;
@@ -288,7 +298,7 @@ int head(const Args& a) {
     }
     sent[0] = Clock::now();
     state_out.write(state_of(0));
-    ok = progress.wait_for(total, kPeriodBound + milliseconds(1000 * (total / 1000 + 1)));
+    ok = progress.wait_for(total, kPeriodBound);
     if (!ok) {
       std::fprintf(stderr, "head: %llu of %llu periods; %llu writes failed\n",
                    static_cast<unsigned long long>(progress.count()), static_cast<unsigned long long>(total),
