@@ -89,6 +89,50 @@ TEST_P(DdsQos, LockstepStateStreamArrivesComplete) {
   expect_complete_stream<messages::TruthState>(writer, reader, 500);
 }
 
+/// The shipped table with the lockstep state's max_samples at 5: a late joiner's share is small.
+std::string small_durable_state_qos_file() {
+  std::string text(built_in_qos_yaml());
+  const std::string from = "    qvsim/state:\n      {reliability: reliable, history: keep_all, max_samples: 1000,";
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "the lockstep state entry moved";
+  if (at != std::string::npos) {
+    text.replace(at, from.size(), "    qvsim/state:\n      {reliability: reliable, history: keep_all, max_samples: 5,");
+  }
+  const std::string path = ::testing::TempDir() + "qvsim_qos_small_durable_" +
+                           std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+/// A Cyclone lockstep writer keeps the newest max_samples for a reader that joins later (its
+/// durability service is keep-last of the topic's capacity), and keeps writing past them with no
+/// reader: before, a keep-all durability service kept every sample of a run (docs/dds.md).
+TEST(DdsQosDurability, CycloneLateJoinerGetsTheNewestMaxSamples) {
+  for (const BackendKind to : {BackendKind::cyclone, BackendKind::fastdds}) {
+    const std::uint32_t domain = to == BackendKind::cyclone ? 66 : 67;
+    BusConfig writer_config = testing::dds_config(BackendKind::cyclone, domain, "dynamics");
+    BusConfig reader_config = testing::dds_config(to, domain, "sensors");
+    writer_config.qos_set = reader_config.qos_set = QosSet::lockstep;
+    writer_config.qos_file = reader_config.qos_file = small_durable_state_qos_file();
+    const Bus out(writer_config);
+    auto writer = out.writer<messages::TruthState>();
+    for (std::uint64_t k = 0; k < 8; ++k) {
+      messages::TruthState s = valid_sample<messages::TruthState>(k);
+      s.header.tick = k;
+      ASSERT_TRUE(writer.write(s)) << "write of tick " << k << " with no reader";
+    }
+    const Bus in(reader_config);
+    auto reader = in.reader<messages::TruthState>();
+    const std::vector<messages::TruthState> got = testing::collect(reader, 5, 10000ms);
+    ASSERT_EQ(got.size(), 5u) << backend_name(to);
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].header.tick, 3 + i) << backend_name(to);
+    }
+    std::this_thread::sleep_for(200ms);
+    EXPECT_TRUE(reader.take().empty()) << backend_name(to) << ": more than the newest 5";
+  }
+}
+
 /// The shipped table with short deadlines and leases, so the monitors fire within a test.
 std::string fast_monitor_qos_file() {
   std::string text(built_in_qos_yaml());
