@@ -12,7 +12,8 @@
 // Per run: the head's period times (steady clock between consecutive state writes) after a
 // warm-up, as mean, p50 and p99. Then qvsim's own time per control period in lockstep —
 // control period ÷ the speed part's steady speed (sim s per wall s) — as a ratio to the relay's
-// mean period of the same bench run: issue 17's goal is ≤ 2× the listener relay.
+// mean period of the same bench run, the vendor's limit being the faster plain chain (listener or
+// wait; a listener chain can stall, chain_relay_child.cpp): issue 17's goal is ≤ 2×.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
