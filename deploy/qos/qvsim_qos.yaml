@@ -34,7 +34,7 @@ sets:
   # A late joiner gets the newest max_samples of a topic: Fast DDS from its writer history,
   # Cyclone from a keep-last durability service of that depth (libs/bus/cyclone). Cyclone's
   # keep-all durability service, used before, kept every sample of a run and made its 3-hop
-  # lockstep chain 2.5x slower (p50 213-255 -> 71-91 us) and the Cyclone demo's steady speed
+  # lockstep chain 2.5x slower (p50 213-255 -> 71-97 us) and the Cyclone demo's steady speed
   # 1.5-2.2x slower relative to Fast DDS (docs/performance.md, "The vendors' own chain").
   lockstep:
     # max_blocking_ms 5000: a reader that acknowledges slowly (a recorder across hosts, a loaded

@@ -92,7 +92,7 @@ void fill_qos(const TopicQos& in, Qos& q) {
     // Cyclone keeps transient-local data for late joiners by the durability-service history: the
     // newest capacity() samples, what Fast DDS's writer history holds too. Keep-last even for a
     // keep-all topic: a keep-all durability service made Cyclone keep every sample of the run,
-    // and its 3-hop lockstep chain took 2.5x as long (p50 213-255 us -> 71-91 us, issue 17,
+    // and its 3-hop lockstep chain took 2.5x as long (p50 213-255 us -> 71-97 us, issue 17,
     // docs/performance.md "The vendors' own chain"). Unacknowledged samples stay either way
     // (the writer's keep-all history): reliability and the tick-0 delivery do not depend on it.
     dds_qset_durability_service(q.get(), 0, DDS_HISTORY_KEEP_LAST, in.capacity(), in.capacity(), DDS_LENGTH_UNLIMITED,
