@@ -14,7 +14,7 @@ endforeach()
 # in-process runs.
 if(TARGET pipeline_bench)
   find_package(yaml-cpp REQUIRED)
-  target_sources(pipeline_bench PRIVATE pipeline_latency.cpp pipeline_child.cpp)
+  target_sources(pipeline_bench PRIVATE pipeline_latency.cpp pipeline_child.cpp pipeline_startup.cpp)
   target_link_libraries(pipeline_bench PRIVATE qvsim_bus qvsim_service_common qvsim_dynamics_service
                                                qvsim_sensors_service qvsim_estimator_service
                                                qvsim_controller_service yaml-cpp)

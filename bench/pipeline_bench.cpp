@@ -48,6 +48,9 @@
 //   pipeline_bench [--reps N] [--parts speed,latency,jitter] [--bindir DIR] [--work DIR]
 //                  [--domain-base N] [--domain-count N] [--backends inproc,fastdds,cyclone,mixed]
 //                  [--quick] [--timer-slack-ns N] [--fifo P] [--jitter-variants V,V,...]
+//                  [--baseline-bindir DIR]
+//  startup  where the time to the first tick goes, and the shut-down (pipeline_startup.hpp);
+//           --baseline-bindir DIR runs another build's binaries beside these (A/B in one run).
 // Exit status 1 if any run failed or a digest differed; missed targets only print MISS.
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -77,6 +80,7 @@
 #include "messages/topology.hpp"
 #include "pipeline_child.hpp"
 #include "pipeline_latency.hpp"
+#include "pipeline_startup.hpp"
 #include "sensors/sensors_service.hpp"
 
 namespace {
@@ -140,8 +144,9 @@ JitterVariant parse_variant(const std::string& text) {
 
 struct Options final {
   int reps = 3;
-  bool speed = true, latency = true, jitter = true;
+  bool speed = true, latency = true, jitter = true, startup = true;
   fs::path bindir;
+  fs::path baseline_bindir;  // --baseline-bindir (startup part)
   fs::path work;
   std::uint32_t domain_base = 200;
   std::uint32_t domain_count = 30;
@@ -189,8 +194,11 @@ Options parse(int argc, char** argv) {
       o.speed = p.find("speed") != std::string::npos;
       o.latency = p.find("latency") != std::string::npos;
       o.jitter = p.find("jitter") != std::string::npos;
+      o.startup = p.find("startup") != std::string::npos;
     } else if (a == "--bindir") {
       o.bindir = value();
+    } else if (a == "--baseline-bindir") {
+      o.baseline_bindir = value();
     } else if (a == "--work") {
       o.work = value();
     } else if (a == "--domain-base") {
@@ -213,7 +221,7 @@ Options parse(int argc, char** argv) {
       o.full_s = 60.0;
     } else {
       throw std::invalid_argument("unknown flag " + a +
-                                  " (--reps N, --parts speed,latency,jitter, --bindir DIR, --work DIR, "
+                                  " (--reps N, --parts speed,latency,jitter,startup, --baseline-bindir DIR, --bindir DIR, --work DIR, "
                                   "--domain-base N, --domain-count N, --backends LIST, --quick, "
                                   "--timer-slack-ns N, --fifo P, --jitter-variants LIST)");
     }
@@ -852,6 +860,11 @@ int main(int argc, char** argv) {
     }
     if (o.jitter) {
       jitter_part(o, domains);
+    }
+    if (o.startup && !bench::startup_part({.bindir = o.bindir, .baseline_bindir = o.baseline_bindir, .work = o.work,
+                                           .scenario = demo_path(), .reps = o.reps, .backends = o.backends,
+                                           .next_domain = [&domains] { return domains.next(); }})) {
+      g_failed = true;
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pipeline_bench: %s\n", e.what());

@@ -29,6 +29,7 @@
 #include "bus/bus.hpp"
 #include "core/json_file.hpp"
 #include "common/service_main.hpp"
+#include "common/startup_marks.hpp"
 #include "controller/controller_service.hpp"
 #include "core/sim_scenario.hpp"
 #include "core/yaml_config.hpp"
@@ -143,8 +144,9 @@ bus::BackendKind monitor_backend(const LaunchOptions& options) {
 /// Writes DIR/summary.json (run_summary.hpp) and returns what it judged.
 RunSummary write_summary(const LaunchOptions& options, const core::SimScenario& scenario, const RunMonitor& monitor,
                    const std::vector<ServiceOutcome>& outcomes, double wall_s, bool stopped, ServiceReports reports,
-                   const core::Json& faults, const core::Json& resources) {
+                   const core::Json& faults, const core::Json& resources, const services::StartupMarks& marks) {
   RunFacts facts;
+  facts.startup_s = marks;
   facts.scenario = options.scenario_path.empty() ? std::string(kEmbeddedDemoName) : options.scenario_path;
   facts.seed = scenario.seed;
   facts.duration_s = scenario.duration_s;
@@ -434,19 +436,22 @@ class InprocServices final {
 /// The services of a process run, started in kServices order (the clock, dynamics, last, once the
 /// recorder and the monitor listen), each in its slot with the way to restart it.
 std::vector<ServiceSlot> start_processes(const LaunchOptions& options, const fs::path& scenario_file,
-                                         const RunMonitor& monitor, bool recording) {
+                                         const RunMonitor& monitor, bool recording, services::StartupMarks& marks) {
   std::vector<ServiceSlot> slots;
   for (const ServiceId service : kStartOrder) {
     const char* name = messages::service_name(service).data();  // a NUL-terminated literal
     if (service == ServiceId::dynamics) {
       if (recording) {
         wait_for_recorder_match(fs::path(options.out_dir));
+        services::mark_once(marks, "recorder matched");
       }
       if (!monitor.wait_for_estimate_writers(1, std::chrono::seconds(10))) {
         process::print_line("[qvsim run] warning: the estimator's estimate writer not matched within 10 s; the "
                             "summary's accuracy figures may miss the start");
       }
+      services::mark_once(marks, "monitor matched");
     }
+    services::mark_once(marks, std::string("spawn ") + name);
     ServiceSlot slot;
     slot.name = name;
     slot.spawn = [&options, scenario_file, name](bool resume, std::optional<std::uint64_t> rejoin_tick) {
@@ -481,13 +486,15 @@ bool supervise_run(const LaunchOptions& options, const core::SimScenario& scenar
 bool run_processes(const LaunchOptions& options, const fs::path& scenario_file, const core::SimScenario& scenario,
                    const RunMonitor& monitor, const bus::Bus& bus, const sigset_t& signals,
                    std::vector<ServiceOutcome>& outcomes, ServiceReports& reports, core::Json& faults_json,
-                   core::Json& resources_json) {
+                   core::Json& resources_json, services::StartupMarks& marks) {
   const bus::BackendKind recorder_backend = options.recorder_backend.value_or(bus.config().backend);
   std::unique_ptr<process::ChildProcess> recorder;
   if (options.record) {
+    services::mark_once(marks, "spawn recorder");
     recorder = spawn_recorder(options, scenario_file, scenario, recorder_backend);
+    services::mark_once(marks, "recorder ready");
   }
-  std::vector<ServiceSlot> slots = start_processes(options, scenario_file, monitor, recorder != nullptr);
+  std::vector<ServiceSlot> slots = start_processes(options, scenario_file, monitor, recorder != nullptr, marks);
   FaultSupervisor faults(scenario, bus, monitor, options.deployment ? &*options.deployment : nullptr);
   ResourceMonitor resources;  // RSS and descriptors of every process, once a second
   std::vector<std::pair<std::string, pid_t>> extra_pids;
@@ -498,9 +505,11 @@ bool run_processes(const LaunchOptions& options, const fs::path& scenario_file, 
   const bool stopped = supervise_run(options, scenario, monitor, signals, slots,
                                      SupervisionHooks{.faults = &faults, .resources = &resources, .extra_pids = extra_pids},
                                      outcomes);
+  services::mark_once(marks, "services exited");
   if (recorder) {
     outcomes.push_back(ServiceOutcome{std::string(messages::kRecorderName), recorder_backend,
                                       stop_recorder_process(*recorder)});
+    services::mark_once(marks, "recorder exited");
   }
   reports = read_service_reports(options.out_dir);  // every process has written its summary now
   faults_json = faults.to_json(reports);
@@ -532,6 +541,8 @@ bool run_threads(const LaunchOptions& options, const core::SimScenario& scenario
 LaunchStatus run_scenario(const LaunchOptions& options) {
   // First, before any thread exists (the monitor's bus makes some): they all inherit the mask.
   const sigset_t signals = block_stop_signals();
+  services::StartupMarks marks;  // summary.json "startup_s"
+  services::mark_once(marks, "launch");
   core::SimScenario scenario;
   std::string text;
   try {
@@ -637,6 +648,7 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
       write_run_control(control);
     }
     monitor.emplace(scenario, *state_bus, *bus);
+    services::mark_once(marks, "monitor");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim run: cannot make the launcher's bus: %s\n", e.what());
     return LaunchStatus::failed;
@@ -657,7 +669,7 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
   try {
     stopped = options.inproc ? run_threads(options, scenario, text, *monitor, signals, outcomes, reports)
                              : run_processes(options, scenario_file, scenario, *monitor, *bus, signals, outcomes,
-                                             reports, faults, resources);
+                                             reports, faults, resources, marks);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim run: %s\n", e.what());
     std::error_code ignored;
@@ -674,7 +686,7 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
   std::optional<RunSummary> summary;
   try {
     summary = write_summary(options, scenario, *monitor, outcomes, wall_s, stopped, std::move(reports), faults,
-                            resources);
+                            resources, marks);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim run: %s\n", e.what());
     return LaunchStatus::failed;

@@ -124,6 +124,7 @@ core::Json to_json(const RunSummary& s) {
                       {"missing_allowed", recorder.missing_allowed},
                       {"chunks", recorder.chunks}};
   }
+  j["startup_s"] = f.startup_s;
   if (f.deployment) {
     j["deployment"] = *f.deployment;
     j["namespaces"] = f.namespaces;

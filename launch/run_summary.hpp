@@ -65,6 +65,8 @@ struct RunFacts final {
   /// A deployment: its file, and the namespace of each service.
   std::optional<std::string> deployment;
   std::map<std::string, std::string> namespaces;
+  /// The launcher's start-up and shut-down marks (common/startup_marks.hpp), "startup_s".
+  std::map<std::string, double> startup_s;
 };
 
 struct RunSummary final {

@@ -115,7 +115,9 @@ class ControllerService::Run final {
         heard_input_(options.rejoin_tick.has_value()) {}
 
   ControllerSummary run(const std::stop_token& stop) {
+    mark_once(summary_.startup_s, "run");
     if (wait_for_peers(stop)) {
+      mark_once(summary_.startup_s, "matched");
       log_.info("control every {} s on {}, {} mode", s_.controller.period_s,
                 s_.controller.use_truth ? "truth (use_truth)" : "the estimate",
                 s_.dynamics.lockstep ? "lockstep" : "real-time");
@@ -155,7 +157,15 @@ class ControllerService::Run final {
     // dynamics.monitor_command_readers): a writer sends nothing to a reader it has not discovered yet.
     const std::uint32_t wanted = 1 + (s_.estimator.known_inputs ? 1 : 0) +
                                  (s_.dynamics.lockstep ? s_.dynamics.monitor_command_readers : 0);
-    while (io_.command_out.stats().matched_readers < wanted || input_pending()) {
+    const auto matched = [&] {
+      const std::uint32_t readers = io_.command_out.stats().matched_readers;
+      mark_matched(summary_.startup_s, "command readers", readers, wanted);
+      if (s_.dynamics.lockstep) {
+        mark_matched(summary_.startup_s, "input writers", io_.input_stats().matched_writers, 1);
+      }
+      return readers >= wanted && !input_pending();
+    };
+    while (!matched()) {
       if (stop.stop_requested()) {
         summary_.stopped = true;
         return false;

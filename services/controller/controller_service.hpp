@@ -41,6 +41,7 @@
 
 #include <spdlog/logger.h>
 
+#include "common/startup_marks.hpp"
 #include "bus/bus.hpp"
 #include "bus/stats_json.hpp"
 #include "core/json_file.hpp"
@@ -68,6 +69,7 @@ struct ControllerSummary final {
   ControlMode final_mode = ControlMode::detumble;
   bus::ReaderStats input_stats;  ///< qvsim/estimate or qvsim/state
   bus::WriterStats command_stats;
+  StartupMarks startup_s;  ///< the start-up timeline (common/startup_marks.hpp)
 };
 
 /// The mode by its name ("detumble", "pointing", "safe"), for the summary.
@@ -97,6 +99,7 @@ void fields(S& s, Visit& v) {
     t("input", s.input_stats);
     t("qvsim/command", s.command_stats);
   });
+  v("startup_s", s.startup_s);
 }
 
 /// The summary as written to controller.json.

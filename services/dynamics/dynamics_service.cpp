@@ -96,6 +96,7 @@ class DynamicsRun final {
 
   DynamicsSummary run(const std::stop_token& stop) {
     const Clock::time_point start = Clock::now();
+    mark_once(summary_.startup_s, "run");
     if (wait_for_peers(stop)) {
       loop(stop);
     }
@@ -171,7 +172,14 @@ class DynamicsRun final {
     // sensors (+ controller on truth) + a launcher's monitor
     const std::uint32_t state_readers = (s_.controller.use_truth ? 2 : 1) + s_.dynamics.monitor_state_readers;
     const Clock::time_point deadline = Clock::now() + seconds(s_.dynamics.lockstep_timeout_s);
-    while (command_in_.stats().matched_writers < 1 || state_out_.stats().matched_readers < state_readers) {
+    const auto matched = [&] {
+      const std::uint32_t writers = command_in_.stats().matched_writers;
+      const std::uint32_t readers = state_out_.stats().matched_readers;
+      mark_matched(summary_.startup_s, "command writers", writers, 1);
+      mark_matched(summary_.startup_s, "state readers", readers, state_readers);
+      return writers >= 1 && readers >= state_readers;
+    };
+    while (!matched()) {
       if (stop.stop_requested()) {
         summary_.stopped = true;
         return false;
@@ -190,6 +198,7 @@ class DynamicsRun final {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
+    mark_once(summary_.startup_s, "matched");
     return true;
   }
 
@@ -231,10 +240,14 @@ class DynamicsRun final {
       if (!publish_truth(k)) {
         return;
       }
+      if (k == first_tick_) {
+        mark_once(summary_.startup_s, "first_tick");
+      }
       if (k % status_every_ == 0) {
         publish_status(k, ServiceMode::running);
       }
       if (k == schedule_.last_tick()) {
+        mark_once(summary_.startup_s, "last_tick");
         return;
       }
       take_commands(k);

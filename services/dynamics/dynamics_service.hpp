@@ -71,6 +71,7 @@
 #include <Eigen/Core>
 #include <spdlog/logger.h>
 
+#include "common/startup_marks.hpp"
 #include "bus/bus.hpp"
 #include "bus/stats_json.hpp"
 #include "core/json_file.hpp"
@@ -111,6 +112,7 @@ struct DynamicsSummary final {
   Eigen::Vector3d final_H_N = Eigen::Vector3d::Zero();
   bus::ReaderStats command_stats;
   bus::WriterStats state_stats;
+  StartupMarks startup_s;  ///< the start-up timeline (common/startup_marks.hpp)
 };
 
 /// dynamics.json's members ("ok" is the envelope's, run_service_main), for writing and reading
@@ -152,6 +154,7 @@ void fields(S& s, Visit& v) {
     t("qvsim/command", s.command_stats);
     t("qvsim/state", s.state_stats);
   });
+  v("startup_s", s.startup_s);
 }
 
 /// The summary as written to dynamics.json.

@@ -296,7 +296,7 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
 
 EstimatorService::~EstimatorService() = default;
 
-void EstimatorService::wait_for_estimate_readers(const std::stop_token& stop) {
+void EstimatorService::wait_for_estimate_readers(const std::stop_token& stop, StartupMarks& marks) {
   // The controller, and the readers outside the services that the launcher counts (its monitor,
   // the recorder): a writer sends nothing to a reader it has not discovered yet, even when that
   // reader has discovered the writer (scenario: dynamics.monitor_estimate_readers). Measurements
@@ -304,7 +304,12 @@ void EstimatorService::wait_for_estimate_readers(const std::stop_token& stop) {
   const std::uint32_t wanted = 1 + scenario_.dynamics.monitor_estimate_readers;
   const Clock::time_point deadline =
       Clock::now() + std::chrono::milliseconds(static_cast<std::int64_t>(1000.0 * scenario_.dynamics.lockstep_timeout_s));
-  while (estimate_out_.stats().matched_readers < wanted && !stop.stop_requested()) {
+  const auto matched = [&] {
+    const std::uint32_t readers = estimate_out_.stats().matched_readers;
+    mark_matched(marks, "estimate readers", readers, wanted);
+    return readers >= wanted;
+  };
+  while (!matched() && !stop.stop_requested()) {
     if (Clock::now() >= deadline) {
       log_->warn("only {} of {} estimate readers matched within {} s; estimating anyway (the others may miss estimates)",
                  estimate_out_.stats().matched_readers, wanted, scenario_.dynamics.lockstep_timeout_s);
@@ -329,9 +334,11 @@ EstimatorSummary EstimatorService::run(std::stop_token stop) {
                "process noise q_w = {}",
                scenario_.estimator.process_noise_q_w);
   }
+  mark_once(summary.startup_s, "run");
   if (lockstep_) {
-    wait_for_estimate_readers(stop);
+    wait_for_estimate_readers(stop, summary.startup_s);
   }
+  mark_once(summary.startup_s, "matched");
   bool any_input = false;
   // A barrier gives up once neither input nor a new barrier has started for barrier_timeout.
   Clock::time_point last_progress = Clock::now();

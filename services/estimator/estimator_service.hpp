@@ -78,6 +78,7 @@
 
 #include <spdlog/logger.h>
 
+#include "common/startup_marks.hpp"
 #include "bus/bus.hpp"
 #include "bus/stats_json.hpp"
 #include "core/json_file.hpp"
@@ -171,6 +172,7 @@ struct EstimatorSummary final {
   bus::ReaderStats command_in;
   bus::WriterStats estimate_out;
   bus::WriterStats event_out;
+  StartupMarks startup_s;  ///< the start-up timeline (common/startup_marks.hpp)
 };
 
 template <core::FieldsOf<EstimatorCounters> S, class Visit>
@@ -222,6 +224,7 @@ void fields(S& s, Visit& v) {
   v("command_in", s.command_in);
   v("estimate_out", s.estimate_out);
   v("event_out", s.event_out);
+  v("startup_s", s.startup_s);
 }
 
 core::Json to_json(const EstimatorSummary& summary);
@@ -272,7 +275,7 @@ class EstimatorService final {
   void reject(messages::ReasonCounts& counts, messages::Reason reason, const char* topic, std::uint64_t tick,
               const char* why);
   /// Lockstep: until the estimate writer has matched every reader it should (bounded; warns).
-  void wait_for_estimate_readers(const std::stop_token& stop);
+  void wait_for_estimate_readers(const std::stop_token& stop, StartupMarks& marks);
   bool barrier_met(std::uint64_t k) const;
   void give_up(std::uint64_t k, EstimatorSummary& summary);
   void process_output(std::uint64_t k, EstimatorSummary& summary);

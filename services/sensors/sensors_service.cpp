@@ -83,9 +83,11 @@ SensorsSummary SensorsService::run(std::stop_token stop) {
   SensorsSummary summary;
   log_->info("sensors: {} vector sensor(s){}, ticks 0..{} at h = {} s", vectors_.size(),
              gyro_ ? " and a gyro" : "", schedule_.last_tick(), schedule_.tick_s());
+  mark_once(summary.startup_s, "run");
   if (lockstep_) {
-    wait_for_consumers(stop);
+    wait_for_consumers(stop, summary.startup_s);
   }
+  mark_once(summary.startup_s, "matched");
   std::optional<Clock::time_point> end_deadline;
   bool done = false;
   while (!done && !stop.stop_requested()) {
@@ -125,13 +127,18 @@ SensorsSummary SensorsService::run(std::stop_token stop) {
   return summary;
 }
 
-void SensorsService::wait_for_consumers(const std::stop_token& stop) {
+void SensorsService::wait_for_consumers(const std::stop_token& stop, StartupMarks& marks) {
   // The estimator, and the readers outside the services that the launcher counts (the recorder):
   // a writer sends nothing to a reader it has not discovered yet.
   const std::uint32_t wanted = measurement_readers_;
-  const auto matched = [this, wanted] {
-    return vector_out_.stats().matched_readers >= wanted &&
-           (!gyro_out_ || gyro_out_->stats().matched_readers >= wanted);
+  const auto matched = [this, wanted, &marks] {
+    const std::uint32_t vector = vector_out_.stats().matched_readers;
+    mark_matched(marks, "vector readers", vector, wanted);
+    const std::uint32_t gyro = gyro_out_ ? gyro_out_->stats().matched_readers : wanted;
+    if (gyro_out_) {
+      mark_matched(marks, "gyro readers", gyro, wanted);
+    }
+    return vector >= wanted && gyro >= wanted;
   };
   const Clock::time_point deadline = Clock::now() + peer_timeout_;
   while (!matched() && !stop.stop_requested()) {

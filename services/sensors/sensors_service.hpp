@@ -40,6 +40,7 @@
 
 #include <spdlog/logger.h>
 
+#include "common/startup_marks.hpp"
 #include "bus/bus.hpp"
 #include "bus/stats_json.hpp"
 #include "core/json_file.hpp"
@@ -75,6 +76,7 @@ struct SensorsSummary final {
   bus::ReaderStats event_in;
   bus::WriterStats vector_out;
   bus::WriterStats gyro_out;
+  StartupMarks startup_s;  ///< the start-up timeline (common/startup_marks.hpp)
 };
 
 /// sensors.json's members ("ok" is the envelope's, run_service_main), for writing and reading
@@ -93,6 +95,7 @@ void fields(S& s, Visit& v) {
   v("vector_out", s.vector_out);
   v("gyro_out", s.gyro_out);
   v("last_tick", s.last_tick);
+  v("startup_s", s.startup_s);
 }
 
 core::Json to_json(const SensorsSummary& summary);
@@ -124,7 +127,7 @@ class SensorsService final {
   /// Lockstep: until the measurement topics have matched their readers (the estimator and those of
   /// dynamics.monitor_measurement_readers; a sample sent before would be lost to a consumer that
   /// has not matched yet), at most dynamics.lockstep_timeout_s.
-  void wait_for_consumers(const std::stop_token& stop);
+  void wait_for_consumers(const std::stop_token& stop, StartupMarks& marks);
   void process(const messages::TruthState& truth, SensorsSummary& summary);
   bool accept(const messages::TruthState& truth, SensorsSummary& summary);
   void sample_gyro(const messages::TruthState& truth, SensorsSummary& summary);
