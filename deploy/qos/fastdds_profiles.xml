@@ -12,6 +12,13 @@
   UDPv4 only, whitelisted to 127.0.0.1; the built-in transports (UDP on every interface and
   shared memory) are off. For multi-host use, copy it and name the interface addresses.
   Per-topic QoS is not here: it lives in qvsim_qos.yaml and is applied in code.
+
+  initialAnnouncements (issue 17, docs/performance.md "Start-up"): 20 SPDP announcements 50 ms
+  apart instead of 5 at 100 ms. A Fast DDS participant does not answer another's first
+  announcement, so one that started after a peer's initial burst learnt of it only at its next
+  periodic announcement (1 s): a Fast DDS run's first tick came 1.7 s after launch in 2 of 3
+  starts, 0.64 s with this alone (median of 3, load 5-10), 0.51 s with the launcher's spawn of
+  every process at once.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -30,6 +37,14 @@
           <transport_id>qvsim_udp_loopback</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <initialAnnouncements>
+              <count>20</count>
+              <period><sec>0</sec><nanosec>50000000</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
   </profiles>

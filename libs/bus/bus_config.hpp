@@ -24,6 +24,12 @@ namespace qvsim::bus {
 /// are unmatched within this time.
 inline constexpr std::chrono::seconds kParticipantLease{5};
 
+/// Fast DDS's initial SPDP announcements: kInitialAnnouncements of them, kInitialAnnouncementPeriod
+/// apart (vendor default 5 at 100 ms), so that participants that start within a second of each
+/// other learn of each other within 50 ms (fastdds_backend.cpp says why; issue 17).
+inline constexpr std::uint32_t kInitialAnnouncements = 20;
+inline constexpr std::chrono::milliseconds kInitialAnnouncementPeriod{50};
+
 /// A bus that cannot be made or used as asked; what() says why.
 class BusError final : public std::runtime_error {
  public:

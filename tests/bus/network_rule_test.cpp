@@ -184,6 +184,11 @@ TEST(NetworkRule, ShippedVendorFilesAreLoopbackOnly) {
       std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(qos.transport().user_transports[0]);
   ASSERT_NE(udp, nullptr);
   EXPECT_EQ(udp->interfaceWhiteList, std::vector<std::string>{"127.0.0.1"});
+  // The start-up announcements the backend sets in code (bus_config.hpp).
+  const auto& announcements = qos.wire_protocol().builtin.discovery_config.initial_announcements;
+  EXPECT_EQ(announcements.count, kInitialAnnouncements);
+  EXPECT_EQ(announcements.period, eprosima::fastrtps::Duration_t(0, 1'000'000u * static_cast<std::uint32_t>(
+                                                                          kInitialAnnouncementPeriod.count())));
 
   // Both files in use: participants made from them announce loopback only.
   testing::SpdpListener listener(95);

@@ -110,6 +110,14 @@ dds::DomainParticipantQos participant_qos(const BusConfig& config) {
       Duration_t(static_cast<std::int32_t>(kParticipantLease.count()), 0);
   q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
       Duration_t(static_cast<std::int32_t>(kParticipantLease.count() / 5), 0);
+  // Start-up (issue 17, docs/performance.md "Start-up"): a Fast DDS participant does not answer
+  // another's first SPDP, so one that started after a peer's initial announcements (default 5 at
+  // 100 ms) learnt of it only at its next periodic one, 1 s later: the dynamics of a Fast DDS run
+  // matched the launcher's or the recorder's readers ~1 s late in 2 of 3 starts. Announcing every
+  // 50 ms for the first second covers the whole start of a run (deploy/qos/fastdds_profiles.xml).
+  q.wire_protocol().builtin.discovery_config.initial_announcements.count = kInitialAnnouncements;
+  q.wire_protocol().builtin.discovery_config.initial_announcements.period =
+      Duration_t(0, static_cast<std::uint32_t>(kInitialAnnouncementPeriod.count()) * 1'000'000u);
   q.transport().use_builtin_transports = false;
   auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList = config.interfaces;
