@@ -41,6 +41,7 @@ struct StartupRun final {
   std::string why;
   std::map<std::string, double> marks;
   double first_tick_s = NAN;
+  double first_loop_s = NAN;  ///< the dynamics applied its first command (tick 0's loop closed)
   double shutdown_s = NAN;  ///< the dynamics' last tick → qvsim run reaped
   std::string sha;
 };
@@ -107,6 +108,9 @@ StartupRun run_once(const StartupBenchOptions& o, const fs::path& bindir, const 
     return r;
   }
   r.first_tick_s = first->second;
+  if (const auto loop = r.marks.find("dynamics: first_command"); loop != r.marks.end()) {
+    r.first_loop_s = loop->second;
+  }
   r.shutdown_s = (t_reaped - t_fork) - last->second;
   r.sha = summary->value("truth_sha256", std::string());
   r.ok = true;
@@ -117,7 +121,7 @@ double median_of(std::vector<double> v) { return quantile(std::move(v), 0.5); }
 
 struct Series final {
   std::vector<StartupRun> runs;
-  std::vector<double> first_tick, shutdown;
+  std::vector<double> first_tick, first_loop, shutdown;
 };
 
 /// The median timeline of a series, in time order, and which peer held each service longest.
@@ -127,10 +131,11 @@ void print_series(const std::string& title, const Series& s) {
     return;
   }
   const double ft = median_of(s.first_tick);
-  std::printf("  %s (%zu runs): first tick %.3f s [%.3f..%.3f] (target <= %.1f s: %s); shut-down %.3f s [%.3f..%.3f]\n",
+  std::printf("  %s (%zu runs): first tick %.3f s [%.3f..%.3f] (target <= %.1f s: %s); first closed loop %.3f s; "
+              "shut-down %.3f s [%.3f..%.3f]\n",
               title.c_str(), s.runs.size(), ft, *std::min_element(s.first_tick.begin(), s.first_tick.end()),
               *std::max_element(s.first_tick.begin(), s.first_tick.end()), kTargetFirstTickS,
-              ft <= kTargetFirstTickS ? "PASS" : "FAIL", median_of(s.shutdown),
+              ft <= kTargetFirstTickS ? "PASS" : "FAIL", median_of(s.first_loop), median_of(s.shutdown),
               *std::min_element(s.shutdown.begin(), s.shutdown.end()),
               *std::max_element(s.shutdown.begin(), s.shutdown.end()));
   std::map<std::string, std::vector<double>> by_mark;
@@ -197,11 +202,12 @@ bool startup_part(const StartupBenchOptions& o) {
           ok = false;
           continue;
         }
-        std::printf("  rep %d %-8s %-10s first tick %.3f s, shut-down %.3f s\n", rep + 1, b.label, build.name,
-                    r.first_tick_s, r.shutdown_s);
+        std::printf("  rep %d %-8s %-10s first tick %.3f s, first closed loop %.3f s, shut-down %.3f s\n", rep + 1,
+                    b.label, build.name, r.first_tick_s, r.first_loop_s, r.shutdown_s);
         std::fflush(stdout);
         Series& s = series[std::string(b.label) + "|" + build.name];
         s.first_tick.push_back(r.first_tick_s);
+        s.first_loop.push_back(r.first_loop_s);
         s.shutdown.push_back(r.shutdown_s);
         shas.push_back(r.sha);
         s.runs.push_back(std::move(r));
@@ -218,15 +224,17 @@ bool startup_part(const StartupBenchOptions& o) {
     }
   }
   if (ab) {
-    std::printf("\n  %-8s %-30s %-30s\n", "backend", "first tick after/before", "shut-down after/before");
+    std::printf("\n  %-8s %-30s %-30s %-30s\n", "backend", "first tick after/before", "first loop after/before",
+                "shut-down after/before");
     for (const StartupBackend& b : kStartupBackends) {
       const auto before = series.find(std::string(b.label) + "|before");
       const auto after = series.find(std::string(b.label) + "|after");
       if (before != series.end() && after != series.end()) {
         const double f0 = median_of(before->second.first_tick), f1 = median_of(after->second.first_tick);
+        const double l0 = median_of(before->second.first_loop), l1 = median_of(after->second.first_loop);
         const double s0 = median_of(before->second.shutdown), s1 = median_of(after->second.shutdown);
-        std::printf("  %-8s %.3f -> %.3f s = %.2f          %.3f -> %.3f s = %.2f\n", b.label, f0, f1, f1 / f0, s0, s1,
-                    s1 / s0);
+        std::printf("  %-8s %.3f -> %.3f s = %.2f          %.3f -> %.3f s = %.2f          %.3f -> %.3f s = %.2f\n",
+                    b.label, f0, f1, f1 / f0, l0, l1, l1 / l0, s0, s1, s1 / s0);
       }
     }
   }

@@ -3,6 +3,7 @@
 // the output goes, and the optional deployment, bound and security. `qvsim run` fills it from its
 // flags (tools/qvsim/run_command.cpp); tests and benches may fill it directly.
 #include <array>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -45,6 +46,12 @@ struct LaunchOptions final {
   std::optional<bus::BackendKind> recorder_backend;  // --dds recorder=VENDOR
   std::optional<core::RecordingCompression> compression;  // --compression: replaces recording.compression
   std::string secure_dir;  // --secure, made absolute; empty: open participants
+  /// Where qvsim-<service> are; empty: beside the running binary (a test runs the launcher in its
+  /// own process, launch/launcher_test.cpp).
+  std::string service_dir;
+  /// Tests (issue 14's start cascade): the monitor subscribes to qvsim/estimate only this long
+  /// after the services are spawned, as a slow monitor–estimator pair matches; unset: at once.
+  std::optional<std::chrono::milliseconds> monitor_estimates_after;
 };
 
 }  // namespace qvsim::launch

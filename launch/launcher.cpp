@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -19,6 +20,7 @@
 #include <map>
 #include <set>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <stop_token>
@@ -114,6 +116,11 @@ fs::path binary_dir() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   return ec ? fs::path(".") : self.parent_path();
+}
+
+/// Where the service binaries are (LaunchOptions::service_dir).
+fs::path service_dir(const LaunchOptions& options) {
+  return options.service_dir.empty() ? binary_dir() : fs::path(options.service_dir);
 }
 
 std::string fmt_opt(const std::optional<double>& v, const char* unit) {
@@ -269,7 +276,7 @@ std::unique_ptr<process::ChildProcess> start_discovery_server(const Deployment& 
 /// host's interfaces.
 std::unique_ptr<process::ChildProcess> spawn_service(const LaunchOptions& options, const fs::path& scenario_file, const char* name,
                                             bool resume, std::optional<std::uint64_t> rejoin_tick) {
-  const fs::path binary = binary_dir() / (std::string("qvsim-") + name);
+  const fs::path binary = service_dir(options) / (std::string("qvsim-") + name);
   std::vector<std::string> args{"--scenario", scenario_file.string(), "--dds",
                                 std::string(bus::backend_name(options.backends.at(name))), "--domain",
                                 std::to_string(options.domain_id), "--out", options.out_dir, "--log-level",
@@ -305,7 +312,7 @@ std::unique_ptr<process::ChildProcess> spawn_service(const LaunchOptions& option
 /// on the launcher's host.
 std::unique_ptr<process::ChildProcess> spawn_recorder(const LaunchOptions& options, const fs::path& scenario_file,
                                              const core::SimScenario& scenario, bus::BackendKind backend) {
-  const fs::path binary = binary_dir() / "qvsim-recorder";
+  const fs::path binary = service_dir(options) / "qvsim-recorder";
   std::vector<std::string> args{"--scenario", scenario_file.string(), "--dds", std::string(bus::backend_name(backend)),
                                 "--domain", std::to_string(options.domain_id), "--out", options.out_dir,
                                 "--log-level", options.log_level, "--file", kRecordingFile, "--expect-writers",
@@ -317,7 +324,7 @@ std::unique_ptr<process::ChildProcess> spawn_recorder(const LaunchOptions& optio
     args.insert(args.end(), {"--secure", options.secure_dir});  // identity "recorder"
   }
   if (!options.deployment) {
-    return start_recorder_process(binary.string(), args, options.out_dir);
+    return spawn_recorder_process(binary.string(), args, options.out_dir);
   }
   const std::string& host = options.deployment->launcher_host;
   std::vector<std::string> wrapped{"netns", "exec", options.deployment->netns_of(host), binary.string()};
@@ -325,7 +332,7 @@ std::unique_ptr<process::ChildProcess> spawn_recorder(const LaunchOptions& optio
   wrapped.insert(wrapped.end(), {"--interfaces", options.deployment->host(host).address});
   const std::vector<std::string> discovery = discovery_flags(*options.deployment);
   wrapped.insert(wrapped.end(), discovery.begin(), discovery.end());
-  return start_recorder_process(ip_binary(), wrapped, options.out_dir);
+  return spawn_recorder_process(ip_binary(), wrapped, options.out_dir);
 }
 
 spdlog::level::level_enum parse_level(const std::string& text) {
@@ -433,24 +440,20 @@ class InprocServices final {
   services::DynamicsService dynamics_;
 };
 
-/// The services of a process run, started in kServices order (the clock, dynamics, last, once the
-/// recorder and the monitor listen), each in its slot with the way to restart it.
+/// The services of a process run, all at once in kServices order, each in its slot with the way
+/// to restart it. Nothing is held here: the lockstep start handshake does the waiting, within the
+/// services' own bound (dynamics.lockstep_timeout_s) — every writer waits until it has matched
+/// each of its readers, the monitor's and the recorder's included (--extra-readers), and the
+/// dynamics' tick 0 waits for the controller's command writer and every state reader. The
+/// launcher used to hold the dynamics until the recorder and the monitor had matched the other
+/// writers (up to 20 and 10 s): 1.0–1.2 s of a 1.5–1.7 s start (docs/performance.md
+/// "Start-up"), and a second bound racing the controller's, which turned one slow
+/// monitor–estimator pair into a failed secure start (issue 14).
 std::vector<ServiceSlot> start_processes(const LaunchOptions& options, const fs::path& scenario_file,
-                                         const RunMonitor& monitor, bool recording, services::StartupMarks& marks) {
+                                         services::StartupMarks& marks) {
   std::vector<ServiceSlot> slots;
   for (const ServiceId service : kStartOrder) {
     const char* name = messages::service_name(service).data();  // a NUL-terminated literal
-    if (service == ServiceId::dynamics) {
-      if (recording) {
-        wait_for_recorder_match(fs::path(options.out_dir));
-        services::mark_once(marks, "recorder matched");
-      }
-      if (!monitor.wait_for_estimate_writers(1, std::chrono::seconds(10))) {
-        process::print_line("[qvsim run] warning: the estimator's estimate writer not matched within 10 s; the "
-                            "summary's accuracy figures may miss the start");
-      }
-      services::mark_once(marks, "monitor matched");
-    }
     services::mark_once(marks, std::string("spawn ") + name);
     ServiceSlot slot;
     slot.name = name;
@@ -484,7 +487,7 @@ bool supervise_run(const LaunchOptions& options, const core::SimScenario& scenar
 /// A run of service processes: the recorder first (before any writer exists), the services, the
 /// fault supervision, the loop; then the recorder is stopped and the faults' figures read.
 bool run_processes(const LaunchOptions& options, const fs::path& scenario_file, const core::SimScenario& scenario,
-                   const RunMonitor& monitor, const bus::Bus& bus, const sigset_t& signals,
+                   RunMonitor& monitor, const bus::Bus& bus, const sigset_t& signals,
                    std::vector<ServiceOutcome>& outcomes, ServiceReports& reports, core::Json& faults_json,
                    core::Json& resources_json, services::StartupMarks& marks) {
   const bus::BackendKind recorder_backend = options.recorder_backend.value_or(bus.config().backend);
@@ -492,9 +495,23 @@ bool run_processes(const LaunchOptions& options, const fs::path& scenario_file, 
   if (options.record) {
     services::mark_once(marks, "spawn recorder");
     recorder = spawn_recorder(options, scenario_file, scenario, recorder_backend);
+  }
+  std::vector<ServiceSlot> slots = start_processes(options, scenario_file, marks);
+  std::jthread late_monitor;  // LaunchOptions::monitor_estimates_after; joined before the monitor goes
+  if (options.monitor_estimates_after) {
+    late_monitor = std::jthread([&monitor, &bus, after = *options.monitor_estimates_after](std::stop_token stop) {
+      std::mutex m;
+      std::condition_variable_any cv;
+      std::unique_lock lock(m);
+      if (!cv.wait_for(lock, stop, after, [] { return false; }) && !stop.stop_requested()) {
+        monitor.subscribe_estimates(bus);
+      }
+    });
+  }
+  if (recorder) {  // meanwhile it got ready; one that cannot record fails the run here
+    wait_for_recorder_ready(*recorder, options.out_dir);
     services::mark_once(marks, "recorder ready");
   }
-  std::vector<ServiceSlot> slots = start_processes(options, scenario_file, monitor, recorder != nullptr, marks);
   FaultSupervisor faults(scenario, bus, monitor, options.deployment ? &*options.deployment : nullptr);
   ResourceMonitor resources;  // RSS and descriptors of every process, once a second
   std::vector<std::pair<std::string, pid_t>> extra_pids;
@@ -647,7 +664,7 @@ LaunchStatus run_scenario(const LaunchOptions& options) {
       control.fault_readers = run_fault_readers(options.record);
       write_run_control(control);
     }
-    monitor.emplace(scenario, *state_bus, *bus);
+    monitor.emplace(scenario, *state_bus, *bus, !options.monitor_estimates_after.has_value());
     services::mark_once(marks, "monitor");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qvsim run: cannot make the launcher's bus: %s\n", e.what());

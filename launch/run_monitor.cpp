@@ -27,16 +27,25 @@ void remember(std::deque<std::chrono::steady_clock::time_point>& arrivals) {
 
 }  // namespace
 
-RunMonitor::RunMonitor(const core::SimScenario& scenario, const bus::Bus& state_bus, const bus::Bus& bus)
+RunMonitor::RunMonitor(const core::SimScenario& scenario, const bus::Bus& state_bus, const bus::Bus& bus, bool estimates)
     : target_q_RN_(scenario.controller.target_q_RN),
       estimate_every_(core::TickSchedule(scenario).estimate_every()),
       tick_s_(scenario.dynamics.tick_s),
       truth_in_(state_bus.reader<messages::TruthState>({[this](const messages::TruthState& s) { on_truth(s); }, {}})),
-      estimate_in_(
-          bus.reader<messages::AttitudeEstimate>({[this](const messages::AttitudeEstimate& e) { on_estimate(e); }, {}})),
       event_in_(bus.reader<messages::Event>({[this](const messages::Event& e) { on_event(e); }, {}})),
       status_in_(bus.reader<messages::ServiceStatus>(
-          {[this](const messages::ServiceStatus& s) { on_status(s); }, {}})) {}
+          {[this](const messages::ServiceStatus& s) { on_status(s); }, {}})) {
+  if (estimates) {
+    subscribe_estimates(bus);
+  }
+}
+
+void RunMonitor::subscribe_estimates(const bus::Bus& bus) {
+  if (!estimate_in_) {  // not under mutex_: the reader's first callback may come before it returns
+    estimate_in_.emplace(
+        bus.reader<messages::AttitudeEstimate>({[this](const messages::AttitudeEstimate& e) { on_estimate(e); }, {}}));
+  }
+}
 
 void RunMonitor::on_status(const messages::ServiceStatus& s) {
   const std::lock_guard lock(mutex_);
@@ -191,17 +200,6 @@ std::vector<std::pair<double, double>> RunMonitor::attitude_sigmas() const {
 TruthContinuity RunMonitor::continuity() const {
   const std::lock_guard lock(mutex_);
   return continuity_;
-}
-
-bool RunMonitor::wait_for_estimate_writers(std::uint32_t writers, std::chrono::milliseconds timeout) const {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (estimate_in_.stats().matched_writers < writers) {
-    if (std::chrono::steady_clock::now() >= deadline) {
-      return false;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
 }
 
 }  // namespace qvsim::launch

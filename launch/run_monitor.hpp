@@ -71,7 +71,9 @@ class RunMonitor final {
   /// should use the realtime (best-effort) QoS set: a launcher that lags must never hold up the
   /// dynamics' reliable keep-all writer in lockstep (it lost samples instead; only the figures
   /// thin out). The rest comes from `bus`.
-  RunMonitor(const core::SimScenario& scenario, const bus::Bus& state_bus, const bus::Bus& bus);
+  /// With estimates = false qvsim/estimate is subscribed only by subscribe_estimates (a test's
+  /// late monitor, LaunchOptions::monitor_estimates_after).
+  RunMonitor(const core::SimScenario& scenario, const bus::Bus& state_bus, const bus::Bus& bus, bool estimates = true);
 
   MonitorProgress progress() const;
   MonitorFigures figures(double converged_threshold_deg) const;
@@ -91,10 +93,9 @@ class RunMonitor final {
   /// The status reader's counters: writers alive / not alive (liveliness, lease 3 s) and matched
   /// writers (gone when a participant's lease, bus::kParticipantLease, ends).
   bus::ReaderStats status_stats() const { return status_in_.stats(); }
-  /// Polls until the estimate reader has matched `writers` writers (true) or `timeout` passed.
-  /// The launcher waits for this before it starts the clock: a run shorter than discovery would
-  /// otherwise end before the monitor heard a single estimate (no accuracy figures).
-  bool wait_for_estimate_writers(std::uint32_t writers, std::chrono::milliseconds timeout) const;
+  /// Subscribes to qvsim/estimate on `bus` if the constructor did not. Once, from one thread:
+  /// nothing else touches the reader until the monitor goes.
+  void subscribe_estimates(const bus::Bus& bus);
 
  private:
   void on_truth(const messages::TruthState& s);
@@ -122,7 +123,7 @@ class RunMonitor final {
   TruthContinuity continuity_;
   // Readers last: destroying them stops the callbacks before the state above goes.
   bus::Reader<messages::TruthState> truth_in_;
-  bus::Reader<messages::AttitudeEstimate> estimate_in_;
+  std::optional<bus::Reader<messages::AttitudeEstimate>> estimate_in_;
   bus::Reader<messages::Event> event_in_;
   bus::Reader<messages::ServiceStatus> status_in_;
 };

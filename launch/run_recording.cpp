@@ -18,15 +18,18 @@ constexpr auto kCloseTimeout = std::chrono::seconds(20);
 
 }  // namespace
 
-std::unique_ptr<process::ChildProcess> start_recorder_process(const std::string& path, const std::vector<std::string>& args,
+std::unique_ptr<process::ChildProcess> spawn_recorder_process(const std::string& path, const std::vector<std::string>& args,
                                                      const fs::path& out_dir) {
-  const fs::path ready = out_dir / kRecorderReadyFile;
-  fs::remove(ready);
+  fs::remove(out_dir / kRecorderReadyFile);
   fs::remove(out_dir / kRecorderMatchedFile);
-  auto child = std::make_unique<process::ChildProcess>("recorder", path, args);
+  return std::make_unique<process::ChildProcess>("recorder", path, args);
+}
+
+void wait_for_recorder_ready(process::ChildProcess& recorder, const fs::path& out_dir) {
+  const fs::path ready = out_dir / kRecorderReadyFile;
   const auto deadline = std::chrono::steady_clock::now() + kReadyTimeout;
   while (!fs::exists(ready)) {
-    if (const std::optional<int> code = child->poll()) {
+    if (const std::optional<int> code = recorder.poll()) {
       throw std::runtime_error("the recorder exited with code " + std::to_string(*code) + " before it was ready");
     }
     if (std::chrono::steady_clock::now() > deadline) {
@@ -34,7 +37,6 @@ std::unique_ptr<process::ChildProcess> start_recorder_process(const std::string&
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  return child;
 }
 
 std::string expected_writers(const core::SimScenario& scenario) {
@@ -46,19 +48,6 @@ std::string expected_writers(const core::SimScenario& scenario) {
     list += ",measurement/gyro";
   }
   return list;
-}
-
-void wait_for_recorder_match(const fs::path& out_dir) {
-  const fs::path matched = out_dir / kRecorderMatchedFile;
-  const auto deadline = std::chrono::steady_clock::now() + kReadyTimeout;
-  while (!fs::exists(matched)) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      process::print_line("[qvsim run] warning: the recorder has not matched every writer after 20 s; starting anyway "
-                 "(recorder.json will show what it missed)");
-      return;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
 }
 
 int stop_recorder_process(process::ChildProcess& recorder) {

@@ -3,9 +3,11 @@
 // --no-record. It starts before any service and stops after the last one has exited, so the file
 // holds the whole run, and it runs out of the services' processes, so recording cannot slow the
 // simulation's threads.
-//  * processes: qvsim-recorder as a child; the launcher waits until it has subscribed (it writes
-//    DIR/recorder.ready) before it starts the services, then stops it with SIGINT at the end (it
-//    drains what is still in flight, closes the file and writes DIR/recorder.json);
+//  * processes: qvsim-recorder as a child, spawned just before the services (they do not wait for
+//    it: every writer waits for the recorder's readers, which the run's --extra-readers count);
+//    the launcher checks that it got ready (it writes DIR/recorder.ready once subscribed) once
+//    the services are spawned, then stops it with SIGINT at the end (it drains what is still in
+//    flight, closes the file and writes DIR/recorder.json);
 //  * --dds inproc: RecorderService on a thread of the launcher, on the in-process bus.
 #include <filesystem>
 #include <memory>
@@ -32,20 +34,18 @@ inline constexpr const char* kRecordingFile = "run.mcap";
 inline constexpr const char* kRecorderReadyFile = "recorder.ready";
 inline constexpr const char* kRecorderMatchedFile = "recorder.matched";
 
-/// Spawns `command` (qvsim-recorder and its arguments, possibly under `ip netns exec`) and waits
-/// up to 20 s for out_dir/recorder.ready. Throws std::runtime_error if the recorder exits or
-/// does not get ready in time.
-std::unique_ptr<process::ChildProcess> start_recorder_process(const std::string& path, const std::vector<std::string>& args,
+/// Spawns `command` (qvsim-recorder and its arguments, possibly under `ip netns exec`) after
+/// removing a previous run's markers; does not wait.
+std::unique_ptr<process::ChildProcess> spawn_recorder_process(const std::string& path, const std::vector<std::string>& args,
                                                      const std::filesystem::path& out_dir);
 
-/// The topics whose writers the recorder must have matched before the dynamics starts (all but
-/// the dynamics' own: the dynamics waits for the recorder's state reader itself), as a
-/// --expect-writers list.
-std::string expected_writers(const core::SimScenario& scenario);
+/// Waits up to 20 s for out_dir/recorder.ready. Throws std::runtime_error if the recorder exits or
+/// does not get ready in time.
+void wait_for_recorder_ready(process::ChildProcess& recorder, const std::filesystem::path& out_dir);
 
-/// Waits up to 20 s for out_dir/recorder.matched; prints a warning if it does not come (the
-/// recording may then miss the first samples of a topic, which its loss report shows).
-void wait_for_recorder_match(const std::filesystem::path& out_dir);
+/// The topics whose writers the recorder reports as matched in out_dir/recorder.matched (all but
+/// the dynamics' own), as a --expect-writers list.
+std::string expected_writers(const core::SimScenario& scenario);
 
 /// SIGINT, then waits for the recorder to close its file (SIGKILL after 20 s). The exit code.
 int stop_recorder_process(process::ChildProcess& recorder);

@@ -476,6 +476,7 @@ class DynamicsRun final {
       summary_.commands_late += due.size() - 1;
       held_ = std::move(due[*best]);
       ++summary_.commands_applied;
+      mark_once(summary_.startup_s, "first_command");  // the loop has closed once
       last_fresh_tick_ = k;
       if (stale_) {
         stale_ = false;

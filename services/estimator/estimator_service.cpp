@@ -301,9 +301,11 @@ void EstimatorService::wait_for_estimate_readers(const std::stop_token& stop, St
   // the recorder): a writer sends nothing to a reader it has not discovered yet, even when that
   // reader has discovered the writer (scenario: dynamics.monitor_estimate_readers). Measurements
   // queue meanwhile (reliable, keep-all).
+  // Bounded like a barrier (half of dynamics.lockstep_timeout_s): the controller waits the full
+  // bound for the first estimate, so a reader that matches late (the launcher's monitor, issue 14)
+  // costs it estimates, never the run.
   const std::uint32_t wanted = 1 + scenario_.dynamics.monitor_estimate_readers;
-  const Clock::time_point deadline =
-      Clock::now() + std::chrono::milliseconds(static_cast<std::int64_t>(1000.0 * scenario_.dynamics.lockstep_timeout_s));
+  const Clock::time_point deadline = Clock::now() + barrier_timeout_;
   const auto matched = [&] {
     const std::uint32_t readers = estimate_out_.stats().matched_readers;
     mark_matched(marks, "estimate readers", readers, wanted);
@@ -311,8 +313,8 @@ void EstimatorService::wait_for_estimate_readers(const std::stop_token& stop, St
   };
   while (!matched() && !stop.stop_requested()) {
     if (Clock::now() >= deadline) {
-      log_->warn("only {} of {} estimate readers matched within {} s; estimating anyway (the others may miss estimates)",
-                 estimate_out_.stats().matched_readers, wanted, scenario_.dynamics.lockstep_timeout_s);
+      log_->warn("only {} of {} estimate readers matched within {} ms; estimating anyway (the others may miss estimates)",
+                 estimate_out_.stats().matched_readers, wanted, barrier_timeout_.count());
       return;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));

@@ -5,3 +5,6 @@ target_compile_definitions(launch_run_control_test PRIVATE QVSIM_BINARY="$<TARGE
 add_dependencies(launch_run_control_test qvsim)
 # net_faults_test makes its hosts with the repository's deploy/hosts scripts.
 target_compile_definitions(launch_net_faults_test PRIVATE QVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# launcher_test runs the launcher in its own process with the service binaries of build/bin.
+target_compile_definitions(launch_launcher_test PRIVATE QVSIM_BIN_DIR="$<TARGET_FILE_DIR:qvsim>")
+add_dependencies(launch_launcher_test qvsim qvsim-dynamics qvsim-sensors qvsim-estimator qvsim-controller qvsim-recorder)
