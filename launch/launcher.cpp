@@ -484,8 +484,9 @@ bool supervise_run(const LaunchOptions& options, const core::SimScenario& scenar
   return r.stopped;
 }
 
-/// A run of service processes: the recorder first (before any writer exists), the services, the
-/// fault supervision, the loop; then the recorder is stopped and the faults' figures read.
+/// A run of service processes: the recorder and the services spawned at once (start_processes
+/// says why nothing waits), the fault supervision, the loop; then the recorder is stopped and the
+/// faults' figures read.
 bool run_processes(const LaunchOptions& options, const fs::path& scenario_file, const core::SimScenario& scenario,
                    RunMonitor& monitor, const bus::Bus& bus, const sigset_t& signals,
                    std::vector<ServiceOutcome>& outcomes, ServiceReports& reports, core::Json& faults_json,
