@@ -445,10 +445,11 @@ class InprocServices final {
 /// services' own bound (dynamics.lockstep_timeout_s) — every writer waits until it has matched
 /// each of its readers, the monitor's and the recorder's included (--extra-readers), and the
 /// dynamics' tick 0 waits for the controller's command writer and every state reader. The
-/// launcher used to hold the dynamics until the recorder and the monitor had matched the other
-/// writers (up to 20 and 10 s): 1.0–1.2 s of a 1.5–1.7 s start (docs/performance.md
-/// "Start-up"), and a second bound racing the controller's, which turned one slow
-/// monitor–estimator pair into a failed secure start (issue 14).
+/// launcher used to wait for the recorder's ready and then hold the dynamics until the recorder
+/// and the monitor had matched the other writers (up to 20 and 10 s): 0.3–0.5 s of serial waiting
+/// before the dynamics even started (docs/performance.md "Start-up"), and a second bound racing
+/// the controller's, which turned one slow monitor–estimator pair into a failed secure start
+/// (issue 14).
 std::vector<ServiceSlot> start_processes(const LaunchOptions& options, const fs::path& scenario_file,
                                          services::StartupMarks& marks) {
   std::vector<ServiceSlot> slots;
