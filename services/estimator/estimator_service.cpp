@@ -296,18 +296,25 @@ EstimatorService::EstimatorService(const core::SimScenario& scenario, const bus:
 
 EstimatorService::~EstimatorService() = default;
 
-void EstimatorService::wait_for_estimate_readers(const std::stop_token& stop) {
+void EstimatorService::wait_for_estimate_readers(const std::stop_token& stop, StartupMarks& marks) {
   // The controller, and the readers outside the services that the launcher counts (its monitor,
   // the recorder): a writer sends nothing to a reader it has not discovered yet, even when that
   // reader has discovered the writer (scenario: dynamics.monitor_estimate_readers). Measurements
   // queue meanwhile (reliable, keep-all).
+  // Bounded like a barrier (half of dynamics.lockstep_timeout_s): the controller waits the full
+  // bound for the first estimate, so a reader that matches late (the launcher's monitor, issue 14)
+  // costs it estimates, never the run.
   const std::uint32_t wanted = 1 + scenario_.dynamics.monitor_estimate_readers;
-  const Clock::time_point deadline =
-      Clock::now() + std::chrono::milliseconds(static_cast<std::int64_t>(1000.0 * scenario_.dynamics.lockstep_timeout_s));
-  while (estimate_out_.stats().matched_readers < wanted && !stop.stop_requested()) {
+  const Clock::time_point deadline = Clock::now() + barrier_timeout_;
+  const auto matched = [&] {
+    const std::uint32_t readers = estimate_out_.stats().matched_readers;
+    mark_matched(marks, "estimate readers", readers, wanted);
+    return readers >= wanted;
+  };
+  while (!matched() && !stop.stop_requested()) {
     if (Clock::now() >= deadline) {
-      log_->warn("only {} of {} estimate readers matched within {} s; estimating anyway (the others may miss estimates)",
-                 estimate_out_.stats().matched_readers, wanted, scenario_.dynamics.lockstep_timeout_s);
+      log_->warn("only {} of {} estimate readers matched within {} ms; estimating anyway (the others may miss estimates)",
+                 estimate_out_.stats().matched_readers, wanted, barrier_timeout_.count());
       return;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -329,9 +336,11 @@ EstimatorSummary EstimatorService::run(std::stop_token stop) {
                "process noise q_w = {}",
                scenario_.estimator.process_noise_q_w);
   }
+  mark_once(summary.startup_s, "run");
   if (lockstep_) {
-    wait_for_estimate_readers(stop);
+    wait_for_estimate_readers(stop, summary.startup_s);
   }
+  mark_once(summary.startup_s, "matched");
   bool any_input = false;
   // A barrier gives up once neither input nor a new barrier has started for barrier_timeout.
   Clock::time_point last_progress = Clock::now();
