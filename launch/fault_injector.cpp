@@ -132,8 +132,11 @@ void FaultInjector::inject(std::size_t index, FaultSink& sink, std::optional<dou
     f.lost = true;
     return;
   }
+  // A kill or pause begins once its signal is sent: a sample the service published between the
+  // decision and the signal is still a sample of before (under ASan + UBSan load, an estimate 4 ms
+  // after a reading taken before the SIGKILL counted as "published again").
   if (f.spec.type == messages::FaultKind::kill) {
-    sink.kill(f.spec.target, index, f);
+    f.injected_at = sink.kill(f.spec.target, index, f.spec.restart_after_s);
     sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                  fmt::format("fault '{}': kill (SIGKILL) {} at sim {:.2f} s{}", f.spec.name, f.spec.target,
                              f.injected_sim_s,
@@ -142,6 +145,7 @@ void FaultInjector::inject(std::size_t index, FaultSink& sink, std::optional<dou
                  f.injected_at);
   } else {
     sink.pause(f.spec.target);
+    f.injected_at = sink.now();
     f.resume_due = after(f.injected_at, f.spec.duration_s);
     sink.publish(messages::EventKind::fault, messages::EventCode::injected,
                  fmt::format("fault '{}': pause (SIGSTOP) {} at sim {:.2f} s {}", f.spec.name, f.spec.target,

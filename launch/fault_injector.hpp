@@ -85,8 +85,10 @@ class FaultSink {
   virtual bool running(const std::string& service) = 0;
   /// Fault `index` took effect at record.injected_at (before its action): measuring starts.
   virtual void injected(std::size_t index, const FaultRecord& record) = 0;
-  /// SIGKILL, after telling the restart policy that the exit is fault `index`'s.
-  virtual void kill(const std::string& service, std::size_t index, const FaultRecord& record) = 0;
+  /// SIGKILL; the restart policy then expects the exit as fault `index`'s, its restart counted from
+  /// the instant returned: read once kill(2) has returned, so that no sample the service published
+  /// before it died is stamped after the fault began.
+  virtual Clock::time_point kill(const std::string& service, std::size_t index, std::optional<double> restart_after_s) = 0;
   virtual void pause(const std::string& service) = 0;   ///< SIGSTOP
   virtual void resume(const std::string& service) = 0;  ///< SIGCONT
   /// The services' fault listeners are matched (a FaultCommand sent now reaches every one).

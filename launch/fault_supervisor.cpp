@@ -58,9 +58,11 @@ class FaultSupervisor::Sink final : public FaultSink {
   void injected(std::size_t index, const FaultRecord& record) override {
     s_.metrics_.start(index, record, *s_.observed_);
   }
-  void kill(const std::string& service, std::size_t index, const FaultRecord& record) override {
-    s_.policy_.expect_kill(service, index, record.spec.restart_after_s, record.injected_at);
-    signal(service, SIGKILL);
+  Clock::time_point kill(const std::string& service, std::size_t index, std::optional<double> restart_after_s) override {
+    signal(service, SIGKILL);  // the supervision loop sees the exit only at its next poll
+    const Clock::time_point at = Clock::now();
+    s_.policy_.expect_kill(service, index, restart_after_s, at);
+    return at;
   }
   void pause(const std::string& service) override { signal(service, SIGSTOP); }
   void resume(const std::string& service) override { signal(service, SIGCONT); }

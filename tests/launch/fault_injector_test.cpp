@@ -346,7 +346,8 @@ TEST(FaultInjector, EveryEventIsStampedWithTheInstantOfTheStepItReports) {
   const Deployment d = three_hosts();
   FaultInjector injector(scenario_with("  stall: {type: pause, target: sensors, at_s: 2, duration_s: 1}\n"
                                        "  wan: {type: loss, target: controller, peer: dynamics, at_s: 4, duration_s: 2, "
-                                       "percent: 30}\n"),
+                                       "percent: 30}\n"
+                                       "  crash: {type: kill, target: estimator, at_s: 7, restart_after_s: 1}\n"),
                          &d);
   RecordingSink sink;
   sink.action_time = std::chrono::milliseconds(40);
@@ -369,6 +370,11 @@ TEST(FaultInjector, EveryEventIsStampedWithTheInstantOfTheStepItReports) {
   EXPECT_EQ(stamp_of(messages::EventCode::healed, "'wan'"), f[1].back_at);
   // The loss starts once its rules are in: one nft call (40 ms) after the poll that injected it.
   EXPECT_NEAR(since_t0(f[1].injected_at), 4.04, 1e-9);
+  // A pause and a kill start once their signal is sent (a sample published before it is of before).
+  EXPECT_NEAR(since_t0(f[0].injected_at), 2.04, 1e-9);
+  ASSERT_EQ(f.size(), 3u);
+  EXPECT_EQ(stamp_of(messages::EventCode::injected, "'crash'"), f[2].injected_at);
+  EXPECT_NEAR(since_t0(f[2].injected_at), 7.04, 1e-9);
 }
 
 TEST(FaultInjector, AClearEndsAPauseAtTheNextPollAndHealsANetworkFaultAtOnce) {

@@ -84,10 +84,11 @@ class RecordingSink final : public FaultSink {
     injected_faults.push_back(index);
     actions.push_back("injected " + record.spec.name);
   }
-  void kill(const std::string& service, std::size_t index, const FaultRecord&) override {
+  Clock::time_point kill(const std::string& service, std::size_t index, std::optional<double>) override {
     kills.push_back(index);
     actions.push_back("kill " + service);
     clock += action_time;
+    return clock;
   }
   void pause(const std::string& service) override {
     actions.push_back("pause " + service);
