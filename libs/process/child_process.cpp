@@ -100,12 +100,19 @@ void ChildProcess::signal(int sig) const {
 bool ChildProcess::reap(int options) {
   int status = 0;
   struct rusage usage {};
-  if (::wait4(pid_, &status, options, &usage) != pid_) {
-    return false;
+  pid_t got = 0;
+  while ((got = ::wait4(pid_, &status, options, &usage)) < 0 && errno == EINTR) {
   }
-  exit_code_ = exit_code_of(status);
-  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
-  cpu_s_ = seconds(usage.ru_utime) + seconds(usage.ru_stime);
+  if (got != pid_ && (options & WNOHANG) != 0) {
+    return false;  // still running
+  }
+  exit_code_ = exit_code_of(status);  // a blocking wait that failed (no such child): 0, as before
+  if (got == pid_) {
+    const auto seconds = [](const timeval& t) {
+      return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+    };
+    cpu_s_ = seconds(usage.ru_utime) + seconds(usage.ru_stime);
+  }
   return true;
 }
 
