@@ -153,8 +153,7 @@ bus::BackendKind monitor_backend(const LaunchOptions& options) {
 double own_cpu_s() {
   struct rusage usage {};
   ::getrusage(RUSAGE_SELF, &usage);
-  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
-  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+  return process::cpu_seconds(usage);
 }
 
 /// Writes DIR/summary.json (run_summary.hpp) and returns what it judged.

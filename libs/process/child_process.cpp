@@ -69,6 +69,11 @@ void pump_lines(const std::string& prefix, std::array<int, 2> fds) {
 
 }  // namespace
 
+double cpu_seconds(const struct rusage& usage) {
+  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
 void print_line(std::string_view line) {
   const std::lock_guard lock(output_mutex());
   std::fwrite(line.data(), 1, line.size(), stderr);
@@ -108,10 +113,7 @@ bool ChildProcess::reap(int options) {
   }
   exit_code_ = exit_code_of(status);  // a blocking wait that failed (no such child): 0, as before
   if (got == pid_) {
-    const auto seconds = [](const timeval& t) {
-      return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
-    };
-    cpu_s_ = seconds(usage.ru_utime) + seconds(usage.ru_stime);
+    cpu_s_ = cpu_seconds(usage);
   }
   return true;
 }

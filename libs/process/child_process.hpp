@@ -7,6 +7,7 @@
 // reaches only the launcher, which then stops the services in order: SIGINT to each, wait,
 // SIGKILL the rest), SIGTERM when the launcher dies without cleaning up (a test killed on a
 // timeout), so no service lingers on the bus, and no descriptor above 2 inherited.
+#include <sys/resource.h>
 #include <sys/types.h>
 
 #include <chrono>
@@ -17,6 +18,9 @@
 #include <vector>
 
 namespace qvsim::process {
+
+/// User + system CPU seconds of a getrusage/wait4 record.
+double cpu_seconds(const struct rusage& usage);
 
 /// Writes one whole line to stderr; lines from several threads never interleave.
 void print_line(std::string_view line);
